@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.22)
+project(vservo VERSION 0.1.0 DESCRIPTION "Vision-based robot control" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VSERVO_BUILD_APP "Build the vservo command-line program" ON)
+option(VSERVO_BUILD_TESTS "Build the test suite" ON)
+option(VSERVO_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(VSERVO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VSERVO_WITH_VISP "Compare against ViSP in the benchmarks when ViSP is found" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+if(VSERVO_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(src)
+if(VSERVO_BUILD_APP)
+  add_subdirectory(app)
+endif()
+if(VSERVO_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VSERVO_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Installation: headers, library, CMake package config (find_package(vservo) -> vservo::vservo).
+install(DIRECTORY include/vservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT vservoTargets NAMESPACE vservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vservo)
+configure_package_config_file(cmake/vservoConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/vservoConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vservo)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/vservoConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/vservoConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/vservoConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vservo)

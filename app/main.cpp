@@ -1,0 +1,38 @@
+// vservo - command-line front end: run scenario files and write their results.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "commands.hpp"
+#include "vservo/version.hpp"
+
+int main(int argc, char** argv) {
+  using namespace vservo::app;
+  CLI::App app{"vservo: vision-based robot control (image-based visual servoing)\n"
+               "Runs the scenario files in scenarios/ and writes trajectory.csv and summary.json."};
+  app.set_version_flag("--version", std::string("vservo ") + std::string(vservo::kVersion));
+  app.require_subcommand(1);
+
+  RunArgs run;
+  CLI::App* run_cmd = app.add_subcommand("run", "Run one scenario file and write its results");
+  run_cmd->add_option("scenario", run.scenario, "Scenario file (YAML), see docs/scenarios.md")
+      ->required();
+  run_cmd->add_option("--out,-o", run.out, "Output folder (created; must be empty unless --overwrite)")
+      ->required();
+  run_cmd->add_flag("--overwrite", run.overwrite, "Replace results already in the output folder");
+  run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing but errors");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : kBadInput;
+  }
+  try {
+    if (*run_cmd) return runCommand(run);
+  } catch (const std::exception& e) {
+    std::cerr << "vservo: internal error: " << e.what() << "\n";
+    return kInternalError;
+  }
+  return kBadInput;
+}

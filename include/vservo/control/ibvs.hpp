@@ -1,0 +1,70 @@
+// vservo/control/ibvs.hpp - classic image-based visual servoing with point features.
+//
+//   e = s - s*                        (s: stacked normalised point coordinates, 2n)
+//   cV = -lambda L^+ e                (cV: camera twist in the camera frame, m/s and rad/s)
+// with L the stacked point interaction matrix (features/point.hpp) taken at the current
+// features (L(s, Z)), at the desired ones (L(s*, Z*)) or at their mean ((L + L*)/2).
+//
+// Model/data split: PointIbvsSettings is the immutable description, PointIbvs owns the
+// preallocated workspace for n points. computeControlLaw() allocates nothing and never throws;
+// on bad input (NaN, non-positive depth) or a singular L it returns a status and a zero twist.
+#pragma once
+
+#include <string>
+
+#include "vservo/control/least_squares.hpp"
+#include "vservo/core/status.hpp"
+#include "vservo/core/types.hpp"
+
+namespace vservo {
+
+enum class InteractionAt { Current, Desired, Mean };
+
+struct PointIbvsSettings {
+  double lambda = 0.5;  ///< gain, 1/s
+  InteractionAt interaction = InteractionAt::Current;
+  InverseSettings inverse;
+  std::string validate() const;
+};
+
+class PointIbvs {
+ public:
+  using StackedL = Eigen::Matrix<double, Eigen::Dynamic, 6>;
+
+  /// Preallocates for n_points >= 1 points. Throws InvalidArgument on bad settings.
+  PointIbvs(const PointIbvsSettings& settings, Eigen::Index n_points);
+
+  /// Desired features: normalised points (2 x n) and their depths Z* (metres, used by the
+  /// Desired and Mean interaction choices). Throws InvalidArgument on a size mismatch or a
+  /// non-finite / non-positive value (setup, not loop).
+  void setDesired(const Eigen::Matrix2Xd& xy_star, const Eigen::VectorXd& Z_star);
+
+  /// One control-law evaluation from the current normalised points (2 x n) and the depth
+  /// estimates Z (n). Writes cV; returns Ok, NotFinite or Singular (then cV = 0).
+  StepStatus computeControlLaw(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, Twist& cV);
+
+  const PointIbvsSettings& settings() const { return settings_; }
+  Eigen::Index size() const { return n_; }
+  const Eigen::VectorXd& error() const { return e_; }            ///< e = s - s*
+  const StackedL& interactionMatrix() const { return L_; }      ///< L used at the last step
+  const InverseReport& inverseReport() const { return solver_.report(); }
+  const Eigen::Matrix2Xd& desired() const { return xy_star_; }
+
+ private:
+  PointIbvsSettings settings_;
+  Eigen::Index n_;
+  Eigen::Matrix2Xd xy_star_;
+  Eigen::VectorXd Z_star_;
+  StackedL L_;
+  StackedL L_star_;  // cached L(s*, Z*)
+  Eigen::VectorXd e_;
+  Eigen::VectorXd rhs_;
+  LeastSquares<6> solver_;
+  Vector6d x_;
+};
+
+/// Stacks the point interaction matrices of the n points (xy 2 x n, Z n) into L (2n x 6).
+void stackPointInteraction(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
+                           Eigen::Matrix<double, Eigen::Dynamic, 6>& L);
+
+}  // namespace vservo

@@ -1,0 +1,34 @@
+// vservo/core/error.hpp - exceptions thrown at the API boundary (setup, loading), never in a loop.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace vservo {
+
+/// Bad input detected while setting something up: a model parameter out of range, an
+/// inconsistent size, a degenerate geometry. The message names the parameter and the reason.
+class InvalidArgument : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// A scenario file that cannot be used. what() is "file:line:column: field: reason".
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string file, int line, int column, std::string field, std::string reason);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+  const std::string& field() const { return field_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string file_;
+  int line_;
+  int column_;
+  std::string field_;
+  std::string reason_;
+};
+
+}  // namespace vservo

@@ -1,0 +1,79 @@
+// vservo/core/status.hpp - how a run ends and how a single control step went.
+//
+// Numerical code never throws inside the loop: a step returns a StepStatus and the caller sends a
+// safe command (zero velocity) whenever it is not Ok.
+#pragma once
+
+#include <optional>
+#include <string_view>
+
+namespace vservo {
+
+/// Final state of a servoing run, as written to summary.json ("status").
+enum class RunStatus {
+  Converged,       ///< the stop rule's error tolerance was met
+  MaxIterations,   ///< the iteration budget ran out before convergence
+  Diverged,        ///< the error or the camera depth grew past the divergence bound
+  FeatureLost,     ///< a feature left the image or went behind the camera
+  JointLimit,      ///< a joint position or speed limit was reached
+  WorkspaceLimit,  ///< the end effector / camera left the allowed workspace
+  Failed,          ///< a numerical failure (singular matrix, NaN, kinematics failure)
+  Interrupted,     ///< stopped by a signal (SIGINT / SIGTERM)
+};
+
+/// Outcome of one control-law evaluation.
+enum class StepStatus {
+  Ok,
+  FeatureLost,    ///< a feature is missing, outside the image, or behind the camera
+  Singular,       ///< the interaction matrix is rank deficient or too ill-conditioned
+  NotFinite,      ///< a NaN or Inf reached the control law (input or output)
+  JointLimit,     ///< a joint limit would be violated
+  KinematicsFailed,  ///< inverse / forward kinematics failed
+  WorkspaceLimit,
+};
+
+constexpr std::string_view toString(RunStatus s) {
+  switch (s) {
+    case RunStatus::Converged: return "converged";
+    case RunStatus::MaxIterations: return "max_iterations";
+    case RunStatus::Diverged: return "diverged";
+    case RunStatus::FeatureLost: return "feature_lost";
+    case RunStatus::JointLimit: return "joint_limit";
+    case RunStatus::WorkspaceLimit: return "workspace_limit";
+    case RunStatus::Failed: return "failed";
+    case RunStatus::Interrupted: return "interrupted";
+  }
+  return "failed";
+}
+
+constexpr std::string_view toString(StepStatus s) {
+  switch (s) {
+    case StepStatus::Ok: return "ok";
+    case StepStatus::FeatureLost: return "feature_lost";
+    case StepStatus::Singular: return "singular";
+    case StepStatus::NotFinite: return "not_finite";
+    case StepStatus::JointLimit: return "joint_limit";
+    case StepStatus::KinematicsFailed: return "kinematics_failed";
+    case StepStatus::WorkspaceLimit: return "workspace_limit";
+  }
+  return "not_finite";
+}
+
+/// The run status a failed step ends the run with.
+constexpr RunStatus runStatusFor(StepStatus s) {
+  switch (s) {
+    case StepStatus::Ok: return RunStatus::Converged;  // not used for Ok
+    case StepStatus::FeatureLost: return RunStatus::FeatureLost;
+    case StepStatus::JointLimit: return RunStatus::JointLimit;
+    case StepStatus::WorkspaceLimit: return RunStatus::WorkspaceLimit;
+    case StepStatus::Singular:
+    case StepStatus::NotFinite:
+    case StepStatus::KinematicsFailed: return RunStatus::Failed;
+  }
+  return RunStatus::Failed;
+}
+
+/// Exit status of the command-line program for a run that ended with `s`.
+constexpr int exitCodeFor(RunStatus s) { return s == RunStatus::Converged ? 0 : 1; }
+
+}  // namespace vservo

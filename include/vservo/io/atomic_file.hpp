@@ -1,0 +1,14 @@
+// vservo/io/atomic_file.hpp - result files are written whole or not at all.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace vservo {
+
+/// Writes `content` to a temporary file in the same directory, flushes it to disk and renames
+/// it over `path`: a reader (or an interrupted run) never sees a half-written file.
+/// Throws std::runtime_error naming the path on failure; the temporary is removed.
+void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace vservo

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package vservo needs, non-interactively. Safe to run twice:
+# packages already present are skipped, and apt-get is only called when something is missing.
+#
+#   scripts/install-deps.sh            build, test and plotting dependencies
+#   scripts/install-deps.sh --browser  also Chromium and Node.js for the report's browser test
+#   scripts/install-deps.sh --visp     also ViSP 3.5 for the side-by-side benchmark
+set -euo pipefail
+
+want_browser=0
+want_visp=0
+for arg in "$@"; do
+  case "$arg" in
+    --browser) want_browser=1 ;;
+    --visp) want_visp=1 ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    *) echo "install-deps.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
+  esac
+done
+
+packages=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libopencv-dev coinor-libipopt-dev libyaml-cpp-dev nlohmann-json3-dev
+  libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
+  python3 python3-numpy python3-matplotlib
+)
+if [ "$want_browser" = 1 ]; then packages+=(chromium nodejs npm); fi
+if [ "$want_visp" = 1 ]; then packages+=(libvisp-dev); fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    # A tool already provided outside apt (e.g. a preinstalled node/npm) satisfies the package.
+    case "$p" in
+      nodejs) command -v node >/dev/null 2>&1 && continue ;;
+      npm) command -v npm >/dev/null 2>&1 && continue ;;
+    esac
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,32 @@
+#include "vservo/core/error.hpp"
+
+#include <sstream>
+
+namespace vservo {
+
+namespace {
+std::string formatScenarioError(const std::string& file, int line, int column,
+                                const std::string& field, const std::string& reason) {
+  std::ostringstream msg;
+  msg << file;
+  if (line > 0) {
+    msg << ':' << line;
+    if (column > 0) msg << ':' << column;
+  }
+  msg << ": ";
+  if (!field.empty()) msg << field << ": ";
+  msg << reason;
+  return msg.str();
+}
+}  // namespace
+
+ScenarioError::ScenarioError(std::string file, int line, int column, std::string field,
+                             std::string reason)
+    : std::runtime_error(formatScenarioError(file, line, column, field, reason)),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      field_(std::move(field)),
+      reason_(std::move(reason)) {}
+
+}  // namespace vservo

@@ -1,0 +1,44 @@
+#include "vservo/io/scenario.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "scenario_parsers.hpp"
+#include "vservo/core/error.hpp"
+
+namespace vservo {
+
+Scenario parseScenario(const std::string& yaml_text, const std::string& file) {
+  const yaml::Field root = yaml::parseDocument(&file, yaml_text);
+  Scenario sc;
+  sc.file = file;
+  sc.kind = root.at("kind").oneOf({"ibvs"});
+  if (const auto n = root.find("name")) {
+    sc.name = n->text();
+    if (sc.name.empty()) n->fail("must not be empty");
+  } else {
+    sc.name = std::filesystem::path(file).stem().string();
+  }
+  if (const auto d = root.find("description")) d->text();
+  if (sc.kind == "ibvs") sc.task = yaml::parsePointIbvsScenario(root, sc.name);
+  return sc;
+}
+
+Scenario loadScenario(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec))
+    throw ScenarioError(file.string(), 0, 0, "", "no such file");
+  if (std::filesystem::is_directory(file, ec))
+    throw ScenarioError(file.string(), 0, 0, "", "is a directory, not a scenario file");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ScenarioError(file.string(), 0, 0, "", "cannot be opened for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parseScenario(ss.str(), file.string());
+}
+
+RunResult runScenario(const Scenario& scenario, const RunControl& control) {
+  return std::visit([&](const auto& task) { return runPointIbvs(task, control); }, scenario.task);
+}
+
+}  // namespace vservo

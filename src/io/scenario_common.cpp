@@ -1,0 +1,94 @@
+#include "scenario_common.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "vservo/geometry/se3.hpp"
+
+namespace vservo::yaml {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+}
+
+CameraIntrinsics parseCamera(const Field& f) {
+  f.expectKeys({"fx_px", "fy_px", "u0_px", "v0_px", "width_px", "height_px", "focal_length_m",
+                "pixels_per_m"});
+  CameraIntrinsics c;
+  const bool metric = f.has("focal_length_m") || f.has("pixels_per_m");
+  if (metric) {
+    if (f.has("fx_px") || f.has("fy_px"))
+      f.fail("give either fx_px/fy_px or focal_length_m/pixels_per_m, not both");
+    const double focal = f.at("focal_length_m").positive();
+    const Field ppm = f.at("pixels_per_m");
+    const Vector2d k = ppm.vec2();
+    if (!(k.x() > 0.0) || !(k.y() > 0.0)) ppm.fail("both pixel densities must be > 0");
+    c.fx = focal * k.x();
+    c.fy = focal * k.y();
+  } else {
+    c.fx = f.at("fx_px").positive();
+    c.fy = f.at("fy_px").positive();
+  }
+  c.u0 = f.at("u0_px").number();
+  c.v0 = f.at("v0_px").number();
+  c.width = static_cast<int>(f.at("width_px").integerAtLeast(1));
+  c.height = static_cast<int>(f.at("height_px").integerAtLeast(1));
+  if (const std::string why = c.validate(); !why.empty()) f.fail(why);
+  return c;
+}
+
+Pose parsePose(const Field& f) {
+  f.expectKeys({"translation_m", "rpy_deg", "thetau_deg"});
+  Pose M = Pose::Identity();
+  M.translation() = f.at("translation_m").vec3();
+  const bool rpy = f.has("rpy_deg"), tu = f.has("thetau_deg");
+  if (rpy && tu) f.fail("give the rotation as rpy_deg or thetau_deg, not both");
+  if (rpy) {
+    const Vector3d a = f.at("rpy_deg").vec3() * kDeg;
+    M.linear() = rotationFromRpy(a.x(), a.y(), a.z());
+  } else if (tu) {
+    M.linear() = expSO3(f.at("thetau_deg").vec3() * kDeg);
+  }
+  return M;
+}
+
+StopRule parseStopRule(const Field& f, const StopRule& defaults) {
+  f.expectKeys({"feature_error", "max_iterations", "divergence_error", "max_depth_m"});
+  StopRule s = defaults;
+  s.tolerance = positiveOr(f, "feature_error", s.tolerance);
+  s.max_iterations = integerOr(f, "max_iterations", s.max_iterations, 1);
+  s.divergence_error = positiveOr(f, "divergence_error", s.divergence_error);
+  s.max_depth_m = positiveOr(f, "max_depth_m", s.max_depth_m);
+  if (const std::string why = s.validate(); !why.empty()) f.fail(why);
+  return s;
+}
+
+InverseSettings parseInverse(const Field& f) {
+  f.expectKeys({"method", "rank_tolerance", "damping", "max_condition"});
+  InverseSettings s;
+  if (const auto m = f.find("method")) {
+    const std::string v = m->oneOf({"svd", "dls", "normal_equations"});
+    s.method = v == "svd" ? InverseMethod::Svd
+               : v == "dls" ? InverseMethod::DampedLeastSquares
+                            : InverseMethod::NormalEquations;
+  }
+  if (const auto t = f.find("rank_tolerance")) s.rank_tolerance = t->inRange(0.0, 0.5);
+  s.damping = nonNegativeOr(f, "damping", s.damping);
+  if (s.method == InverseMethod::DampedLeastSquares && !f.has("damping"))
+    f.fail("method dls needs a damping value (field 'damping', > 0)");
+  if (s.method != InverseMethod::DampedLeastSquares && f.has("damping"))
+    f.at("damping").fail("damping is only used by method dls");
+  s.max_condition = positiveOr(f, "max_condition", s.max_condition);
+  if (const std::string why = s.validate(); !why.empty()) f.fail(why);
+  return s;
+}
+
+VelocityLimits parseSaturation(const Field& f) {
+  f.expectKeys({"linear_m_s", "angular_rad_s"});
+  VelocityLimits v;
+  v.linear = nonNegativeOr(f, "linear_m_s", 0.0);
+  v.angular = nonNegativeOr(f, "angular_rad_s", 0.0);
+  return v;
+}
+
+}  // namespace vservo::yaml

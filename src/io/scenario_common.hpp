@@ -1,0 +1,20 @@
+// Private: parsers for the blocks every scenario kind shares (camera, pose, stop rule, inverse,
+// saturation). Each validates its block completely and reports through yaml::Field::fail.
+#pragma once
+
+#include "vservo/control/least_squares.hpp"
+#include "vservo/control/saturation.hpp"
+#include "vservo/control/stop_rule.hpp"
+#include "vservo/geometry/camera.hpp"
+#include "yaml_field.hpp"
+
+namespace vservo::yaml {
+
+CameraIntrinsics parseCamera(const Field& f);
+/// {translation_m: [x,y,z], rpy_deg: [r,p,y]} or {translation_m, thetau_deg: [..]}.
+Pose parsePose(const Field& f);
+StopRule parseStopRule(const Field& f, const StopRule& defaults);
+InverseSettings parseInverse(const Field& f);
+VelocityLimits parseSaturation(const Field& f);
+
+}  // namespace vservo::yaml

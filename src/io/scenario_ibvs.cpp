@@ -1,0 +1,83 @@
+#include <cmath>
+
+#include "scenario_common.hpp"
+#include "scenario_parsers.hpp"
+#include "vservo/geometry/pnp.hpp"
+
+namespace vservo::yaml {
+
+PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name) {
+  root.expectKeys({"kind", "name", "description", "seed", "camera", "target", "initial_pose",
+                   "desired_pose", "desired_pixels", "controller", "simulation", "stop"});
+  PointIbvsTask t;
+  t.name = name;
+  t.seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
+  t.camera = parseCamera(root.at("camera"));
+
+  const Field target = root.at("target");
+  target.expectKeys({"points_m"});
+  const Field pts = target.at("points_m");
+  t.oP = pts.matrixColumns(3, 3);
+
+  t.cMo = parsePose(root.at("initial_pose"));
+  const bool has_pose = root.has("desired_pose"), has_pixels = root.has("desired_pixels");
+  if (has_pose == has_pixels)
+    root.fail(has_pose ? "give desired_pose or desired_pixels, not both"
+                       : "missing required field 'desired_pose' (or 'desired_pixels')");
+  if (has_pose) {
+    t.cdMo = parsePose(root.at("desired_pose"));
+  } else {
+    const Field dp = root.at("desired_pixels");
+    const Eigen::MatrixXd uv = dp.matrixColumns(2, 4);
+    if (uv.cols() != t.oP.cols())
+      dp.fail("expected one pixel pair per target point (" + std::to_string(t.oP.cols()) +
+              "), got " + std::to_string(uv.cols()));
+    const auto pnp = solvePnp(t.camera, t.oP, uv);
+    if (!pnp) dp.fail("no pose of the target reproduces these pixels (PnP failed)");
+    if (pnp->rms_reprojection_px > 1.0)
+      dp.fail("these pixels are not an image of the target (best pose leaves an RMS error of " +
+              std::to_string(pnp->rms_reprojection_px) + " px)");
+    t.cdMo = pnp->cMo;
+  }
+
+  const Field ctl = root.at("controller");
+  ctl.expectKeys({"type", "lambda", "interaction", "depth", "depth_m", "inverse", "saturation"});
+  if (const auto ty = ctl.find("type")) ty->oneOf({"ibvs"});
+  t.controller.lambda = ctl.at("lambda").positive();
+  if (const auto ia = ctl.find("interaction")) {
+    const std::string v = ia->oneOf({"current", "desired", "mean"});
+    t.controller.interaction = v == "current"   ? InteractionAt::Current
+                               : v == "desired" ? InteractionAt::Desired
+                                                : InteractionAt::Mean;
+  }
+  if (const auto d = ctl.find("depth")) {
+    const std::string v = d->oneOf({"true", "desired", "constant"});
+    t.depth = v == "true" ? DepthSource::True : v == "desired" ? DepthSource::Desired : DepthSource::Constant;
+  }
+  if (t.depth == DepthSource::Constant) t.constant_depth_m = ctl.at("depth_m").positive();
+  else if (ctl.has("depth_m")) ctl.at("depth_m").fail("depth_m is only used with depth: constant");
+  if (const auto inv = ctl.find("inverse")) t.controller.inverse = parseInverse(*inv);
+  if (const auto sat = ctl.find("saturation")) t.saturation = parseSaturation(*sat);
+
+  const Field sim = root.at("simulation");
+  sim.expectKeys({"dt_s", "pixel_noise_px"});
+  t.dt_s = sim.at("dt_s").positive();
+  t.pixel_noise_px = nonNegativeOr(sim, "pixel_noise_px", 0.0);
+
+  StopRule defaults;
+  defaults.tolerance = 1e-8;
+  defaults.max_iterations = 5000;
+  defaults.divergence_error = 100.0;
+  defaults.max_depth_m = 100.0;
+  t.stop = root.has("stop") ? parseStopRule(root.at("stop"), defaults) : defaults;
+
+  if (const std::string why = t.validate(); !why.empty()) {
+    // Point the message at the scenario field it names (desired_* reads the desired block).
+    std::string msg = why;
+    if (msg.rfind("desired:", 0) == 0) msg = (has_pose ? "desired_pose" : "desired_pixels") + msg.substr(7);
+    failAtPath(root, msg);
+  }
+  return t;
+}
+
+}  // namespace vservo::yaml

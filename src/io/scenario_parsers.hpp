@@ -1,0 +1,11 @@
+// Private: one parser per scenario kind.
+#pragma once
+
+#include "vservo/io/scenario.hpp"
+#include "yaml_field.hpp"
+
+namespace vservo::yaml {
+
+PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name);
+
+}  // namespace vservo::yaml
