@@ -1,1 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# vservo_add_test(<name> <sources...>): one GoogleTest executable, its tests registered in CTest.
+function(vservo_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE vservo::vservo GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VSERVO_CLI="$<TARGET_FILE:vservo_cli>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+vservo_add_test(test_geometry test_geometry.cpp)
+vservo_add_test(test_features test_point_feature.cpp)
+vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
+vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
+# The allocation guard replaces global operator new: keep it in its own executable.
+vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
+
+# A separate project finds the installed package and links vservo::vservo.
+add_test(NAME consumer_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DVSERVO_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT 600)

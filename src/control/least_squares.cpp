@@ -21,7 +21,7 @@ template <int Cols>
 LeastSquares<Cols>::LeastSquares(Eigen::Index rows, const InverseSettings& settings)
     : settings_(settings),
       rows_(rows),
-      qr_(rows, Cols),
+      W_(rows, Cols),
       qtb_(rows),
       svd_(Cols, Cols, Eigen::ComputeFullU | Eigen::ComputeFullV) {
   if (rows < 1) throw InvalidArgument("LeastSquares: rows must be >= 1");
@@ -37,24 +37,35 @@ LeastSquares<Cols>::LeastSquares(Eigen::Index rows, const InverseSettings& setti
 template <int Cols>
 void LeastSquares<Cols>::solveSvd(const MatrixA& A, const Eigen::VectorXd& b, VectorX& x,
                                   double damping) {
-  // A = Q R with Householder reflections; only R (upper trapezoidal) and Q^T b are needed.
-  qr_.compute(A);
+  // A = Q R by Householder reflections applied in place to W = A and to b, so that only the
+  // upper-trapezoidal R and Q^T b remain (written here rather than with Eigen::HouseholderQR,
+  // which allocates once per column).
+  W_ = A;
+  qtb_ = b;
   const Eigen::Index k = std::min<Eigen::Index>(rows_, Cols);
-  const auto& QR = qr_.matrixQR();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const Eigen::Index m = rows_ - j;  // length of the reflected segment
+    const double x0 = W_(j, j);
+    const double tail2 = m > 1 ? W_.col(j).tail(m - 1).squaredNorm() : 0.0;
+    if (tail2 == 0.0) continue;  // already upper triangular in this column: H = I
+    const double norm = std::sqrt(x0 * x0 + tail2);
+    const double beta = x0 >= 0.0 ? -norm : norm;
+    const double tau = (beta - x0) / beta;
+    W_.col(j).tail(m - 1) /= (x0 - beta);  // essential part of v (v_0 = 1)
+    W_(j, j) = beta;
+    const auto v = W_.col(j).tail(m - 1);
+    for (Eigen::Index c = j + 1; c < Cols; ++c) {
+      const double w = tau * (W_(j, c) + v.dot(W_.col(c).tail(m - 1)));
+      W_(j, c) -= w;
+      W_.col(c).tail(m - 1) -= w * v;
+    }
+    const double w = tau * (qtb_(j) + v.dot(qtb_.tail(m - 1)));
+    qtb_(j) -= w;
+    qtb_.tail(m - 1) -= w * v;
+  }
   R_.setZero();
   for (Eigen::Index i = 0; i < k; ++i)
-    for (Eigen::Index j = i; j < Cols; ++j) R_(i, j) = QR(i, j);
-  // Q^T b = H_{k-1} ... H_0 b with H_j = I - tau_j v_j v_j^T, v_j = [1; QR(j+1:, j)].
-  qtb_ = b;
-  const auto& tau = qr_.hCoeffs();
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const Eigen::Index tail = rows_ - j - 1;
-    double w = qtb_(j);
-    if (tail > 0) w += QR.col(j).tail(tail).dot(qtb_.tail(tail));
-    w *= tau(j);
-    qtb_(j) -= w;
-    if (tail > 0) qtb_.tail(tail) -= w * QR.col(j).tail(tail);
-  }
+    for (Eigen::Index j = i; j < Cols; ++j) R_(i, j) = W_(i, j);
   c_.setZero();
   c_.head(k) = qtb_.head(k);
 

@@ -20,7 +20,6 @@
 #include <string>
 
 #include <Eigen/Cholesky>
-#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "vservo/core/types.hpp"
@@ -74,7 +73,7 @@ class LeastSquares {
   InverseSettings settings_;
   Eigen::Index rows_;
   // Svd path: A = Q R (Householder), then the SVD of the small square R: A = (Q U) S V^T.
-  Eigen::HouseholderQR<MatrixA> qr_;
+  MatrixA W_;
   Eigen::Matrix<double, Cols, Cols> R_;
   Eigen::VectorXd qtb_;
   VectorX c_;

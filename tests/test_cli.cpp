@@ -1,0 +1,124 @@
+// The command-line program, run as a user would: exit statuses, messages, files written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Output {
+  int status;
+  std::string text;  // stdout and stderr
+};
+
+Output runCli(const std::string& args) {
+  const std::string cmd = std::string(VSERVO_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string text;
+  std::array<char, 4096> buf;
+  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
+  const int rc = pclose(p);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text};
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vservo_cli_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p;
+}
+
+std::string scenario(const std::string& name) { return std::string(VSERVO_SOURCE_DIR) + "/scenarios/" + name; }
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  const Output v = runCli("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_NE(v.text.find("vservo 0."), std::string::npos) << v.text;
+  EXPECT_EQ(runCli("--help").status, 0);
+  const Output h = runCli("run --help");
+  EXPECT_EQ(h.status, 0);
+  EXPECT_NE(h.text.find("--out"), std::string::npos);
+}
+
+TEST(Cli, UnknownOptionIsBadInput) { EXPECT_EQ(runCli("run --frobnicate").status, 2); }
+
+TEST(Cli, NominalScenarioConvergesAndWritesBothFiles) {
+  const fs::path out = scratch("nominal");
+  const Output o = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string());
+  EXPECT_EQ(o.status, 0) << o.text;
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_TRUE(summary["converged"].get<bool>());
+  EXPECT_EQ(summary["status"], "converged");
+  EXPECT_LT(summary["final_feature_error"].get<double>(), 1e-6);
+  for (const char* key : {"scenario", "iterations", "sim_time_s", "final_position_error_m",
+                          "final_rotation_error_deg"})
+    EXPECT_TRUE(summary.contains(key)) << key;
+  const std::string csv = slurp(out / "trajectory.csv");
+  EXPECT_EQ(csv.rfind("time_s,iteration,x1,y1", 0), 0u);
+  for (const char* col : {"feature_error", "cam_x_m", "vx_m_s", "wz_rad_s"})
+    EXPECT_NE(csv.substr(0, csv.find('\n')).find(col), std::string::npos) << col;
+  // Only the two result files: no temporary left behind.
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(out)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2u);
+  fs::remove_all(out);
+}
+
+TEST(Cli, Rotation180ReportsNonConvergenceWithExitStatusOne) {
+  const fs::path out = scratch("rot180");
+  const Output o = runCli("run " + scenario("ibvs_rot180.yaml") + " --out " + out.string());
+  EXPECT_EQ(o.status, 1) << o.text;
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_FALSE(summary["converged"].get<bool>());
+  fs::remove_all(out);
+}
+
+TEST(Cli, BadScenarioExitsWithTwoAndWritesNothing) {
+  const fs::path dir = scratch("bad");
+  fs::create_directories(dir);
+  const fs::path bad = dir / "bad.yaml";
+  std::string text = slurp(scenario("ibvs_4pts.yaml"));
+  text.replace(text.find("dt_s: 0.01"), 10, "dt_s: -1");
+  std::ofstream(bad) << text;
+  const fs::path out = dir / "out";
+  const Output o = runCli("run " + bad.string() + " --out " + out.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.text.find(bad.string() + ":"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("simulation.dt_s: must be > 0"), std::string::npos) << o.text;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, ExistingResultsAreNotOverwrittenWithoutFlag) {
+  const fs::path out = scratch("existing");
+  fs::create_directories(out);
+  std::ofstream(out / "summary.json") << "{\"keep\": true}\n";
+  const Output o = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.text.find("--overwrite"), std::string::npos) << o.text;
+  EXPECT_EQ(slurp(out / "summary.json"), "{\"keep\": true}\n");
+  EXPECT_EQ(runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string() + " --overwrite").status, 0);
+  fs::remove_all(out);
+}
+
+TEST(Cli, OutputPathThatIsAFileIsBadInput) {
+  const fs::path f = scratch("afile");
+  std::ofstream(f) << "x";
+  const Output o = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + f.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.text.find("is not a folder"), std::string::npos) << o.text;
+  fs::remove(f);
+}

@@ -1,0 +1,90 @@
+// A control step allocates nothing: every workspace is preallocated at setup. The guard counts
+// every call into the malloc family (operator new and Eigen's allocator included).
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "vservo/control/ibvs.hpp"
+#include "vservo/features/point.hpp"
+#include "vservo/geometry/se3.hpp"
+
+using namespace vservo;
+using vservo::testing::AllocationGuard;
+
+class NoAllocation : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!vservo::testing::allocationCountingAvailable())
+      GTEST_SKIP() << "malloc hooks unavailable under AddressSanitizer";
+  }
+};
+
+TEST_F(NoAllocation, GuardDetectsOperatorNewAndEigenAllocations) {
+  AllocationGuard g;
+  std::vector<int>* volatile v = new std::vector<int>(100);
+  EXPECT_EQ(g.count(), 2u);  // the vector object and its buffer
+  delete v;
+  AllocationGuard h;
+  Eigen::MatrixXd m(10, 10);  // Eigen's dynamic storage goes through malloc
+  m.setZero();
+  EXPECT_EQ(h.count(), 1u);
+}
+
+namespace {
+void checkPointIbvsStepDoesNotAllocate(InverseSettings inverse, InteractionAt at, int n) {
+  PointIbvsSettings s;
+  s.lambda = 0.7;
+  s.interaction = at;
+  s.inverse = inverse;
+  PointIbvs ibvs(s, n);
+  Eigen::Matrix2Xd star(2, n), xy(2, n);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * 3.14159 * i / n;
+    star.col(i) << 0.1 * std::cos(a), 0.1 * std::sin(a);
+    xy.col(i) << 0.13 * std::cos(a + 0.2) + 0.01, 0.12 * std::sin(a + 0.2) - 0.02;
+  }
+  const Eigen::VectorXd Z = Eigen::VectorXd::Constant(n, 0.8);
+  ibvs.setDesired(star, Z);
+  Twist v;
+  ASSERT_EQ(ibvs.computeControlLaw(xy, Z, v), StepStatus::Ok);  // warm-up
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    for (int k = 0; k < 10; ++k) {
+      ibvs.computeControlLaw(xy, Z, v);
+      xy *= 0.99;
+    }
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u) << "n = " << n;
+}
+}  // namespace
+
+TEST_F(NoAllocation, PointIbvsControlStepSvd) {
+  for (int n : {4, 8, 32})
+    for (InteractionAt at : {InteractionAt::Current, InteractionAt::Desired, InteractionAt::Mean})
+      checkPointIbvsStepDoesNotAllocate({}, at, n);
+}
+
+TEST_F(NoAllocation, PointIbvsControlStepDampedLeastSquares) {
+  InverseSettings inv;
+  inv.method = InverseMethod::DampedLeastSquares;
+  inv.damping = 0.01;
+  checkPointIbvsStepDoesNotAllocate(inv, InteractionAt::Current, 4);
+}
+
+TEST_F(NoAllocation, PointIbvsControlStepNormalEquations) {
+  InverseSettings inv;
+  inv.method = InverseMethod::NormalEquations;
+  checkPointIbvsStepDoesNotAllocate(inv, InteractionAt::Current, 4);
+}
+
+TEST_F(NoAllocation, TwistIntegrationAndProjection) {
+  Pose wMc = Pose::Identity();
+  Twist v;
+  v << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6;
+  AllocationGuard g;
+  for (int k = 0; k < 100; ++k) wMc = integrateBodyTwist(wMc, v, 0.001);
+  EXPECT_EQ(g.count(), 0u);
+}
