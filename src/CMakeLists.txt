@@ -18,6 +18,11 @@ add_library(vservo SHARED
   io/scenario.cpp
 )
 add_library(vservo::vservo ALIAS vservo)
+# Serial arms and the eye-in-hand arm simulation (trajectory-planned IBVS, Keshmiri & Xie).
+target_sources(vservo PRIVATE
+  robots/serial_arm.cpp
+  robots/denso_vs6556g.cpp
+)
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)
 target_compile_features(vservo PUBLIC cxx_std_20)

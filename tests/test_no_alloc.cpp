@@ -8,6 +8,7 @@
 #include "vservo/control/ibvs.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/robots/denso_vs6556g.hpp"
 
 using namespace vservo;
 using vservo::testing::AllocationGuard;
@@ -87,4 +88,26 @@ TEST_F(NoAllocation, TwistIntegrationAndProjection) {
   AllocationGuard g;
   for (int k = 0; k < 100; ++k) wMc = integrateBodyTwist(wMc, v, 0.001);
   EXPECT_EQ(g.count(), 0u);
+}
+
+TEST_F(NoAllocation, SerialArmFkJacobianAndIk) {
+  const SerialArm arm = densoVs6556g();
+  const JointVector q = jointsFromDegrees({10, 20, 30, 40, 50, 60});
+  JointVector qd = JointVector::Constant(6, 0.3), q_out(6);
+  ArmJacobian J, Jd;
+  IkBranch branch;
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    const Pose M = arm.fk(q);
+    arm.jacobian(q, J);
+    arm.jacobianFlange(q, J);
+    arm.jacobianDerivative(q, qd, Jd);
+    arm.jacobianFlangeDerivative(q, qd, Jd);
+    const IkSolutions all = arm.ikAll(M, q, IkLimits::Ignore);
+    EXPECT_EQ(all.count, 8);
+    EXPECT_EQ(arm.ikNearest(M, q, q_out, IkLimits::Enforce, &branch), ArmIkStatus::Ok);
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u);
 }

@@ -1,0 +1,361 @@
+#include "vservo/robots/serial_arm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "vservo/core/error.hpp"
+
+namespace vservo {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+/// (i-1)M(i) = Rz(theta) Tz(d) Tx(a) Rx(alpha).
+Pose dhTransform(double theta, double d, double a, double alpha) {
+  const double ct = std::cos(theta), st = std::sin(theta);
+  const double ca = std::cos(alpha), sa = std::sin(alpha);
+  Pose M;
+  M.matrix() << ct, -st * ca, st * sa, a * ct,  //
+      st, ct * ca, -ct * sa, a * st,            //
+      0.0, sa, ca, d,                           //
+      0.0, 0.0, 0.0, 1.0;
+  return M;
+}
+
+/// Link frames T[0] = identity ... T[n] = bMe.
+void linkFrames(const SerialArmParameters& p, const JointVector& q,
+                std::array<Pose, kMaxArmJoints + 1>& T) {
+  T[0] = Pose::Identity();
+  for (std::size_t i = 0; i < p.joints.size(); ++i) {
+    const DhJoint& j = p.joints[i];
+    T[i + 1] = T[i] * dhTransform(q(static_cast<Eigen::Index>(i)) + j.theta_offset, j.d, j.a, j.alpha);
+  }
+}
+
+/// theta + 2 pi k nearest to ref; with `enforce`, only among the values inside [lo, hi]
+/// (within 1e-12 rad, then clamped). False when no such value exists.
+bool chooseAngle(double theta, double ref, double lo, double hi, bool enforce, double& out) {
+  if (!enforce) {
+    out = theta + kTwoPi * std::round((ref - theta) / kTwoPi);
+    return true;
+  }
+  constexpr double tol = 1e-12;
+  const double k_lo = std::ceil((lo - tol - theta) / kTwoPi);
+  const double k_hi = std::floor((hi + tol - theta) / kTwoPi);
+  bool found = false;
+  double best = std::numeric_limits<double>::infinity();
+  for (double k = k_lo; k <= k_hi; k += 1.0) {
+    const double c = std::clamp(theta + kTwoPi * k, lo, hi);
+    const double dist = std::abs(c - ref);
+    if (dist < best) {
+      best = dist;
+      out = c;
+      found = true;
+    }
+  }
+  return found;
+}
+
+std::string jointField(std::size_t i, const char* field) {
+  return "joint " + std::to_string(i + 1) + " " + field;
+}
+
+bool isUnit(double s) { return std::abs(std::abs(s) - 1.0) < 1e-9; }
+}  // namespace
+
+JointVector jointsFromDegrees(std::initializer_list<double> deg) {
+  JointVector q(static_cast<Eigen::Index>(deg.size()));
+  Eigen::Index i = 0;
+  for (double d : deg) q(i++) = d * kPi / 180.0;
+  return q;
+}
+
+SerialArm::SerialArm(SerialArmParameters parameters) : p_(std::move(parameters)) {
+  const std::size_t n = p_.joints.size();
+  if (n < 1 || n > static_cast<std::size_t>(kMaxArmJoints))
+    throw InvalidArgument("SerialArm '" + p_.name + "': joints: expected 1 to " +
+                          std::to_string(kMaxArmJoints) + " joints, got " + std::to_string(n));
+  n_ = static_cast<int>(n);
+  q_min_.resize(n_);
+  q_max_.resize(n_);
+  qdot_max_.resize(n_);
+  for (std::size_t i = 0; i < n; ++i) {
+    const DhJoint& j = p_.joints[i];
+    const std::pair<const char*, double> fields[] = {{"theta_offset", j.theta_offset}, {"d", j.d},
+                                                     {"a", j.a}, {"alpha", j.alpha},
+                                                     {"q_min", j.q_min}, {"q_max", j.q_max},
+                                                     {"qdot_max", j.qdot_max}};
+    for (const auto& [name, v] : fields)
+      if (!std::isfinite(v))
+        throw InvalidArgument("SerialArm '" + p_.name + "': " + jointField(i, name) + ": must be finite");
+    if (!(j.q_min < j.q_max))
+      throw InvalidArgument("SerialArm '" + p_.name + "': " + jointField(i, "q_min") +
+                            ": must be below q_max");
+    if (!(j.qdot_max > 0.0))
+      throw InvalidArgument("SerialArm '" + p_.name + "': " + jointField(i, "qdot_max") + ": must be > 0");
+    q_min_(static_cast<Eigen::Index>(i)) = j.q_min;
+    q_max_(static_cast<Eigen::Index>(i)) = j.q_max;
+    qdot_max_(static_cast<Eigen::Index>(i)) = j.qdot_max;
+  }
+
+  // Closed-form IK applicability.
+  const auto& J = p_.joints;
+  if (n != 6) ik_reason_ = "closed-form IK needs 6 joints";
+  else if (std::abs(J[3].a) > 1e-12 || std::abs(J[4].a) > 1e-12 || std::abs(J[4].d) > 1e-12)
+    ik_reason_ = "closed-form IK needs a spherical wrist (a_4 = a_5 = d_5 = 0)";
+  else if (!isUnit(std::sin(J[0].alpha)) || !isUnit(std::sin(J[2].alpha)) ||
+           !isUnit(std::sin(J[3].alpha)) || !isUnit(std::sin(J[4].alpha)))
+    ik_reason_ = "closed-form IK needs alpha_1, alpha_3, alpha_4, alpha_5 = +-pi/2";
+  else if (std::abs(std::sin(J[1].alpha)) > 1e-9 || std::cos(J[1].alpha) < 0.0)
+    ik_reason_ = "closed-form IK needs alpha_2 = 0 (parallel shoulder and elbow axes)";
+  else if (!(J[1].a > 0.0))
+    ik_reason_ = "closed-form IK needs a_2 > 0";
+  else if (std::hypot(J[2].a, J[3].d) < 1e-9)
+    ik_reason_ = "closed-form IK needs a_3 and d_4 not both 0";
+
+  if (ikSupported()) {
+    // Farthest wrist centre over (q2, q3): 1 deg scan, then a shrinking pattern search.
+    auto dist = [&](double q2, double q3) {
+      JointVector q = JointVector::Zero(n_);
+      q(1) = q2;
+      q(2) = q3;
+      return linkPose(q, 4).translation().norm();
+    };
+    const double step0 = kPi / 180.0;
+    double b2 = q_min_(1), b3 = q_min_(2), best = -1.0;
+    for (double q2 = q_min_(1); q2 <= q_max_(1); q2 += step0)
+      for (double q3 = q_min_(2); q3 <= q_max_(2); q3 += step0)
+        if (const double d = dist(q2, q3); d > best) best = d, b2 = q2, b3 = q3;
+    for (double h = step0; h > 1e-10; h *= 0.5) {
+      bool improved = true;
+      while (improved) {
+        improved = false;
+        for (const auto& [d2, d3] : {std::pair{h, 0.0}, {-h, 0.0}, {0.0, h}, {0.0, -h}}) {
+          const double c2 = std::clamp(b2 + d2, q_min_(1), q_max_(1));
+          const double c3 = std::clamp(b3 + d3, q_min_(2), q_max_(2));
+          if (const double d = dist(c2, c3); d > best + 1e-15) best = d, b2 = c2, b3 = c3, improved = true;
+        }
+      }
+    }
+    wrist_reach_ = best;
+  }
+}
+
+Vector3d SerialArm::wristCentreInFlange() const {
+  if (!ikSupported()) return Vector3d::Zero();
+  const DhJoint& j6 = p_.joints[5];
+  return {-j6.a, -j6.d * std::sin(j6.alpha), -j6.d * std::cos(j6.alpha)};
+}
+
+bool SerialArm::withinLimits(const JointVector& q, double tol) const {
+  if (q.size() != n_) return false;
+  for (int i = 0; i < n_; ++i)
+    if (!(q(i) >= q_min_(i) - tol && q(i) <= q_max_(i) + tol)) return false;
+  return true;
+}
+
+JointVector SerialArm::limitMargins(const JointVector& q) const {
+  JointVector m(n_);
+  for (int i = 0; i < n_; ++i) m(i) = std::min(q(i) - q_min_(i), q_max_(i) - q(i));
+  return m;
+}
+
+Pose SerialArm::fk(const JointVector& q) const { return linkPose(q, n_); }
+
+Pose SerialArm::linkPose(const JointVector& q, int k) const {
+  Pose T = Pose::Identity();
+  for (int i = 0; i < k && i < n_; ++i) {
+    const DhJoint& j = p_.joints[static_cast<std::size_t>(i)];
+    T = T * dhTransform(q(i) + j.theta_offset, j.d, j.a, j.alpha);
+  }
+  return T;
+}
+
+void SerialArm::jacobian(const JointVector& q, ArmJacobian& bJ) const {
+  std::array<Pose, kMaxArmJoints + 1> T;
+  linkFrames(p_, q, T);
+  bJ.resize(6, n_);
+  const Vector3d pe = T[static_cast<std::size_t>(n_)].translation();
+  for (int i = 0; i < n_; ++i) {
+    const Vector3d z = T[static_cast<std::size_t>(i)].linear().col(2);
+    const Vector3d o = T[static_cast<std::size_t>(i)].translation();
+    bJ.block<3, 1>(0, i) = z.cross(pe - o);
+    bJ.block<3, 1>(3, i) = z;
+  }
+}
+
+void SerialArm::jacobianFlange(const JointVector& q, ArmJacobian& eJe) const {
+  jacobian(q, eJe);
+  const Matrix3d Rt = fk(q).linear().transpose();
+  for (int i = 0; i < n_; ++i) {
+    eJe.block<3, 1>(0, i) = Rt * eJe.block<3, 1>(0, i);
+    eJe.block<3, 1>(3, i) = Rt * eJe.block<3, 1>(3, i);
+  }
+}
+
+void SerialArm::jacobianDerivative(const JointVector& q, const JointVector& q_dot,
+                                   ArmJacobian& bJ_dot) const {
+  std::array<Pose, kMaxArmJoints + 1> T;
+  linkFrames(p_, q, T);
+  bJ_dot.resize(6, n_);
+  const Vector3d pe = T[static_cast<std::size_t>(n_)].translation();
+  // Flange origin velocity.
+  Vector3d pe_dot = Vector3d::Zero();
+  for (int j = 0; j < n_; ++j) {
+    const Vector3d z = T[static_cast<std::size_t>(j)].linear().col(2);
+    pe_dot += q_dot(j) * z.cross(pe - T[static_cast<std::size_t>(j)].translation());
+  }
+  // omega: angular velocity of link i (frame i); o_dot: velocity of origin o_i.
+  Vector3d omega = Vector3d::Zero(), o_dot = Vector3d::Zero();
+  for (int i = 0; i < n_; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    const Vector3d z = T[si].linear().col(2);
+    const Vector3d o = T[si].translation();
+    const Vector3d z_dot = omega.cross(z);
+    bJ_dot.block<3, 1>(0, i) = z_dot.cross(pe - o) + z.cross(pe_dot - o_dot);
+    bJ_dot.block<3, 1>(3, i) = z_dot;
+    omega += q_dot(i) * z;  // link i + 1
+    o_dot += omega.cross(T[si + 1].translation() - o);
+  }
+}
+
+void SerialArm::jacobianFlangeDerivative(const JointVector& q, const JointVector& q_dot,
+                                         ArmJacobian& eJe_dot) const {
+  ArmJacobian bJ;
+  jacobian(q, bJ);
+  jacobianDerivative(q, q_dot, eJe_dot);
+  const Matrix3d Rt = fk(q).linear().transpose();
+  const Vector3d w = bJ.bottomRows<3>() * q_dot;
+  for (int i = 0; i < n_; ++i) {
+    const Vector3d dv = eJe_dot.block<3, 1>(0, i) - w.cross(Vector3d(bJ.block<3, 1>(0, i)));
+    const Vector3d dw = eJe_dot.block<3, 1>(3, i) - w.cross(Vector3d(bJ.block<3, 1>(3, i)));
+    eJe_dot.block<3, 1>(0, i) = Rt * dv;
+    eJe_dot.block<3, 1>(3, i) = Rt * dw;
+  }
+}
+
+IkSolutions SerialArm::ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits limits) const {
+  IkSolutions out;
+  out.count = 0;
+  if (!ikSupported()) {
+    out.status = ArmIkStatus::NotSupported;
+    return out;
+  }
+  if (q_ref.size() != n_ || !q_ref.allFinite() || !bMe.matrix().allFinite()) {
+    out.status = ArmIkStatus::InvalidInput;
+    return out;
+  }
+  const auto& J = p_.joints;
+  const bool enforce = limits == IkLimits::Enforce;
+  const Matrix3d R06 = bMe.linear();
+  const Vector3d pw = bMe.translation() + R06 * wristCentreInFlange();
+
+  // Shoulder: z_1 . (p_w - o_1) = d_2 + d_3  <=>  -sin(t1) x + cos(t1) y = k.
+  const double s1 = std::sin(J[0].alpha) > 0.0 ? 1.0 : -1.0;
+  const double k = -s1 * (J[1].d + J[2].d);
+  const double r = std::hypot(pw.x(), pw.y());
+  const double gamma = std::atan2(pw.y(), pw.x());
+  double th1[2];
+  int n_shoulder = 2;
+  bool reached = false;
+  if (r < 1e-12 && std::abs(k) < 1e-12) {
+    th1[0] = th1[1] = q_ref(0) + J[0].theta_offset;  // on the z_0 axis: keep the reference
+  } else if (r < std::abs(k) * (1.0 - 1e-12)) {
+    n_shoulder = 0;
+  } else {
+    const double a = std::asin(std::clamp(k / r, -1.0, 1.0));
+    th1[0] = gamma - a;
+    th1[1] = gamma - kPi + a;
+  }
+
+  // Elbow: planar two-link arm (a_2, L3) in the x_1 y_1 plane.
+  const double a2 = J[1].a;
+  const double e = -std::sin(J[2].alpha) * J[3].d;
+  const double L3 = std::hypot(J[2].a, e);
+  const double phi = std::atan2(e, J[2].a);
+  // Wrist: W = R36 Rx(alpha_6)^T C^T = Rz(t4) Ry(-s4 t5) Rz(sigma t6).
+  const double s4 = std::sin(J[3].alpha) > 0.0 ? 1.0 : -1.0;
+  const bool c_identity = std::cos(J[3].alpha + J[4].alpha) > 0.0;
+  const double sigma = c_identity ? 1.0 : -1.0;
+  const Matrix3d Rx6t = Eigen::AngleAxisd(-J[5].alpha, Vector3d::UnitX()).toRotationMatrix();
+  const Matrix3d Ct = c_identity ? Matrix3d::Identity()
+                                 : Eigen::AngleAxisd(-(J[3].alpha + J[4].alpha), Vector3d::UnitX())
+                                       .toRotationMatrix();
+
+  for (int sh = 0; sh < n_shoulder; ++sh) {
+    const double t1 = th1[sh];
+    const Pose A1 = dhTransform(t1, J[0].d, J[0].a, J[0].alpha);
+    const Vector3d p1 = A1.inverse() * pw;
+    const double X = p1.x(), Y = p1.y();
+    double c = (X * X + Y * Y - a2 * a2 - L3 * L3) / (2.0 * a2 * L3);
+    if (c > 1.0 + 1e-10 || c < -1.0 - 1e-10) continue;
+    reached = true;
+    c = std::clamp(c, -1.0, 1.0);
+    for (int el = 0; el < 2; ++el) {
+      const double beta = (el == 0 ? 1.0 : -1.0) * std::acos(c);
+      const double t2 = std::atan2(Y, X) - std::atan2(L3 * std::sin(beta), a2 + L3 * std::cos(beta));
+      const double t3 = beta - phi;
+      const Pose T3 = A1 * dhTransform(t2, J[1].d, J[1].a, J[1].alpha) *
+                      dhTransform(t3, J[2].d, J[2].a, J[2].alpha);
+      const Matrix3d W = T3.linear().transpose() * R06 * Rx6t * Ct;
+      const double sv = std::hypot(W(0, 2), W(1, 2));
+      const double cv = W(2, 2);
+      for (int wr = 0; wr < 2; ++wr) {
+        double f, v, p;  // ZYZ angles of W
+        if (sv < 1e-10) {
+          f = q_ref(3) + J[3].theta_offset;
+          if (cv > 0.0) {
+            v = 0.0;
+            p = std::atan2(W(1, 0), W(0, 0)) - f;
+          } else {
+            v = kPi;
+            p = f - std::atan2(-W(1, 0), W(1, 1));
+          }
+        } else {
+          v = std::atan2(sv, cv);
+          f = std::atan2(W(1, 2), W(0, 2));
+          p = std::atan2(W(2, 1), -W(2, 0));
+          if (wr == 1) v = -v, f += kPi, p += kPi;
+        }
+        const double theta[6] = {t1, t2, t3, f, -s4 * v, sigma * p};
+        IkSolution sol;
+        sol.q.resize(6);
+        bool ok = true;
+        for (int i = 0; i < 6 && ok; ++i)
+          ok = chooseAngle(theta[i] - J[static_cast<std::size_t>(i)].theta_offset, q_ref(i),
+                           q_min_(i), q_max_(i), enforce, sol.q(i));
+        if (!ok) continue;
+        sol.branch.shoulder = sh == 0 ? 1 : -1;
+        sol.branch.elbow = el == 0 ? 1 : -1;
+        sol.branch.wrist = std::sin(theta[4]) >= 0.0 ? 1 : -1;
+        if (sv < 1e-10) sol.branch.wrist = wr == 0 ? 1 : -1;
+        sol.within_limits = withinLimits(sol.q);
+        out.solution[static_cast<std::size_t>(out.count++)] = sol;
+      }
+    }
+  }
+  out.status = out.count > 0 ? ArmIkStatus::Ok
+               : reached     ? ArmIkStatus::OutsideJointLimits
+                             : ArmIkStatus::OutOfReach;
+  return out;
+}
+
+ArmIkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
+                                 IkLimits limits, IkBranch* branch) const {
+  const IkSolutions all = ikAll(bMe, q_ref, limits);
+  if (all.status != ArmIkStatus::Ok) return all.status;
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < all.count; ++i) {
+    const double d = (all.solution[static_cast<std::size_t>(i)].q - q_ref).squaredNorm();
+    if (d < best_d) best_d = d, best = i;
+  }
+  q = all.solution[static_cast<std::size_t>(best)].q;
+  if (branch) *branch = all.solution[static_cast<std::size_t>(best)].branch;
+  return ArmIkStatus::Ok;
+}
+
+}  // namespace vservo
