@@ -12,7 +12,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& file) {
   const yaml::Field root = yaml::parseDocument(&file, yaml_text);
   Scenario sc;
   sc.file = file;
-  sc.kind = root.at("kind").oneOf({"ibvs"});
+  // Every scenario kind: its name in the file and its parser (io/scenario_parsers.hpp).
+  sc.kind = root.at("kind").oneOf({"ibvs", "i4r"});
   if (const auto n = root.find("name")) {
     sc.name = n->text();
     if (sc.name.empty()) n->fail("must not be empty");
@@ -21,6 +22,8 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& file) {
   }
   if (const auto d = root.find("description")) d->text();
   if (sc.kind == "ibvs") sc.task = yaml::parsePointIbvsScenario(root, sc.name);
+  if (sc.kind == "i4r") sc.task = yaml::parseI4rScenario(root, sc.name);
+  // (one line per kind above)
   return sc;
 }
 
@@ -37,8 +40,22 @@ Scenario loadScenario(const std::filesystem::path& file) {
   return parseScenario(ss.str(), file.string());
 }
 
+namespace {
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+}  // namespace
+
 RunResult runScenario(const Scenario& scenario, const RunControl& control) {
-  return std::visit([&](const auto& task) { return runPointIbvs(task, control); }, scenario.task);
+  return std::visit(Overloaded{
+                        [&](const PointIbvsTask& t) { return runPointIbvs(t, control); },
+                        [&](const I4rTask& t) { return runI4r(t, control); },
+                        // (one line per kind)
+                    },
+                    scenario.task);
 }
 
 }  // namespace vservo

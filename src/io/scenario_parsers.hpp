@@ -7,5 +7,6 @@
 namespace vservo::yaml {
 
 PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name);
+I4rTask parseI4rScenario(const Field& root, const std::string& name);
 
 }  // namespace vservo::yaml

@@ -8,6 +8,7 @@
 #include <string>
 #include <variant>
 
+#include "vservo/simulation/i4r_sim.hpp"
 #include "vservo/simulation/point_ibvs_sim.hpp"
 
 namespace vservo {
@@ -16,7 +17,7 @@ struct Scenario {
   std::string file;  ///< path as given
   std::string name;  ///< 'name' field, or the file stem
   std::string kind;  ///< 'kind' field: "ibvs", ...
-  std::variant<PointIbvsTask> task;
+  std::variant<PointIbvsTask, I4rTask> task;
 };
 
 /// Loads and validates a scenario file. Throws ScenarioError.
