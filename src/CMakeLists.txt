@@ -9,6 +9,11 @@ add_library(vservo SHARED
   control/saturation.cpp
   control/stop_rule.cpp
   control/ibvs.cpp
+  control/leg_edge_ibvs.cpp
+  features/cylinder_edge.cpp
+  robots/i4r.cpp
+  simulation/i4r_sim.cpp
+  io/scenario_i4r.cpp
   simulation/point_ibvs_sim.cpp
   io/trajectory_log.cpp
   io/atomic_file.cpp

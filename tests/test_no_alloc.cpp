@@ -6,6 +6,8 @@
 
 #include "alloc_counter.hpp"
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/leg_edge_ibvs.hpp"
+#include "vservo/simulation/i4r_sim.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
@@ -110,4 +112,45 @@ TEST_F(NoAllocation, SerialArmFkJacobianAndIk) {
     allocations = g.count();
   }
   EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, LegEdgeIbvsControlStepBothFramesAndRodCounts) {
+  const I4rModel m = I4rModel::notesGeometry();
+  Pose cMb = Pose::Identity();
+  cMb.linear() = Vector3d(1, -1, -1).asDiagonal();
+  const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  auto measureAt = [&](const I4rPose& p) {
+    JointVector4 q;
+    inverseKinematics(m, p, q);
+    LegEdgeMeasurement meas;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 2; ++j) {
+        const RodImage img = imageRod(m, cam, cMb, i, j, q(i), p);
+        for (int e = 0; e < 2; ++e) {
+          meas.pixel_lines[LegEdgeMeasurement::index(i, j, e)] = img.p[e];
+          meas.valid[LegEdgeMeasurement::index(i, j, e)] = true;
+        }
+      }
+    return meas;
+  };
+  const LegEdgeMeasurement goal = measureAt({Vector3d(0.15, 0.05, -1.0), 0.35});
+  const LegEdgeMeasurement now = measureAt({Vector3d(0.0, 0.0, -0.95), 0.0});
+  for (EdgeErrorFrame frame : {EdgeErrorFrame::Camera, EdgeErrorFrame::Pixel})
+    for (RodsUsed rods : {RodsUsed::One, RodsUsed::Both}) {
+      LegEdgeSettings s;
+      s.error_frame = frame;
+      s.rods = rods;
+      LegEdgeIbvs ctl({m, cam, cMb}, s);
+      ctl.setDesired(goal);
+      Vector4d V;
+      JointVector4 qd;
+      ASSERT_EQ(ctl.computeControl(now, V, qd), StepStatus::Ok);
+      std::size_t allocations;
+      {
+        AllocationGuard g;
+        for (int k = 0; k < 10; ++k) ctl.computeControl(now, V, qd);
+        allocations = g.count();
+      }
+      EXPECT_EQ(allocations, 0u);
+    }
 }
