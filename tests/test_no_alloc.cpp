@@ -10,6 +10,7 @@
 #include "vservo/simulation/i4r_sim.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/robots/arm_constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 
 using namespace vservo;
@@ -153,4 +154,24 @@ TEST_F(NoAllocation, LegEdgeIbvsControlStepBothFramesAndRodCounts) {
       }
       EXPECT_EQ(allocations, 0u);
     }
+}
+
+TEST_F(NoAllocation, ArmTrajectoryConstraintsEvaluate) {
+  const SerialArm arm = densoVs6556g();
+  const JointVector q0 = jointsFromDegrees({10, 20, 30, 40, 50, 60});
+  ArmJointLimitConstraint joints(arm, Pose::Identity(), q0);
+  WorkspaceConstraint workspace(defaultWorkspace(arm, Pose::Identity()));
+  Eigen::VectorXd g6(6), g3(3);
+  const Pose bMc = arm.fk(q0);
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    joints.reset();
+    for (int k = 0; k < 10; ++k) {
+      EXPECT_TRUE(joints.evaluate(bMc, g6));
+      EXPECT_TRUE(workspace.evaluate(bMc, g3));
+    }
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u);
 }

@@ -1,0 +1,106 @@
+// vservo/robots/arm_constraints.hpp - the arm's constraints on a planned camera trajectory
+// (Keshmiri & Xie Section IV): joint limits through the inverse kinematics (eqs 19-20) and the
+// workspace as a part of a sphere in polar coordinates (eq 18).
+//
+// Frames: base frame b of the arm, flange frame e, camera frame c rigidly mounted on the flange
+// (hand-eye transform eMc). A trajectory sample is a camera pose bMc; the flange pose is
+// bMe = bMc eMc^-1.
+// Units: metres and radians.
+//
+// Joint limits (ArmJointLimitConstraint): values g = q, the six joint angles of the IK solution
+// that continues the motion: after reset() the first sample is solved nearest to the start
+// configuration q_start, each later sample nearest to the previous sample's solution (branch
+// following, angles unwrapped across 2 pi; SerialArm::ikNearest with IkLimits::Ignore). The
+// bounds are [q_min + margin, q_max - margin]; a continuation that leaves the joint range is
+// reported as a value beyond its bound (a smooth measure of the violation for the planner). A
+// pose out of reach makes evaluate() return false.
+//
+// Workspace (WorkspaceConstraint), eq 18 around a centre point p0 in b (default the base origin):
+//   p_c - p0 = R (cos(theta) cos(alpha), cos(theta) sin(alpha), sin(theta)),
+//   R in [0, R_max], theta (elevation above the base x-y plane) in [theta_min, theta_max],
+//   alpha (azimuth about z_b from x_b, atan2, in (-pi, pi]) in [alpha_min, alpha_max].
+// Values g = (R, theta, alpha) of the camera position p_c.
+#pragma once
+
+#include <string>
+
+#include "vservo/planning/constraints.hpp"
+#include "vservo/robots/serial_arm.hpp"
+
+namespace vservo {
+
+/// Bounds of eq 18. Immutable description; validate() once.
+struct WorkspaceBounds {
+  Vector3d centre = Vector3d::Zero();  ///< p0 in the base frame, m
+  double radius_max = 1.0;             ///< R_max, m (> 0)
+  double elevation_min = 0.0;          ///< theta_min, rad, >= -pi/2
+  double elevation_max = 1.5707963267948966;   ///< theta_max, rad, <= pi/2
+  double azimuth_min = -3.141592653589793;     ///< alpha_min, rad, >= -pi
+  double azimuth_max = 3.141592653589793;      ///< alpha_max, rad, <= pi
+  /// Empty when valid, otherwise "field: reason".
+  std::string validate() const;
+};
+
+/// Defaults from the arm's reach: centre at the base origin, R_max = the farthest the camera
+/// origin can be from it (SerialArm::wristCentreReach() + |etc - wrist centre|), elevation
+/// [0, 90] deg (the half sphere above the mounting plane drawn in the paper's figures), azimuth
+/// [-180, 180] deg. Throws InvalidArgument if the arm has no closed-form IK (no wrist centre).
+WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc);
+
+/// (R, theta, alpha) of point p about centre (eq 18). At R = 0 the angles are 0.
+Vector3d polarCoordinates(const Vector3d& p, const Vector3d& centre);
+
+/// Signed distance of p to the nearest bound, in the units of each bound (the minimum of
+/// R_max - R, theta - theta_min, theta_max - theta, alpha - alpha_min, alpha_max - alpha);
+/// negative outside.
+double workspaceMargin(const WorkspaceBounds& w, const Vector3d& p);
+
+class WorkspaceConstraint final : public TrajectoryConstraint {
+ public:
+  /// Throws InvalidArgument if the bounds do not validate.
+  explicit WorkspaceConstraint(const WorkspaceBounds& bounds);
+  int size() const override { return 3; }
+  std::string name(int i) const override;  ///< "workspace_radius", "workspace_elevation", "workspace_azimuth"
+  void bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const override;
+  bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override;
+  const WorkspaceBounds& workspace() const { return w_; }
+
+ private:
+  WorkspaceBounds w_;
+};
+
+class ArmJointLimitConstraint final : public TrajectoryConstraint {
+ public:
+  /// arm: must have a closed-form IK. q_start: the configuration at the start of every
+  /// trajectory (size dof(), finite). margin_rad >= 0 shrinks every joint range on both sides.
+  /// Throws InvalidArgument otherwise.
+  ArmJointLimitConstraint(SerialArm arm, const Pose& eMc, const JointVector& q_start,
+                          double margin_rad = 0.0);
+
+  int size() const override { return arm_.dof(); }
+  std::string name(int i) const override;  ///< "q1" ... "q6"
+  void bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const override;
+  void reset() override;
+  bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override;
+
+  /// A new start configuration for the trajectories evaluated after the next reset().
+  void setStart(const JointVector& q_start);
+  const JointVector& start() const { return q_start_; }
+  /// The configuration solved at the last successful evaluate() (q_start after reset()).
+  const JointVector& last() const { return q_prev_; }
+  /// Status of the last evaluate() (Ok, OutOfReach or InvalidInput).
+  ArmIkStatus lastStatus() const { return last_status_; }
+  const SerialArm& arm() const { return arm_; }
+  const Pose& eMc() const { return eMc_; }
+
+ private:
+  SerialArm arm_;
+  Pose eMc_;
+  Pose cMe_;
+  JointVector q_start_;
+  JointVector q_prev_;
+  double margin_;
+  ArmIkStatus last_status_ = ArmIkStatus::Ok;
+};
+
+}  // namespace vservo

@@ -1,0 +1,127 @@
+#include "vservo/robots/arm_constraints.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "vservo/core/error.hpp"
+
+namespace vservo {
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double kAngleTol = 1e-12;
+}  // namespace
+
+std::string WorkspaceBounds::validate() const {
+  if (!centre.allFinite()) return "centre: must be finite";
+  if (!std::isfinite(radius_max) || radius_max <= 0.0) return "radius_max: must be a finite number > 0 (m)";
+  if (!std::isfinite(elevation_min) || elevation_min < -kPi / 2 - kAngleTol)
+    return "elevation_min: must be >= -90 deg";
+  if (!std::isfinite(elevation_max) || elevation_max > kPi / 2 + kAngleTol)
+    return "elevation_max: must be <= 90 deg";
+  if (!(elevation_min < elevation_max)) return "elevation_min: must be below elevation_max";
+  if (!std::isfinite(azimuth_min) || azimuth_min < -kPi - kAngleTol) return "azimuth_min: must be >= -180 deg";
+  if (!std::isfinite(azimuth_max) || azimuth_max > kPi + kAngleTol) return "azimuth_max: must be <= 180 deg";
+  if (!(azimuth_min < azimuth_max)) return "azimuth_min: must be below azimuth_max";
+  return {};
+}
+
+WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc) {
+  if (!arm.ikSupported())
+    throw InvalidArgument("defaultWorkspace: arm '" + arm.name() + "' has no wrist centre (" +
+                          arm.ikSupportReason() + ")");
+  WorkspaceBounds w;
+  w.radius_max = arm.wristCentreReach() + (eMc.translation() - arm.wristCentreInFlange()).norm();
+  return w;
+}
+
+Vector3d polarCoordinates(const Vector3d& p, const Vector3d& centre) {
+  const Vector3d d = p - centre;
+  const double R = d.norm();
+  if (R == 0.0) return Vector3d::Zero();
+  return {R, std::atan2(d.z(), std::hypot(d.x(), d.y())), std::atan2(d.y(), d.x())};
+}
+
+double workspaceMargin(const WorkspaceBounds& w, const Vector3d& p) {
+  const Vector3d g = polarCoordinates(p, w.centre);
+  return std::min({w.radius_max - g(0), g(1) - w.elevation_min, w.elevation_max - g(1),
+                   g(2) - w.azimuth_min, w.azimuth_max - g(2)});
+}
+
+// ------------------------------------------------------------------ workspace
+
+WorkspaceConstraint::WorkspaceConstraint(const WorkspaceBounds& bounds) : w_(bounds) {
+  if (const std::string why = w_.validate(); !why.empty())
+    throw InvalidArgument("WorkspaceBounds: " + why);
+}
+
+std::string WorkspaceConstraint::name(int i) const {
+  switch (i) {
+    case 0: return "workspace_radius";
+    case 1: return "workspace_elevation";
+    case 2: return "workspace_azimuth";
+  }
+  return "workspace_" + std::to_string(i);
+}
+
+void WorkspaceConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
+  lower << 0.0, w_.elevation_min, w_.azimuth_min;
+  upper << w_.radius_max, w_.elevation_max, w_.azimuth_max;
+}
+
+bool WorkspaceConstraint::evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) {
+  const Vector3d p = bMc.translation();
+  if (!p.allFinite()) return false;
+  g = polarCoordinates(p, w_.centre);
+  return true;
+}
+
+// ------------------------------------------------------------------ joint limits
+
+ArmJointLimitConstraint::ArmJointLimitConstraint(SerialArm arm, const Pose& eMc,
+                                                 const JointVector& q_start, double margin_rad)
+    : arm_(std::move(arm)), eMc_(eMc), cMe_(eMc.inverse()), margin_(margin_rad) {
+  if (!arm_.ikSupported())
+    throw InvalidArgument("ArmJointLimitConstraint: arm '" + arm_.name() + "': " + arm_.ikSupportReason());
+  if (!eMc.matrix().allFinite()) throw InvalidArgument("ArmJointLimitConstraint: eMc: must be finite");
+  if (!std::isfinite(margin_rad) || margin_rad < 0.0)
+    throw InvalidArgument("ArmJointLimitConstraint: margin_rad: must be a finite number >= 0");
+  for (int i = 0; i < arm_.dof(); ++i)
+    if (2.0 * margin_rad >= arm_.upperLimits()(i) - arm_.lowerLimits()(i))
+      throw InvalidArgument("ArmJointLimitConstraint: margin_rad: leaves no range for joint " +
+                            std::to_string(i + 1));
+  setStart(q_start);
+  reset();
+}
+
+void ArmJointLimitConstraint::setStart(const JointVector& q_start) {
+  if (q_start.size() != arm_.dof() || !q_start.allFinite())
+    throw InvalidArgument("ArmJointLimitConstraint: q_start: expected " + std::to_string(arm_.dof()) +
+                          " finite joint angles");
+  q_start_ = q_start;
+}
+
+std::string ArmJointLimitConstraint::name(int i) const { return "q" + std::to_string(i + 1); }
+
+void ArmJointLimitConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
+  lower = arm_.lowerLimits().array() + margin_;
+  upper = arm_.upperLimits().array() - margin_;
+}
+
+void ArmJointLimitConstraint::reset() {
+  q_prev_ = q_start_;
+  last_status_ = ArmIkStatus::Ok;
+}
+
+bool ArmJointLimitConstraint::evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) {
+  const Pose bMe = bMc * cMe_;
+  JointVector q;
+  last_status_ = arm_.ikNearest(bMe, q_prev_, q, IkLimits::Ignore);
+  if (last_status_ != ArmIkStatus::Ok) return false;
+  q_prev_ = q;
+  g = q;
+  return true;
+}
+
+}  // namespace vservo
