@@ -27,7 +27,13 @@ add_library(vservo::vservo ALIAS vservo)
 target_sources(vservo PRIVATE
   robots/serial_arm.cpp
   robots/denso_vs6556g.cpp
+)
+# Serial arms and the eye-in-hand arm simulation (trajectory-planned IBVS, Keshmiri & Xie).
+target_sources(vservo PRIVATE
+  robots/serial_arm.cpp
+  robots/denso_vs6556g.cpp
   robots/arm_constraints.cpp
+  simulation/arm_sim.cpp
 )
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)

@@ -12,6 +12,7 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/arm_constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
+#include "vservo/simulation/arm_sim.hpp"
 
 using namespace vservo;
 using vservo::testing::AllocationGuard;
@@ -170,6 +171,32 @@ TEST_F(NoAllocation, ArmTrajectoryConstraintsEvaluate) {
     for (int k = 0; k < 10; ++k) {
       EXPECT_TRUE(joints.evaluate(bMc, g6));
       EXPECT_TRUE(workspace.evaluate(bMc, g3));
+    }
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, EyeInHandArmStepsAndObservation) {
+  Pose eMc = Pose::Identity();
+  eMc.translation() << 0.0, 0.0, 0.05;
+  EyeInHandArm sim(densoVs6556g(), eMc, jointsFromDegrees({10, 30, 60, 20, 50, -30}), {});
+  const CameraIntrinsics cam = CameraIntrinsics::fromMetric(0.004, 110000, 110000, 160, 120, 320, 240);
+  PlanarSquareTarget target;
+  const Points3x4 bP = target.pointsInBase();
+  Twist v;
+  v << 0.01, 0.02, -0.01, 0.05, -0.02, 0.1;
+  FrameClock clock(1000.0, 30.0);
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    for (long k = 0; k < 50; ++k) {
+      EXPECT_EQ(sim.stepVelocity(v), StepStatus::Ok);
+      EXPECT_EQ(sim.stepAcceleration(v), StepStatus::Ok);
+      if (clock.due(k)) {
+        const PointObservation o = observePoints(cam, sim.bMc(), bP);
+        EXPECT_TRUE(o.Z.allFinite());
+      }
     }
     allocations = g.count();
   }

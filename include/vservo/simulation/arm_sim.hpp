@@ -1,0 +1,142 @@
+// vservo/simulation/arm_sim.hpp - an eye-in-hand 6-joint arm: joint-level velocity or
+// acceleration control at the joint rate, a camera rigidly mounted on the flange and sampled at
+// its own frame rate, and a planar square target fixed in the base frame.
+//
+// Frames
+//   b  robot base frame; e flange (serial_arm.hpp); c camera, bMc = bMe eMc (eMc: hand-eye
+//      transform, constant); o target frame, bMo constant (the target does not move).
+// Twists (v, w), linear first. cV: the camera twist in the camera frame; eV = eVc cV with
+// eVc = twistTransform(eMc) (geometry/se3.hpp) is the same rigid motion as the flange's twist in
+// the flange frame, and eV = eJe(q) q_dot. Accelerations cA, eA are the time derivatives of
+// those twist components (body frame): eA = eVc cA because eVc is constant.
+// Units: metres, radians, seconds.
+//
+// One call of stepVelocity / stepAcceleration advances the state by dt = 1 / joint_rate_hz:
+//   velocity      q_dot = eJe(q)^+ eVc cV                       (held over dt: zero-order hold)
+//   acceleration  q_ddot = eJe(q)^+ (eVc cA - eJe_dot(q, q_dot) q_dot)   (analytic eJe_dot)
+//                 q_dot' = q_dot + q_ddot dt, q' = q + (q_dot + q_dot') dt / 2
+// then, explicitly and in this order:
+//   speed limits  if some |q_dot_i| > qdot_max_i the whole q_dot is scaled by one factor
+//                 s = min_i qdot_max_i / |q_dot_i| (the direction of motion is kept);
+//                 lastSpeedScale() reports s (1 when nothing was limited). The motion is not
+//                 stopped: saturation is reported, not a failure.
+//   position      if q' leaves [q_min, q_max] the step is refused: StepStatus::JointLimit,
+//   limits        q_dot = 0 and q unchanged (a zero command).
+// J^+ is the explicit pseudo-inverse of LeastSquares<6> (control/least_squares.hpp): a step whose
+// Jacobian has rank < 6 or a condition number above inverse.max_condition returns Singular and a
+// zero command (q_dot = 0); NaN input returns NotFinite. No step allocates or throws.
+#pragma once
+
+#include <string>
+
+#include "vservo/control/least_squares.hpp"
+#include "vservo/core/status.hpp"
+#include "vservo/features/six_features.hpp"
+#include "vservo/geometry/camera.hpp"
+#include "vservo/robots/serial_arm.hpp"
+
+namespace vservo {
+
+struct ArmSimSettings {
+  double joint_rate_hz = 1000.0;  ///< joint control rate (the paper's 1 kHz)
+  double camera_fps = 30.0;       ///< camera frame rate (the paper's 30 fps)
+  InverseSettings inverse;        ///< how eJe^+ is computed (SVD by default)
+  /// Empty when valid, otherwise "field: reason" (rates > 0, camera_fps <= joint_rate_hz).
+  std::string validate() const;
+};
+
+/// The simulated robot with its camera. Construct at setup; the step functions never allocate.
+class EyeInHandArm {
+ public:
+  /// arm must have 6 joints; q0 inside the joint limits. Throws InvalidArgument otherwise.
+  EyeInHandArm(SerialArm arm, const Pose& eMc, const JointVector& q0, const ArmSimSettings& settings);
+
+  /// One joint period with the camera twist cV (camera frame) held.
+  StepStatus stepVelocity(const Twist& cV);
+  /// One joint period with the camera acceleration cA (camera frame) held.
+  StepStatus stepAcceleration(const Twist& cA);
+  /// Stops the arm (q_dot = 0) without moving it.
+  void stop() { q_dot_.setZero(); }
+
+  const JointVector& q() const { return q_; }
+  const JointVector& qDot() const { return q_dot_; }
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  double dt() const { return dt_; }
+  Pose bMe() const { return arm_.fk(q_); }
+  Pose bMc() const { return arm_.fk(q_) * eMc_; }
+  /// The camera's current twist in the camera frame, cVe eJe(q) q_dot.
+  Twist cameraTwist() const;
+  /// Scale applied by the speed limits at the last step (1 = not limited).
+  double lastSpeedScale() const { return speed_scale_; }
+  /// Condition number of eJe at the last step.
+  double lastCondition() const { return solver_.report().condition; }
+  /// min_i of the signed distance to the nearest joint limit, radians, and the per-joint values.
+  JointVector limitMargins() const { return arm_.limitMargins(q_); }
+
+  const SerialArm& arm() const { return arm_; }
+  const Pose& eMc() const { return eMc_; }
+  const ArmSimSettings& settings() const { return settings_; }
+
+ private:
+  StepStatus solve(const Vector6d& rhs, Vector6d& x);
+  StepStatus commit(const JointVector& q_next, const JointVector& q_dot_next);
+
+  SerialArm arm_;
+  Pose eMc_;
+  Matrix6d eVc_;
+  Matrix6d cVe_;
+  ArmSimSettings settings_;
+  double dt_;
+  JointVector q_, q_dot_;
+  double time_ = 0.0;
+  long steps_ = 0;
+  double speed_scale_ = 1.0;
+  ArmJacobian J_, J_dot_;
+  LeastSquares<6>::MatrixA A_;
+  Eigen::VectorXd rhs_;
+  LeastSquares<6> solver_;
+};
+
+/// When the camera takes a frame: frame k at time k / fps, at the first joint step whose time
+/// is >= that (joint step i at time i / joint_rate_hz).
+class FrameClock {
+ public:
+  FrameClock(double joint_rate_hz, double camera_fps) : rate_(joint_rate_hz), fps_(camera_fps) {}
+  /// True when a frame is due at joint step `step` (call once per step, in order).
+  bool due(long step) {
+    if (static_cast<double>(step) * fps_ + 1e-9 * rate_ < static_cast<double>(next_) * rate_) return false;
+    ++next_;
+    return true;
+  }
+  long frames() const { return next_; }
+
+ private:
+  double rate_, fps_;
+  long next_ = 0;
+};
+
+/// A square of side `side_m` in the plane z_o = 0, centred on the origin of o, its corners in
+/// the order 1 (-s/2, -s/2), 2 (+s/2, -s/2), 3 (+s/2, +s/2), 4 (-s/2, +s/2): seen by a camera
+/// whose axes are aligned with o (looking along +z_o), 1-2-3-4 run clockwise from the top left
+/// as in the paper's Table II.
+struct PlanarSquareTarget {
+  double side_m = 0.04;
+  Pose bMo = Pose::Identity();
+  Points3x4 pointsInObject() const;
+  Points3x4 pointsInBase() const { return bMo * pointsInObject(); }
+  std::string validate() const;
+};
+
+/// What the camera sees of the four points at bMc: pixels, normalised points, depths, and
+/// whether every point is in front of the camera and inside the image.
+struct PointObservation {
+  Points4 uv = Points4::Zero();
+  Points4 xy = Points4::Zero();
+  Vector4d Z = Vector4d::Zero();
+  bool all_in_front = false;
+  bool all_in_image = false;
+};
+PointObservation observePoints(const CameraIntrinsics& camera, const Pose& bMc, const Points3x4& bP);
+
+}  // namespace vservo

@@ -1,0 +1,157 @@
+#include "vservo/simulation/arm_sim.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "vservo/core/error.hpp"
+#include "vservo/geometry/se3.hpp"
+
+namespace vservo {
+
+std::string ArmSimSettings::validate() const {
+  if (!std::isfinite(joint_rate_hz) || joint_rate_hz <= 0.0) return "joint_rate_hz: must be a finite number > 0";
+  if (!std::isfinite(camera_fps) || camera_fps <= 0.0) return "camera_fps: must be a finite number > 0";
+  if (camera_fps > joint_rate_hz) return "camera_fps: must not exceed joint_rate_hz";
+  if (std::string why = inverse.validate(); !why.empty()) return "inverse." + why;
+  return {};
+}
+
+EyeInHandArm::EyeInHandArm(SerialArm arm, const Pose& eMc, const JointVector& q0,
+                           const ArmSimSettings& settings)
+    : arm_(std::move(arm)),
+      eMc_(eMc),
+      eVc_(twistTransform(eMc)),
+      cVe_(twistTransform(eMc.inverse())),
+      settings_(settings),
+      dt_(1.0 / settings.joint_rate_hz),
+      A_(6, 6),
+      rhs_(6),
+      solver_(6, settings.inverse) {
+  if (const std::string why = settings.validate(); !why.empty())
+    throw InvalidArgument("arm simulation settings: " + why);
+  if (arm_.dof() != 6)
+    throw InvalidArgument("EyeInHandArm: arm '" + arm_.name() + "' has " + std::to_string(arm_.dof()) +
+                          " joints; 6 are needed to move the camera in 6 DOF");
+  if (!eMc.matrix().allFinite()) throw InvalidArgument("EyeInHandArm: eMc: must be finite");
+  if (q0.size() != 6 || !q0.allFinite())
+    throw InvalidArgument("EyeInHandArm: q0: expected 6 finite joint angles");
+  if (!arm_.withinLimits(q0)) throw InvalidArgument("EyeInHandArm: q0: outside the joint limits");
+  q_ = q0;
+  q_dot_ = JointVector::Zero(6);
+  J_.resize(6, 6);
+  J_dot_.resize(6, 6);
+}
+
+Twist EyeInHandArm::cameraTwist() const {
+  ArmJacobian J;
+  arm_.jacobianFlange(q_, J);
+  return cVe_ * (J * q_dot_);
+}
+
+StepStatus EyeInHandArm::solve(const Vector6d& rhs, Vector6d& x) {
+  A_ = J_;
+  rhs_ = rhs;
+  const InverseReport& rep = solver_.solve(A_, rhs_, x);
+  if (settings_.inverse.method != InverseMethod::DampedLeastSquares &&
+      (rep.rank < 6 || !(rep.condition <= settings_.inverse.max_condition)))
+    return StepStatus::Singular;
+  if (!x.allFinite()) return StepStatus::NotFinite;
+  return StepStatus::Ok;
+}
+
+StepStatus EyeInHandArm::commit(const JointVector& q_next, const JointVector& q_dot_next) {
+  if (!arm_.withinLimits(q_next)) {
+    q_dot_.setZero();
+    return StepStatus::JointLimit;
+  }
+  q_ = q_next;
+  q_dot_ = q_dot_next;
+  time_ += dt_;
+  ++steps_;
+  return StepStatus::Ok;
+}
+
+StepStatus EyeInHandArm::stepVelocity(const Twist& cV) {
+  speed_scale_ = 1.0;
+  if (!cV.allFinite()) {
+    q_dot_.setZero();
+    return StepStatus::NotFinite;
+  }
+  arm_.jacobianFlange(q_, J_);
+  Vector6d qd;
+  if (const StepStatus st = solve(eVc_ * cV, qd); st != StepStatus::Ok) {
+    q_dot_.setZero();
+    return st;
+  }
+  JointVector q_dot_next = qd;
+  for (int i = 0; i < 6; ++i) {
+    const double m = arm_.speedLimits()(i);
+    if (std::abs(q_dot_next(i)) * speed_scale_ > m) speed_scale_ = m / std::abs(q_dot_next(i));
+  }
+  q_dot_next *= speed_scale_;
+  const JointVector q_next = q_ + q_dot_next * dt_;
+  return commit(q_next, q_dot_next);
+}
+
+StepStatus EyeInHandArm::stepAcceleration(const Twist& cA) {
+  speed_scale_ = 1.0;
+  if (!cA.allFinite()) {
+    q_dot_.setZero();
+    return StepStatus::NotFinite;
+  }
+  arm_.jacobianFlange(q_, J_);
+  arm_.jacobianFlangeDerivative(q_, q_dot_, J_dot_);
+  Vector6d qdd;
+  const Vector6d rhs = eVc_ * cA - J_dot_ * q_dot_;
+  if (const StepStatus st = solve(rhs, qdd); st != StepStatus::Ok) {
+    q_dot_.setZero();
+    return st;
+  }
+  JointVector q_dot_next = q_dot_ + qdd * dt_;
+  for (int i = 0; i < 6; ++i) {
+    const double m = arm_.speedLimits()(i);
+    if (std::abs(q_dot_next(i)) * speed_scale_ > m) speed_scale_ = m / std::abs(q_dot_next(i));
+  }
+  q_dot_next *= speed_scale_;
+  const JointVector q_next = q_ + 0.5 * (q_dot_ + q_dot_next) * dt_;
+  return commit(q_next, q_dot_next);
+}
+
+Points3x4 PlanarSquareTarget::pointsInObject() const {
+  const double h = 0.5 * side_m;
+  Points3x4 P;
+  P << -h, h, h, -h,  //
+      -h, -h, h, h,   //
+      0, 0, 0, 0;
+  return P;
+}
+
+std::string PlanarSquareTarget::validate() const {
+  if (!std::isfinite(side_m) || side_m <= 0.0) return "side_m: must be a finite number > 0";
+  if (!bMo.matrix().allFinite()) return "pose: must be finite";
+  return {};
+}
+
+PointObservation observePoints(const CameraIntrinsics& camera, const Pose& bMc, const Points3x4& bP) {
+  PointObservation o;
+  o.all_in_front = true;
+  o.all_in_image = true;
+  const Pose cMb = bMc.inverse();
+  for (int i = 0; i < 4; ++i) {
+    const Projection p = project(camera, cMb * Vector3d(bP.col(i)));
+    o.Z(i) = p.Z;
+    if (p.visibility == Visibility::BehindCamera) {
+      o.all_in_front = false;
+      o.all_in_image = false;
+      o.xy.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      o.uv.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    if (p.visibility == Visibility::OutsideImage) o.all_in_image = false;
+    o.xy.col(i) = p.xy;
+    o.uv.col(i) = p.uv;
+  }
+  return o;
+}
+
+}  // namespace vservo
