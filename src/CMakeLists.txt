@@ -27,11 +27,6 @@ add_library(vservo::vservo ALIAS vservo)
 target_sources(vservo PRIVATE
   robots/serial_arm.cpp
   robots/denso_vs6556g.cpp
-)
-# Serial arms and the eye-in-hand arm simulation (trajectory-planned IBVS, Keshmiri & Xie).
-target_sources(vservo PRIVATE
-  robots/serial_arm.cpp
-  robots/denso_vs6556g.cpp
   robots/arm_constraints.cpp
   simulation/arm_sim.cpp
 )
