@@ -184,6 +184,23 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   s["final_rotation_error_deg"] = rotationAngle(oMc.linear().transpose() * oMcd.linear()) * kRadToDeg;
   s["max_condition"] = cond_max;
   s["seed"] = task.seed;
+  // Geometry for the report's 3D and image views (docs/report.md): object frame, metres.
+  auto poseJson = [](const Pose& M) {
+    nlohmann::json R;
+    for (int r = 0; r < 3; ++r) R.push_back({M.linear()(r, 0), M.linear()(r, 1), M.linear()(r, 2)});
+    return nlohmann::json{{"R", R}, {"t_m", {M.translation().x(), M.translation().y(), M.translation().z()}}};
+  };
+  nlohmann::json g = {{"frame", "object o, metres"}};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    g["points_m"].push_back({task.oP(0, i), task.oP(1, i), task.oP(2, i)});
+    const Vector2d uv_star = task.camera.toPixel(xy_star.col(i));
+    g["desired_px"].push_back({uv_star.x(), uv_star.y()});
+  }
+  g["camera"] = {{"fx_px", task.camera.fx}, {"fy_px", task.camera.fy}, {"u0_px", task.camera.u0},
+                 {"v0_px", task.camera.v0}, {"width_px", task.camera.width}, {"height_px", task.camera.height}};
+  g["oMc_start"] = poseJson(task.cMo.inverse());
+  g["oMc_desired"] = poseJson(oMcd);
+  s["geometry"] = g;
   return res;
 }
 
