@@ -9,6 +9,11 @@ add_library(vservo SHARED
   control/saturation.cpp
   control/stop_rule.cpp
   control/ibvs.cpp
+  control/aibvs.cpp
+  features/six_features.cpp
+  planning/velocity_profile.cpp
+  planning/depth_estimation.cpp
+  planning/planner.cpp
   control/leg_edge_ibvs.cpp
   features/cylinder_edge.cpp
   robots/i4r.cpp
