@@ -13,6 +13,9 @@
 #include "vservo/robots/arm_constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/simulation/arm_sim.hpp"
+#include "vservo/control/aibvs.hpp"
+#include "vservo/features/six_features.hpp"
+#include "vservo/planning/planner.hpp"
 
 using namespace vservo;
 using vservo::testing::AllocationGuard;
@@ -201,4 +204,104 @@ TEST_F(NoAllocation, EyeInHandArmStepsAndObservation) {
     allocations = g.count();
   }
   EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, AibvsAccelerationStep) {
+  for (int n : {4, 8}) {
+    PointAibvs ctl(AibvsSettings{}, n);
+    Eigen::Matrix2Xd star(2, n), xy(2, n);
+    for (int i = 0; i < n; ++i) {
+      const double a = 2.0 * 3.14159 * i / n;
+      star.col(i) << 0.1 * std::cos(a), 0.1 * std::sin(a);
+      xy.col(i) << 0.13 * std::cos(a + 0.2) + 0.01, 0.12 * std::sin(a + 0.2) - 0.02;
+    }
+    ctl.setDesired(star);
+    const Eigen::VectorXd Z = Eigen::VectorXd::Constant(n, 0.8);
+    Twist V, A;
+    V << 0.01, -0.02, 0.03, 0.04, -0.05, 0.06;
+    ASSERT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::Ok);  // warm-up
+    AllocationGuard g;
+    for (int k = 0; k < 10; ++k) {
+      ctl.computeControlLaw(xy, Z, V, A);
+      V += 0.001 * A;
+      xy *= 0.99;
+    }
+    EXPECT_EQ(g.count(), 0u) << "n = " << n;
+  }
+}
+
+TEST_F(NoAllocation, SixFeatureJacobianInteractionAndPlannerObjective) {
+  Points4 s;
+  s << 0.10, 0.21, 0.19, 0.08, -0.20, -0.18, -0.05, -0.07;
+  const Vector4d Z(0.41, 0.40, 0.39, 0.40);
+  const Points3x4 cP = backProject(s, Z);
+  const Vector6d sn_star = sixFeatures(s * 1.1);
+  const Vector6d W = Vector6d::Ones();
+  Twist v;
+  v << 0.01, -0.01, 0.005, 0.03, -0.02, 0.05;
+  Matrix68d J;
+  Matrix6d A;
+  Vector6d grad, sn, e;
+  double f = 0.0;
+  AllocationGuard g;
+  for (int k = 0; k < 10; ++k) {
+    sixFeatureJacobian(s, J);
+    sixFeatureInteraction(s, Z, A);
+    sn = sixFeatures(s);
+    e = sixFeatureError(sn, sn_star);
+    f += exactStageObjective(cP, sn_star, W, v, 6.366, &grad);
+    s *= 1.001;
+  }
+  EXPECT_EQ(g.count(), 0u);
+  EXPECT_TRUE(std::isfinite(f) && J.allFinite() && A.allFinite() && e.allFinite());
+}
+
+namespace {
+// Records the allocations made by the planner between two consecutive samples of one candidate
+// trajectory (pose composition, exponential, constraint bookkeeping): IPOPT's own work happens
+// between trajectories, never between samples of one.
+class AllocationProbe : public TrajectoryConstraint {
+ public:
+  int size() const override { return 1; }
+  std::string name(int) const override { return "probe"; }
+  void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> up) const override {
+    lo(0) = -1e3;
+    up(0) = 1e3;
+  }
+  void reset() override { first_ = true; }
+  bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override {
+    const std::size_t now = guard_.count();
+    if (!first_) {
+      between_ += now - last_;
+      ++pairs_;
+    }
+    first_ = false;
+    g(0) = bMc.translation().x();
+    last_ = guard_.count();
+    return true;
+  }
+  std::size_t between() const { return between_; }
+  long pairs() const { return pairs_; }
+
+ private:
+  AllocationGuard guard_;
+  bool first_ = true;
+  std::size_t last_ = 0, between_ = 0;
+  long pairs_ = 0;
+};
+}  // namespace
+
+TEST_F(NoAllocation, PlannerTrajectoryEvaluationBetweenSamples) {
+  Points4 s0, s_star;
+  s0 << 0.10, 0.19, 0.21, 0.12, -0.20, -0.18, -0.09, -0.11;
+  s_star << 0.02, 0.11, 0.11, 0.02, -0.22, -0.22, -0.13, -0.13;
+  PlanningProblem p = PlanningProblem::fromImage(s0, Vector4d(0.41, 0.40, 0.39, 0.40), s_star, Pose::Identity());
+  AllocationProbe probe;
+  p.constraints = {&probe};
+  PlannerSettings st;
+  st.camera = {440, 440, 120, 187, 320, 240};
+  const PlanResult r = TrajectoryPlanner(st).plan(p, PlanMode::Decoupled);
+  EXPECT_NE(r.status, PlanStatus::SolverFailed) << r.message;
+  EXPECT_GT(probe.pairs(), 1000);
+  EXPECT_EQ(probe.between(), 0u);
 }
