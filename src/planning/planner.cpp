@@ -238,20 +238,25 @@ class StageEvaluator {
     return true;
   }
 
-  // Linearised, weighted least-squares guess clipped to 0.95 of the bounds.
+  // Linearised, weighted least-squares guess clipped to 0.95 of the bounds: the minimum-norm
+  // solution of W^1/2 A F v = -W^1/2 e0 over the stage's components (the others are masked out).
   Twist initialGuess() const {
     const Vector6d sw = spec_.weights.cwiseSqrt();
     const Vector6d e0 = sixFeatureError(sn_start_, sn_star_);
-    Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> B(6, spec_.nvar);
-    for (int i = 0; i < spec_.nvar; ++i)
-      B.col(i) = sw.cwiseProduct(A_start_.col(spec_.vars[i])) * F_end_;
+    Matrix6d B = Matrix6d::Zero();
+    for (int i = 0; i < spec_.nvar; ++i) {
+      const int j = spec_.vars[i];
+      B.col(j) = sw.cwiseProduct(A_start_.col(j)) * F_end_;
+    }
     const Vector6d rhs = -sw.cwiseProduct(e0);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> x =
-        B.jacobiSvd(Eigen::ComputeThinU | Eigen::ComputeThinV).solve(rhs);
+    Eigen::JacobiSVD<Matrix6d> svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    svd.setThreshold(1e-10);
+    const Vector6d x = svd.solve(rhs);
     Twist v = Twist::Zero();
     for (int i = 0; i < spec_.nvar; ++i) {
-      const double lim = 0.95 * st_.max_twist(spec_.vars[i]);
-      v(spec_.vars[i]) = std::isfinite(x(i)) ? std::clamp(x(i), -lim, lim) : 0.0;
+      const int j = spec_.vars[i];
+      const double lim = 0.95 * st_.max_twist(j);
+      v(j) = std::isfinite(x(j)) ? std::clamp(x(j), -lim, lim) : 0.0;
     }
     return v;
   }
@@ -403,6 +408,9 @@ StageOutcome solveStage(const PlannerSettings& st, StageEvaluator& ev, const Twi
     opt->SetStringValue("sb", "yes");
     opt->SetIntegerValue("print_level", 0);
     opt->SetStringValue("hessian_approximation", "limited-memory");
+    // With at most 6 variables a longer L-BFGS memory is cheap; on the Test-1-like coupled task
+    // it cuts the iterations from about 75 to about 23 (IPOPT's default keeps 6 pairs).
+    opt->SetIntegerValue("limited_memory_max_history", 20);
     opt->SetNumericValue("tol", st.solver_tolerance);
     opt->SetNumericValue("constr_viol_tol", st.constraint_tolerance);
     opt->SetNumericValue("bound_relax_factor", 0.0);

@@ -42,8 +42,10 @@
 //               Jacobian at xi = v_m F(t_f) (FixedInteraction: 2 F A(start)^T W e). Constraint
 //               Jacobian: central finite differences of whole trajectories with the absolute step
 //               fd_step (default 1e-6 m/s or rad/s) on each variable.
-//   Hessian     IPOPT limited-memory quasi-Newton (L-BFGS); IPOPT prints nothing (print_level
-//               0, banner suppressed) and reads no option file.
+//   Hessian     IPOPT limited-memory quasi-Newton (L-BFGS, 20 pairs); IPOPT prints nothing
+//               (print_level 0, banner suppressed) and reads no option file. Other IPOPT
+//               options: tol = solver_tolerance, constr_viol_tol = constraint_tolerance,
+//               bound_relax_factor 0, mu_strategy adaptive, max_iter = max_iterations.
 //   initial     the linearised solution  v = -(W^1/2 A_sub F(t_f))^+ W^1/2 e0  with A_sub the
 //   guess       stage's rows/columns of A at the stage start, each component clipped to
 //               +-0.95 max_twist.
