@@ -23,4 +23,13 @@ struct RunArgs {
 
 int runCommand(const RunArgs& args);
 
+struct ReportArgs {
+  std::filesystem::path dir;  ///< a results folder (e.g. results/) or one run folder
+  std::filesystem::path out;  ///< default: dir/report.html
+  bool quiet = false;
+};
+
+/// vservo report DIR: writes the self-contained report.html (app/report_command.cpp).
+int reportCommand(const ReportArgs& args);
+
 }  // namespace vservo::app

@@ -22,6 +22,13 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--overwrite", run.overwrite, "Replace results already in the output folder");
   run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing but errors");
 
+  ReportArgs report;
+  CLI::App* report_cmd = app.add_subcommand(
+      "report", "Write DIR/report.html: every run in DIR, interactive plots and 3D view (docs/report.md)");
+  report_cmd->add_option("dir", report.dir, "Results folder (e.g. results/) or one run folder")->required();
+  report_cmd->add_option("--out,-o", report.out, "Output file (default DIR/report.html)");
+  report_cmd->add_flag("--quiet,-q", report.quiet, "Print nothing but errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -30,6 +37,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (*run_cmd) return runCommand(run);
+    if (*report_cmd) return reportCommand(report);
   } catch (const std::exception& e) {
     std::cerr << "vservo: internal error: " << e.what() << "\n";
     return kInternalError;

@@ -1,0 +1,166 @@
+// vservo report: the page. Reads the runs inlined by `vservo report` (script#vservo-data), shows
+// the summary table of every run and, for the selected run, the 3D view, the image-plane view
+// and the plots, all at the time of one slider (with a play button), and the run's PNG figures.
+import { parseCsv } from './kinematics.js';
+import { createScene3d } from './scene3d.js';
+import { createImageView } from './image_view.js';
+import { createPlots } from './plots.js';
+
+const el = (tag, attrs = {}, ...children) => {
+  const e = document.createElement(tag);
+  Object.entries(attrs).forEach(([k, v]) => {
+    if (k === 'class') e.className = v;
+    else if (k.startsWith('on')) e.addEventListener(k.slice(2), v);
+    else e.setAttribute(k, v);
+  });
+  children.flat().forEach((c) => e.append(c instanceof Node ? c : document.createTextNode(String(c))));
+  return e;
+};
+
+const fmt = (v, unit = '') => {
+  if (v === null || v === undefined) return '-';
+  if (typeof v === 'number') {
+    if (!Number.isFinite(v)) return String(v);
+    const a = Math.abs(v);
+    const s = a !== 0 && (a < 1e-3 || a >= 1e5) ? v.toExponential(2) : String(Number(v.toPrecision(4)));
+    return unit ? `${s} ${unit}` : s;
+  }
+  return String(v);
+};
+
+const COLUMNS = [
+  ['scenario', 'scenario', (r) => r.summary.scenario || r.name],
+  ['kind', 'kind', (r) => r.summary.kind],
+  ['status', 'status', (r) => r.summary.status],
+  ['iterations', 'steps', (r) => fmt(r.summary.iterations)],
+  ['sim_time_s', 'time (s)', (r) => fmt(r.summary.sim_time_s)],
+  ['final_feature_error', 'final |e|', (r) => fmt(r.summary.final_feature_error)],
+  ['final_position_error_m', 'position error (m)', (r) => fmt(r.summary.final_position_error_m)],
+  ['final_rotation_error_deg', 'rotation error (deg)', (r) => fmt(r.summary.final_rotation_error_deg)],
+  ['max_condition', 'max cond', (r) => fmt(r.summary.max_condition)],
+];
+
+function flatten(obj, prefix = '', out = []) {
+  Object.entries(obj).forEach(([k, v]) => {
+    if (k === 'geometry') return;
+    const key = prefix ? `${prefix}.${k}` : k;
+    if (v && typeof v === 'object' && !Array.isArray(v)) flatten(v, key, out);
+    else out.push([key, Array.isArray(v) ? `[${v.map((x) => (Array.isArray(x) ? `[${x.map((y) => fmt(y)).join(', ')}]` : fmt(x))).join(', ')}]` : fmt(v)]);
+  });
+  return out;
+}
+
+function main() {
+  const data = JSON.parse(document.getElementById('vservo-data').textContent);
+  const runs = data.runs;
+  const app = document.getElementById('app');
+  app.append(el('header', {},
+    el('h1', {}, 'vservo report'),
+    el('p', { class: 'meta' }, `${runs.length} runs from ${data.source} (vservo ${data.vservo_version}). `,
+      'Select a run in the table; drag the time slider or press play to animate the 3D and image views.')));
+
+  // Summary table.
+  const tbody = el('tbody');
+  const table = el('table', { id: 'summary-table', class: 'summary' },
+    el('thead', {}, el('tr', {}, COLUMNS.map(([, label]) => el('th', {}, label)))), tbody);
+  runs.forEach((r, k) => {
+    const tr = el('tr', { 'data-run': r.name, onclick: () => select(k) },
+      COLUMNS.map(([key, , get]) => el('td', key === 'status' ? { class: `status status-${r.summary.status}` } : {}, get(r))));
+    tbody.append(tr);
+  });
+  app.append(el('section', {}, el('h2', {}, 'Runs'), table));
+
+  // The selected run.
+  const picker = el('select', { id: 'run-select', onchange: (e) => select(Number(e.target.value)) },
+    runs.map((r, k) => el('option', { value: String(k) }, r.name)));
+  const title = el('h2', { id: 'run-title' });
+  const slider = el('input', { id: 'time-slider', type: 'range', min: '0', max: '0', value: '0', step: '1' });
+  const timeLabel = el('span', { id: 'time-label', class: 'time' }, 't = 0 s');
+  const play = el('button', { id: 'play', type: 'button' }, 'Play');
+  const view3d = el('div', { id: 'view3d', class: 'view3d' });
+  const imageView = el('div', { id: 'image-view', class: 'image-view' });
+  const plotsDiv = el('div', { id: 'plots', class: 'plots' });
+  const figures = el('div', { id: 'figures', class: 'figures' });
+  const details = el('div', { id: 'details' });
+  app.append(el('section', { id: 'run' },
+    el('div', { class: 'run-head' }, title, el('label', {}, 'run ', picker)),
+    el('div', { class: 'controls' }, play, slider, timeLabel),
+    el('div', { class: 'views' },
+      el('figure', {}, view3d, el('figcaption', {}, '3D view (drag to orbit, wheel to zoom)')),
+      el('figure', {}, imageView, el('figcaption', {}, 'image plane (px): current features, paths, desired (x or dashed)'))),
+    el('h3', {}, 'Plots'), plotsDiv,
+    el('h3', {}, 'Figures (PNG, tools/plots/vservo_plots.py)'), figures,
+    el('h3', {}, 'summary.json'), details));
+
+  let current = null;
+  let playing = null;
+
+  function setRow(i) {
+    if (!current) return;
+    const { data: d } = current;
+    const t = d.col.time_s[i];
+    slider.value = String(i);
+    timeLabel.textContent = `t = ${t.toFixed(3)} s (row ${i + 1} of ${d.n})`;
+    current.scene.setRow(i);
+    current.image.setRow(i);
+    current.plots.setTime(t);
+  }
+
+  function stop() {
+    if (playing) cancelAnimationFrame(playing.raf);
+    playing = null;
+    play.textContent = 'Play';
+  }
+
+  function select(k) {
+    stop();
+    if (current) current.scene.dispose();
+    [view3d, imageView, plotsDiv, figures, details].forEach((e) => e.replaceChildren());
+    const run = runs[k];
+    const d = parseCsv(run.csv);
+    picker.value = String(k);
+    tbody.querySelectorAll('tr').forEach((tr, j) => tr.classList.toggle('selected', j === k));
+    const s = run.summary;
+    title.textContent = `${s.scenario || run.name} (${s.kind}, ${s.status})`;
+    slider.max = String(Math.max(0, d.n - 1));
+    const scene = createScene3d(view3d, run, d);
+    const image = createImageView(imageView, run, d);
+    const plots = createPlots(plotsDiv, run, d);
+    current = { run, data: d, scene, image, plots };
+    if (!run.figures.length) figures.append(el('p', {}, 'No PNG figures in this run folder (run tools/plots/vservo_plots.py).'));
+    run.figures.forEach((f) => figures.append(el('figure', {}, el('img', { src: f.src, alt: f.name, loading: 'lazy' }), el('figcaption', {}, f.name))));
+    details.append(el('table', { class: 'kv' }, flatten(s).map(([key, v]) => el('tr', {}, el('td', {}, key), el('td', {}, v)))));
+    if (run.rows_total > d.n) details.append(el('p', { class: 'meta' }, `trajectory: ${d.n} of ${run.rows_total} rows shown (evenly spaced, the last row included).`));
+    setRow(0);
+    document.body.dataset.selected = run.name;
+  }
+
+  slider.addEventListener('input', () => {
+    stop();
+    setRow(Number(slider.value));
+  });
+  play.addEventListener('click', () => {
+    if (playing) return stop();
+    const d = current.data;
+    const n = d.n;
+    let i0 = Number(slider.value);
+    if (i0 >= n - 1) i0 = 0;
+    const t0 = performance.now();
+    const duration = 8000 * (1 - i0 / Math.max(1, n - 1));  // the whole run plays in 8 s
+    play.textContent = 'Pause';
+    playing = {};
+    const step = (now) => {
+      const f = Math.min(1, (now - t0) / Math.max(1, duration));
+      setRow(Math.round(i0 + f * (n - 1 - i0)));
+      if (f < 1 && playing) playing.raf = requestAnimationFrame(step);
+      else stop();
+    };
+    playing.raf = requestAnimationFrame(step);
+  });
+
+  select(0);
+  window.vservoReport = { runs: runs.map((r) => r.name), select: (name) => select(runs.findIndex((r) => r.name === name)), setRow };
+  document.body.dataset.ready = 'true';
+}
+
+main();

@@ -1,0 +1,149 @@
+// Browser test of the report: headless Chromium (Debian's /usr/bin/chromium) driven by
+// playwright-core opens report.html from file:// and checks, for every run named (default: all):
+//   - no console error, no page error, no request to anything but file:, data: or blob: URLs;
+//   - the summary table lists every run;
+//   - every plot canvas, the 3D canvas and the image-plane canvas draw something (non-blank
+//     pixels: more than 1 % of the pixels differ from the canvas's background colour);
+//   - moving the time slider (keyboard Home / End on the focused slider) changes the 3D view and
+//     the image-plane view (their pixel hashes differ) and the plots' time cursor.
+// Also checks the HTML statically: no http(s) URL other than XML namespace names.
+//
+//   node report/test/browser-test.mjs REPORT.html [--runs a,b] [--screenshots DIR]
+// Exit status 0 when every check passes; prints one line per check and "N passed, N failed".
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+
+const require = createRequire(import.meta.url);
+const { chromium } = require('playwright-core');
+
+const args = process.argv.slice(2);
+const reportPath = args.find((a) => !a.startsWith('--') && !['--runs', '--screenshots'].includes(args[args.indexOf(a) - 1]));
+const opt = (name) => (args.includes(name) ? args[args.indexOf(name) + 1] : null);
+if (!reportPath || !fs.existsSync(reportPath)) {
+  console.error('usage: node browser-test.mjs REPORT.html [--runs a,b] [--screenshots DIR]');
+  process.exit(2);
+}
+const shots = opt('--screenshots');
+if (shots) fs.mkdirSync(shots, { recursive: true });
+
+let passed = 0, failed = 0;
+const check = (ok, what) => {
+  if (ok) passed++;
+  else failed++;
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`);
+};
+
+// ----------------------------------------------------------------------- static: no servers
+const html = fs.readFileSync(reportPath, 'utf8');
+const NAMESPACES = new Set(['http://www.w3.org/1999/xhtml', 'http://www.w3.org/2000/svg', 'http://www.w3.org/1999/xlink',
+  'http://www.w3.org/XML/1998/namespace', 'http://www.w3.org/2000/xmlns/', 'http://www.w3.org/1998/Math/MathML']);
+const urls = [...new Set(html.match(/https?:\/\/[^\s"'`)<>\\]+/g) || [])];
+const outside = urls.filter((u) => !NAMESPACES.has(u));
+check(outside.length === 0, `report.html holds no http(s) URL but XML namespace names${outside.length ? ': ' + outside.slice(0, 5).join(' ') : ''}`);
+
+// ----------------------------------------------------------------------------- the browser
+const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'vservo-chromium-'));
+const t0 = Date.now();
+const context = await chromium.launchPersistentContext(userDataDir, {
+  executablePath: process.env.VSERVO_CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  viewport: { width: 1280, height: 900 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    '--disable-background-networking', '--disable-component-update', '--disable-sync',
+    '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+});
+try {
+  const page = context.pages()[0] || (await context.newPage());
+  const errors = [];
+  const requests = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(`page error: ${e.message}`));
+  page.on('request', (r) => { if (!/^(file|data|blob):/.test(r.url())) requests.push(r.url()); });
+  await page.goto('file://' + path.resolve(reportPath));
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 20000 });
+  const names = await page.evaluate(() => window.vservoReport.runs);
+  const rows = await page.$$eval('#summary-table tbody tr', (trs) => trs.map((tr) => tr.dataset.run));
+  check(rows.length > 0 && JSON.stringify(rows) === JSON.stringify(names), `summary table lists the ${names.length} runs`);
+  const wanted = opt('--runs') ? opt('--runs').split(',') : names;
+
+  // Pixel statistics of a canvas (WebGL ones have preserveDrawingBuffer): the share of pixels
+  // that differ from the most common colour, and a hash of all pixels.
+  const PALETTE = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#7f7f7f',
+    '#bcbd22', '#17becf', '#aec7e8', '#ffbb78', '#98df8a', '#ff9896', '#c5b0d5', '#c49c94'].map((h) => [1, 3, 5].map((k) => parseInt(h.slice(k, k + 2), 16)));
+  const stats = (selector) => page.$$eval(selector, (canvases, palette) => canvases.map((c) => {
+    const t = document.createElement('canvas');
+    t.width = c.width;
+    t.height = c.height;
+    const g = t.getContext('2d');
+    g.drawImage(c, 0, 0);
+    const d = g.getImageData(0, 0, t.width, t.height).data;
+    const counts = new Map();
+    let h = 2166136261;
+    for (let i = 0; i < d.length; i += 4) {
+      const v = (d[i] << 16) | (d[i + 1] << 8) | d[i + 2];
+      counts.set(v, (counts.get(v) || 0) + 1);
+      h = Math.imul(h ^ v, 16777619) >>> 0;
+    }
+    const top = Math.max(...counts.values());
+    // pixels of a data series' colour (the plots' palette; the time cursor is magenta)
+    let series = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (palette.some((p) => Math.abs(d[i] - p[0]) + Math.abs(d[i + 1] - p[1]) + Math.abs(d[i + 2] - p[2]) < 40)) series++;
+    }
+    return { w: c.width, h: c.height, ink: 1 - top / (d.length / 4), colours: counts.size, series, hash: h };
+  }), PALETTE);
+
+  for (const name of wanted) {
+    if (!names.includes(name)) {
+      check(false, `${name}: in the report`);
+      continue;
+    }
+    await page.selectOption('#run-select', String(names.indexOf(name)));
+    await page.waitForFunction((n) => document.body.dataset.selected === n, name);
+    const plots = await stats('#plots .uplot canvas');
+    check(plots.length > 0, `${name}: ${plots.length} plots`);
+    const titles = await page.$$eval('#plots .uplot .u-title', (ts) => ts.map((t) => t.textContent));
+    plots.forEach((s, k) => check(s.ink > 0.005 && s.series > 100,
+      `${name}: plot '${titles[k]}' draws its data (${s.series} px of series colours, ${(100 * s.ink).toFixed(1)} % ink)`));
+    const slider = page.locator('#time-slider');
+    await slider.focus();
+    await page.keyboard.press('Home');
+    const [s3a] = await stats('#view3d canvas');
+    const [ima] = await stats('#image-view canvas');
+    const plotA = await stats('#plots .uplot canvas');
+    check(s3a && s3a.ink > 0.005 && s3a.colours > 10, `${name}: the 3D canvas draws (${s3a ? (100 * s3a.ink).toFixed(1) : 0} % ink)`);
+    check(ima && ima.ink > 0.005 && ima.colours > 5, `${name}: the image-plane canvas draws (${ima ? (100 * ima.ink).toFixed(1) : 0} % ink)`);
+    if (shots) await page.screenshot({ path: path.join(shots, `${name}-start.png`), fullPage: false });
+    await page.keyboard.press('End');
+    const value = await slider.inputValue();
+    const max = await slider.getAttribute('max');
+    check(value === max && Number(max) > 0, `${name}: the slider moved to the last row (${value}/${max})`);
+    const [s3b] = await stats('#view3d canvas');
+    const [imb] = await stats('#image-view canvas');
+    const plotB = await stats('#plots .uplot canvas');
+    check(s3a && s3b && s3a.hash !== s3b.hash, `${name}: moving the slider changes the 3D view`);
+    check(ima && imb && ima.hash !== imb.hash, `${name}: moving the slider changes the image-plane view`);
+    check(plotA.length > 0 && plotA[0].hash !== plotB[0].hash, `${name}: moving the slider moves the plots' time cursor`);
+    if (shots) {
+      await page.screenshot({ path: path.join(shots, `${name}-end.png`), fullPage: false });
+      await page.screenshot({ path: path.join(shots, `${name}-full.png`), fullPage: true });
+    }
+  }
+  // Play runs the animation: the slider advances by itself.
+  await page.keyboard.press('Home');
+  await page.click('#play');
+  await page.waitForTimeout(600);
+  const playedTo = Number(await page.locator('#time-slider').inputValue());
+  await page.click('#play');
+  check(playedTo > 0, `play advances the time slider (row ${playedTo} after 0.6 s)`);
+  check(errors.length === 0, `no console errors${errors.length ? ': ' + errors.slice(0, 5).join(' | ') : ''}`);
+  check(requests.length === 0, `no request to a server${requests.length ? ': ' + requests.slice(0, 5).join(' ') : ''}`);
+} finally {
+  await context.close();
+  fs.rmSync(userDataDir, { recursive: true, force: true });
+}
+console.log(`browser test: ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
