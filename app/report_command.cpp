@@ -123,9 +123,10 @@ std::vector<fs::path> findRuns(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) throw ReportInputError{"'" + dir.string() + "' is not a folder"};
   if (fs::is_regular_file(dir / "summary.json", ec)) return {dir};
   std::vector<fs::path> runs;
-  for (const auto& e : fs::directory_iterator(dir, ec))
+  std::error_code list_ec;
+  for (const auto& e : fs::directory_iterator(dir, list_ec))
     if (e.is_directory(ec) && fs::is_regular_file(e.path() / "summary.json", ec)) runs.push_back(e.path());
-  if (ec) throw ReportInputError{"cannot list '" + dir.string() + "': " + ec.message()};
+  if (list_ec) throw ReportInputError{"cannot list '" + dir.string() + "': " + list_ec.message()};
   if (runs.empty())
     throw ReportInputError{"no results in '" + dir.string() +
                            "': no <run>/summary.json in it (write some with `vservo run SCENARIO --out " +

@@ -31,3 +31,19 @@ add_test(NAME consumer_find_package
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT 600)
+
+# The figures and the report (docs/report.md): the plotting module on real runs, `vservo report`
+# bad input and output, the report's JavaScript geometry against the simulators, and the browser
+# test (headless Chromium through playwright-core; report/test/run-browser-test.sh).
+vservo_add_test(test_report_cli test_report_cli.cpp)
+if(VSERVO_NODE)
+  set(vservo_node ${VSERVO_NODE})
+else()
+  set(vservo_node node)
+endif()
+add_test(NAME plots_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plots.py)
+add_test(NAME report_js_geometry COMMAND ${vservo_node} --test ${PROJECT_SOURCE_DIR}/report/test/kinematics.test.mjs)
+add_test(NAME report_browser
+  COMMAND bash ${PROJECT_SOURCE_DIR}/report/test/run-browser-test.sh $<TARGET_FILE:vservo_cli>)
+set_tests_properties(plots_module report_js_geometry report_browser PROPERTIES
+  LABELS integration TIMEOUT 300 ENVIRONMENT "VSERVO_CLI=$<TARGET_FILE:vservo_cli>")
