@@ -411,6 +411,9 @@ StageOutcome solveStage(const PlannerSettings& st, StageEvaluator& ev, const Twi
     // With at most 6 variables a longer L-BFGS memory is cheap; on the Test-1-like coupled task
     // it cuts the iterations from about 75 to about 23 (IPOPT's default keeps 6 pairs).
     opt->SetIntegerValue("limited_memory_max_history", 20);
+    // At an optimum on a velocity bound with a non-zero residual the L-BFGS iterations can stall
+    // just above tol; accept after 5 consecutive iterations at IPOPT's acceptable level (1e-6).
+    opt->SetIntegerValue("acceptable_iter", 5);
     opt->SetNumericValue("tol", st.solver_tolerance);
     opt->SetNumericValue("constr_viol_tol", st.constraint_tolerance);
     opt->SetNumericValue("bound_relax_factor", 0.0);

@@ -45,7 +45,8 @@
 //   Hessian     IPOPT limited-memory quasi-Newton (L-BFGS, 20 pairs); IPOPT prints nothing
 //               (print_level 0, banner suppressed) and reads no option file. Other IPOPT
 //               options: tol = solver_tolerance, constr_viol_tol = constraint_tolerance,
-//               bound_relax_factor 0, mu_strategy adaptive, max_iter = max_iterations.
+//               bound_relax_factor 0, mu_strategy adaptive, acceptable_iter 5,
+//               max_iter = max_iterations.
 //   initial     the linearised solution  v = -(W^1/2 A_sub F(t_f))^+ W^1/2 e0  with A_sub the
 //   guess       stage's rows/columns of A at the stage start, each component clipped to
 //               +-0.95 max_twist.
@@ -87,9 +88,9 @@ struct PlannerSettings {
   /// A plan is Reached when every predicted final point is within this many pixels of its
   /// desired position.
   double reach_tolerance_px = 0.5;
-  double solver_tolerance = 1e-12;     ///< IPOPT tol (scaled KKT error)
+  double solver_tolerance = 1e-9;      ///< IPOPT tol (scaled KKT error)
   double constraint_tolerance = 1e-7;  ///< IPOPT constr_viol_tol, and the violation threshold
-  int max_iterations = 500;            ///< IPOPT max_iter per stage
+  int max_iterations = 200;            ///< IPOPT max_iter per stage
   double fd_step = 1e-6;               ///< constraint-Jacobian finite-difference step (m/s, rad/s)
 
   /// Empty when valid, otherwise "field: reason".
