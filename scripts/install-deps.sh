@@ -2,8 +2,11 @@
 # Installs every Debian 12 package vservo needs, non-interactively. Safe to run twice:
 # packages already present are skipped, and apt-get is only called when something is missing.
 #
-#   scripts/install-deps.sh            build, test and plotting dependencies
-#   scripts/install-deps.sh --browser  also Chromium and Node.js for the report's browser test
+#   scripts/install-deps.sh            build, test, plotting and report dependencies: the report's
+#                                      browser test (part of the test suite) needs Chromium, and
+#                                      the report's bundle Node.js and npm (installed only when no
+#                                      `node` is on PATH)
+#   scripts/install-deps.sh --browser  the same (kept for older instructions)
 #   scripts/install-deps.sh --visp     also ViSP 3.5 for the side-by-side benchmark
 set -euo pipefail
 
@@ -13,7 +16,7 @@ for arg in "$@"; do
   case "$arg" in
     --browser) want_browser=1 ;;
     --visp) want_visp=1 ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "install-deps.sh: unknown option '$arg' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -24,8 +27,12 @@ packages=(
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib
+  chromium
 )
-if [ "$want_browser" = 1 ]; then packages+=(chromium nodejs npm); fi
+# Node.js and npm build the report's bundle (npm ci in report/); a node already on PATH (e.g.
+# a newer one from another source) is used as it is.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+: "$want_browser"
 if [ "$want_visp" = 1 ]; then packages+=(libvisp-dev); fi
 
 missing=()
