@@ -434,7 +434,7 @@ TEST(DepthEstimate, WrongDirectionAndBadInputAreReported) {
   after.row(0).array() -= 0.05;
   // Swapping before/after (or the sign of b) gives negative depths: a status, not a number.
   EXPECT_EQ(estimateDepthFromLateralMotion(projectPoints(after), projectPoints(cP), 0.05).status,
-            DepthEstimateStatus::NonPositiveDepth);
+            DepthEstimateStatus::DepthOutOfRange);
   Points4 nan = projectPoints(cP);
   nan(0, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(estimateDepthFromLateralMotion(nan, projectPoints(after), 0.05).status,

@@ -28,7 +28,7 @@ DepthEstimate estimateDepthFromLateralMotion(const Points4& before, const Points
     dmax = i == 0 ? disparity : std::max(dmax, disparity);
     Z(i) = b / disparity;
     if (!std::isfinite(Z(i)) || Z(i) <= 0.0 || Z(i) > max_depth) {
-      out.status = DepthEstimateStatus::NonPositiveDepth;
+      out.status = DepthEstimateStatus::DepthOutOfRange;
       return out;
     }
   }

@@ -478,6 +478,14 @@ void checkProblem(const PlanningProblem& p) {
 
 // ---------------------------------------------------------------------------------------------
 
+std::string_view toString(PredictionModel model) {
+  return model == PredictionModel::Exact ? "exact" : "fixed_interaction";
+}
+
+std::string_view toString(PlanMode mode) {
+  return mode == PlanMode::Decoupled ? "decoupled" : "coupled";
+}
+
 std::string_view toString(PlanStatus status) {
   switch (status) {
     case PlanStatus::Reached: return "reached";

@@ -23,8 +23,18 @@ namespace vservo {
 enum class DepthEstimateStatus {
   Ok,
   NotFinite,             ///< a NaN / Inf in the images
-  NonPositiveDepth,      ///< a disparity of the wrong sign or too small: Z <= 0 or Z > max_depth
+  DepthOutOfRange,       ///< a disparity of the wrong sign or too small: Z <= 0 or Z > max_depth
 };
+
+/// "ok", "not_finite", "depth_out_of_range".
+constexpr const char* toString(DepthEstimateStatus s) {
+  switch (s) {
+    case DepthEstimateStatus::Ok: return "ok";
+    case DepthEstimateStatus::NotFinite: return "not_finite";
+    case DepthEstimateStatus::DepthOutOfRange: return "depth_out_of_range";
+  }
+  return "not_finite";
+}
 
 struct DepthEstimate {
   DepthEstimateStatus status = DepthEstimateStatus::NotFinite;

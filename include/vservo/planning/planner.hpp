@@ -73,6 +73,8 @@ namespace vservo {
 
 enum class PredictionModel { Exact, FixedInteraction };
 enum class PlanMode { Decoupled, Coupled };
+std::string_view toString(PredictionModel model);  ///< "exact", "fixed_interaction"
+std::string_view toString(PlanMode mode);          ///< "decoupled", "coupled"
 
 /// Immutable planner description; validated once by the TrajectoryPlanner constructor.
 struct PlannerSettings {
@@ -154,7 +156,7 @@ struct StageReport {
   int iterations = 0;
   double objective = 0.0;    ///< final objective as the stage's prediction model sees it
   double wall_time_s = 0.0;  ///< IPOPT set-up and solve, steady clock
-  int objective_evaluations = 0;
+  int objective_evaluations = 0;   ///< objective and gradient evaluations
   int trajectory_evaluations = 0;  ///< constraint trajectories evaluated (incl. differences)
   Twist initial_guess = Twist::Zero();
   Twist v_m = Twist::Zero();              ///< planned peaks (zero for the other stage's variables)
