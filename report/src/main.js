@@ -4,7 +4,7 @@
 import { parseCsv } from './kinematics.js';
 import { createScene3d } from './scene3d.js';
 import { createImageView } from './image_view.js';
-import { createPlots } from './plots.js';
+import { createPlots, STAGES } from './plots.js';
 
 const el = (tag, attrs = {}, ...children) => {
   const e = document.createElement(tag);
@@ -125,6 +125,11 @@ function main() {
     slider.max = String(Math.max(0, d.n - 1));
     const scene = createScene3d(view3d, run, d);
     const image = createImageView(imageView, run, d);
+    if (d.col.stage) {  // the arm runs' stages, shaded in the plots
+      const codes = [...new Set(d.col.stage)].filter((c) => STAGES[c]);
+      plotsDiv.append(el('p', { class: 'stages' }, 'stages: ', codes.map((c) => el('span', { class: 'stage' },
+        el('i', { style: `background:${STAGES[c][1]}` }), STAGES[c][0]))));
+    }
     const plots = createPlots(plotsDiv, run, d);
     current = { run, data: d, scene, image, plots };
     if (!run.figures.length) figures.append(el('p', {}, 'No PNG figures in this run folder (run tools/plots/vservo_plots.py).'));

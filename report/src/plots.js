@@ -6,7 +6,7 @@ import * as K from './kinematics.js';
 
 export const COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#d62728', '#9467bd', '#8c564b', '#e377c2', '#7f7f7f',
   '#bcbd22', '#17becf', '#aec7e8', '#ffbb78', '#98df8a', '#ff9896', '#c5b0d5', '#c49c94'];
-const STAGES = { 0: ['IBVS', 'rgba(255,255,255,0)'], 1: ['depth estimation', 'rgba(253,232,200,0.7)'],
+export const STAGES = { 0: ['IBVS', 'rgba(255,255,255,0)'], 1: ['depth estimation', 'rgba(253,232,200,0.7)'],
   2: ['planning', 'rgba(224,224,224,0.7)'], 3: ['plan execution', 'rgba(216,236,248,0.7)'], 4: ['AIBVS', 'rgba(227,244,220,0.7)'] };
 const DEG = 180 / Math.PI;
 
