@@ -19,6 +19,7 @@ struct RunArgs {
   std::filesystem::path out;
   bool overwrite = false;
   bool quiet = false;
+  bool save_frames = false;  ///< write the camera images (vision: images) under OUT/frames/
 };
 
 int runCommand(const RunArgs& args);

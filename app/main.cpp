@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
       ->required();
   run_cmd->add_flag("--overwrite", run.overwrite, "Replace results already in the output folder");
   run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing but errors");
+  run_cmd->add_flag("--save-frames", run.save_frames,
+                    "With vision: images, write every camera image and an overlay of the extracted "
+                    "features as PNG under OUT/frames/");
 
   ReportArgs report;
   CLI::App* report_cmd = app.add_subcommand(

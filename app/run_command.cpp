@@ -1,5 +1,8 @@
 #include <csignal>
 #include <iostream>
+#include <memory>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
 #include "vservo/core/error.hpp"
@@ -9,6 +12,38 @@
 namespace vservo::app {
 
 namespace {
+/// Writes the frames of a run as PNG files (atomically, like every result file).
+class PngFrameSink : public FrameSink {
+ public:
+  explicit PngFrameSink(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  void frame(long index, double, const cv::Mat& image, const cv::Mat& overlay) override {
+    if (!ok_) return;
+    try {
+      std::filesystem::create_directories(dir_);
+      char name[64];
+      const std::string stem = index < 0 ? std::string("desired") : (std::snprintf(name, sizeof name, "frame_%06ld", index), std::string(name));
+      std::vector<unsigned char> buf;
+      cv::imencode(".png", image, buf);
+      writeFileAtomically(dir_ / (stem + ".png"), std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+      cv::imencode(".png", overlay, buf);
+      writeFileAtomically(dir_ / (stem + "_overlay.png"), std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+      ++written_;
+    } catch (const std::exception& e) {
+      error_ = e.what();
+      ok_ = false;
+    }
+  }
+  bool ok() const { return ok_; }
+  const std::string& error() const { return error_; }
+  long written() const { return written_; }
+
+ private:
+  std::filesystem::path dir_;
+  bool ok_ = true;
+  std::string error_;
+  long written_ = 0;
+};
+
 std::atomic<bool> g_interrupt{false};
 extern "C" void onSignal(int) { g_interrupt.store(true); }
 
@@ -50,6 +85,11 @@ int runCommand(const RunArgs& args) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   RunControl control{&g_interrupt};
+  std::unique_ptr<PngFrameSink> frames;
+  if (args.save_frames) {
+    frames = std::make_unique<PngFrameSink>(args.out / "frames");
+    control.frames = frames.get();
+  }
   RunResult res;
   try {
     res = runScenario(sc, control);
@@ -58,6 +98,13 @@ int runCommand(const RunArgs& args) {
     return kBadInput;
   }
   res.summary["scenario_file"] = sc.file;
+  if (frames) {
+    if (!frames->ok()) {
+      std::cerr << "vservo: --save-frames: " << frames->error() << "\n";
+      return kBadInput;
+    }
+    res.summary["frames_written"] = frames->written();
+  }
 
   std::error_code ec;
   std::filesystem::create_directories(args.out, ec);

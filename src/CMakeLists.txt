@@ -18,6 +18,10 @@ add_library(vservo SHARED
   features/cylinder_edge.cpp
   robots/i4r.cpp
   simulation/i4r_sim.cpp
+  simulation/i4r_vision.cpp
+  vision/render.cpp
+  vision/edge_tracker.cpp
+  vision/corner_tracker.cpp
   io/scenario_i4r.cpp
   simulation/point_ibvs_sim.cpp
   io/trajectory_log.cpp
@@ -34,6 +38,11 @@ target_sources(vservo PRIVATE
   robots/denso_vs6556g.cpp
   robots/arm_constraints.cpp
   simulation/arm_sim.cpp
+  simulation/arm_run_common.cpp
+  simulation/arm_ibvs_run.cpp
+  simulation/planning_run.cpp
+  io/scenario_arm.cpp
+  io/planning_tests.cpp
 )
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)

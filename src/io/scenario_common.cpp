@@ -91,4 +91,35 @@ VelocityLimits parseSaturation(const Field& f) {
   return v;
 }
 
+RenderSettings parseRendering(const Field& f, unsigned long seed) {
+  f.expectKeys({"blur_sigma_px", "noise_std_grey", "gain", "offset_grey", "light_angle_deg",
+                "background_grey", "background_texture_grey", "background_texture_scale_px", "seed"});
+  RenderSettings r;
+  r.blur_sigma_px = nonNegativeOr(f, "blur_sigma_px", r.blur_sigma_px);
+  r.noise_std = nonNegativeOr(f, "noise_std_grey", r.noise_std);
+  r.gain = positiveOr(f, "gain", r.gain);
+  r.offset = numberOr(f, "offset_grey", r.offset);
+  if (const auto a = f.find("light_angle_deg")) r.light_angle_deg = a->inRange(-89.0, 89.0);
+  if (const auto b = f.find("background_grey")) r.background_level = b->inRange(0.0, 255.0);
+  r.background_texture = nonNegativeOr(f, "background_texture_grey", r.background_texture);
+  r.background_texture_scale_px = positiveOr(f, "background_texture_scale_px", r.background_texture_scale_px);
+  r.seed = static_cast<unsigned long>(integerOr(f, "seed", static_cast<long>(seed), 0));
+  if (const std::string why = r.validate(); !why.empty()) f.fail(why);
+  return r;
+}
+
+MovingEdgeSettings parseExtraction(const Field& f) {
+  f.expectKeys({"sample_step_px", "search_range_px", "end_margin_px", "min_gradient_grey_per_px",
+                "min_points", "tukey_c"});
+  MovingEdgeSettings m;
+  m.sample_step_px = positiveOr(f, "sample_step_px", m.sample_step_px);
+  m.search_range_px = positiveOr(f, "search_range_px", m.search_range_px);
+  m.end_margin_px = nonNegativeOr(f, "end_margin_px", m.end_margin_px);
+  m.min_gradient = positiveOr(f, "min_gradient_grey_per_px", m.min_gradient);
+  m.min_points = static_cast<int>(integerOr(f, "min_points", m.min_points, 3));
+  m.tukey_c = positiveOr(f, "tukey_c", m.tukey_c);
+  if (const std::string why = m.validate(); !why.empty()) f.fail(why);
+  return m;
+}
+
 }  // namespace vservo::yaml

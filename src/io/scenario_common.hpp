@@ -6,6 +6,8 @@
 #include "vservo/control/saturation.hpp"
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/vision/edge_tracker.hpp"
+#include "vservo/vision/render.hpp"
 #include "yaml_field.hpp"
 
 namespace vservo::yaml {
@@ -16,5 +18,10 @@ Pose parsePose(const Field& f);
 StopRule parseStopRule(const Field& f, const StopRule& defaults);
 InverseSettings parseInverse(const Field& f);
 VelocityLimits parseSaturation(const Field& f);
+/// `rendering:` block of vision: images (resolution comes from the camera); seed defaults to
+/// the scenario's.
+RenderSettings parseRendering(const Field& f, unsigned long seed);
+/// `extraction:` block (moving-edge tracker settings).
+MovingEdgeSettings parseExtraction(const Field& f);
 
 }  // namespace vservo::yaml

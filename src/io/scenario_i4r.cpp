@@ -95,7 +95,8 @@ I4rCalibrationError parseCalibration(const Field& f) {
 
 I4rTask parseI4rScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "seed", "robot", "camera", "camera_pose", "start",
-                   "goal", "controller", "simulation", "calibration_error", "stop", "report"});
+                   "goal", "controller", "simulation", "calibration_error", "stop", "report", "vision",
+                   "rendering", "extraction"});
   I4rTask t;
   t.name = name;
   t.seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
@@ -146,6 +147,13 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
     rp->expectKeys({"tail_s"});
     t.tail_s = positiveOr(*rp, "tail_s", t.tail_s);
   }
+  if (const auto v = root.find("vision"))
+    t.vision = v->oneOf({"geometric", "images"}) == "images" ? VisionMode::Images : VisionMode::Geometric;
+  if (const auto r = root.find("rendering")) t.render = parseRendering(*r, t.seed);
+  else t.render.seed = t.seed;
+  if (const auto e = root.find("extraction")) t.extraction = parseExtraction(*e);
+  if (t.vision == VisionMode::Geometric && (root.has("rendering") || root.has("extraction")))
+    root.at(root.has("rendering") ? "rendering" : "extraction").fail("only used with vision: images");
   // Model-level checks (reachability, joint range, visibility at start and goal) name the field.
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
   return t;

@@ -6,6 +6,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/simulation/i4r_vision.hpp"
 #include "vservo/version.hpp"
 
 namespace vservo {
@@ -152,6 +153,13 @@ std::string I4rTask::validate() const {
   if (!(stop.feature_error > 0.0)) return "stop.feature_error: must be > 0";
   if (!(stop.max_time_s > 0.0)) return "stop.max_time_s: must be > 0";
   if (!(tail_s > 0.0)) return "report.tail_s: must be > 0";
+  if (vision == VisionMode::Images) {
+    if (edge_noise_max_rad > 0.0)
+      return "simulation.edge_noise_deg: the rotation noise model is for vision: geometric; with "
+             "vision: images the noise comes from the image (rendering.noise_std_grey)";
+    if (std::string why = render.validate(); !why.empty()) return "rendering." + why;
+    if (std::string why = extraction.validate(); !why.empty()) return "extraction." + why;
+  }
   for (const auto* which : {&start, &goal}) {
     const std::string field = which == &start ? "start" : "goal";
     if (!which->E.allFinite() || !std::isfinite(which->theta)) return field + ": must be finite";
@@ -208,7 +216,20 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   inverseKinematics(task.robot, task.start, q);
   std::array<RodImage, 8> imgs;
   LegEdgeMeasurement desired, meas;
-  measure(q_goal, task.goal, 0.0, desired, imgs);
+  const bool images = task.vision == VisionMode::Images;
+  std::optional<I4rImageMeasurer> camera;
+  if (images) {
+    // The desired edges are extracted from an image of the robot at the goal (teach by showing).
+    I4rImageMeasurer teach(task, model);
+    teach.measure(q_goal, task.goal, desired, &task.goal);
+    for (int k = 0; k < n_edges; ++k)
+      if (!desired.valid[ctl.usedEdge(k)])
+        throw InvalidArgument("goal: " + edgeName(ctl.usedEdge(k)) + " could not be found in the goal image");
+    if (control.frames) control.frames->frame(-1, 0.0, teach.image(), teach.overlay());
+    camera.emplace(task, model);
+  } else {
+    measure(q_goal, task.goal, 0.0, desired, imgs);
+  }
   ctl.setDesired(desired);
 
   std::vector<std::string> cols = {"time_s", "iteration"};
@@ -220,7 +241,8 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   for (const char* c : {"feature_error", "ex_mm", "ey_mm", "ez_mm", "etheta_deg", "E_x_m", "E_y_m",
                         "E_z_m", "theta_rad", "q1_rad", "q2_rad", "q3_rad", "q4_rad", "qd1_rad_s",
                         "qd2_rad_s", "qd3_rad_s", "qd4_rad_s", "Vx_m_s", "Vy_m_s", "Vz_m_s", "wz_rad_s",
-                        "condition", "u_error_deg", "B_error_mm", "min_visible_fraction"})
+                        "condition", "u_error_deg", "B_error_mm", "min_visible_fraction", "edges_lost",
+                        "extraction_error_deg_max"})
     cols.emplace_back(c);
   TrajectoryLog log(cols);
   const double dt = 1.0 / task.joint_rate_hz;
@@ -237,6 +259,7 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   double below_since = -1.0, first_converged = -1.0;
   bool converged_now = false;
   double error_norm = std::nan(""), cond_max = 0.0, u_err_max = 0.0, B_err_max = 0.0;
+  double extraction_max = 0.0;
   long frame = 0;
   struct TailSample {
     double t, ex, ey, ez, eth;
@@ -247,7 +270,22 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
 
   for (;; ++frame) {
     const double t = frame * frame_dt;
-    measure(q, pose, task.edge_noise_max_rad, meas, imgs);
+    double extraction_err = std::nan(""), edges_lost = std::nan("");
+    if (images) {
+      camera->measure(q, pose, meas, frame == 0 ? &task.start : nullptr);
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 2; ++j)
+          imgs[2 * i + j] = imageRod(task.robot, task.camera, task.cMb, i, j, q(i), pose);
+      edges_lost = camera->lostEdges();
+      extraction_err = 0.0;
+      for (int k = 0; k < n_edges; ++k)
+        if (std::isfinite(camera->normalError(ctl.usedEdge(k))))
+          extraction_err = std::max(extraction_err, camera->normalError(ctl.usedEdge(k)) * kDeg);
+      extraction_max = std::max(extraction_max, extraction_err);
+      if (control.frames) control.frames->frame(frame, t, camera->image(), camera->overlay());
+    } else {
+      measure(q, pose, task.edge_noise_max_rad, meas, imgs);
+    }
     StepStatus st = ctl.computeControl(meas, V, q_dot);
     if (st == StepStatus::Ok && task.max_joint_speed > 0.0) {
       const double m = q_dot.cwiseAbs().maxCoeff();
@@ -317,6 +355,8 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
     row[c++] = u_err;
     row[c++] = B_err;
     row[c++] = min_vis;
+    row[c++] = edges_lost;
+    row[c++] = extraction_err;
     if (stop) {
       status = *stop;
       break;
@@ -376,6 +416,11 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   s["error_frame"] = task.controller.error_frame == EdgeErrorFrame::Pixel ? "pixel" : "camera";
   s["rods_per_leg"] = rods;
   s["edge_noise_max_deg"] = task.edge_noise_max_rad * kDeg;
+  s["vision"] = images ? "images" : "geometric";
+  if (images) {
+    s["max_extraction_error_deg"] = extraction_max;
+    s["edge_reinitialisations"] = camera->reinitialisations();
+  }
   s["final_feature_error"] = error_norm;
   s["first_converged_s"] = first_converged >= 0.0 ? nlohmann::json(first_converged) : nlohmann::json();
   const Vector3d dE = pose.E - task.goal.E;

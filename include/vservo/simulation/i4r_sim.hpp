@@ -19,7 +19,9 @@
 #include <string>
 
 #include "vservo/control/leg_edge_ibvs.hpp"
-#include "vservo/simulation/point_ibvs_sim.hpp"
+#include "vservo/simulation/run_control.hpp"
+#include "vservo/vision/edge_tracker.hpp"
+#include "vservo/vision/render.hpp"
 
 namespace vservo {
 
@@ -50,6 +52,12 @@ struct I4rCalibrationError {
   LegEdgeModel apply(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb) const;
 };
 
+/// Where the controller's edges come from.
+enum class VisionMode {
+  Geometric,  ///< closed-form edges of the true geometry plus the paper's noise model
+  Images,     ///< rendered images, edges tracked by vision/edge_tracker.hpp
+};
+
 struct I4rStopRule {
   double feature_error = 1e-9;  ///< |e| below this ...
   double hold_s = 0.0;          ///< ... continuously for this long: converged
@@ -69,7 +77,10 @@ struct I4rTask {
   I4rPose start, goal;
   double joint_rate_hz = 1000.0;
   double camera_rate_hz = 100.0;
-  double edge_noise_max_rad = 0.0;
+  double edge_noise_max_rad = 0.0;  ///< geometric mode only
+  VisionMode vision = VisionMode::Geometric;
+  RenderSettings render;            ///< images mode: resolution is the camera's
+  MovingEdgeSettings extraction;    ///< images mode
   double min_visible_px = 20.0;  ///< an edge with a shorter visible part is missing
   I4rStopRule stop;
   double tail_s = 2.0;  ///< the convergence tail: the last tail_s seconds of the run

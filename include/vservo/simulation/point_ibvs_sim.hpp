@@ -16,6 +16,7 @@
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/io/trajectory_log.hpp"
+#include "vservo/simulation/run_control.hpp"
 
 namespace vservo {
 
@@ -44,18 +45,6 @@ struct PointIbvsTask {
 
   /// Empty when valid, otherwise "field: reason" (e.g. a point behind the camera at the start).
   std::string validate() const;
-};
-
-/// Lets a caller stop a run from another thread or a signal handler.
-struct RunControl {
-  const std::atomic<bool>* interrupt = nullptr;
-  bool interrupted() const { return interrupt && interrupt->load(std::memory_order_relaxed); }
-};
-
-/// What a run produces: summary.json's content and trajectory.csv's table.
-struct RunResult {
-  nlohmann::json summary;
-  TrajectoryLog trajectory;
 };
 
 /// Runs the task to its stop rule. Never throws for in-loop faults (they end the run with a

@@ -1,0 +1,81 @@
+// vservo/vision/edge_tracker.hpp - moving-edge tracking of straight image edges (the rods' edges).
+//
+// Pixel frame (OpenCV convention, see render.hpp), units pixels. A line is (a, b, c) with
+// a u + b v + c = 0, (a, b) unit, oriented so that the tracked object (the rod's band) lies on the
+// negative side: the orientation of features/cylinder_edge.hpp's pixel lines.
+//
+// Tracking (ViSP's moving-edge idea, written for vservo): sample points every sample_step_px
+// along the predicted edge (inside its known extent), search along the normal of the predicted
+// line for the gradient extremum of the expected polarity, refine it to sub-pixel accuracy (a
+// parabola through the sampled gradient), then fit the line to the edge points with a robust
+// M-estimator (Tukey's biweight, iteratively reweighted total least squares, scale from the
+// median absolute deviation). The fit reports its uncertainty (1-sigma direction and offset).
+// A global detector (OpenCV's LSD) initialises an edge near a coarse prediction, on the first
+// frame and after a loss.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vservo/core/types.hpp"
+
+namespace vservo {
+
+struct MovingEdgeSettings {
+  double sample_step_px = 3.0;    ///< spacing of the search points along the edge
+  double search_range_px = 4.0;   ///< half-length of the search along the normal
+  double end_margin_px = 8.0;     ///< distance kept from the ends of the known extent
+  double min_gradient = 6.0;      ///< grey levels per pixel: weaker extrema are not edges
+  int min_points = 10;            ///< fewer inliers: the edge is lost
+  double tukey_c = 4.685;         ///< Tukey constant, in units of the robust residual scale
+  int irls_iterations = 8;
+  /// Refine each edge point by fitting a blurred step plus an inside intensity ramp to the
+  /// profile (removes the inward bias of the gradient maximum on shaded rods); else the
+  /// parabola through the gradient maximum.
+  bool profile_fit = true;
+  double lsd_max_angle_deg = 4.0;     ///< LSD segment vs prediction: direction tolerance
+  double lsd_max_distance_px = 5.0;   ///< LSD segment vs prediction: distance tolerance
+  std::string validate() const;
+};
+
+enum class EdgeStatus { Ok, Lost };
+
+struct TrackedEdge {
+  Vector3d line = Vector3d::Zero();  ///< (a, b, c), (a, b) unit, object on the negative side
+  Vector2d p0 = Vector2d::Zero();    ///< extent of the edge along the line (pixels)
+  Vector2d p1 = Vector2d::Zero();
+  double polarity = -1.0;            ///< sign of dI/dt along +normal at the edge
+  int inliers = 0;
+  double rms_px = 0.0;               ///< RMS distance of the inliers to the line
+  double angle_std_rad = 0.0;        ///< 1-sigma uncertainty of the direction
+  double offset_std_px = 0.0;        ///< 1-sigma uncertainty of the position at the centre
+  EdgeStatus status = EdgeStatus::Lost;
+};
+
+/// A grey image prepared once per frame for the trackers (CV_32F copy).
+struct EdgeImage {
+  cv::Mat gray;  ///< CV_32F
+  explicit EdgeImage(const cv::Mat& image);
+};
+
+/// Robust total-least-squares line through weighted points (IRLS with Tukey weights).
+/// Returns false when fewer than `min_points` points keep a non-zero weight.
+bool fitLineRobust(const std::vector<Vector2d>& points, const MovingEdgeSettings& s, Vector3d& line,
+                   std::vector<double>& weights, double& rms, double& angle_std, double& offset_std);
+
+/// Tracks one edge from its prediction (line, extent, polarity) into `out`.
+EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const MovingEdgeSettings& s,
+                     TrackedEdge& out);
+
+/// Line segments of the whole image from OpenCV's LSD detector (u0, v0, u1, v1 per segment).
+std::vector<cv::Vec4f> detectSegments(const cv::Mat& image);
+
+/// Initialises an edge near a coarse prediction: the LSD segments parallel to and near the
+/// predicted line, then moving-edge refinement (polarity measured from the image). Lost when no
+/// segment or too few edge points agree.
+EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& segments,
+                          const TrackedEdge& coarse, const MovingEdgeSettings& s, TrackedEdge& out);
+
+}  // namespace vservo

@@ -1,0 +1,365 @@
+#include "vservo/vision/edge_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
+
+namespace vservo {
+
+namespace {
+
+inline double bilinear(const cv::Mat& img, double u, double v) {
+  const int c = static_cast<int>(std::floor(u)), r = static_cast<int>(std::floor(v));
+  if (c < 0 || r < 0 || c + 1 >= img.cols || r + 1 >= img.rows) return std::nan("");
+  const double fu = u - c, fv = v - r;
+  const float* p0 = img.ptr<float>(r);
+  const float* p1 = img.ptr<float>(r + 1);
+  return (1 - fv) * ((1 - fu) * p0[c] + fu * p0[c + 1]) + fv * ((1 - fu) * p1[c] + fu * p1[c + 1]);
+}
+
+/// The along-line interval [t0, t1] of the line o + t d inside the image shrunk by `margin`.
+bool lineInImage(const Vector2d& o, const Vector2d& d, int w, int h, double margin, double& t0, double& t1) {
+  t0 = -1e300;
+  t1 = 1e300;
+  const double lo[2] = {margin, margin}, hi[2] = {w - 1 - margin, h - 1 - margin};
+  for (int k = 0; k < 2; ++k) {
+    if (std::abs(d(k)) < 1e-12) {
+      if (o(k) < lo[k] || o(k) > hi[k]) return false;
+      continue;
+    }
+    double a = (lo[k] - o(k)) / d(k), b = (hi[k] - o(k)) / d(k);
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+  }
+  return t0 < t1;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const std::size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  return v[m];
+}
+
+/// Refines an edge position by fitting the intensity profile I(t) along the normal (t outward,
+/// the object inside at t < t0) with a blurred step plus a blurred one-sided ramp inside:
+///   I(t) = a + c Phi(z) + b sigma R(z),  z = (t0 - t) / sigma,  R(z) = z Phi(z) + phi(z),
+/// so that an intensity slope inside the object (a shaded cylinder's limb) does not drag the
+/// estimate inwards as the gradient maximum does. Gauss-Newton on (a, c, b, t0, sigma).
+bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
+  constexpr double kInvSqrt2Pi = 0.3989422804014327;
+  double p[5];  // a, c, b, t0, sigma
+  // Initial guess: outside level from the outermost samples, inside from the innermost.
+  p[0] = I[n - 1];
+  p[1] = I[0] - I[n - 1];
+  p[2] = 0.0;
+  p[3] = t0;
+  p[4] = 1.0;
+  for (int it = 0; it < 12; ++it) {
+    Eigen::Matrix<double, 5, 5> JtJ = Eigen::Matrix<double, 5, 5>::Zero();
+    Eigen::Matrix<double, 5, 1> Jtr = Eigen::Matrix<double, 5, 1>::Zero();
+    for (int k = 0; k < n; ++k) {
+      const double sg = p[4];
+      const double z = (p[3] - t[k]) / sg;
+      const double ph = kInvSqrt2Pi * std::exp(-0.5 * z * z);
+      const double Ph = 0.5 * std::erfc(-z / std::sqrt(2.0));
+      const double Rz = z * Ph + ph;
+      const double model = p[0] + p[1] * Ph + p[2] * sg * Rz;
+      // dmodel/dz = c phi + b sigma Phi ; dz/dt0 = 1/sigma ; dz/dsigma = -z/sigma
+      const double dz = p[1] * ph + p[2] * sg * Ph;
+      Eigen::Matrix<double, 5, 1> J;
+      J << 1.0, Ph, sg * Rz, dz / sg, p[2] * Rz + dz * (-z / sg);
+      const double r = I[k] - model;
+      JtJ += J * J.transpose();
+      Jtr += J * r;
+    }
+    JtJ.diagonal() *= 1.0 + 1e-6;
+    const Eigen::Matrix<double, 5, 1> step = JtJ.ldlt().solve(Jtr);
+    if (!step.allFinite()) return false;
+    for (int i = 0; i < 5; ++i) p[i] += step(i);
+    p[4] = std::clamp(p[4], 0.3, 4.0);
+    if (std::abs(step(3)) < 1e-5) break;
+  }
+  if (!std::isfinite(p[3]) || std::abs(p[3] - t0) > 1.5) return false;
+  t0 = p[3];
+  return true;
+}
+
+/// Searches along the normal n at p for the gradient extremum of the given polarity (0: either)
+/// within +-range; writes the sub-pixel edge point and the gradient sign.
+bool searchNormal(const cv::Mat& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
+                  double min_gradient, Vector2d& edge, double& sign, bool fit_profile = false) {
+  constexpr double h = 0.5;  // sampling step along the normal
+  constexpr int kMax = 64;
+  const int K = std::min(kMax - 2, static_cast<int>(std::ceil(range / h)) + 2);
+  double I[2 * kMax + 1], g[2 * kMax + 1];
+  for (int k = -K; k <= K; ++k) {
+    const Vector2d q = p + (k * h) * n;
+    I[k + K] = bilinear(img, q.x(), q.y());
+    if (!std::isfinite(I[k + K])) return false;
+  }
+  for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h);
+  const int kr = static_cast<int>(std::floor(range / h));
+  int best = -1;
+  double best_val = min_gradient;
+  for (int k = K - kr; k <= K + kr; ++k) {
+    const double v = polarity != 0.0 ? polarity * g[k] : std::abs(g[k]);
+    if (v > best_val) best_val = v, best = k;
+  }
+  if (best < 2 || best >= 2 * K - 1) return false;
+  const double gm = g[best - 1], g0 = g[best], gp = g[best + 1];
+  const double den = gm - 2 * g0 + gp;
+  const double delta = den != 0.0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
+  double tpk = (best - K + delta) * h;
+  sign = g0 >= 0.0 ? 1.0 : -1.0;
+  if (fit_profile) {
+    // Samples within +-2.5 px of the peak; t measured outward (the object is at negative t).
+    double ts[16], Is[16];
+    int m = 0;
+    for (int k = best - 5; k <= best + 5; ++k) {
+      if (k < 0 || k > 2 * K) continue;
+      ts[m] = (k - K) * h;
+      Is[m] = I[k];
+      ++m;
+    }
+    double t_fit = tpk;
+    if (m >= 8 && fitEdgeProfile(ts, Is, m, t_fit)) tpk = t_fit;
+  }
+  edge = p + tpk * n;
+  return true;
+}
+
+}  // namespace
+
+std::string MovingEdgeSettings::validate() const {
+  if (!(sample_step_px > 0.0)) return "sample_step_px: must be > 0";
+  if (!(search_range_px > 0.0)) return "search_range_px: must be > 0";
+  if (!(end_margin_px >= 0.0)) return "end_margin_px: must be >= 0";
+  if (!(min_gradient > 0.0)) return "min_gradient: must be > 0";
+  if (min_points < 3) return "min_points: must be >= 3";
+  if (!(tukey_c > 0.0)) return "tukey_c: must be > 0";
+  if (irls_iterations < 0) return "irls_iterations: must be >= 0";
+  return {};
+}
+
+EdgeImage::EdgeImage(const cv::Mat& image) {
+  if (image.type() == CV_32F) gray = image;
+  else image.convertTo(gray, CV_32F);
+}
+
+bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s, Vector3d& line,
+                   std::vector<double>& w, double& rms, double& angle_std, double& offset_std) {
+  const std::size_t n = pts.size();
+  w.assign(n, 1.0);
+  if (n < static_cast<std::size_t>(s.min_points)) return false;
+  Vector2d nrm = Vector2d::Zero();
+  double c = 0.0;
+  std::vector<double> res(n);
+  for (int it = 0; it <= s.irls_iterations; ++it) {
+    // Weighted total least squares: the normal is the smallest eigenvector of the scatter.
+    double sw = 0.0;
+    Vector2d mean = Vector2d::Zero();
+    for (std::size_t i = 0; i < n; ++i) sw += w[i], mean += w[i] * pts[i];
+    if (!(sw > 0.0)) return false;
+    mean /= sw;
+    Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector2d d = pts[i] - mean;
+      S += w[i] * d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+    nrm = es.eigenvectors().col(0);
+    c = -nrm.dot(mean);
+    if (it == s.irls_iterations) break;
+    for (std::size_t i = 0; i < n; ++i) res[i] = nrm.dot(pts[i]) + c;
+    std::vector<double> absr(n);
+    for (std::size_t i = 0; i < n; ++i) absr[i] = std::abs(res[i]);
+    const double scale = std::max(1.4826 * median(absr), 0.02);
+    const double cut = s.tukey_c * scale;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double u = res[i] / cut;
+      w[i] = std::abs(u) < 1.0 ? (1 - u * u) * (1 - u * u) : 0.0;
+    }
+  }
+  // Uncertainty from the weighted residuals and the spread of the points along the line.
+  const Vector2d dir(-nrm.y(), nrm.x());
+  double sw = 0.0, swr2 = 0.0, st = 0.0;
+  int used = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (w[i] <= 0.0) continue;
+    const double r = nrm.dot(pts[i]) + c;
+    sw += w[i], swr2 += w[i] * r * r, st += w[i] * dir.dot(pts[i]);
+    ++used;
+  }
+  if (used < s.min_points) return false;
+  const double tm = st / sw;
+  double stt = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (w[i] > 0.0) {
+      const double dt = dir.dot(pts[i]) - tm;
+      stt += w[i] * dt * dt;
+    }
+  const double var = swr2 / std::max(sw - 2.0, 1.0);
+  rms = std::sqrt(swr2 / sw);
+  angle_std = stt > 0.0 ? std::sqrt(var / stt) : std::numeric_limits<double>::infinity();
+  offset_std = std::sqrt(var / sw);
+  line = Vector3d(nrm.x(), nrm.y(), c);
+  return true;
+}
+
+EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const MovingEdgeSettings& s,
+                     TrackedEdge& out) {
+  out = predicted;
+  out.status = EdgeStatus::Lost;
+  out.inliers = 0;
+  const cv::Mat& img = image.gray;
+  Vector2d n = predicted.line.head<2>();
+  const double nn = n.norm();
+  if (!(nn > 0.0) || !predicted.line.allFinite()) return EdgeStatus::Lost;
+  n /= nn;
+  const double c = predicted.line.z() / nn;
+  const Vector2d d(-n.y(), n.x());
+  const Vector2d o = -c * n;
+  double ta = d.dot(predicted.p0), tb = d.dot(predicted.p1);
+  if (ta > tb) std::swap(ta, tb);
+  double ti0, ti1;
+  if (!lineInImage(o, d, img.cols, img.rows, s.search_range_px + 3.0, ti0, ti1)) return EdgeStatus::Lost;
+  const double t0 = std::max(ta + s.end_margin_px, ti0), t1 = std::min(tb - s.end_margin_px, ti1);
+  if (!(t1 > t0)) return EdgeStatus::Lost;
+
+  std::vector<Vector2d> pts;
+  std::vector<double> signs;
+  pts.reserve(static_cast<std::size_t>((t1 - t0) / s.sample_step_px) + 2);
+  for (double t = t0; t <= t1 + 1e-9; t += s.sample_step_px) {
+    Vector2d e;
+    double sg;
+    if (searchNormal(img, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
+                     s.profile_fit)) {
+      pts.push_back(e);
+      signs.push_back(sg);
+    }
+  }
+  std::vector<double> w;
+  Vector3d line;
+  double rms, astd, ostd;
+  if (!fitLineRobust(pts, s, line, w, rms, astd, ostd)) return EdgeStatus::Lost;
+  // Keep the predicted orientation (object on the negative side).
+  if (line.head<2>().dot(n) < 0.0) line = -line;
+  const Vector2d nd(-line.y(), line.x());
+  double tmin = 1e300, tmax = -1e300, pol = 0.0;
+  int inl = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (w[i] <= 0.0) continue;
+    const double t = nd.dot(pts[i]);
+    tmin = std::min(tmin, t), tmax = std::max(tmax, t);
+    pol += signs[i];
+    ++inl;
+  }
+  const Vector2d on = -line.z() * line.head<2>();
+  out.polarity = pol >= 0.0 ? 1.0 : -1.0;
+  // Seek the extremities: follow the fitted line beyond the outermost inliers while edge points
+  // keep being found on it (the object may have grown or moved along its length).
+  double ti_lo, ti_hi;
+  if (lineInImage(on, nd, img.cols, img.rows, 2.0, ti_lo, ti_hi)) {
+    const Vector2d ln = line.head<2>();
+    for (int dirn : {-1, 1}) {
+      double& tend = dirn > 0 ? tmax : tmin;
+      int misses = 0;
+      for (int k = 1; k <= 200 && misses < 2; ++k) {
+        const double t = tend + dirn * s.sample_step_px;
+        if (t < ti_lo || t > ti_hi) break;
+        Vector2d e;
+        double sg;
+        if (searchNormal(img, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
+            std::abs(ln.dot(e) + line.z()) < 1.0) {
+          tend = t;
+          misses = 0;
+        } else {
+          tend = t;
+          ++misses;
+        }
+      }
+      tend -= dirn * misses * s.sample_step_px;  // back to the last point found
+    }
+  }
+  out.line = line;
+  out.p0 = on + (tmin - s.end_margin_px) * nd;
+  out.p1 = on + (tmax + s.end_margin_px) * nd;
+  out.inliers = inl;
+  out.rms_px = rms;
+  out.angle_std_rad = astd;
+  out.offset_std_px = ostd;
+  out.status = EdgeStatus::Ok;
+  return EdgeStatus::Ok;
+}
+
+std::vector<cv::Vec4f> detectSegments(const cv::Mat& image) {
+  cv::Mat g8;
+  if (image.type() == CV_8U) g8 = image;
+  else image.convertTo(g8, CV_8U);
+  std::vector<cv::Vec4f> segs;
+  const cv::Ptr<cv::LineSegmentDetector> lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
+  lsd->detect(g8, segs);
+  return segs;
+}
+
+EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& segments,
+                          const TrackedEdge& coarse, const MovingEdgeSettings& s, TrackedEdge& out) {
+  out = coarse;
+  out.status = EdgeStatus::Lost;
+  Vector2d n = coarse.line.head<2>();
+  const double nn = n.norm();
+  if (!(nn > 0.0)) return EdgeStatus::Lost;
+  n /= nn;
+  const double c = coarse.line.z() / nn;
+  const Vector2d d(-n.y(), n.x());
+  double ta = d.dot(coarse.p0), tb = d.dot(coarse.p1);
+  if (ta > tb) std::swap(ta, tb);
+  const double max_angle = s.lsd_max_angle_deg * std::numbers::pi / 180.0;
+  // Endpoints of the agreeing segments, weighted by length (a total least-squares line).
+  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+  Vector2d mean = Vector2d::Zero();
+  double sw = 0.0, tmin = 1e300, tmax = -1e300;
+  std::vector<std::pair<Vector2d, double>> ends;
+  for (const auto& sg : segments) {
+    const Vector2d a(sg[0], sg[1]), b(sg[2], sg[3]);
+    const Vector2d v = b - a;
+    const double len = v.norm();
+    if (len < 5.0) continue;
+    if (std::abs(v.normalized().dot(n)) > std::sin(max_angle)) continue;
+    if (std::abs(n.dot(a) + c) > s.lsd_max_distance_px || std::abs(n.dot(b) + c) > s.lsd_max_distance_px) continue;
+    const double sa = d.dot(a), sb = d.dot(b);
+    if (std::max(sa, sb) < ta || std::min(sa, sb) > tb) continue;
+    for (const Vector2d& p : {a, b}) {
+      ends.emplace_back(p, len);
+      mean += len * p;
+      sw += len;
+      tmin = std::min(tmin, d.dot(p)), tmax = std::max(tmax, d.dot(p));
+    }
+  }
+  if (ends.size() < 2) return EdgeStatus::Lost;
+  mean /= sw;
+  for (const auto& [p, wgt] : ends) S += wgt * (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+  Vector2d ln = es.eigenvectors().col(0);
+  if (ln.dot(n) < 0.0) ln = -ln;
+  TrackedEdge seed = coarse;
+  seed.line = Vector3d(ln.x(), ln.y(), -ln.dot(mean));
+  const Vector2d ld(-ln.y(), ln.x());
+  const Vector2d on = -seed.line.z() * ln;
+  const double lo = std::max(tmin, ta), hi = std::min(tmax, tb);
+  seed.p0 = on + (std::min(lo, hi) - s.end_margin_px) * ld;
+  seed.p1 = on + (std::max(lo, hi) + s.end_margin_px) * ld;
+  seed.polarity = 0.0;  // measure it
+  TrackedEdge first;
+  if (trackEdge(image, seed, s, first) != EdgeStatus::Ok) return EdgeStatus::Lost;
+  first.p0 = seed.p0;
+  first.p1 = seed.p1;
+  return trackEdge(image, first, s, out);
+}
+
+}  // namespace vservo

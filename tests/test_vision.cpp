@@ -1,0 +1,295 @@
+// Rendering, edge and corner extraction, and the I4R servoed from rendered images.
+#include <cmath>
+#include <numbers>
+
+#include "test_helpers.hpp"
+#include "vservo/features/cylinder_edge.hpp"
+#include "vservo/io/scenario.hpp"
+#include "vservo/simulation/i4r_sim.hpp"
+#include "vservo/simulation/i4r_vision.hpp"
+#include "vservo/vision/corner_tracker.hpp"
+#include "vservo/vision/edge_tracker.hpp"
+#include "vservo/vision/render.hpp"
+
+using namespace vservo;
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
+double angleBetween(const Vector3d& a, const Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
+
+struct I4rView {
+  I4rModel m = I4rModel::notesGeometry();
+  CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  Pose cMb = [] {
+    Pose p = Pose::Identity();
+    p.linear() = Vector3d(1, -1, -1).asDiagonal();
+    return p;
+  }();
+};
+
+/// A rod-like band between two parallel image lines through the point c with direction angle a.
+RodSilhouette syntheticRod(const Vector2d& c, double angle, double half_width, double half_length) {
+  const Vector2d d(std::cos(angle), std::sin(angle)), n(-d.y(), d.x());
+  RodSilhouette r;
+  // Band: |n.(p - c)| <= half_width, both lines negative inside.
+  r.line[0] = Vector3d(n.x(), n.y(), -n.dot(c) - half_width);
+  r.line[1] = Vector3d(-n.x(), -n.y(), n.dot(c) - half_width);
+  r.a_px = c - half_length * d;
+  r.b_px = c + half_length * d;
+  return r;
+}
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Area-exact rendering.
+
+TEST(Render, PixelCoverageIsTheExactAreaOfTheClippedPixel) {
+  // Half-plane x <= u0 + t through a pixel centred at (u0, v0): area 0.5 + t.
+  const std::vector<Vector2d> big_left = {{-100, -100}, {10.3, -100}, {10.3, 100}, {-100, 100}};
+  EXPECT_NEAR(pixelCoverage(big_left, 10.0, 5.0), 0.8, 1e-12);
+  EXPECT_NEAR(pixelCoverage(big_left, 11.0, 5.0), 0.0, 1e-12);
+  EXPECT_NEAR(pixelCoverage(big_left, 9.0, 5.0), 1.0, 1e-12);
+  // A 45-degree line through the pixel centre: half the pixel.
+  const std::vector<Vector2d> tri = {{-100, 100}, {100, -100}, {-100, -100}};
+  EXPECT_NEAR(pixelCoverage(tri, 0.0, 0.0), 0.5, 1e-12);
+  // Orientation of the polygon does not matter.
+  std::vector<Vector2d> rev(tri.rbegin(), tri.rend());
+  EXPECT_NEAR(pixelCoverage(rev, 0.0, 0.0), 0.5, 1e-12);
+}
+
+TEST(Render, CoverageOverAllPixelsSumsToThePolygonArea) {
+  const std::vector<Vector2d> quad = {{3.3, 4.1}, {17.8, 2.6}, {19.2, 13.4}, {5.1, 11.9}};
+  double area = 0.0;
+  for (std::size_t i = 0; i < quad.size(); ++i) {
+    const Vector2d& a = quad[i];
+    const Vector2d& b = quad[(i + 1) % quad.size()];
+    area += 0.5 * (a.x() * b.y() - b.x() * a.y());
+  }
+  double sum = 0.0;
+  for (int v = 0; v < 20; ++v)
+    for (int u = 0; u < 25; ++u) sum += pixelCoverage(quad, u, v);
+  EXPECT_NEAR(sum, std::abs(area), 1e-10);
+}
+
+TEST(Render, SameSeedSameImageOtherSeedOtherImage) {
+  RenderSettings s;
+  s.width = 160;
+  s.height = 120;
+  s.noise_std = 3.0;
+  s.seed = 7;
+  const std::vector<RodSilhouette> rods = {syntheticRod({80, 60}, 0.4, 5.0, 50.0)};
+  SceneRenderer a(s), b(s);
+  const cv::Mat ia1 = a.renderRods(rods), ia2 = a.renderRods(rods), ib1 = b.renderRods(rods);
+  EXPECT_EQ(cv::norm(ia1, ib1, cv::NORM_INF), 0.0);  // same sequence from the same seed
+  EXPECT_GT(cv::norm(ia1, ia2, cv::NORM_INF), 0.0);  // fresh sensor noise at every frame
+  s.seed = 8;
+  SceneRenderer c(s);
+  EXPECT_GT(cv::norm(ia1, c.renderRods(rods), cv::NORM_INF), 0.0);
+}
+
+TEST(Render, BadSettingsNameTheField) {
+  RenderSettings s;
+  s.blur_sigma_px = -1;
+  EXPECT_NE(s.validate().find("blur_sigma_px"), std::string::npos);
+  EXPECT_THROW(SceneRenderer{s}, std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Edge extraction.
+
+namespace {
+/// Largest angle (deg) between the extracted and the true camera-frame edge normals of every
+/// rod edge of the I4R at `pose`, rendered with `rs`.
+double worstEdgeNormalErrorDeg(const I4rView& v, const I4rPose& pose, const RenderSettings& rs, double* mean = nullptr) {
+  JointVector4 q;
+  inverseKinematics(v.m, pose, q);
+  SceneRenderer renderer(rs);
+  const cv::Mat img = renderer.renderRods(rodSilhouettes(v.m, v.cam, v.cMb, q, pose));
+  const EdgeImage ei(img);
+  const auto segs = detectSegments(img);
+  double worst = 0.0, sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 2; ++j) {
+      const RodImage truth = imageRod(v.m, v.cam, v.cMb, i, j, q(i), pose);
+      for (int e = 0; e < 2; ++e) {
+        TrackedEdge coarse, out;
+        coarse.line = truth.p[e] / truth.p[e].head<2>().norm();
+        coarse.line.z() += 1.5;  // a coarse prediction 1.5 px off
+        coarse.p0 = truth.a_px;
+        coarse.p1 = truth.b_px;
+        EXPECT_EQ(initialiseEdge(ei, segs, coarse, {}, out), EdgeStatus::Ok) << i << j << e;
+        const double err = angleBetween(truth.n[e], cameraNormal(v.cam.K(), out.line.normalized())) * kRadToDeg;
+        worst = std::max(worst, err);
+        sum += err;
+        ++n;
+      }
+    }
+  if (mean) *mean = sum / n;
+  return worst;
+}
+}  // namespace
+
+TEST(EdgeExtraction, NoiseFreeEdgeNormalsWithinFiveHundredthsOfADegreeAt1024x768) {
+  const I4rView v;
+  RenderSettings rs;  // 1024 x 768, blur 0.8 px, textured background, no sensor noise
+  for (const I4rPose& p : {I4rPose{Vector3d(0, 0, -0.95), 0.0}, I4rPose{Vector3d(0.15, 0.05, -1.0), 0.35},
+                           I4rPose{Vector3d(-0.1, 0.08, -1.05), -0.3}}) {
+    double mean;
+    const double worst = worstEdgeNormalErrorDeg(v, p, rs, &mean);
+    EXPECT_LT(worst, 0.05) << "mean " << mean;
+  }
+}
+
+TEST(EdgeExtraction, RobustFitIgnoresOutliers) {
+  std::vector<Vector2d> pts;
+  for (int k = 0; k < 60; ++k) pts.emplace_back(k, 0.5 * k + 3.0);
+  for (int k = 0; k < 12; ++k) pts.emplace_back(5 * k, 40.0 + k);  // gross outliers
+  Vector3d line;
+  std::vector<double> w;
+  double rms, astd, ostd;
+  ASSERT_TRUE(fitLineRobust(pts, {}, line, w, rms, astd, ostd));
+  const Vector3d truth = Vector3d(0.5, -1.0, 3.0) / std::hypot(0.5, 1.0);
+  EXPECT_LT(std::min((line - truth).norm(), (line + truth).norm()), 1e-9);
+  EXPECT_LT(rms, 1e-9);
+}
+
+TEST(EdgeTracker, FollowsARodMovingSeveralPixelsPerFrameAndReportsItsLoss) {
+  RenderSettings rs;
+  rs.width = 640;
+  rs.height = 480;
+  rs.noise_std = 1.0;
+  SceneRenderer renderer(rs);
+  const double angle = 0.3;
+  Vector2d centre(200, 240);
+  RodSilhouette rod = syntheticRod(centre, angle, 6.0, 150.0);
+  std::array<TrackedEdge, 2> edges;
+  {
+    const cv::Mat img = renderer.renderRods({rod});
+    const EdgeImage ei(img);
+    const auto segs = detectSegments(img);
+    for (int e = 0; e < 2; ++e) {
+      TrackedEdge coarse;
+      coarse.line = rod.line[e];
+      coarse.p0 = rod.a_px;
+      coarse.p1 = rod.b_px;
+      ASSERT_EQ(initialiseEdge(ei, segs, coarse, {}, edges[e]), EdgeStatus::Ok);
+    }
+  }
+  // Move across the image at 3 px per frame (perpendicular to the rod) for 60 frames.
+  const Vector2d nrm(-std::sin(angle), std::cos(angle));
+  int frames_ok = 0;
+  for (int k = 1; k <= 60; ++k) {
+    centre += Vector2d(3.0, 0.0);
+    rod = syntheticRod(centre, angle, 6.0, 150.0);
+    const cv::Mat img = renderer.renderRods({rod});
+    const EdgeImage ei(img);
+    for (int e = 0; e < 2; ++e) {
+      TrackedEdge out;
+      ASSERT_EQ(trackEdge(ei, edges[e], {}, out), EdgeStatus::Ok) << "frame " << k << " edge " << e;
+      edges[e] = out;
+      const Vector3d truth = rod.line[e] / rod.line[e].head<2>().norm();
+      const Vector2d mid = 0.5 * (out.p0 + out.p1);
+      EXPECT_LT(std::abs(truth.head<2>().dot(mid) + truth.z()), 0.15) << "frame " << k;
+      EXPECT_LT(angleBetween(Vector3d(truth.x(), truth.y(), 0), Vector3d(out.line.x(), out.line.y(), 0)), 1e-3);
+    }
+    ++frames_ok;
+  }
+  EXPECT_EQ(frames_ok, 60);
+  (void)nrm;
+  // Now jump the rod out of the image: the tracker must say it lost it.
+  rod = syntheticRod(Vector2d(2000, 240), angle, 6.0, 150.0);
+  const cv::Mat img = renderer.renderRods({rod});
+  const EdgeImage ei(img);
+  for (int e = 0; e < 2; ++e) {
+    TrackedEdge out;
+    EXPECT_EQ(trackEdge(ei, edges[e], {}, out), EdgeStatus::Lost);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Corners.
+
+namespace {
+CameraIntrinsics planningCamera() { return CameraIntrinsics::fromMetric(0.004, 110000, 110000, 160, 120, 320, 240); }
+
+std::array<Vector2d, 4> trueCorners(const CameraIntrinsics& cam, const Pose& cMo, double side) {
+  std::array<Vector2d, 4> uv;
+  const double h = side / 2, sx[4] = {-1, 1, 1, -1}, sy[4] = {-1, -1, 1, 1};
+  for (int i = 0; i < 4; ++i) uv[i] = project(cam, cMo * Vector3d(sx[i] * h, sy[i] * h, 0)).uv;
+  return uv;
+}
+}  // namespace
+
+TEST(CornerExtraction, NoiseFreeCornersWithinATenthOfAPixel) {
+  const CameraIntrinsics cam = planningCamera();
+  RenderSettings rs;
+  rs.width = cam.width;
+  rs.height = cam.height;
+  rs.background_level = 90;
+  const double side = 0.04;
+  for (const Pose& cMo : {poseFromTranslationRotationVector({0.01, -0.005, 0.4}, {0.2, -0.15, 0.6}),
+                          poseFromTranslationRotationVector({-0.02, 0.01, 0.3}, {-0.1, 0.3, 2.8}),
+                          poseFromTranslationRotationVector({0.0, 0.0, 0.5}, {0.0, 0.0, 0.0})}) {
+    SceneRenderer renderer(rs);
+    const cv::Mat img = renderer.renderPolygons(cornerTargetPolygons(cam, cMo, side));
+    CornerTracker tracker({});
+    std::array<Vector2d, 4> guess = trueCorners(cam, cMo, side);
+    for (auto& g : guess) g += Vector2d(3.0, -2.0);  // coarse initial guess
+    const CornerMeasurement& m = tracker.initialise(img, guess);
+    const auto truth = trueCorners(cam, cMo, side);
+    for (int i = 0; i < 4; ++i) {
+      ASSERT_EQ(m.status[i], CornerStatus::Ok) << "corner " << i;
+      EXPECT_LT((m.uv[i] - truth[i]).norm(), 0.1) << "corner " << i;
+    }
+  }
+}
+
+TEST(CornerTracker, TracksAMovingTargetAndReportsCornersLeavingTheImage) {
+  const CameraIntrinsics cam = planningCamera();
+  RenderSettings rs;
+  rs.width = cam.width;
+  rs.height = cam.height;
+  rs.background_level = 90;
+  rs.noise_std = 1.0;
+  SceneRenderer renderer(rs);
+  const double side = 0.04;
+  Pose cMo = poseFromTranslationRotationVector({0.0, 0.0, 0.4}, {0.1, 0.1, 0.3});
+  CornerTracker tracker({});
+  tracker.initialise(renderer.renderPolygons(cornerTargetPolygons(cam, cMo, side)), trueCorners(cam, cMo, side));
+  int lost_frame = -1;
+  for (int k = 1; k <= 80; ++k) {
+    // The target slides right by 4 px per frame and turns a little.
+    cMo = poseFromTranslationRotationVector(cMo.translation() + Vector3d(4.0 * 0.4 / cam.fx, 0, 0),
+                                            logSO3(cMo.linear()) + Vector3d(0, 0, 0.01));
+    const CornerMeasurement& m = tracker.track(renderer.renderPolygons(cornerTargetPolygons(cam, cMo, side)));
+    const auto truth = trueCorners(cam, cMo, side);
+    for (int i = 0; i < 4; ++i) {
+      if (m.status[i] == CornerStatus::Ok) {
+        EXPECT_LT((m.uv[i] - truth[i]).norm(), 0.3) << "frame " << k << " corner " << i;
+      } else if (lost_frame < 0) {
+        lost_frame = k;
+        EXPECT_EQ(m.status[i], CornerStatus::OutOfView);
+        EXPECT_GT(truth[i].x(), cam.width - 15.0);  // lost because it reached the border
+      }
+    }
+  }
+  EXPECT_GT(lost_frame, 20);  // tracked for a while, then lost at the border
+}
+
+// ---------------------------------------------------------------------------------------------
+// The I4R in the loop through images.
+
+TEST(I4rImageLoop, PaperScenarioInImageModeConverges) {
+  const Scenario sc = loadScenario(std::string(VSERVO_SOURCE_DIR) + "/scenarios/i4r_paper_images.yaml");
+  I4rTask t = std::get<I4rTask>(sc.task);
+  ASSERT_EQ(t.vision, VisionMode::Images);
+  t.controller.lambda = 2.0;  // same task, fewer frames for the test
+  t.stop.max_time_s = 5.0;
+  t.stop.run_full_time = true;
+  const RunResult r = runI4r(t);
+  EXPECT_EQ(r.summary["last_step_status"], "ok");
+  EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-3);
+  EXPECT_LT(r.summary["final_rotation_error_deg"].get<double>(), 0.5);
+}
