@@ -62,7 +62,9 @@ std::string WorkspaceConstraint::name(int i) const {
     case 1: return "workspace_elevation";
     case 2: return "workspace_azimuth";
   }
-  return "workspace_" + std::to_string(i);
+  std::string n = "workspace_";
+  n += std::to_string(i);
+  return n;
 }
 
 void WorkspaceConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
@@ -102,7 +104,11 @@ void ArmJointLimitConstraint::setStart(const JointVector& q_start) {
   q_start_ = q_start;
 }
 
-std::string ArmJointLimitConstraint::name(int i) const { return "q" + std::to_string(i + 1); }
+std::string ArmJointLimitConstraint::name(int i) const {
+  std::string n = "q";  // (built in place: GCC 12 warns falsely on "q" + std::string)
+  n += std::to_string(i + 1);
+  return n;
+}
 
 void ArmJointLimitConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
   lower = arm_.lowerLimits().array() + margin_;

@@ -8,7 +8,9 @@
 #include <string>
 #include <variant>
 
+#include "vservo/simulation/arm_tasks.hpp"
 #include "vservo/simulation/i4r_sim.hpp"
+#include "vservo/simulation/planning_task.hpp"
 #include "vservo/simulation/point_ibvs_sim.hpp"
 
 namespace vservo {
@@ -17,7 +19,7 @@ struct Scenario {
   std::string file;  ///< path as given
   std::string name;  ///< 'name' field, or the file stem
   std::string kind;  ///< 'kind' field: "ibvs", ...
-  std::variant<PointIbvsTask, I4rTask> task;
+  std::variant<PointIbvsTask, I4rTask, ArmIbvsTask, PlanningArmTask> task;
 };
 
 /// Loads and validates a scenario file. Throws ScenarioError.

@@ -1,0 +1,258 @@
+// Parsers of the eye-in-hand arm scenario kinds (arm_ibvs; the shared blocks are used by
+// planning too). Schema: docs/scenarios.md.
+#include <cmath>
+#include <numbers>
+
+#include "scenario_arm.hpp"
+#include "scenario_common.hpp"
+#include "scenario_parsers.hpp"
+#include "vservo/geometry/pnp.hpp"
+#include "vservo/geometry/se3.hpp"
+#include "vservo/simulation/planning_task.hpp"
+
+namespace vservo::yaml {
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+JointVector jointsDeg(const Field& f) {
+  const std::vector<double> v = f.numbers(6);
+  JointVector q(6);
+  for (int i = 0; i < 6; ++i) q(i) = v[static_cast<std::size_t>(i)] * kDeg;
+  return q;
+}
+
+Points4 pixels4(const Field& f) {
+  const Eigen::MatrixXd uv = f.matrixColumns(2, 4);
+  if (uv.cols() != 4) f.fail("expected 4 pixel pairs (points 1-4 of the square), got " + std::to_string(uv.cols()));
+  return uv;
+}
+
+/// cMo of the square from four pixels (PnP); fails at `f` when the residual is above `max_rms`.
+Pose poseFromPixels(const Field& f, const CameraIntrinsics& cam, const PlanarSquareTarget& target,
+                    const Points4& uv, double max_rms, double* rms_out) {
+  const Eigen::Matrix3Xd oP = target.pointsInObject();
+  const auto pnp = solvePnp(cam, oP, Eigen::Matrix2Xd(uv));
+  if (!pnp) f.fail("no pose of the square target reproduces these pixels (PnP failed)");
+  if (pnp->rms_reprojection_px > max_rms)
+    f.fail("these pixels are not an image of the square target within max_pnp_rms_px = " +
+           std::to_string(max_rms) + " (best pose leaves an RMS error of " +
+           std::to_string(pnp->rms_reprojection_px) + " px)");
+  if (rms_out) *rms_out = pnp->rms_reprojection_px;
+  return pnp->cMo;
+}
+
+WorkspaceBounds parseWorkspace(const Field& f, const WorkspaceBounds& defaults) {
+  f.expectKeys({"centre_m", "radius_max_m", "elevation_deg", "azimuth_deg"});
+  WorkspaceBounds w = defaults;
+  if (const auto c = f.find("centre_m")) w.centre = c->vec3();
+  w.radius_max = positiveOr(f, "radius_max_m", w.radius_max);
+  if (const auto e = f.find("elevation_deg")) {
+    const Vector2d r = e->vec2();
+    if (!(r.x() < r.y())) e->fail("must be [min, max] with min < max");
+    w.elevation_min = r.x() * kDeg;
+    w.elevation_max = r.y() * kDeg;
+  }
+  if (const auto a = f.find("azimuth_deg")) {
+    const Vector2d r = a->vec2();
+    if (!(r.x() < r.y())) a->fail("must be [min, max] with min < max");
+    w.azimuth_min = r.x() * kDeg;
+    w.azimuth_max = r.y() * kDeg;
+  }
+  if (const std::string why = w.validate(); !why.empty()) f.fail(why);
+  return w;
+}
+}  // namespace
+
+ArmSetup parseArmSetup(const Field& root) {
+  ArmSetup s;
+  ArmSetupProvenance& inf = s.provenance;
+  s.camera = parseCamera(root.at("camera"));
+  if (const auto a = root.find("arm")) {
+    a->expectKeys({"model"});
+    if (const auto m = a->find("model")) m->oneOf({"denso_vs6556g"});
+  }
+  s.arm = densoVs6556gParameters();
+  const SerialArm arm(s.arm);
+  s.eMc = parsePose(root.at("hand_eye"));
+
+  const Field tg = root.at("target");
+  tg.expectKeys({"side_m", "pose_in_base"});
+  s.target.side_m = tg.at("side_m").positive();
+  s.target.bMo = parsePose(tg.at("pose_in_base"));
+
+  if (const auto sim = root.find("simulation")) {
+    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse"});
+    s.sim.joint_rate_hz = positiveOr(*sim, "joint_rate_hz", s.sim.joint_rate_hz);
+    s.sim.camera_fps = positiveOr(*sim, "camera_fps", s.sim.camera_fps);
+    if (const auto inv = sim->find("inverse")) s.sim.inverse = parseInverse(*inv);
+    if (const std::string why = s.sim.validate(); !why.empty()) sim->fail(why);
+  }
+  const WorkspaceBounds defaults = defaultWorkspace(arm, s.eMc);
+  s.workspace = root.has("workspace") ? parseWorkspace(root.at("workspace"), defaults) : defaults;
+
+  // Initial configuration: joint angles, or pixels of the square solved by PnP and the IK
+  // branch nearest to a reference configuration.
+  const Field ini = root.at("initial");
+  ini.expectKeys({"joints_deg", "pixels", "ik_reference_deg", "max_pnp_rms_px"});
+  if (ini.has("joints_deg") == ini.has("pixels"))
+    ini.fail(ini.has("pixels") ? "give joints_deg or pixels, not both"
+                               : "missing required field 'joints_deg' (or 'pixels' with 'ik_reference_deg')");
+  if (ini.has("joints_deg")) {
+    for (const char* k : {"ik_reference_deg", "max_pnp_rms_px"})
+      if (ini.has(k)) ini.at(k).fail(std::string(k) + " is only used with pixels");
+    s.q0 = jointsDeg(ini.at("joints_deg"));
+  } else {
+    const Field px = ini.at("pixels");
+    inf.initial_pixels = pixels4(px);
+    inf.initial_from_pixels = true;
+    const double max_rms = positiveOr(ini, "max_pnp_rms_px", 1.0);
+    const Pose cMo = poseFromPixels(px, s.camera, s.target, inf.initial_pixels, max_rms, &inf.initial_pnp_rms_px);
+    const JointVector ref = jointsDeg(ini.at("ik_reference_deg"));
+    const Pose bMe = s.target.bMo * cMo.inverse() * s.eMc.inverse();
+    JointVector q;
+    const ArmIkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
+    if (st != ArmIkStatus::Ok)
+      px.fail("the arm cannot reach the camera pose of these pixels (inverse kinematics: " +
+              std::string(toString(st)) + ")");
+    s.q0 = q;
+  }
+
+  const Field des = root.at("desired");
+  des.expectKeys({"pose", "pixels", "max_pnp_rms_px"});
+  if (des.has("pose") == des.has("pixels"))
+    des.fail(des.has("pose") ? "give pose or pixels, not both" : "missing required field 'pixels' (or 'pose')");
+  if (des.has("pose")) {
+    if (des.has("max_pnp_rms_px")) des.at("max_pnp_rms_px").fail("max_pnp_rms_px is only used with pixels");
+    s.cdMo = parsePose(des.at("pose"));
+  } else {
+    const Field px = des.at("pixels");
+    inf.desired_pixels = pixels4(px);
+    inf.desired_from_pixels = true;
+    const double max_rms = positiveOr(des, "max_pnp_rms_px", 1.0);
+    s.cdMo = poseFromPixels(px, s.camera, s.target, inf.desired_pixels, max_rms, &inf.desired_pnp_rms_px);
+  }
+  return s;
+}
+
+ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults) {
+  ArmStopRule r = defaults;
+  if (const auto f = root.find("stop")) {
+    f->expectKeys({"pixel_error_px", "max_time_s", "max_depth_m"});
+    r.pixel_tolerance_px = positiveOr(*f, "pixel_error_px", r.pixel_tolerance_px);
+    r.max_time_s = positiveOr(*f, "max_time_s", r.max_time_s);
+    r.max_depth_m = positiveOr(*f, "max_depth_m", r.max_depth_m);
+  }
+  return r;
+}
+
+ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
+  root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
+                   "desired", "workspace", "controller", "simulation", "stop"});
+  ArmIbvsTask t;
+  t.name = name;
+  t.setup = parseArmSetup(root);
+
+  const Field ctl = root.at("controller");
+  ctl.expectKeys({"type", "lambda", "interaction", "depth", "depth_m", "inverse", "saturation"});
+  if (const auto ty = ctl.find("type")) ty->oneOf({"ibvs"});
+  t.controller.lambda = ctl.at("lambda").positive();
+  if (const auto ia = ctl.find("interaction")) {
+    const std::string v = ia->oneOf({"current", "desired", "mean"});
+    t.controller.interaction = v == "current"   ? InteractionAt::Current
+                               : v == "desired" ? InteractionAt::Desired
+                                                : InteractionAt::Mean;
+  }
+  if (const auto d = ctl.find("depth")) {
+    const std::string v = d->oneOf({"true", "desired", "constant"});
+    t.depth = v == "true" ? DepthSource::True : v == "desired" ? DepthSource::Desired : DepthSource::Constant;
+  }
+  if (t.depth == DepthSource::Constant) t.constant_depth_m = ctl.at("depth_m").positive();
+  else if (ctl.has("depth_m")) ctl.at("depth_m").fail("depth_m is only used with depth: constant");
+  if (const auto inv = ctl.find("inverse")) t.controller.inverse = parseInverse(*inv);
+  if (const auto sat = ctl.find("saturation")) t.saturation = parseSaturation(*sat);
+  t.stop = parseArmStop(root, ArmStopRule{});
+  if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
+  return t;
+}
+
+PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name) {
+  root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
+                   "desired", "workspace", "simulation", "depth_estimate", "planner", "aibvs", "stop"});
+  PlanningArmTask t;
+  t.name = name;
+  t.setup = parseArmSetup(root);
+
+  if (const auto d = root.find("depth_estimate")) {
+    d->expectKeys({"baseline_m", "duration_s"});
+    if (const auto b = d->find("baseline_m")) {
+      t.depth_baseline_m = b->number();
+      if (t.depth_baseline_m == 0.0) b->fail("must not be 0 (the camera must move)");
+    }
+    t.depth_duration_s = positiveOr(*d, "duration_s", t.depth_duration_s);
+  }
+
+  if (const auto p = root.find("planner")) {
+    p->expectKeys({"mode", "model", "profile", "max_twist", "feature_weights", "samples_per_stage",
+                   "reach_tolerance_px", "max_iterations", "solver_tolerance", "constraint_tolerance",
+                   "joint_margin_deg", "constraints"});
+    PlannerSettings& ps = t.planner;
+    if (const auto m = p->find("mode"))
+      t.mode = m->oneOf({"decoupled", "coupled"}) == "decoupled" ? PlanMode::Decoupled : PlanMode::Coupled;
+    if (const auto m = p->find("model"))
+      ps.model = m->oneOf({"exact", "fixed_interaction"}) == "exact" ? PredictionModel::Exact
+                                                                       : PredictionModel::FixedInteraction;
+    if (const auto pr = p->find("profile")) {
+      pr->expectKeys({"shape", "t_f_s", "ramp_fraction"});
+      if (const auto sh = pr->find("shape"))
+        ps.profile.shape = profileShapeFromString(sh->oneOf({"half_sine", "trapezoid", "minimum_jerk"}));
+      ps.profile.t_f = positiveOr(*pr, "t_f_s", ps.profile.t_f);
+      if (const auto rf = pr->find("ramp_fraction")) {
+        if (ps.profile.shape != ProfileShape::Trapezoid) rf->fail("ramp_fraction is only used by shape: trapezoid");
+        ps.profile.ramp_fraction = rf->inRange(1e-6, 0.5);
+      }
+    }
+    if (const auto mt = p->find("max_twist")) {
+      const std::vector<double> v = mt->numbers(6);
+      for (int k = 0; k < 6; ++k) {
+        ps.max_twist(k) = v[static_cast<std::size_t>(k)];
+        if (!(ps.max_twist(k) > 0.0)) (*mt)[static_cast<std::size_t>(k)].fail("must be > 0 (m/s or rad/s)");
+      }
+    }
+    if (const auto fw = p->find("feature_weights")) {
+      const std::vector<double> v = fw->numbers(6);
+      for (int k = 0; k < 6; ++k) {
+        ps.feature_weights(k) = v[static_cast<std::size_t>(k)];
+        if (!(ps.feature_weights(k) >= 0.0)) (*fw)[static_cast<std::size_t>(k)].fail("must be >= 0");
+      }
+    }
+    ps.samples_per_stage = static_cast<int>(integerOr(*p, "samples_per_stage", ps.samples_per_stage, 1));
+    ps.reach_tolerance_px = positiveOr(*p, "reach_tolerance_px", ps.reach_tolerance_px);
+    ps.max_iterations = static_cast<int>(integerOr(*p, "max_iterations", ps.max_iterations, 1));
+    ps.solver_tolerance = positiveOr(*p, "solver_tolerance", ps.solver_tolerance);
+    ps.constraint_tolerance = positiveOr(*p, "constraint_tolerance", ps.constraint_tolerance);
+    t.joint_margin_rad = nonNegativeOr(*p, "joint_margin_deg", 0.0) * kDeg;
+    if (const auto c = p->find("constraints")) {
+      c->expectKeys({"joint_limits", "workspace"});
+      t.joint_limit_constraint = booleanOr(*c, "joint_limits", true);
+      t.workspace_constraint = booleanOr(*c, "workspace", true);
+    }
+  }
+
+  if (const auto a = root.find("aibvs")) {
+    a->expectKeys({"kp", "kv", "depth", "max_time_s", "inverse"});
+    t.aibvs.kp = positiveOr(*a, "kp", t.aibvs.kp);
+    if (const auto kv = a->find("kv")) t.aibvs.kv = kv->nonNegative();
+    if (const auto d = a->find("depth"))
+      t.aibvs_depth = d->oneOf({"estimated", "true"}) == "true" ? AibvsDepth::True : AibvsDepth::Estimated;
+    t.aibvs_max_time_s = positiveOr(*a, "max_time_s", t.aibvs_max_time_s);
+    if (const auto inv = a->find("inverse")) t.aibvs.inverse = parseInverse(*inv);
+  }
+  ArmStopRule defaults;
+  defaults.max_time_s = 120.0;
+  t.stop = parseArmStop(root, defaults);
+  if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
+  return t;
+}
+
+}  // namespace vservo::yaml

@@ -1,0 +1,19 @@
+// Private: the blocks every eye-in-hand arm scenario kind shares (camera, arm, hand_eye, target,
+// initial, desired, workspace, simulation, stop), parsed and validated through yaml::Field.
+#pragma once
+
+#include "vservo/simulation/arm_tasks.hpp"
+#include "yaml_field.hpp"
+
+namespace vservo::yaml {
+
+/// camera, arm, hand_eye, target, initial, desired, workspace, simulation (the caller checks the
+/// top-level keys). initial/desired given as pixels are solved by PnP of the square target
+/// (the residuals go to ArmSetup::provenance) and, for initial, the IK branch nearest to
+/// ik_reference_deg inside the joint limits.
+ArmSetup parseArmSetup(const Field& root);
+
+/// The optional `stop` block: pixel_error_px, max_time_s, max_depth_m.
+ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults);
+
+}  // namespace vservo::yaml

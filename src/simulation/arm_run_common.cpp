@@ -1,0 +1,263 @@
+#include "arm_run_common.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "vservo/core/error.hpp"
+#include "vservo/geometry/se3.hpp"
+#include "vservo/version.hpp"
+
+namespace vservo {
+
+namespace {
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+}  // namespace
+
+// ------------------------------------------------------------------ ArmSetup
+
+std::string ArmSetup::validate() const {
+  std::optional<SerialArm> model;
+  try {
+    model.emplace(arm);
+  } catch (const InvalidArgument& e) {
+    return std::string("arm: ") + e.what();
+  }
+  if (model->dof() != 6) return "arm: 6 joints are needed";
+  if (!model->ikSupported()) return "arm: " + model->ikSupportReason();
+  if (std::string why = camera.validate(); !why.empty()) return "camera." + why;
+  if (std::string why = target.validate(); !why.empty()) return "target." + why;
+  if (!eMc.matrix().allFinite()) return "hand_eye: must be finite";
+  if (!cdMo.matrix().allFinite()) return "desired: must be finite";
+  if (std::string why = workspace.validate(); !why.empty()) return "workspace." + why;
+  if (std::string why = sim.validate(); !why.empty()) return "simulation." + why;
+  if (q0.size() != 6 || !q0.allFinite()) return "initial: expected 6 finite joint angles";
+  if (!model->withinLimits(q0)) {
+    const JointVector m = model->limitMargins(q0);
+    int j = 0;
+    m.minCoeff(&j);
+    return "initial: joint " + std::to_string(j + 1) + " is outside its limits (" +
+           std::to_string(q0(j) * kRadToDeg) + " deg)";
+  }
+  const Pose bMc = model->fk(q0) * eMc;
+  const PointObservation o0 = observePoints(camera, bMc, target.pointsInBase());
+  if (!o0.all_in_front) return "initial: a target point is behind the camera";
+  if (!o0.all_in_image) return "initial: a target point projects outside the image";
+  const PointObservation od = observePoints(camera, bMcd(), target.pointsInBase());
+  if (!od.all_in_front) return "desired: a target point is behind the camera";
+  if (!od.all_in_image) return "desired: a target point projects outside the image";
+  if (workspaceMargin(workspace, bMc.translation()) < 0.0)
+    return "initial: the camera is outside the workspace";
+  return {};
+}
+
+Pose ArmSetup::bMc0() const { return SerialArm(arm).fk(q0) * eMc; }
+Pose ArmSetup::bMcd() const { return target.bMo * cdMo.inverse(); }
+Points4 ArmSetup::desiredPixels() const {
+  return observePoints(camera, bMcd(), target.pointsInBase()).uv;
+}
+
+std::string ArmStopRule::validate() const {
+  if (!std::isfinite(pixel_tolerance_px) || pixel_tolerance_px <= 0.0)
+    return "pixel_error_px: must be a finite number > 0";
+  if (!std::isfinite(max_time_s) || max_time_s <= 0.0) return "max_time_s: must be a finite number > 0";
+  if (!std::isfinite(max_depth_m) || max_depth_m <= 0.0) return "max_depth_m: must be a finite number > 0";
+  return {};
+}
+
+namespace detail {
+
+nlohmann::json degrees(const JointVector& q) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < q.size(); ++i) a.push_back(q(i) * kRadToDeg);
+  return a;
+}
+
+nlohmann::json pixelsJson(const Points4& uv) {
+  nlohmann::json a = nlohmann::json::array();
+  for (int i = 0; i < 4; ++i) a.push_back({uv(0, i), uv(1, i)});
+  return a;
+}
+
+namespace {
+std::vector<std::string> columns() {
+  // Names built with append (GCC 12 warns falsely on "literal" + std::string).
+  auto named = [](const char* prefix, int i, const char* suffix) {
+    std::string n(prefix);
+    n += std::to_string(i);
+    n += suffix;
+    return n;
+  };
+  std::vector<std::string> c = {"time_s", "stage", "frame"};
+  for (int i = 1; i <= 4; ++i) {
+    c.push_back(named("u", i, "_px"));
+    c.push_back(named("v", i, "_px"));
+  }
+  for (int i = 1; i <= 4; ++i) c.push_back(named("err", i, "_px"));
+  for (const char* s : {"feature_error", "feature_error_px_max"}) c.emplace_back(s);
+  for (int i = 1; i <= 4; ++i) c.push_back(named("Z", i, "_m"));
+  for (const char* s : {"in_view", "cam_x_m", "cam_y_m", "cam_z_m", "cam_rx_rad", "cam_ry_rad", "cam_rz_rad"})
+    c.emplace_back(s);
+  for (int i = 1; i <= 6; ++i) c.push_back(named("q", i, "_rad"));
+  for (int i = 1; i <= 6; ++i) c.push_back(named("qd", i, "_rad_s"));
+  for (const char* s : {"vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s", "ax_m_s2", "ay_m_s2",
+                        "az_m_s2", "alx_rad_s2", "aly_rad_s2", "alz_rad_s2", "min_joint_margin_rad",
+                        "workspace_margin", "speed_scale", "arm_condition"})
+    c.emplace_back(s);
+  return c;
+}
+}  // namespace
+
+ArmRun::ArmRun(const ArmSetup& setup, const SerialArm& arm)
+    : setup_(setup), arm_(arm), bP_(setup.target.pointsInBase()), log_(columns()) {
+  const PointObservation od = observePoints(setup.camera, setup.bMcd(), bP_);
+  uv_star_ = od.uv;
+  xy_star_ = od.xy;
+  Z_star_ = od.Z;
+  min_margin_ = JointVector::Constant(6, std::numeric_limits<double>::infinity());
+  start_position_ = last_position_ = (arm.fk(setup.q0) * setup.eMc).translation();
+}
+
+Vector4d ArmRun::pixelErrors(const PointObservation& obs) const {
+  Vector4d e;
+  for (int i = 0; i < 4; ++i) e(i) = (obs.uv.col(i) - uv_star_.col(i)).norm();
+  return e;
+}
+
+double ArmRun::featureError(const PointObservation& obs) const { return (obs.xy - xy_star_).norm(); }
+
+void ArmRun::track(const EyeInHandArm& sim) {
+  const JointVector m = arm_.limitMargins(sim.q());
+  min_margin_ = min_margin_.cwiseMin(m);
+  const Vector3d p = sim.bMc().translation();
+  path_length_ += (p - last_position_).norm();
+  last_position_ = p;
+  max_distance_ = std::max(max_distance_, (p - start_position_).norm());
+  min_workspace_margin_ = std::min(min_workspace_margin_, workspaceMargin(setup_.workspace, p));
+  ++steps_;
+  if (sim.lastSpeedScale() < 1.0) ++speed_limited_steps_;
+  if (sim.steps() > 0) max_arm_condition_ = std::max(max_arm_condition_, sim.lastCondition());
+}
+
+void ArmRun::trackFrame(double time, const PointObservation& obs, double frame_period) {
+  for (int i = 0; i < 4; ++i) {
+    if (obs.Z(i) > 0.0) min_depth_ = std::min(min_depth_, obs.Z(i));
+    max_depth_ = std::max(max_depth_, obs.Z(i));
+  }
+  const double mean_Z = obs.Z.mean();
+  if (first_frame_) {
+    initial_mean_depth_ = mean_Z;
+    initial_error_ = featureError(obs);
+    first_frame_ = false;
+  }
+  max_mean_depth_ = std::max(max_mean_depth_, mean_Z);
+  if (!obs.all_in_image) {
+    out_of_view_time_ += frame_period;
+    if (std::isnan(first_out_of_view_)) first_out_of_view_ = time;
+  }
+}
+
+void ArmRun::row(std::string_view status, const ArmRowData& r) {
+  double* row = log_.addRow(status);
+  std::size_t c = 0;
+  row[c++] = r.time;
+  row[c++] = r.stage;
+  row[c++] = r.frame >= 0 ? static_cast<double>(r.frame) : kNaN;
+  if (r.obs) {
+    const Vector4d e = pixelErrors(*r.obs);
+    for (int i = 0; i < 4; ++i) row[c++] = r.obs->uv(0, i), row[c++] = r.obs->uv(1, i);
+    for (int i = 0; i < 4; ++i) row[c++] = e(i);
+    row[c++] = featureError(*r.obs);
+    row[c++] = e.maxCoeff();
+    for (int i = 0; i < 4; ++i) row[c++] = r.obs->Z(i);
+    row[c++] = r.obs->all_in_image ? 1.0 : 0.0;
+  } else {
+    c += 8 + 4 + 2 + 4 + 1;  // left NaN
+  }
+  const Vector3d t = r.bMc.translation();
+  const Vector3d rv = logSO3(r.bMc.linear());
+  for (int j = 0; j < 3; ++j) row[c++] = t(j);
+  for (int j = 0; j < 3; ++j) row[c++] = rv(j);
+  for (int j = 0; j < 6; ++j) row[c++] = r.q ? (*r.q)(j) : kNaN;
+  for (int j = 0; j < 6; ++j) row[c++] = r.q_dot ? (*r.q_dot)(j) : kNaN;
+  for (int j = 0; j < 6; ++j) row[c++] = r.cV(j);
+  for (int j = 0; j < 6; ++j) row[c++] = r.cA(j);
+  row[c++] = r.q ? arm_.limitMargins(*r.q).minCoeff() : kNaN;
+  row[c++] = workspaceMargin(setup_.workspace, t);
+  row[c++] = r.speed_scale;
+  row[c++] = r.condition;
+}
+
+void ArmRun::summarize(nlohmann::json& s, const EyeInHandArm& sim, const PointObservation& final_obs) const {
+  const Pose bMc = sim.bMc();
+  const Pose bMcd = setup_.bMcd();
+  const Vector4d e = pixelErrors(final_obs);
+  s["vservo_version"] = std::string(kVersion);
+  s["sim_time_s"] = sim.time();
+  s["dt_s"] = sim.dt();
+  s["joint_rate_hz"] = setup_.sim.joint_rate_hz;
+  s["camera_fps"] = setup_.sim.camera_fps;
+  s["points"] = 4;
+  s["initial_feature_error"] = initial_error_;
+  s["final_feature_error"] = featureError(final_obs);
+  s["final_feature_error_px_max"] = e.maxCoeff();
+  s["final_pixel_error_px"] = {e(0), e(1), e(2), e(3)};
+  s["final_position_error_m"] = (bMc.translation() - bMcd.translation()).norm();
+  s["final_rotation_error_deg"] = rotationAngle(bMc.linear().transpose() * bMcd.linear()) * kRadToDeg;
+  s["initial_pixels"] = pixelsJson(observePoints(setup_.camera, setup_.bMc0(), bP_).uv);
+  s["desired_pixels"] = pixelsJson(uv_star_);
+  s["final_pixels"] = pixelsJson(final_obs.uv);
+  s["final_in_view"] = final_obs.all_in_image;
+  const ArmSetupProvenance& pv = setup_.provenance;
+  if (pv.initial_from_pixels || pv.desired_from_pixels) {
+    nlohmann::json j;
+    if (pv.initial_from_pixels) {
+      j["initial_pixels"] = pixelsJson(pv.initial_pixels);
+      j["initial_pnp_rms_px"] = pv.initial_pnp_rms_px;
+    }
+    if (pv.desired_from_pixels) {
+      j["desired_pixels"] = pixelsJson(pv.desired_pixels);
+      j["desired_pnp_rms_px"] = pv.desired_pnp_rms_px;
+    }
+    s["scenario_pixels"] = j;
+  }
+
+  s["q_initial_deg"] = degrees(setup_.q0);
+  s["q_final_deg"] = degrees(sim.q());
+  JointVector qd;
+  const ArmIkStatus ik = arm_.ikNearest(bMcd * setup_.eMc.inverse(), sim.q(), qd, IkLimits::Enforce);
+  s["desired_ik_status"] = std::string(toString(ik));
+  nlohmann::json margins;
+  margins["min_over_run_deg"] = degrees(min_margin_);
+  int j = 0;
+  const double mmin = min_margin_.minCoeff(&j);
+  margins["min_deg"] = mmin * kRadToDeg;
+  margins["min_joint"] = j + 1;
+  margins["initial_deg"] = degrees(arm_.limitMargins(setup_.q0));
+  margins["final_deg"] = degrees(arm_.limitMargins(sim.q()));
+  if (ik == ArmIkStatus::Ok) {
+    s["q_desired_deg"] = degrees(qd);
+    margins["desired_deg"] = degrees(arm_.limitMargins(qd));
+  }
+  s["joint_limit_margins"] = margins;
+
+  nlohmann::json cam;
+  cam["max_distance_from_start_m"] = max_distance_;
+  cam["path_length_m"] = path_length_;
+  cam["final_distance_from_start_m"] = (bMc.translation() - start_position_).norm();
+  cam["initial_mean_depth_m"] = initial_mean_depth_;
+  cam["max_mean_depth_m"] = max_mean_depth_;
+  cam["max_retreat_m"] = max_mean_depth_ - initial_mean_depth_;
+  cam["min_depth_m"] = std::isfinite(min_depth_) ? min_depth_ : kNaN;
+  cam["max_depth_m"] = max_depth_;
+  cam["min_workspace_margin"] = min_workspace_margin_;
+  cam["final_position_b_m"] = {bMc.translation().x(), bMc.translation().y(), bMc.translation().z()};
+  s["camera"] = cam;
+  s["time_out_of_view_s"] = out_of_view_time_;
+  if (!std::isnan(first_out_of_view_)) s["first_out_of_view_s"] = first_out_of_view_;
+  s["speed_limited_fraction"] = steps_ > 0 ? static_cast<double>(speed_limited_steps_) / steps_ : 0.0;
+  s["max_arm_condition"] = max_arm_condition_;
+}
+
+}  // namespace detail
+}  // namespace vservo

@@ -1,0 +1,90 @@
+// Private: what the arm experiments (arm_ibvs, planning) share - the trajectory.csv columns, the
+// per-step statistics (joint-limit margins, camera travel, depths, visibility) and the common
+// summary.json fields.
+#pragma once
+
+#include <limits>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "vservo/io/trajectory_log.hpp"
+#include "vservo/simulation/arm_tasks.hpp"
+
+namespace vservo::detail {
+
+/// Everything one row of an arm run's trajectory.csv holds.
+struct ArmRowData {
+  double time = 0.0;
+  int stage = 0;  ///< 0 classic IBVS; 1 depth estimate, 2 planning, 3 plan execution, 4 AIBVS
+  long frame = -1;
+  const PointObservation* obs = nullptr;  ///< null: pixels not measured at this row
+  Pose bMc = Pose::Identity();
+  const JointVector* q = nullptr;
+  const JointVector* q_dot = nullptr;
+  Twist cV = Twist::Zero();  ///< commanded twist (camera frame)
+  Twist cA = Twist::Zero();  ///< commanded acceleration (camera frame; NaN when not used)
+  double speed_scale = 1.0;
+  double condition = std::numeric_limits<double>::quiet_NaN();
+};
+
+class ArmRun {
+ public:
+  ArmRun(const ArmSetup& setup, const SerialArm& arm);
+
+  /// Call after every joint step (and once at the start) with the current state.
+  void track(const EyeInHandArm& sim);
+  /// Call at every camera frame with its observation (updates errors and visibility).
+  void trackFrame(double time, const PointObservation& obs, double frame_period);
+  /// Appends a row.
+  void row(std::string_view status, const ArmRowData& r);
+
+  /// Per-point pixel distances to the desired pixels (NaN for a point behind the camera).
+  Vector4d pixelErrors(const PointObservation& obs) const;
+  /// Norm of the normalised error s - s* (NaN if a point is behind the camera).
+  double featureError(const PointObservation& obs) const;
+
+  /// Writes the fields every arm run shares into summary (see docs/cli.md and
+  /// docs/planning.md). final_obs is the last frame's observation.
+  void summarize(nlohmann::json& summary, const EyeInHandArm& sim, const PointObservation& final_obs) const;
+
+  TrajectoryLog& log() { return log_; }
+  const Points4& desiredPixels() const { return uv_star_; }
+  const Points4& desiredPoints() const { return xy_star_; }
+  const Vector4d& desiredDepths() const { return Z_star_; }
+  const Points3x4& targetInBase() const { return bP_; }
+  double initialFeatureError() const { return initial_error_; }
+
+ private:
+  const ArmSetup& setup_;
+  const SerialArm& arm_;
+  Points3x4 bP_;
+  Points4 uv_star_, xy_star_;
+  Vector4d Z_star_;
+  TrajectoryLog log_;
+  // statistics
+  JointVector min_margin_;
+  Vector3d start_position_;
+  Vector3d last_position_;
+  double path_length_ = 0.0;
+  double max_distance_ = 0.0;
+  double min_workspace_margin_ = std::numeric_limits<double>::infinity();
+  double min_depth_ = std::numeric_limits<double>::infinity();
+  double max_depth_ = 0.0;
+  double initial_mean_depth_ = std::numeric_limits<double>::quiet_NaN();
+  double max_mean_depth_ = 0.0;
+  long steps_ = 0;
+  long speed_limited_steps_ = 0;
+  double max_arm_condition_ = 0.0;
+  double out_of_view_time_ = 0.0;
+  double first_out_of_view_ = std::numeric_limits<double>::quiet_NaN();
+  double initial_error_ = std::numeric_limits<double>::quiet_NaN();
+  bool first_frame_ = true;
+};
+
+/// Degrees of a joint vector as a JSON array.
+nlohmann::json degrees(const JointVector& q);
+/// A 2x4 matrix of pixels as [[u, v], ...].
+nlohmann::json pixelsJson(const Points4& uv);
+
+}  // namespace vservo::detail

@@ -1,0 +1,220 @@
+// Classic IBVS on the eye-in-hand arm (kind arm_ibvs): convergence and each stop status, the
+// result files' fields, and the scenario parser's messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "vservo/core/error.hpp"
+#include "vservo/geometry/se3.hpp"
+#include "vservo/io/scenario.hpp"
+#include "vservo/simulation/arm_tasks.hpp"
+
+using namespace vservo;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+constexpr double kDeg = kPi / 180.0;
+
+/// A target 0.4 m in front of the camera at q0, seen as a centred square; the desired pose is
+/// the initial camera moved by cMcd (in the initial camera frame).
+ArmIbvsTask simpleTask(const JointVector& q0, const Pose& c0Mcd) {
+  ArmIbvsTask t;
+  t.name = "simple";
+  ArmSetup& s = t.setup;
+  s.eMc = Pose::Identity();
+  s.eMc.translation() << 0.0, 0.0, 0.06;
+  s.camera = CameraIntrinsics::fromMetric(0.004, 110000, 110000, 160, 120, 320, 240);
+  s.target.side_m = 0.04;
+  s.q0 = q0;
+  const Pose bMc0 = SerialArm(s.arm).fk(q0) * s.eMc;
+  Pose c0Mo = Pose::Identity();
+  c0Mo.translation() << 0.0, 0.0, 0.4;
+  s.target.bMo = bMc0 * c0Mo;
+  s.cdMo = c0Mcd.inverse() * c0Mo;
+  s.workspace = defaultWorkspace(SerialArm(s.arm), s.eMc);
+  t.controller.lambda = 0.8;
+  t.stop.max_time_s = 20.0;
+  return t;
+}
+
+const JointVector kQ0 = jointsFromDegrees({9, -30, 55, 13, 60, 18});  // well inside the limits
+
+Pose motion(double x, double y, double z, double rz_deg) {
+  Pose M = Pose::Identity();
+  M.translation() << x, y, z;
+  M.linear() = Eigen::AngleAxisd(rz_deg * kDeg, Vector3d::UnitZ()).toRotationMatrix();
+  return M;
+}
+}  // namespace
+
+TEST(ArmIbvs, NominalTaskConvergesBelowOnePixelWithinJointLimits) {
+  const ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
+  ASSERT_EQ(t.validate(), "");
+  const RunResult r = runArmIbvs(t);
+  const auto& s = r.summary;
+  EXPECT_EQ(s["status"], "converged");
+  EXPECT_LT(s["final_feature_error_px_max"].get<double>(), 1.0);
+  for (double e : s["final_pixel_error_px"]) EXPECT_LT(e, 1.0);
+  EXPECT_LT(s["final_position_error_m"].get<double>(), 2e-3);
+  EXPECT_GT(s["joint_limit_margins"]["min_deg"].get<double>(), 0.0);
+  for (const char* k : {"scenario", "kind", "status", "converged", "last_step_status", "iterations", "sim_time_s",
+                        "dt_s", "initial_feature_error", "final_feature_error", "final_feature_error_px_max",
+                        "final_position_error_m", "final_rotation_error_deg", "max_condition", "camera",
+                        "q_initial_deg", "q_final_deg", "q_desired_deg"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_EQ(s["kind"], "arm_ibvs");
+  EXPECT_DOUBLE_EQ(s["dt_s"].get<double>(), 1e-3);
+  // One row per camera frame (30 fps) plus the final state.
+  const double T = s["sim_time_s"].get<double>();
+  EXPECT_NEAR(static_cast<double>(r.trajectory.rows()), std::floor(T * 30.0) + 1.0, 2.0);
+  for (const char* c : {"time_s", "stage", "u1_px", "err4_px", "cam_x_m", "q6_rad", "qd1_rad_s", "vx_m_s", "wz_rad_s"})
+    EXPECT_NO_THROW(r.trajectory.columnIndex(c)) << c;
+  // The twist is held between frames: rows 1 and 2 are one camera period apart.
+  EXPECT_NEAR(r.trajectory.at(2, "time_s") - r.trajectory.at(1, "time_s"), 1.0 / 30.0, 1.1e-3);
+}
+
+TEST(ArmIbvs, OvershootingGainLosesTheFeatures) {
+  // 2 frames per second and lambda T = 1.9: the first held twist carries the image 1.9 times as
+  // far as the desired shift of 80 px towards the right border, so the points leave the image.
+  ArmIbvsTask t = simpleTask(kQ0, motion(-80.0 / 440.0 * 0.4, 0.0, 0.0, 0.0));
+  t.setup.sim.camera_fps = 2.0;
+  t.controller.lambda = 3.8;
+  ASSERT_EQ(t.validate(), "");
+  const RunResult r = runArmIbvs(t);
+  EXPECT_EQ(r.summary["status"], "feature_lost");
+  EXPECT_FALSE(r.summary["final_in_view"].get<bool>());
+}
+
+TEST(ArmIbvs, StopsAtAJointLimitWithoutCrossingIt) {
+  // The camera is on the J6 axis: turning the image means turning J6, which starts 5 deg from
+  // its +360 deg limit.
+  const JointVector q0 = jointsFromDegrees({9, -30, 55, 13, 60, 355});
+  const ArmIbvsTask t = simpleTask(q0, motion(0.0, 0.0, 0.0, 30.0));
+  const RunResult r = runArmIbvs(t);
+  EXPECT_EQ(r.summary["status"], "joint_limit");
+  EXPECT_EQ(r.summary["joint_limit_margins"]["min_joint"], 6);
+  const double m = r.summary["joint_limit_margins"]["min_deg"].get<double>();
+  EXPECT_GE(m, 0.0);
+  EXPECT_LT(m, 0.1);  // it got to within one joint step of the limit
+}
+
+TEST(ArmIbvs, StopsWhenTheCameraLeavesTheWorkspace) {
+  ArmIbvsTask t = simpleTask(kQ0, motion(0.0, 0.0, -0.15, 0.0));  // retreat 15 cm
+  const Vector3d p0 = (SerialArm(t.setup.arm).fk(kQ0) * t.setup.eMc).translation();
+  t.setup.workspace.radius_max = p0.norm() + 0.03;
+  ASSERT_EQ(t.validate(), "");
+  const RunResult r = runArmIbvs(t);
+  // Retreating along the optical axis moves the camera away from the base here.
+  EXPECT_EQ(r.summary["status"], "workspace_limit");
+  EXPECT_NEAR(r.summary["camera"]["min_workspace_margin"].get<double>(), 0.0, 1e-3);
+}
+
+TEST(ArmIbvs, TaskValidationNamesTheProblem) {
+  ArmIbvsTask t = simpleTask(kQ0, motion(0, 0, 0, 0));
+  t.setup.q0(4) = 130 * kDeg;
+  EXPECT_NE(t.validate().find("initial: joint 5 is outside its limits"), std::string::npos) << t.validate();
+  t = simpleTask(kQ0, motion(0.3, 0, 0, 0));  // the desired image leaves the 320 px image
+  EXPECT_NE(t.validate().find("desired:"), std::string::npos) << t.validate();
+  t = simpleTask(kQ0, motion(0, 0, 0, 0));
+  t.setup.workspace.radius_max = 0.2;
+  EXPECT_NE(t.validate().find("outside the workspace"), std::string::npos) << t.validate();
+  EXPECT_THROW(runArmIbvs(t), InvalidArgument);
+}
+
+// ---------------------------------------------------------------- scenario files
+
+namespace {
+const char* kArmYaml = R"(kind: arm_ibvs
+camera:
+  focal_length_m: 0.004
+  pixels_per_m: [110000, 110000]
+  u0_px: 120
+  v0_px: 187
+  width_px: 320
+  height_px: 240
+hand_eye:
+  translation_m: [0, 0, 0.06]
+target:
+  side_m: 0.0373
+  pose_in_base:
+    translation_m: [0.400, 0.112, 0.000]
+    rpy_deg: [180, 0, -49.7]
+initial:
+  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]
+  max_pnp_rms_px: 1
+  ik_reference_deg: [8.9, -29.8, 54.8, 12.6, 59.6, 17.9]
+desired:
+  pixels: [[138, 99], [179, 99], [179, 136], [138, 137]]
+controller:
+  lambda: 0.5
+stop:
+  max_time_s: 30
+)";
+
+std::string replaced(std::string s, const std::string& from, const std::string& to) {
+  const std::size_t i = s.find(from);
+  EXPECT_NE(i, std::string::npos) << from;
+  return s.replace(i, from.size(), to);
+}
+
+std::string loadError(const std::string& yaml) {
+  try {
+    parseScenario(yaml, "arm.yaml");
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(ArmScenario, PixelFormIsSolvedByPnpAndInverseKinematics) {
+  const Scenario sc = parseScenario(kArmYaml, "arm.yaml");
+  EXPECT_EQ(sc.kind, "arm_ibvs");
+  const auto& t = std::get<ArmIbvsTask>(sc.task);
+  EXPECT_EQ(t.validate(), "");
+  // The branch nearest to ik_reference_deg, which the rebuild wrote rounded to 0.1 deg.
+  const JointVector ref = jointsFromDegrees({8.9, -29.8, 54.8, 12.6, 59.6, 17.9});
+  EXPECT_LT((t.setup.q0 - ref).cwiseAbs().maxCoeff(), 0.1 * kDeg);
+  EXPECT_TRUE(t.setup.provenance.initial_from_pixels);
+  EXPECT_LT(t.setup.provenance.initial_pnp_rms_px, 1.0);
+  // The initial image at q0 is the PnP reprojection, within the residual of the given pixels.
+  const PointObservation o = observePoints(t.setup.camera, t.setup.bMc0(), t.setup.target.pointsInBase());
+  EXPECT_LT((o.uv - t.setup.provenance.initial_pixels).colwise().norm().maxCoeff(), 1.0);
+  EXPECT_NEAR(t.setup.workspace.radius_max, defaultWorkspace(SerialArm(t.setup.arm), t.setup.eMc).radius_max, 1e-12);
+  EXPECT_DOUBLE_EQ(t.stop.pixel_tolerance_px, 1.0);
+  EXPECT_DOUBLE_EQ(t.stop.max_time_s, 30.0);
+}
+
+TEST(ArmScenario, ErrorsNameTheFieldAndItsLine) {
+  std::string e = loadError(replaced(kArmYaml, "  max_pnp_rms_px: 1\n", "  max_pnp_rms: 1\n"));
+  EXPECT_NE(e.find("arm.yaml:18:3: initial.max_pnp_rms: unknown field"), std::string::npos) << e;
+  e = loadError(replaced(kArmYaml, "[[248, 163], [283, 185], [262, 219], [227, 195]]",
+                         "[[248, 163], [283, 185], [262, 219], [227, 175]]"));
+  EXPECT_NE(e.find("initial.pixels: these pixels are not an image of the square target"), std::string::npos) << e;
+  e = loadError(replaced(kArmYaml, "translation_m: [0.400, 0.112, 0.000]", "translation_m: [1.400, 0.112, 0.000]"));
+  EXPECT_NE(e.find("initial.pixels: the arm cannot reach the camera pose of these pixels"), std::string::npos) << e;
+  e = loadError(replaced(kArmYaml, "  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]\n",
+                         "  joints_deg: [0, 0, 0, 0, 0, 0]\n  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]\n"));
+  EXPECT_NE(e.find("initial: give joints_deg or pixels, not both"), std::string::npos) << e;
+  e = loadError(replaced(kArmYaml, "controller:\n  lambda: 0.5\n", "controller:\n  lambda: -1\n"));
+  EXPECT_NE(e.find("controller.lambda"), std::string::npos) << e;
+  e = loadError(replaced(kArmYaml, "hand_eye:\n", "arm:\n  model: puma\nhand_eye:\n"));
+  EXPECT_NE(e.find("arm.model"), std::string::npos) << e;
+  e = loadError(replaced(kArmYaml, "stop:\n", "workspace:\n  elevation_deg: [10, 5]\nstop:\n"));
+  EXPECT_NE(e.find("workspace.elevation_deg: must be [min, max]"), std::string::npos) << e;
+}
+
+TEST(ArmScenario, JointFormAndDesiredPose) {
+  std::string y = replaced(kArmYaml,
+                           "  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]\n  max_pnp_rms_px: 1\n"
+                           "  ik_reference_deg: [8.9, -29.8, 54.8, 12.6, 59.6, 17.9]\n",
+                           "  joints_deg: [8.9, -29.8, 54.8, 12.6, 59.6, 17.9]\n");
+  y = replaced(y, "  pixels: [[138, 99], [179, 99], [179, 136], [138, 137]]\n",
+               "  pose:\n    translation_m: [0.01, 0.0, 0.4]\n");
+  const Scenario sc = parseScenario(y, "arm.yaml");
+  const auto& t = std::get<ArmIbvsTask>(sc.task);
+  EXPECT_LT((t.setup.q0 - jointsFromDegrees({8.9, -29.8, 54.8, 12.6, 59.6, 17.9})).norm(), 1e-12);
+  EXPECT_LT((t.setup.cdMo.translation() - Vector3d(0.01, 0.0, 0.4)).norm(), 1e-15);
+  EXPECT_FALSE(t.setup.provenance.initial_from_pixels);
+}
