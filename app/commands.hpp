@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace vservo::app {
 
@@ -32,5 +33,17 @@ struct ReportArgs {
 
 /// vservo report DIR: writes the self-contained report.html (app/report_command.cpp).
 int reportCommand(const ReportArgs& args);
+
+struct RebuildArgs {
+  std::filesystem::path out;            ///< folder of the scenario files
+  std::vector<double> principal_point;  ///< optional (u0, v0), pixels
+  std::string suffix;                   ///< appended to the file names
+  bool check = false;                   ///< compare with the files in out instead of writing
+  bool quiet = false;
+};
+
+/// vservo rebuild-planning-tests --out DIR: the four Table II tests as scenario files
+/// (app/rebuild_command.cpp, src/io/planning_tests.cpp).
+int rebuildPlanningTestsCommand(const RebuildArgs& args);
 
 }  // namespace vservo::app

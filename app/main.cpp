@@ -32,6 +32,17 @@ int main(int argc, char** argv) {
   report_cmd->add_option("--out,-o", report.out, "Output file (default DIR/report.html)");
   report_cmd->add_flag("--quiet,-q", report.quiet, "Print nothing but errors");
 
+  RebuildArgs rebuild;
+  CLI::App* rebuild_cmd = app.add_subcommand(
+      "rebuild-planning-tests",
+      "Write the four Table II tests of Keshmiri & Xie as scenario files (docs/planning.md)");
+  rebuild_cmd->add_option("--out,-o", rebuild.out, "Folder of the scenario files (e.g. scenarios/)")->required();
+  rebuild_cmd->add_option("--principal-point", rebuild.principal_point, "U V: principal point in pixels (default 120 187)")
+      ->expected(2);
+  rebuild_cmd->add_option("--suffix", rebuild.suffix, "Appended to every file name (e.g. _pp160)");
+  rebuild_cmd->add_flag("--check", rebuild.check, "Compare with the files in --out instead of writing (exit 1 if any differs)");
+  rebuild_cmd->add_flag("--quiet,-q", rebuild.quiet, "Print nothing but errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -41,6 +52,7 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return runCommand(run);
     if (*report_cmd) return reportCommand(report);
+    if (*rebuild_cmd) return rebuildPlanningTestsCommand(rebuild);
   } catch (const std::exception& e) {
     std::cerr << "vservo: internal error: " << e.what() << "\n";
     return kInternalError;

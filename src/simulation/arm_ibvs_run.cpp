@@ -35,7 +35,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   Eigen::VectorXd Z(4), Z_used(4);
 
   FrameClock clock(setup.sim.joint_rate_hz, setup.sim.camera_fps);
-  Twist cV = Twist::Zero();
+  Twist cV = Twist::Zero(), last_command = Twist::Zero();
   PointObservation obs = observePoints(setup.camera, sim.bMc(), run.targetInBase());
   RunStatus status = RunStatus::MaxIterations;
   StepStatus last = StepStatus::Ok;
@@ -73,6 +73,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
         } else {
           cond_max = std::max(cond_max, ibvs.inverseReport().condition);
           saturateTwist(cV, task.saturation);
+          last_command = cV;
           ++frames;
         }
       }
@@ -136,7 +137,8 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   s["iterations"] = frames;
   s["max_condition"] = cond_max;
   run.summarize(s, sim, obs);
-  s["final_twist_norm"] = cV.norm();
+  // The last twist the controller commanded (before any stop): near zero in a local minimum.
+  s["final_twist_norm"] = last_command.norm();
   return res;
 }
 

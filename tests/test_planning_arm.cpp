@@ -1,0 +1,150 @@
+// The four tests of Keshmiri & Xie's Table II rebuilt as 3D tasks on the simulated DENSO
+// VS-6556G: the rebuild reproduces the committed scenario files, the whole method ends below
+// 1 px on every point within the joint limits, every planned trajectory respects its bounds,
+// the workspace and the joint limits at every sample, and the classic-IBVS baseline ends as
+// docs/planning.md reports.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "vservo/geometry/se3.hpp"
+#include "vservo/io/planning_tests.hpp"
+#include "vservo/io/scenario.hpp"
+
+using namespace vservo;
+
+namespace {
+std::string scenarioPath(const std::string& file) { return std::string(VSERVO_SOURCE_DIR) + "/scenarios/" + file; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct PlanningRun {
+  PlanningArmTask task;
+  RunResult result;
+};
+
+PlanningRun runPlanningTest(int k) {
+  const Scenario sc = loadScenario(scenarioPath("planning_test" + std::to_string(k) + ".yaml"));
+  PlanningRun r{std::get<PlanningArmTask>(sc.task), {}};
+  r.result = runScenario(sc);
+  return r;
+}
+
+const std::vector<PlanningRun>& planningRuns() {
+  static const std::vector<PlanningRun> runs = [] {
+    std::vector<PlanningRun> v;
+    for (int k = 1; k <= 4; ++k) v.push_back(runPlanningTest(k));
+    return v;
+  }();
+  return runs;
+}
+}  // namespace
+
+TEST(RebuildPlanningTests, ReproducesTheCommittedScenarioFiles) {
+  const std::vector<RebuiltTest> tests = rebuildPlanningTests();
+  ASSERT_EQ(tests.size(), 4u);
+  for (const RebuiltTest& t : tests) {
+    EXPECT_EQ(slurp(scenarioPath(t.planning_file)), t.planning_yaml) << t.planning_file << " is stale: run "
+                                                                     << "`vservo rebuild-planning-tests --out scenarios/`";
+    EXPECT_EQ(slurp(scenarioPath(t.ibvs_file)), t.ibvs_yaml) << t.ibvs_file << " is stale";
+    // Test 1's initial image is 0.4 m away on average (the paper's depth estimate).
+    if (t.number == 1) {
+      double meanZ = 0.0;
+      PlanarSquareTarget sq;
+      sq.side_m = t.side_m;
+      for (int i = 0; i < 4; ++i) meanZ += (t.cMo_initial * Vector3d(sq.pointsInObject().col(i))).z() / 4.0;
+      EXPECT_NEAR(meanZ, 0.4, 1e-3);
+    }
+    EXPECT_GT(t.min_margin_deg, 10.0) << "Test " << t.number;
+  }
+}
+
+TEST(PlanningTests, WholeMethodEndsBelowOnePixelOnEveryPointWithinJointLimits) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& s = planningRuns()[k].result.summary;
+    SCOPED_TRACE("Test " + std::to_string(k + 1));
+    EXPECT_EQ(s["status"], "converged") << s["message"];
+    for (double e : s["final_pixel_error_px"]) EXPECT_LT(e, 1.0);
+    EXPECT_GT(s["joint_limit_margins"]["min_deg"].get<double>(), 0.0);
+    for (double m : s["joint_limit_margins"]["min_over_run_deg"]) EXPECT_GT(m, 0.0);
+    EXPECT_GE(s["camera"]["min_workspace_margin"].get<double>(), 0.0);
+    // The planner ran and its plan was executed.
+    const std::string plan_status = s["planning"]["status"];
+    EXPECT_TRUE(plan_status == "reached" || plan_status == "not_reached") << plan_status;
+    EXPECT_EQ(s["planning"]["stages"].size(), 2u);
+    for (const auto& st : s["planning"]["stages"]) EXPECT_TRUE(st["solver_converged"].get<bool>()) << st["name"];
+    // The depth estimate of stage 1 is exact up to the arm's integration error.
+    EXPECT_LT(s["depth_estimate"]["max_abs_error_m"].get<double>(), 1e-4);
+  }
+}
+
+TEST(PlanningTests, EveryPlannedTrajectoryRespectsBoundsWorkspaceAndJointLimitsAtEverySample) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    SCOPED_TRACE("Test " + std::to_string(k + 1));
+    const PlanningRun& run = planningRuns()[k];
+    const auto& s = run.result.summary;
+    const TrajectoryLog& log = run.result.trajectory;
+    // The plan's start: the row written at stage 2.
+    std::size_t row = log.rows();
+    for (std::size_t i = 0; i < log.rows(); ++i)
+      if (log.at(i, "stage") == 2.0) row = i;
+    ASSERT_LT(row, log.rows());
+    Pose bMc0 = Pose::Identity();
+    bMc0.translation() << log.at(row, "cam_x_m"), log.at(row, "cam_y_m"), log.at(row, "cam_z_m");
+    bMc0.linear() = expSO3(Vector3d(log.at(row, "cam_rx_rad"), log.at(row, "cam_ry_rad"), log.at(row, "cam_rz_rad")));
+    JointVector q0(6);
+    for (int j = 0; j < 6; ++j) q0(j) = log.at(row, "q" + std::to_string(j + 1) + "_rad");
+
+    const PlanningArmTask& task = run.task;
+    const SerialArm arm(task.setup.arm);
+    ArmJointLimitConstraint joints(arm, task.setup.eMc, q0);
+    WorkspaceConstraint workspace(task.setup.workspace);
+    Eigen::VectorXd jl(6), ju(6), wl(3), wu(3), g(6), w(3);
+    joints.bounds(jl, ju);
+    workspace.bounds(wl, wu);
+    joints.reset();
+
+    // Dense samples (10 times the planner's), every stage in order, from the plan's start.
+    Pose stage_start = bMc0;
+    const VelocityProfile& profile = task.planner.profile;
+    double worst_joint = 1e9, worst_ws = 1e9;
+    for (const auto& st : s["planning"]["stages"]) {
+      Twist v;
+      for (int j = 0; j < 6; ++j) v(j) = st["v_m"][static_cast<std::size_t>(j)].get<double>();
+      for (int j = 0; j < 6; ++j) EXPECT_LE(std::abs(v(j)), task.planner.max_twist(j) * (1 + 1e-9)) << "bound " << j;
+      const int n = 10 * task.planner.samples_per_stage;
+      for (int i = 1; i <= n; ++i) {
+        const Pose bMc = stage_start * expSE3(v * profile.integral(profile.t_f * i / n));
+        ASSERT_TRUE(joints.evaluate(bMc, g));
+        ASSERT_TRUE(workspace.evaluate(bMc, w));
+        worst_joint = std::min(worst_joint, std::min((g - jl).minCoeff(), (ju - g).minCoeff()));
+        worst_ws = std::min(worst_ws, std::min((w - wl).minCoeff(), (wu - w).minCoeff()));
+      }
+      stage_start = stage_start * expSE3(v * profile.area());
+    }
+    EXPECT_GT(worst_joint, 0.0);
+    EXPECT_GT(worst_ws, 0.0);
+  }
+}
+
+TEST(PlanningTests, ClassicIbvsBaselineOutcomesOnTheRebuiltTasks) {
+  // What docs/planning.md reports for the baseline (cV = -0.5 L^+ e, saturated at the planner's
+  // bounds): Tests 1 and 2 converge (the paper says Test 2 fails), Test 3 retreats into a joint
+  // limit, Test 4 stops in a local minimum (residual error, vanishing twist).
+  std::vector<nlohmann::json> s;
+  for (int k = 1; k <= 4; ++k)
+    s.push_back(runScenario(loadScenario(scenarioPath("arm_ibvs_test" + std::to_string(k) + ".yaml"))).summary);
+  EXPECT_EQ(s[0]["status"], "converged");
+  EXPECT_EQ(s[1]["status"], "converged");
+  EXPECT_EQ(s[2]["status"], "joint_limit");
+  EXPECT_GT(s[2]["camera"]["max_retreat_m"].get<double>(), 0.1);
+  EXPECT_EQ(s[3]["status"], "max_iterations");
+  EXPECT_GT(s[3]["final_feature_error_px_max"].get<double>(), 1.0);
+  EXPECT_LT(s[3]["final_twist_norm"].get<double>(), 1e-3);
+}
