@@ -42,6 +42,9 @@ endif()
 if(VSERVO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+if(VSERVO_BUILD_APP)
+  add_subdirectory(tools)
+endif()
 
 # Installation: headers, library, CMake package config (find_package(vservo) -> vservo::vservo).
 install(DIRECTORY include/vservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -21,6 +21,7 @@ struct RunArgs {
   bool overwrite = false;
   bool quiet = false;
   bool save_frames = false;  ///< write the camera images (vision: images) under OUT/frames/
+  long frames_every = 1;     ///< keep one frame in this many
 };
 
 int runCommand(const RunArgs& args);

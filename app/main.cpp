@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--save-frames", run.save_frames,
                     "With vision: images, write every camera image and an overlay of the extracted "
                     "features as PNG under OUT/frames/");
+  run_cmd->add_option("--frames-every", run.frames_every, "With --save-frames, keep one frame in N (default 1)")
+      ->check(CLI::Range(1L, 1000000L));
 
   ReportArgs report;
   CLI::App* report_cmd = app.add_subcommand(

@@ -15,9 +15,9 @@ namespace {
 /// Writes the frames of a run as PNG files (atomically, like every result file).
 class PngFrameSink : public FrameSink {
  public:
-  explicit PngFrameSink(std::filesystem::path dir) : dir_(std::move(dir)) {}
+  PngFrameSink(std::filesystem::path dir, long every) : dir_(std::move(dir)), every_(every) {}
   void frame(long index, double, const cv::Mat& image, const cv::Mat& overlay) override {
-    if (!ok_) return;
+    if (!ok_ || (index >= 0 && index % every_ != 0)) return;
     try {
       std::filesystem::create_directories(dir_);
       char name[64];
@@ -39,6 +39,7 @@ class PngFrameSink : public FrameSink {
 
  private:
   std::filesystem::path dir_;
+  long every_ = 1;
   bool ok_ = true;
   std::string error_;
   long written_ = 0;
@@ -87,7 +88,7 @@ int runCommand(const RunArgs& args) {
   RunControl control{&g_interrupt};
   std::unique_ptr<PngFrameSink> frames;
   if (args.save_frames) {
-    frames = std::make_unique<PngFrameSink>(args.out / "frames");
+    frames = std::make_unique<PngFrameSink>(args.out / "frames", args.frames_every);
     control.frames = frames.get();
   }
   RunResult res;

@@ -7,3 +7,4 @@ function(vservo_add_bench name)
 endfunction()
 
 vservo_add_bench(bench_planning bench_planning.cpp)
+vservo_add_bench(bench_vision bench_vision.cpp)

@@ -124,7 +124,12 @@ cv::Mat I4rImageMeasurer::overlay() const {
     if (!tracking_[idx]) continue;
     const TrackedEdge& e = edges_[idx];
     const cv::Scalar colour = idx % 2 == 0 ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 80, 240);
-    cv::line(out, cv::Point2d(e.p0.x(), e.p0.y()), cv::Point2d(e.p1.x(), e.p1.y()), colour, 1, cv::LINE_AA);
+    // Sub-pixel drawing (4 fractional bits), between the ends of the edge itself (the tracked
+    // extent minus the search margin).
+    const Vector2d d = (e.p1 - e.p0).normalized();
+    const Vector2d a = e.p0 + settings_.end_margin_px * d, b = e.p1 - settings_.end_margin_px * d;
+    cv::line(out, cv::Point(cvRound(a.x() * 16), cvRound(a.y() * 16)), cv::Point(cvRound(b.x() * 16), cvRound(b.y() * 16)),
+             colour, 1, cv::LINE_AA, 4);
   }
   return out;
 }

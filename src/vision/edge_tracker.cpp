@@ -59,7 +59,7 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
   p[2] = 0.0;
   p[3] = t0;
   p[4] = 1.0;
-  for (int it = 0; it < 12; ++it) {
+  for (int it = 0; it < 6; ++it) {
     Eigen::Matrix<double, 5, 5> JtJ = Eigen::Matrix<double, 5, 5>::Zero();
     Eigen::Matrix<double, 5, 1> Jtr = Eigen::Matrix<double, 5, 1>::Zero();
     for (int k = 0; k < n; ++k) {
@@ -82,7 +82,7 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
     if (!step.allFinite()) return false;
     for (int i = 0; i < 5; ++i) p[i] += step(i);
     p[4] = std::clamp(p[4], 0.3, 4.0);
-    if (std::abs(step(3)) < 1e-5) break;
+    if (std::abs(step(3)) < 1e-3) break;
   }
   if (!std::isfinite(p[3]) || std::abs(p[3] - t0) > 1.5) return false;
   t0 = p[3];
