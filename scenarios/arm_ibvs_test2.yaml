@@ -4,7 +4,7 @@
 # PnP residuals of the printed pixels: initial 8.42 px RMS, desired 0.17 px RMS.
 # Initial camera in the target frame: t = (0.0751, -0.0151, -0.0724) m, theta u = (-41.6, -42.5, 54.4) deg
 # Desired camera in the target frame: t = (0.0088, 0.1854, -0.3695) m, theta u = (17.6, -6.6, 0.1) deg
-# Placement score (smallest joint / workspace margin along the proxy path): 29.6 deg; desired joints about [-40.4, -15.1, 30.9, 9.8, 90.4, -38.8] deg.
+# Placement score (smallest joint / workspace margin along the proxy path): 23.1 deg; desired joints about [-78.1, 25.1, -13.4, 7.6, 95.6, -45.6] deg.
 kind: arm_ibvs
 name: arm_ibvs_test2
 description: "Table II Test 2: classic point IBVS on the arm (the baseline)"
@@ -22,12 +22,12 @@ hand_eye:  # eMc: camera on the tool axis, in front of the flange (a choice; the
 target:
   side_m: 0.0373
   pose_in_base:  # bMo = Trans(x, y, z) Rz(yaw) Rx(180 deg), found by the placement search
-    translation_m: [0.225, 0.026, 0.100]
-    rpy_deg: [180, 0, -2.8]
+    translation_m: [0.205, -0.281, 0.106]
+    rpy_deg: [180, 0, -32.8]
 initial:  # Table II; solved by PnP, then the IK branch nearest to ik_reference_deg
   pixels: [[32, 106], [75, 12], [242, 83], [155, 181]]
   max_pnp_rms_px: 9
-  ik_reference_deg: [8.4, 46.9, 31.4, -3.1, 68.6, 73.5]
+  ik_reference_deg: [-41.7, 58.4, 4.5, -19.7, 82.2, 63.6]
 desired:  # Table II; solved by PnP
   pixels: [[139, 100], [179, 98], [180, 135], [139, 136]]
   max_pnp_rms_px: 1

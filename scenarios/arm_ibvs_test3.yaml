@@ -4,7 +4,7 @@
 # PnP residuals of the printed pixels: initial 0.38 px RMS, desired 0.87 px RMS.
 # Initial camera in the target frame: t = (-0.0267, 0.1704, -0.3699) m, theta u = (15.8, -1.3, 0.3) deg
 # Desired camera in the target frame: t = (0.0126, -0.1110, -0.2488) m, theta u = (3.6, 25.1, 177.6) deg
-# Placement score (smallest joint / workspace margin along the proxy path): 35.0 deg; desired joints about [-20.6, 12.8, 48.4, -22.2, 39.5, 237.3] deg.
+# Placement score (smallest joint / workspace margin along the proxy path): 32.7 deg; desired joints about [-33.4, 26.7, 25.3, 6.2, 53.7, 291.6] deg.
 kind: arm_ibvs
 name: arm_ibvs_test3
 description: "Table II Test 3: classic point IBVS on the arm (the baseline)"
@@ -22,12 +22,12 @@ hand_eye:  # eMc: camera on the tool axis, in front of the flange (a choice; the
 target:
   side_m: 0.0373
   pose_in_base:  # bMo = Trans(x, y, z) Rz(yaw) Rx(180 deg), found by the placement search
-    translation_m: [0.200, -0.194, 0.000]
-    rpy_deg: [180, 0, -60.0]
+    translation_m: [0.306, -0.114, 0.016]
+    rpy_deg: [180, 0, -150.0]
 initial:  # Table II; solved by PnP, then the IK branch nearest to ik_reference_deg
   pixels: [[137, 99], [178, 99], [179, 136], [138, 137]]
   max_pnp_rms_px: 1
-  ik_reference_deg: [-88.5, -20.4, 53.1, 14.5, 66.8, -35.0]
+  ik_reference_deg: [19.5, -32.4, 57.3, -17.4, 62.1, 177.5]
 desired:  # Table II; solved by PnP
   pixels: [[190, 154], [129, 154], [128, 98], [190, 98]]
   max_pnp_rms_px: 2

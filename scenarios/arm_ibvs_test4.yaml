@@ -4,7 +4,7 @@
 # PnP residuals of the printed pixels: initial 1.67 px RMS, desired 1.66 px RMS.
 # Initial camera in the target frame: t = (-0.0203, -0.1033, -0.1546) m, theta u = (-2.4, 48.7, 170.9) deg
 # Desired camera in the target frame: t = (0.0020, 0.0873, -0.1765) m, theta u = (-16.6, 35.7, -160.8) deg
-# Placement score (smallest joint / workspace margin along the proxy path): 42.8 deg; desired joints about [-53.0, -4.4, 78.6, 57.7, 32.7, -257.5] deg.
+# Placement score (smallest joint / workspace margin along the proxy path): 36.5 deg; desired joints about [26.3, -8.3, 51.9, -13.0, 71.4, 51.8] deg.
 kind: arm_ibvs
 name: arm_ibvs_test4
 description: "Table II Test 4: classic point IBVS on the arm (the baseline)"
@@ -22,12 +22,12 @@ hand_eye:  # eMc: camera on the tool axis, in front of the flange (a choice; the
 target:
   side_m: 0.0373
   pose_in_base:  # bMo = Trans(x, y, z) Rz(yaw) Rx(180 deg), found by the placement search
-    translation_m: [0.200, -0.048, 0.044]
-    rpy_deg: [180, 0, -14.5]
+    translation_m: [0.238, -0.001, 0.163]
+    rpy_deg: [180, 0, 176.3]
 initial:  # Table II; solved by PnP, then the IK branch nearest to ik_reference_deg
   pixels: [[107, 210], [16, 206], [26, 133], [114, 137]]
   max_pnp_rms_px: 3
-  ik_reference_deg: [29.5, 12.5, 70.2, -37.4, 37.4, -102.4]
+  ik_reference_deg: [-36.2, -6.7, 56.3, 30.9, 61.8, -54.9]
 desired:  # Table II; solved by PnP
   pixels: [[291, 212], [203, 229], [187, 154], [276, 136]]
   max_pnp_rms_px: 3

@@ -50,6 +50,7 @@ planner:  # stage 2 (eqs 13, 21-25)
     t_f_s: 10
   max_twist: [0.1, 0.1, 0.1, 0.1, 0.1, 0.3]  # eq 23, m/s and rad/s
   samples_per_stage: 40
+  joint_margin_deg: 2  # room for the open-loop execution's drift
   constraints:
     joint_limits: true
     workspace: true

@@ -16,6 +16,7 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
 constexpr double kUnreachable = -10.0;  // score of a placement whose poses cannot be reached
 constexpr int kRotSamples = 12, kTransSamples = 12;
+constexpr double kWristClearance = 15.0 * kDeg;
 
 CameraIntrinsics tableICamera(const RebuildOptions& o) {
   return CameraIntrinsics::fromMetric(0.004, 110000.0, 110000.0, o.u0_px, o.v0_px, 320, 240);
@@ -49,23 +50,51 @@ class PlacementScorer {
     const Pose bMc_i = bMo * oMc_i_, bMc_d = bMo * oMc_d_;
     const IkSolutions all = arm_.ikAll(bMc_i * cMe_, JointVector::Zero(6), IkLimits::Enforce);
     for (int s = 0; s < all.count; ++s) {
-      JointVector q = all.solution[static_cast<std::size_t>(s)].q;
-      const JointVector q0 = q;
-      double m = margin(q, bMc_i.translation());
+      // Every 2 pi representative of the wide joints J4 and J6 is a different start.
+      const JointVector qs = all.solution[static_cast<std::size_t>(s)].q;
+      for (double k4 : {0.0, -2.0 * kPi, 2.0 * kPi})
+        for (double k6 : {0.0, -2.0 * kPi, 2.0 * kPi}) {
+          JointVector q0 = qs;
+          q0(3) += k4;
+          q0(5) += k6;
+          if (!arm_.withinLimits(q0)) continue;
+          JointVector q_end;
+          const double m = pathMargin(q0, bMc_i, bMc_d, q_end);
+          if (m > best.score) {
+            best.score = m;
+            best.q_initial = q0;
+            best.q_desired = q_end;
+            arm_.limitMargins(q0).cwiseMin(arm_.limitMargins(q_end)).minCoeff(&best.tight_joint);
+          }
+        }
+    }
+    return best;
+  }
+
+ private:
+  /// Smallest margin along the proxy path from q0 (the rotation the short way, and also the long
+  /// way when the rotation is above 150 deg: the planner may take either).
+  double pathMargin(const JointVector& q0, const Pose& bMc_i, const Pose& bMc_d, JointVector& q_end) const {
+    double worst = margin(q0, bMc_i.translation());
+    const double angle = rvec_.norm();
+    const int directions = angle > 150.0 * kDeg ? 2 : 1;
+    for (int dir = 0; dir < directions && worst > kUnreachable; ++dir) {
+      const Vector3d rv = dir == 0 ? rvec_ : Vector3d(rvec_ * (1.0 - 2.0 * kPi / angle));
+      JointVector q = q0;
       auto visit = [&](const Pose& bMc) {
         JointVector qn;
         if (arm_.ikNearest(bMc * cMe_, q, qn, IkLimits::Ignore) != ArmIkStatus::Ok) {
-          m = kUnreachable;
+          worst = kUnreachable;
           return false;
         }
         q = qn;
-        m = std::min(m, margin(q, bMc.translation()));
+        worst = std::min(worst, margin(q, bMc.translation()));
         return true;
       };
       bool ok = true;
       for (int k = 1; k <= kRotSamples && ok; ++k) {
         Pose M = bMc_i;
-        M.linear() = bMc_i.linear() * expSO3(rvec_ * (static_cast<double>(k) / kRotSamples));
+        M.linear() = bMc_i.linear() * expSO3(rv * (static_cast<double>(k) / kRotSamples));
         ok = visit(M);
       }
       for (int k = 1; k <= kTransSamples && ok; ++k) {
@@ -74,19 +103,17 @@ class PlacementScorer {
         M.translation() = (1.0 - a) * bMc_i.translation() + a * bMc_d.translation();
         ok = visit(M);
       }
-      if (ok && m > best.score) {
-        best.score = m;
-        best.q_initial = q0;
-        best.q_desired = q;
-        arm_.limitMargins(q0).cwiseMin(arm_.limitMargins(q)).minCoeff(&best.tight_joint);
-      }
+      if (dir == 0) q_end = q;
     }
-    return best;
+    return worst;
   }
 
- private:
+
+  // Joint-limit margins, the workspace margin, and the distance of the wrist from its
+  // singularity (theta_5 = 0, where J4 and J6 swing) beyond kWristClearance.
   double margin(const JointVector& q, const Vector3d& p) const {
-    return std::min(arm_.limitMargins(q).minCoeff(), workspaceMargin(ws_, p));
+    const double wrist = std::abs(std::remainder(q(4) + arm_.joint(4).theta_offset, kPi)) - kWristClearance;
+    return std::min({arm_.limitMargins(q).minCoeff(), workspaceMargin(ws_, p), wrist});
   }
   const SerialArm& arm_;
   Pose cMe_;
@@ -348,6 +375,7 @@ std::vector<RebuiltTest> rebuildPlanningTests(const RebuildOptions& o) {
                        (r.t_f_s > 10.0 ? "  # 10 s cannot turn theta_z by " + fmt("%.0f", r.theta_z_change_deg) + " deg at 0.3 rad/s\n" : "\n");
     r.planning_yaml += "  max_twist: [0.1, 0.1, 0.1, 0.1, 0.1, 0.3]  # eq 23, m/s and rad/s\n";
     r.planning_yaml += "  samples_per_stage: 40\n";
+    r.planning_yaml += "  joint_margin_deg: 2  # room for the open-loop execution's drift\n";
     r.planning_yaml += "  constraints:\n    joint_limits: true\n    workspace: true\n";
     r.planning_yaml += "aibvs:  # stage 4\n  kp: 1.0\n  depth: estimated\n  max_time_s: 30\n";
     r.planning_yaml += "stop:\n  pixel_error_px: 1.0\n  max_time_s: 120\n";

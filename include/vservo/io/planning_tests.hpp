@@ -12,11 +12,14 @@
 //   3 base     the target pose in the base frame bMo = Trans(x, y, z) Rz(yaw) Rx(pi) (the
 //              target lies flat, facing up, at height z above the mounting plane) is searched
 //              (a grid over x, y, z, yaw, then a shrinking pattern search), maximising the
-//              smallest joint-limit margin along a proxy of the decoupled plan: the camera turns
+//              smallest margin - to the joint limits, to the workspace bounds, and of |theta_5|
+//              beyond 15 deg from the wrist singularity (where J4 and J6 swing, and J6 can run
+//              into its +-360 deg limit) - along a proxy of the decoupled plan: the camera turns
 //              in place from its initial to its desired orientation (geodesic), then translates
-//              in a straight line to its desired position; 12 + 12 samples, IK branch followed
-//              from the best initial branch. Samples where the camera leaves the workspace
-//              (eq 18, defaultWorkspace) count with that (negative) margin. Placements are
+//              in a straight line to its desired position (for a rotation above 150 deg, also
+//              the long way round, and the worse of the two counts: the planner may take either);
+//              12 + 12 samples, IK branch followed from the best start among every IK branch and
+//              every 2 pi representative of J4 and J6 (workspace: defaultWorkspace). Placements are
 //              rounded to 1 mm and 0.1 deg and re-scored.
 //   4 t_f      each stage lasts the paper's t_f = 10 s, unless the rotation about the optical
 //              axis that the image asks for (theta_z of the six features, Table II's pixels;
