@@ -8,3 +8,10 @@ endfunction()
 
 vservo_add_bench(bench_planning bench_planning.cpp)
 vservo_add_bench(bench_vision bench_vision.cpp)
+vservo_add_bench(bench_control bench_control.cpp)
+
+# Side by side with ViSP (optional, see the root CMakeLists.txt and docs/performance.md).
+if(TARGET vservo_visp_bridge)
+  target_compile_definitions(bench_control PRIVATE VSERVO_HAVE_VISP=1)
+  target_link_libraries(bench_control PRIVATE vservo_visp_bridge)
+endif()

@@ -25,9 +25,12 @@ TEST(LeastSquares, SvdMatchesReferencePseudoInverseOnRandomTallMatrices) {
     Eigen::VectorXd b(rows);
     for (Eigen::Index i = 0; i < A.size(); ++i) A.data()[i] = g(rng);
     for (Eigen::Index i = 0; i < rows; ++i) b(i) = g(rng);
-    LeastSquares<6> ls(rows, {});
+    InverseSettings svd_settings;
+    svd_settings.method = InverseMethod::Svd;
+    LeastSquares<6> ls(rows, svd_settings);
     Vector6d x;
     const InverseReport& r = ls.solve(A, b, x);
+    EXPECT_TRUE(r.used_svd);
     EXPECT_LT((x - referencePinvSolve(A, b, 1e-9)).norm(), 1e-11 * x.norm());
     EXPECT_EQ(r.rank, 6);
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(A);
@@ -35,6 +38,10 @@ TEST(LeastSquares, SvdMatchesReferencePseudoInverseOnRandomTallMatrices) {
     EXPECT_NEAR(r.sigma_min, svd.singularValues()(5), 1e-10 * r.sigma_max);
     EXPECT_NEAR(r.condition, svd.singularValues()(0) / svd.singularValues()(5), 1e-8 * r.condition);
   }
+}
+
+TEST(LeastSquares, DefaultMethodIsNormalEquationsWithSvdFallback) {
+  EXPECT_EQ(InverseSettings{}.method, InverseMethod::NormalEquations);
 }
 
 TEST(LeastSquares, ReportsRankOfDeficientMatrixAndDropsNullDirection) {
@@ -84,7 +91,9 @@ TEST(LeastSquares, NormalEquationsEqualsSvdOnWellConditionedProblems) {
   for (Eigen::Index i = 0; i < 8; ++i) b(i) = g(rng);
   InverseSettings s;
   s.method = InverseMethod::NormalEquations;
-  LeastSquares<6> fast(8, s), svd(8, {});
+  InverseSettings svd_settings;
+  svd_settings.method = InverseMethod::Svd;
+  LeastSquares<6> fast(8, s), svd(8, svd_settings);
   Vector6d x1, x2;
   const InverseReport& r = fast.solve(A, b, x1);
   svd.solve(A, b, x2);

@@ -9,7 +9,7 @@
 // Methods
 //   Svd                 x = V S^+ U^T b, singular values below rank_tolerance * sigma_max dropped.
 //   DampedLeastSquares  x = V diag(s / (s^2 + mu^2)) U^T b  (Levenberg-Marquardt / DLS).
-//   NormalEquations     x = (A^T A)^-1 A^T b by a fixed-size Cholesky factorisation, with the
+//   NormalEquations     (the default) x = (A^T A)^-1 A^T b by a fixed-size Cholesky factorisation, with the
 //                       condition number estimated from the Cholesky factor's reciprocal
 //                       condition (LAPACK-style 1-norm estimate); the fast path for full-rank,
 //                       well-conditioned problems. When the estimate says the problem is
@@ -29,7 +29,7 @@ namespace vservo {
 enum class InverseMethod { Svd, DampedLeastSquares, NormalEquations };
 
 struct InverseSettings {
-  InverseMethod method = InverseMethod::Svd;
+  InverseMethod method = InverseMethod::NormalEquations;
   /// Singular values below rank_tolerance * sigma_max are treated as zero (Svd, NormalEquations).
   double rank_tolerance = 1e-9;
   /// Damping mu of DampedLeastSquares, in the units of A's singular values.
