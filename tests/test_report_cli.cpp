@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -141,4 +142,30 @@ TEST(ReportCli, ResultsFolderGivesOneSelfContainedReportWithEveryRun) {
   std::size_t closes = 0;
   for (std::size_t p = html.find("</script>"); p != std::string::npos; p = html.find("</script>", p + 1)) ++closes;
   EXPECT_EQ(closes, 2u);
+}
+
+TEST(ReportCli, LongTrajectoryIsThinnedEvenlyKeepingTheLastRowAndSevenDigits) {
+  const fs::path dir = scratch("thin");
+  std::ostringstream csv;
+  csv.precision(12);
+  csv << "time_s,iteration,x,step_status\n";
+  for (int i = 0; i < 2500; ++i) csv << i * 0.01 << "," << i << "," << 0.123456789012 + i << ",ok\n";
+  write(dir / "long" / "summary.json", "{\"kind\": \"ibvs\", \"status\": \"converged\"}");
+  write(dir / "long" / "trajectory.csv", csv.str());
+  ASSERT_EQ(runCli("report " + dir.string() + " --quiet").status, 0);
+  const std::string html = slurp(dir / "report.html");
+  const std::string open = "<script id=\"vservo-data\" type=\"application/json\">";
+  const std::size_t a = html.find(open) + open.size();
+  const nlohmann::json data = nlohmann::json::parse(html.substr(a, html.find("</script>", a) - a));
+  const nlohmann::json& run = data["runs"][0];
+  EXPECT_EQ(run["rows_total"], 2500);
+  std::vector<std::string> lines;
+  std::istringstream in(run["csv"].get<std::string>());
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines.front(), "time_s,iteration,x,step_status");
+  EXPECT_LE(lines.size() - 1, 1001u);  // at most 1000 rows, plus the last one
+  EXPECT_GE(lines.size() - 1, 800u);
+  EXPECT_EQ(lines[1], "0,0,0.1234568,ok");          // 7 significant digits, text kept
+  EXPECT_EQ(lines.back(), "24.99,2499,2499.123,ok");  // the last row is always kept
 }
