@@ -16,11 +16,11 @@ vservo_add_test(test_geometry test_geometry.cpp)
 vservo_add_test(test_features test_point_feature.cpp)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
+vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
+vservo_add_test(test_planning_arm test_planning_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)
 vservo_add_test(test_vision test_vision.cpp)
 vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp)
-vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
-vservo_add_test(test_planning_arm test_planning_arm.cpp)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
 

@@ -215,7 +215,11 @@ std::string pixelsYaml(const Points4& uv) {
   std::string s = "[";
   for (int i = 0; i < 4; ++i) {
     if (i) s += ", ";
-    s += "[" + fmt("%.0f", uv(0, i)) + ", " + fmt("%.0f", uv(1, i)) + "]";
+    s += '[';  // (appended piecewise: GCC 12 warns falsely on "literal" + std::string)
+    s += fmt("%.0f", uv(0, i));
+    s += ", ";
+    s += fmt("%.0f", uv(1, i));
+    s += ']';
   }
   return s + "]";
 }
