@@ -131,9 +131,19 @@ class StageEvaluator {
     for (std::size_t c = 0; c < cons_.size(); ++c)
       cons_[c]->bounds(lo_.segment(offsets_[c], cons_[c]->size()),
                        up_.segment(offsets_[c], cons_[c]->size()));
-    m_ = per_sample_ * N;
+    m_raw_ = per_sample_ * N;
+    aggregate_ = st.constraint_aggregation == ConstraintAggregation::SmoothMax && m_raw_ > 0;
+    m_ = aggregate_ ? 2 * per_sample_ : m_raw_;
     g_plus_.resize(m_);
     g_minus_.resize(m_);
+    g_raw_.resize(m_raw_);
+    beta_.resize(per_sample_);
+    for (int j = 0; j < per_sample_; ++j) {
+      // Smooth maximum over the N samples, sharp enough that it over-estimates the true maximum
+      // by at most log(N) / beta = aggregation_slack * (bound range) (default 1e-3 of the range).
+      const double range = std::isfinite(lo_(j)) && std::isfinite(up_(j)) ? up_(j) - lo_(j) : 1.0;
+      beta_(j) = std::log(static_cast<double>(N)) / (st.aggregation_slack * std::max(range, 1e-9));
+    }
     scratch_.resize(std::max(max_size, 1));
     // Linearisation at the stage start (initial guess, FixedInteraction model).
     s_start_ = projectPoints(csP_);
@@ -166,6 +176,10 @@ class StageEvaluator {
   }
 
   void constraintBounds(double* gl, double* gu) const {
+    if (aggregate_) {
+      for (int r = 0; r < m_; ++r) gl[r] = -kIpoptInf, gu[r] = 0.0;
+      return;
+    }
     const int N = st_.samples_per_stage;
     for (int k = 0; k < N; ++k)
       for (int j = 0; j < per_sample_; ++j) {
@@ -219,7 +233,32 @@ class StageEvaluator {
     return true;
   }
 
-  bool constraints(const double* x, double* g) { return trajectory(twist(x), g); }
+  // IPOPT's constraint values: every sample's values, or (SmoothMax) per value j the smooth
+  // maxima over the samples of g - up and of lo - g, each required <= 0.
+  bool ipoptConstraints(const Twist& v, double* g) {
+    if (!aggregate_) return trajectory(v, g);
+    if (!trajectory(v, g_raw_.data())) return false;
+    const int N = st_.samples_per_stage;
+    for (int j = 0; j < per_sample_; ++j) {
+      for (int side = 0; side < 2; ++side) {
+        const double bound = side == 0 ? up_(j) : lo_(j);
+        double& out = g[2 * j + side];
+        if (!std::isfinite(bound)) {
+          out = -1.0;  // no bound on this side: inactive
+          continue;
+        }
+        const double sign = side == 0 ? 1.0 : -1.0;
+        double mx = -kInf;
+        for (int k = 0; k < N; ++k) mx = std::max(mx, sign * (g_raw_(k * per_sample_ + j) - bound));
+        double sum = 0.0;
+        for (int k = 0; k < N; ++k) sum += std::exp(beta_(j) * (sign * (g_raw_(k * per_sample_ + j) - bound) - mx));
+        out = mx + std::log(sum) / beta_(j);
+      }
+    }
+    return true;
+  }
+
+  bool constraints(const double* x, double* g) { return ipoptConstraints(twist(x), g); }
 
   // Dense row-major m x nvar Jacobian by central differences of whole trajectories.
   bool jacobian(const double* x, double* J) {
@@ -229,9 +268,9 @@ class StageEvaluator {
     for (int i = 0; i < n; ++i) xp[i] = x[i];
     for (int j = 0; j < n; ++j) {
       xp[j] = x[j] + h;
-      if (!trajectory(twist(xp.data()), g_plus_.data())) return false;
+      if (!ipoptConstraints(twist(xp.data()), g_plus_.data())) return false;
       xp[j] = x[j] - h;
-      if (!trajectory(twist(xp.data()), g_minus_.data())) return false;
+      if (!ipoptConstraints(twist(xp.data()), g_minus_.data())) return false;
       xp[j] = x[j];
       for (int r = 0; r < m_; ++r) J[r * n + j] = (g_plus_(r) - g_minus_(r)) / (2.0 * h);
     }
@@ -265,8 +304,8 @@ class StageEvaluator {
   // a description of where it is. +inf without constraints.
   double margin(const Twist& v, std::string& where) {
     where.clear();
-    if (m_ == 0) return kInf;
-    Eigen::VectorXd g(m_);
+    if (m_raw_ == 0) return kInf;
+    Eigen::VectorXd g(m_raw_);
     if (!trajectory(v, g.data())) {
       where = "a constraint could not be evaluated along the trajectory";
       return -kInf;
@@ -308,8 +347,10 @@ class StageEvaluator {
   std::vector<double> F_k_;
   double F_end_ = 0.0;
   int per_sample_ = 0;
-  int m_ = 0;
-  Eigen::VectorXd lo_, up_, g_plus_, g_minus_, scratch_;
+  int m_ = 0;      // constraints IPOPT sees
+  int m_raw_ = 0;  // values of all samples
+  bool aggregate_ = false;
+  Eigen::VectorXd lo_, up_, g_plus_, g_minus_, scratch_, g_raw_, beta_;
   Points4 s_start_;
   Vector4d Z_start_;
   Matrix6d A_start_;
@@ -520,6 +561,8 @@ std::string PlannerSettings::validate() const {
   if (max_iterations < 1) return "max_iterations: must be >= 1";
   if (!std::isfinite(fd_step) || fd_step <= 0.0 || fd_step > 1e-2)
     return "fd_step: must be in (0, 1e-2]";
+  if (!std::isfinite(aggregation_slack) || aggregation_slack <= 0.0 || aggregation_slack > 0.1)
+    return "aggregation_slack: must be in (0, 0.1]";
   return {};
 }
 

@@ -1,5 +1,7 @@
 #include "arm_run_common.hpp"
 
+#include "vservo/features/six_features.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -104,6 +106,8 @@ std::vector<std::string> columns() {
                         "az_m_s2", "alx_rad_s2", "aly_rad_s2", "alz_rad_s2", "min_joint_margin_rad",
                         "workspace_margin", "speed_scale", "arm_condition"})
     c.emplace_back(s);
+  // The paper's six features' error s_n - s_n* (x_c, y_c, p_z normalised; angles wrapped).
+  for (const char* s : {"e_xc", "e_yc", "e_pz", "e_thx_rad", "e_thy_rad", "e_thz_rad"}) c.emplace_back(s);
   return c;
 }
 }  // namespace
@@ -114,6 +118,7 @@ ArmRun::ArmRun(const ArmSetup& setup, const SerialArm& arm)
   uv_star_ = od.uv;
   xy_star_ = od.xy;
   Z_star_ = od.Z;
+  sn_star_ = sixFeatures(xy_star_);
   min_margin_ = JointVector::Constant(6, std::numeric_limits<double>::infinity());
   start_position_ = last_position_ = (arm.fk(setup.q0) * setup.eMc).translation();
 }
@@ -186,10 +191,58 @@ void ArmRun::row(std::string_view status, const ArmRowData& r) {
   row[c++] = workspaceMargin(setup_.workspace, t);
   row[c++] = r.speed_scale;
   row[c++] = r.condition;
+  if (r.obs && r.obs->all_in_front && minEdgeLength(r.obs->xy) > 0.0) {
+    const Vector6d e6 = sixFeatureError(sixFeatures(r.obs->xy), sn_star_);
+    for (int j = 0; j < 6; ++j) row[c++] = e6(j);
+  }
 }
+
+namespace {
+nlohmann::json poseJson(const Pose& M) {
+  nlohmann::json R = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) R.push_back({M.linear()(r, 0), M.linear()(r, 1), M.linear()(r, 2)});
+  return {{"R", R}, {"t_m", {M.translation().x(), M.translation().y(), M.translation().z()}}};
+}
+}  // namespace
 
 void ArmRun::summarize(nlohmann::json& s, const EyeInHandArm& sim, const PointObservation& final_obs) const {
   const Pose bMc = sim.bMc();
+  {
+    // Everything a viewer needs to draw the arm, the camera, the target and the workspace
+    // (docs/report.md), base frame b, SI units.
+    nlohmann::json g;
+    g["frame"] = "base b, metres, radians";
+    nlohmann::json dh = nlohmann::json::array();
+    for (const DhJoint& j : setup_.arm.joints)
+      dh.push_back({{"theta_offset_rad", j.theta_offset}, {"d_m", j.d}, {"a_m", j.a}, {"alpha_rad", j.alpha},
+                    {"q_min_rad", j.q_min}, {"q_max_rad", j.q_max}, {"qdot_max_rad_s", j.qdot_max}});
+    g["dh"] = dh;
+    g["eMc"] = poseJson(setup_.eMc);
+    const CameraIntrinsics& c = setup_.camera;
+    g["camera"] = {{"fx_px", c.fx}, {"fy_px", c.fy}, {"u0_px", c.u0}, {"v0_px", c.v0}, {"width_px", c.width},
+                   {"height_px", c.height}};
+    nlohmann::json pts = nlohmann::json::array();
+    for (int i = 0; i < 4; ++i) pts.push_back({bP_(0, i), bP_(1, i), bP_(2, i)});
+    g["target_points_m"] = pts;
+    g["target_side_m"] = setup_.target.side_m;
+    g["bMo"] = poseJson(setup_.target.bMo);
+    g["bMc_start"] = poseJson(setup_.bMc0());
+    g["bMc_desired"] = poseJson(setup_.bMcd());
+    const WorkspaceBounds& w = setup_.workspace;
+    g["workspace"] = {{"centre_m", {w.centre.x(), w.centre.y(), w.centre.z()}}, {"radius_max_m", w.radius_max},
+                      {"elevation_min_rad", w.elevation_min}, {"elevation_max_rad", w.elevation_max},
+                      {"azimuth_min_rad", w.azimuth_min}, {"azimuth_max_rad", w.azimuth_max}};
+    nlohmann::json origins = nlohmann::json::array();
+    origins.push_back({0.0, 0.0, 0.0});
+    for (int k = 1; k <= arm_.dof(); ++k) {
+      const Vector3d o = arm_.linkPose(setup_.q0, k).translation();
+      origins.push_back({o.x(), o.y(), o.z()});
+    }
+    nlohmann::json q0 = nlohmann::json::array();
+    for (int k = 0; k < arm_.dof(); ++k) q0.push_back(setup_.q0(k));
+    g["start_check"] = {{"q_rad", q0}, {"link_origins_m", origins}};
+    s["geometry"] = g;
+  }
   const Pose bMcd = setup_.bMcd();
   const Vector4d e = pixelErrors(final_obs);
   s["vservo_version"] = std::string(kVersion);

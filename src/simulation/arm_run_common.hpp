@@ -61,6 +61,7 @@ class ArmRun {
   Points3x4 bP_;
   Points4 uv_star_, xy_star_;
   Vector4d Z_star_;
+  Vector6d sn_star_ = Vector6d::Zero();
   TrajectoryLog log_;
   // statistics
   JointVector min_margin_;

@@ -201,6 +201,12 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
 
   // ---------------------------------------------------------------- stage 3: execution
   j_times["execution_start_s"] = sim.time();
+  // When each planned stage is played (simulated time), for the velocity-profile figures.
+  if (j_plan.contains("stages"))
+    for (std::size_t k = 0; k < j_plan["stages"].size() && k < plan.plan.stages.size(); ++k) {
+      j_plan["stages"][k]["start_s"] = sim.time() + plan.plan.stages[k].start_time;
+      j_plan["stages"][k]["t_f_s"] = plan.plan.stages[k].profile.t_f;
+    }
   if (!stop) {
     const long n3 = std::lround(plan.plan.duration() * rate);
     for (long k = 0; k < n3 && !stop; ++k) {

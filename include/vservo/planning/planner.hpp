@@ -77,6 +77,16 @@ std::string_view toString(PredictionModel model);  ///< "exact", "fixed_interact
 std::string_view toString(PlanMode mode);          ///< "decoupled", "coupled"
 
 /// Immutable planner description; validated once by the TrajectoryPlanner constructor.
+/// How the sampled trajectory constraints reach IPOPT.
+enum class ConstraintAggregation {
+  PerSample,  ///< one IPOPT constraint per value and sample (N x values constraints)
+  /// Per value, a log-sum-exp smooth maximum over the samples of the violation of each bound
+  /// (2 x values constraints). It over-estimates the true maximum by at most
+  /// aggregation_slack x (bound range), so a plan that satisfies it satisfies every sample's
+  /// bounds; IPOPT's linear systems shrink from hundreds of rows to a few dozen.
+  SmoothMax,
+};
+
 struct PlannerSettings {
   CameraIntrinsics camera;  ///< used for pixel errors; must validate
   VelocityProfile profile;  ///< shape and duration of every stage (paper: half-sine, 10 s)
@@ -94,6 +104,8 @@ struct PlannerSettings {
   double constraint_tolerance = 1e-7;  ///< IPOPT constr_viol_tol, and the violation threshold
   int max_iterations = 200;            ///< IPOPT max_iter per stage
   double fd_step = 1e-6;               ///< constraint-Jacobian finite-difference step (m/s, rad/s)
+  ConstraintAggregation constraint_aggregation = ConstraintAggregation::SmoothMax;
+  double aggregation_slack = 1e-3;     ///< SmoothMax conservatism, fraction of each bound's range
 
   /// Empty when valid, otherwise "field: reason".
   std::string validate() const;
