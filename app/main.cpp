@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "sweep_command.hpp"
 #include "vservo/version.hpp"
 
 int main(int argc, char** argv) {
@@ -45,6 +46,11 @@ int main(int argc, char** argv) {
   rebuild_cmd->add_flag("--check", rebuild.check, "Compare with the files in --out instead of writing (exit 1 if any differs)");
   rebuild_cmd->add_flag("--quiet,-q", rebuild.quiet, "Print nothing but errors");
 
+  SweepArgs sweep;
+  CLI::App* sweep_cmd = addSweepCommand(app, sweep);
+  MergeArgs merge;
+  CLI::App* merge_cmd = addMergeCommand(app, merge);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -55,6 +61,8 @@ int main(int argc, char** argv) {
     if (*run_cmd) return runCommand(run);
     if (*report_cmd) return reportCommand(report);
     if (*rebuild_cmd) return rebuildPlanningTestsCommand(rebuild);
+    if (*sweep_cmd) return sweepCommand(sweep);
+    if (*merge_cmd) return mergeCommand(merge);
   } catch (const std::exception& e) {
     std::cerr << "vservo: internal error: " << e.what() << "\n";
     return kInternalError;

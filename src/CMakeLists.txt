@@ -44,6 +44,10 @@ target_sources(vservo PRIVATE
   io/scenario_arm.cpp
   io/planning_tests.cpp
 )
+# Robustness sweeps (docs/robustness.md): seeded perturbed runs on a thread pool, shards, merge.
+find_package(Threads REQUIRED)
+target_sources(vservo PRIVATE io/sweep.cpp)
+target_link_libraries(vservo PRIVATE Threads::Threads)
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)
 target_compile_features(vservo PUBLIC cxx_std_20)

@@ -120,7 +120,15 @@ LegEdgeModel I4rCalibrationError::apply(const I4rModel& robot, const CameraIntri
   m.kinematics.R += R;
   m.kinematics.K += K;
   m.kinematics.gamma += gamma;
-  for (int i = 0; i < 4; ++i) m.kinematics.legs[i].P += motor_points[i];
+  for (int i = 0; i < 4; ++i) {
+    I4rLeg& leg = m.kinematics.legs[i];
+    leg.P += motor_points[i];
+    if (!motor_axis_rotation[i / 2].isZero(0.0)) {
+      const Matrix3d Rp = expSO3(motor_axis_rotation[i / 2]);
+      leg.z_p = Rp * leg.z_p;
+      leg.e1 = Rp * leg.e1;
+    }
+  }
   // Keep eq 24's rigid-plate relation consistent with the perturbed gamma.
   for (int i : {0, 2}) {
     const Vector3d mid = 0.5 * (m.kinematics.legs[i].EB + m.kinematics.legs[i + 1].EB);

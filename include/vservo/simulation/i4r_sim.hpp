@@ -47,6 +47,9 @@ Vector3d perturbEdgeNormal(const Vector3d& n, double max_rad, std::mt19937_64& r
 struct I4rCalibrationError {
   double l = 0, L = 0, H = 0, R = 0, K = 0, gamma = 0;  ///< m (K: m/rad)
   std::array<Vector3d, 4> motor_points{Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero(), Vector3d::Zero()};
+  /// Motor-axis errors (rotation vectors, rad): pair 0 turns z_p and x0 of legs 1 and 2, pair 1
+  /// those of legs 3 and 4 (one rotation per pair: their axes are opposite by design, eq 24).
+  std::array<Vector3d, 2> motor_axis_rotation{Vector3d::Zero(), Vector3d::Zero()};
   double fx = 0, fy = 0, u0 = 0, v0 = 0;  ///< px
   Pose camera_pose = Pose::Identity();    ///< model cMb = true cMb * camera_pose
   LegEdgeModel apply(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb) const;
