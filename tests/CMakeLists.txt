@@ -21,6 +21,8 @@ vservo_add_test(test_planning_arm test_planning_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)
 vservo_add_test(test_vision test_vision.cpp)
 vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp)
+# Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
+vservo_add_test(test_sweep test_sweep.cpp)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
 
