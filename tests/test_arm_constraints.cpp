@@ -167,3 +167,75 @@ TEST(Workspace, BadBoundsThrowNamingTheField) {
   w.azimuth_max = 4.0;
   EXPECT_NE(w.validate().find("azimuth_max"), std::string::npos);
 }
+
+namespace {
+/// Central differences of a constraint's values along camera body twists at bMc.
+Eigen::Matrix<double, Eigen::Dynamic, 6> fdAlongBodyTwists(TrajectoryConstraint& c, const Pose& bMc) {
+  const int n = c.size();
+  Eigen::Matrix<double, Eigen::Dynamic, 6> F(n, 6);
+  Eigen::VectorXd gp(n), gm(n);
+  for (int j = 0; j < 6; ++j) {
+    Vector6d xi = Vector6d::Zero();
+    xi(j) = 1e-6;
+    c.reset();
+    EXPECT_TRUE(c.evaluate(bMc * expSE3(xi), gp));
+    c.reset();
+    EXPECT_TRUE(c.evaluate(bMc * expSE3(-xi), gm));
+    F.col(j) = (gp - gm) / 2e-6;
+  }
+  return F;
+}
+}  // namespace
+
+TEST(ArmConstraintDerivatives, JointLimitDerivativeMatchesFiniteDifferencesOfTheIk) {
+  const SerialArm arm = densoVs6556g();
+  Pose eMc = Pose::Identity();
+  eMc.translation() << 0.0, 0.0, 0.06;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int checked = 0;
+  for (int k = 0; k < 30; ++k) {
+    JointVector q(6);
+    for (int i = 0; i < 6; ++i) q(i) = 0.5 * (arm.lowerLimits()(i) + arm.upperLimits()(i)) + 0.6 * u(rng);
+    q(4) = 0.6 + 0.5 * std::abs(u(rng));  // away from the wrist singularity
+    const Pose bMc = arm.fk(q) * eMc;
+    ArmJointLimitConstraint c(arm, eMc, q);
+    Eigen::VectorXd g(6);
+    c.reset();
+    ASSERT_TRUE(c.evaluate(bMc, g));
+    Eigen::Matrix<double, Eigen::Dynamic, 6> D(6, 6);
+    ASSERT_TRUE(c.derivative(D));
+    const auto F = fdAlongBodyTwists(c, bMc);
+    EXPECT_LT((D - F).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, F.cwiseAbs().maxCoeff())) << "config " << k;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 30);
+}
+
+TEST(ArmConstraintDerivatives, WorkspaceDerivativeMatchesFiniteDifferences) {
+  const SerialArm arm = densoVs6556g();
+  WorkspaceConstraint c(defaultWorkspace(arm, Pose::Identity()));
+  std::mt19937_64 rng(4);
+  for (int k = 0; k < 30; ++k) {
+    const Pose bMc = poseFromTranslationRotationVector(
+        Vector3d(0.5 * std::cos(k), 0.5 * std::sin(k), 0.1 + 0.01 * k), Vector3d(0.3 * std::sin(2.0 * k), 0.2, -0.1 * k));
+    Eigen::VectorXd g(3);
+    ASSERT_TRUE(c.evaluate(bMc, g));
+    Eigen::Matrix<double, Eigen::Dynamic, 6> D(3, 6);
+    ASSERT_TRUE(c.derivative(D));
+    const auto F = fdAlongBodyTwists(c, bMc);
+    EXPECT_LT((D - F).cwiseAbs().maxCoeff(), 1e-7) << "pose " << k;
+  }
+}
+
+TEST(ArmConstraintDerivatives, NoDerivativeBeforeAnEvaluationOrAtASingularity) {
+  const SerialArm arm = densoVs6556g();
+  ArmJointLimitConstraint c(arm, Pose::Identity(), jointsFromDegrees({0, 10, 20, 0, 0, 0}));
+  Eigen::Matrix<double, Eigen::Dynamic, 6> D(6, 6);
+  c.reset();
+  EXPECT_FALSE(c.derivative(D));  // nothing evaluated yet
+  // theta_5 = 0: wrist singularity, eJe is not invertible.
+  Eigen::VectorXd g(6);
+  ASSERT_TRUE(c.evaluate(arm.fk(jointsFromDegrees({0, 10, 20, 0, 0, 0})), g));
+  EXPECT_FALSE(c.derivative(D));
+}

@@ -592,8 +592,17 @@ TEST(Planner, ActiveConstraintInTheMiddleOfACoupledTrajectoryIsRespected) {
   ASSERT_NE(r.status, PlanStatus::SolverFailed) << r.message;
   ASSERT_NE(r.status, PlanStatus::Infeasible) << r.message;
   EXPECT_GE(r.min_constraint_margin, -1e-6);
-  EXPECT_LT(r.min_constraint_margin, 1e-5);
+  // Active: the smooth-maximum aggregation (the default) keeps at most aggregation_slack of the
+  // bound's range (here 20 m: 2 cm) on the safe side; the exact per-sample form is tight.
+  EXPECT_LT(r.min_constraint_margin, planner.settings().aggregation_slack * 20.0 + 1e-6);
   EXPECT_GE(independentMargin(box, tc.problem, r.plan, planSampleTimes(r.plan, 40)), -1e-6);
+  {
+    PlannerSettings exact = paperSettings();
+    exact.constraint_aggregation = ConstraintAggregation::PerSample;
+    const PlanResult re = TrajectoryPlanner(exact).plan(tc.problem, PlanMode::Coupled);
+    EXPECT_GE(re.min_constraint_margin, -1e-6);
+    EXPECT_LT(re.min_constraint_margin, 1e-5);
+  }
   EXPECT_GT((r.plan.stages[0].v_m - free.plan.stages[0].v_m).norm(), 1e-4);
   std::cout << "[mid-trajectory box] overshoot " << best * 1000 << " mm on axis " << axis
             << ", constrained plan error " << r.max_pixel_error << " px, status "
@@ -609,7 +618,8 @@ TEST(Planner, TaskWhoseOnlySolutionViolatesARollLimitIsNotReached) {
   EXPECT_EQ(r.status, PlanStatus::NotReached) << r.message;
   EXPECT_GT(r.max_pixel_error, 1.0);
   EXPECT_GE(r.min_constraint_margin, -1e-6);
-  EXPECT_LT(r.stages[0].min_constraint_margin, 1e-5);
+  // Active within the aggregation's conservatism (aggregation_slack x the 20 deg range).
+  EXPECT_LT(r.stages[0].min_constraint_margin, 1e-3 * 20.0 * kPi / 180 + 1e-6);
 }
 
 TEST(Planner, ConstraintNoTrajectoryCanMeetIsInfeasible) {

@@ -11,6 +11,8 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/planning_tests.hpp"
 #include "vservo/io/scenario.hpp"
+#include "vservo/robots/arm_constraints.hpp"
+#include "vservo/simulation/planning_task.hpp"
 
 using namespace vservo;
 
@@ -147,4 +149,39 @@ TEST(PlanningTests, ClassicIbvsBaselineOutcomesOnTheRebuiltTasks) {
   EXPECT_EQ(s[3]["status"], "max_iterations");
   EXPECT_GT(s[3]["final_feature_error_px_max"].get<double>(), 1.0);
   EXPECT_LT(s[3]["final_twist_norm"].get<double>(), 1e-3);
+}
+
+TEST(PlanningTests, AnalyticAndFiniteDifferenceConstraintJacobiansGiveTheSamePlan) {
+  // The planner's fast paths (analytic constraint Jacobian, smooth-max aggregation) against its
+  // exact, slow forms on Test 1 (joint limits through the IK and the workspace).
+  const Scenario sc = loadScenario(std::string(VSERVO_SOURCE_DIR) + "/scenarios/planning_test1.yaml");
+  const PlanningArmTask& task = std::get<PlanningArmTask>(sc.task);
+  const ArmSetup& setup = task.setup;
+  const SerialArm arm(setup.arm);
+  const Pose bMc0 = setup.bMc0();
+  const PointObservation obs = observePoints(setup.camera, bMc0, setup.target.pointsInBase());
+  Points4 s_star;
+  const Points4 uv_star = setup.desiredPixels();
+  for (int i = 0; i < 4; ++i) s_star.col(i) = setup.camera.toNormalized(uv_star.col(i));
+  auto planWith = [&](bool analytic, ConstraintAggregation agg) {
+    PlannerSettings ps = task.planner;
+    ps.camera = setup.camera;
+    ps.analytic_constraint_jacobian = analytic;
+    ps.constraint_aggregation = agg;
+    ArmJointLimitConstraint joints(arm, setup.eMc, setup.q0, task.joint_margin_rad);
+    WorkspaceConstraint workspace(setup.workspace);
+    PlanningProblem problem = PlanningProblem::fromImage(obs.xy, obs.Z, s_star, bMc0);
+    problem.constraints = {&joints, &workspace};
+    return TrajectoryPlanner(ps).plan(problem, PlanMode::Decoupled);
+  };
+  const PlanResult fast = planWith(true, ConstraintAggregation::SmoothMax);
+  const PlanResult fd = planWith(false, ConstraintAggregation::SmoothMax);
+  const PlanResult exact = planWith(false, ConstraintAggregation::PerSample);
+  ASSERT_EQ(fast.plan.stages.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_LT((fast.plan.stages[k].v_m - fd.plan.stages[k].v_m).norm(), 1e-6) << "stage " << k;
+    EXPECT_LT((fast.plan.stages[k].v_m - exact.plan.stages[k].v_m).norm(), 1e-4) << "stage " << k;
+  }
+  EXPECT_GE(fast.min_constraint_margin, 0.0);
+  EXPECT_NEAR(fast.max_pixel_error, exact.max_pixel_error, 0.01);
 }

@@ -1,3 +1,4 @@
+#include <optional>
 #include "vservo/planning/planner.hpp"
 
 #include <algorithm>
@@ -137,6 +138,9 @@ class StageEvaluator {
     g_plus_.resize(m_);
     g_minus_.resize(m_);
     g_raw_.resize(m_raw_);
+    dg_raw_.resize(m_raw_, 6);
+    D_.resize(std::max(max_size, 1), 6);
+    analytic_ = st.analytic_constraint_jacobian;
     beta_.resize(per_sample_);
     for (int j = 0; j < per_sample_; ++j) {
       // Smooth maximum over the N samples, sharp enough that it over-estimates the true maximum
@@ -260,8 +264,67 @@ class StageEvaluator {
 
   bool constraints(const double* x, double* g) { return ipoptConstraints(twist(x), g); }
 
-  // Dense row-major m x nvar Jacobian by central differences of whole trajectories.
+  // Dense row-major m x nvar Jacobian: analytic when every constraint provides its derivative
+  // along a camera body twist (TrajectoryConstraint::derivative), else central differences of
+  // whole trajectories.
   bool jacobian(const double* x, double* J) {
+    if (analytic_ && jacobianAnalytic(twist(x), J)) return true;
+    return jacobianFd(x, J);
+  }
+
+  // d g_k / d v = D_k(bMc_k) J_r(v F_k) F_k: the sample pose is bMcs exp(v F_k), and a change dv
+  // of the peak twist moves it by the body twist J_r(v F_k) F_k dv (right Jacobian of exp).
+  bool jacobianAnalytic(const Twist& v, double* J) {
+    ++n_traj_;
+    for (TrajectoryConstraint* c : cons_) c->reset();
+    for (const Pose& bMc : prefix_)
+      for (TrajectoryConstraint* c : cons_) c->evaluate(bMc, scratch_.head(c->size()));
+    const int N = st_.samples_per_stage, n = spec_.nvar;
+    for (int k = 0; k < N; ++k) {
+      const Vector6d xi = v * F_k_[k];
+      const Pose bMc = bMcs_ * expSE3(xi);
+      const Matrix6d Jb = rightJacobianSE3(xi) * F_k_[k];
+      for (std::size_t c = 0; c < cons_.size(); ++c) {
+        const int sz = cons_[c]->size();
+        Eigen::Map<Eigen::VectorXd> seg(g_raw_.data() + k * per_sample_ + offsets_[c], sz);
+        if (!cons_[c]->evaluate(bMc, seg) || !seg.allFinite()) return false;
+        auto D = D_.topRows(sz);
+        if (!cons_[c]->derivative(D)) {
+          analytic_ = false;  // this constraint has no derivative: finite differences from now on
+          return false;
+        }
+        for (int i = 0; i < sz; ++i)
+          for (int jv = 0; jv < n; ++jv)
+            dg_raw_(k * per_sample_ + offsets_[c] + i, jv) = D.row(i).dot(Jb.col(spec_.vars[jv]));
+      }
+    }
+    if (!aggregate_) {
+      for (int r = 0; r < m_raw_; ++r)
+        for (int jv = 0; jv < n; ++jv) J[r * n + jv] = dg_raw_(r, jv);
+      return dg_raw_.topRows(m_raw_).allFinite();
+    }
+    // Smooth maxima: the gradient is the softmax-weighted mean of the samples' gradients.
+    for (int j = 0; j < per_sample_; ++j)
+      for (int side = 0; side < 2; ++side) {
+        const int r = 2 * j + side;
+        const double bound = side == 0 ? up_(j) : lo_(j);
+        for (int jv = 0; jv < n; ++jv) J[r * n + jv] = 0.0;
+        if (!std::isfinite(bound)) continue;
+        const double sign = side == 0 ? 1.0 : -1.0;
+        double mx = -kInf;
+        for (int k = 0; k < N; ++k) mx = std::max(mx, sign * (g_raw_(k * per_sample_ + j) - bound));
+        double sum = 0.0;
+        for (int k = 0; k < N; ++k) {
+          const double w = std::exp(beta_(j) * (sign * (g_raw_(k * per_sample_ + j) - bound) - mx));
+          sum += w;
+          for (int jv = 0; jv < n; ++jv) J[r * n + jv] += w * sign * dg_raw_(k * per_sample_ + j, jv);
+        }
+        for (int jv = 0; jv < n; ++jv) J[r * n + jv] /= sum;
+      }
+    return true;
+  }
+
+  bool jacobianFd(const double* x, double* J) {
     const double h = st_.fd_step;
     const int n = spec_.nvar;
     std::array<double, 6> xp{};
@@ -350,7 +413,9 @@ class StageEvaluator {
   int m_ = 0;      // constraints IPOPT sees
   int m_raw_ = 0;  // values of all samples
   bool aggregate_ = false;
+  bool analytic_ = true;
   Eigen::VectorXd lo_, up_, g_plus_, g_minus_, scratch_, g_raw_, beta_;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> dg_raw_, D_;
   Points4 s_start_;
   Vector4d Z_start_;
   Matrix6d A_start_;
@@ -460,6 +525,10 @@ StageOutcome solveStage(const PlannerSettings& st, StageEvaluator& ev, const Twi
     opt->SetNumericValue("bound_relax_factor", 0.0);
     opt->SetIntegerValue("max_iter", st.max_iterations);
     opt->SetStringValue("mu_strategy", "adaptive");
+    // The probing oracle (Mehrotra's probing heuristic) needs fewer linear solves per iteration
+    // than the default quality function: with a few dozen constraints each IPOPT iteration costs
+    // about 2 ms, mostly MUMPS's per-call overhead (docs/performance.md); 20-40 % faster here.
+    opt->SetStringValue("mu_oracle", "probing");
     Ipopt::ApplicationReturnStatus status = app->Initialize("");
     if (status == Ipopt::Solve_Succeeded) status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     out.status = ipoptStatusName(status);
@@ -664,9 +733,25 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
   std::string failure;
 
   for (const StageSpec& spec : specs) {
-    StageEvaluator ev(st, spec, csP, problem.bMc0 * c0Mcs, sn_star, problem.constraints, prefix);
-    const Twist guess = ev.initialGuess();
-    const StageOutcome out = solveStage(st, ev, guess);
+    PlannerSettings exact = st;  // outlives ev_holder's reference to it
+    exact.constraint_aggregation = ConstraintAggregation::PerSample;
+    std::optional<StageEvaluator> ev_holder;
+    ev_holder.emplace(st, spec, csP, problem.bMc0 * c0Mcs, sn_star, problem.constraints, prefix);
+    const Twist guess = ev_holder->initialGuess();
+    StageOutcome out = solveStage(st, *ev_holder, guess);
+    if (out.ipopt_infeasible && st.constraint_aggregation == ConstraintAggregation::SmoothMax) {
+      // The smooth maximum over-estimates by up to aggregation_slack of a bound's range: a value
+      // that sits on its bound for the whole stage (e.g. a distance that stays 0 while the camera
+      // only turns) looks violated. Before declaring the stage infeasible, solve it exactly with
+      // one constraint per sample.
+      ev_holder.emplace(exact, spec, csP, problem.bMc0 * c0Mcs, sn_star, problem.constraints, prefix);
+      const double first_time = out.wall_time_s;
+      const int first_iterations = out.iterations;
+      out = solveStage(exact, *ev_holder, guess);
+      out.wall_time_s += first_time;
+      out.iterations += first_iterations;
+    }
+    StageEvaluator& ev = *ev_holder;
 
     StageReport rep;
     rep.name = spec.name;

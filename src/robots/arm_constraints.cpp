@@ -4,7 +4,10 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/LU>
+
 #include "vservo/core/error.hpp"
+#include "vservo/geometry/se3.hpp"
 
 namespace vservo {
 
@@ -74,8 +77,27 @@ void WorkspaceConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<E
 
 bool WorkspaceConstraint::evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) {
   const Vector3d p = bMc.translation();
+  has_last_ = false;
   if (!p.allFinite()) return false;
   g = polarCoordinates(p, w_.centre);
+  last_ = bMc;
+  has_last_ = true;
+  return true;
+}
+
+bool WorkspaceConstraint::derivative(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 6>> D) {
+  if (!has_last_ || D.rows() != 3) return false;
+  const Vector3d d = last_.translation() - w_.centre;
+  const double rho2 = d.x() * d.x() + d.y() * d.y(), rho = std::sqrt(rho2), R2 = rho2 + d.z() * d.z();
+  if (!(rho > 1e-12)) return false;  // on the vertical axis: azimuth undefined
+  const double R = std::sqrt(R2);
+  // d(R, elevation, azimuth)/dp, elevation = atan2(z, rho), azimuth = atan2(y, x).
+  Eigen::Matrix3d G;
+  G.row(0) = d.transpose() / R;
+  G.row(1) << -d.z() * d.x() / (rho * R2), -d.z() * d.y() / (rho * R2), rho / R2;
+  G.row(2) << -d.y() / rho2, d.x() / rho2, 0.0;
+  D.leftCols<3>() = G * last_.linear();  // dp = bRc v
+  D.rightCols<3>().setZero();            // rotating about the camera origin does not move it
   return true;
 }
 
@@ -94,6 +116,7 @@ ArmJointLimitConstraint::ArmJointLimitConstraint(SerialArm arm, const Pose& eMc,
       throw InvalidArgument("ArmJointLimitConstraint: margin_rad: leaves no range for joint " +
                             std::to_string(i + 1));
   setStart(q_start);
+  eVc_ = twistTransform(eMc);
   reset();
 }
 
@@ -123,11 +146,26 @@ void ArmJointLimitConstraint::reset() {
 bool ArmJointLimitConstraint::evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) {
   const Pose bMe = bMc * cMe_;
   JointVector q;
+  derivative_ok_ = false;
   last_status_ = arm_.ikNearest(bMe, q_prev_, q, IkLimits::Ignore);
   if (last_status_ != ArmIkStatus::Ok) return false;
   q_prev_ = q;
   g = q;
+  derivative_ok_ = true;
   return true;
+}
+
+bool ArmJointLimitConstraint::derivative(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 6>> D) {
+  if (!derivative_ok_ || arm_.dof() != 6 || D.rows() != 6) return false;
+  // The camera's body twist xi moves the flange by eV = eVc xi; eJe q_dot = eV.
+  ArmJacobian J;
+  arm_.jacobianFlange(q_prev_, J);
+  const Matrix6d Je = J.leftCols<6>();
+  const Eigen::PartialPivLU<Matrix6d> lu(Je);
+  const double det = std::abs(lu.determinant());
+  if (!(det > 1e-10)) return false;  // at or near a singularity: let the planner differentiate
+  D = lu.solve(eVc_);
+  return D.allFinite();
 }
 
 }  // namespace vservo

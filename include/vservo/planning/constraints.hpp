@@ -35,6 +35,16 @@ class TrajectoryConstraint {
   /// false when the pose cannot be evaluated (e.g. out of reach): the planner then treats the
   /// sample as violating every bound. Must not throw and must not allocate.
   virtual bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) = 0;
+
+  /// Optional: the derivative of the values at the pose of the last successful evaluate() with
+  /// respect to a body twist of the camera there, dg = D xi with xi = (v, w) expressed in that
+  /// camera frame (size() x 6). Returns false when not provided or not defined at that pose
+  /// (e.g. a kinematic singularity); the planner then uses finite differences. Must not throw
+  /// and must not allocate.
+  virtual bool derivative(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 6>> D) {
+    (void)D;
+    return false;
+  }
 };
 
 }  // namespace vservo

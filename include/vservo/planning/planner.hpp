@@ -105,6 +105,10 @@ struct PlannerSettings {
   int max_iterations = 200;            ///< IPOPT max_iter per stage
   double fd_step = 1e-6;               ///< constraint-Jacobian finite-difference step (m/s, rad/s)
   ConstraintAggregation constraint_aggregation = ConstraintAggregation::SmoothMax;
+  /// Use the constraints' analytic derivatives (TrajectoryConstraint::derivative) for the
+  /// constraint Jacobian when they all provide one; otherwise (or when false) central
+  /// differences of whole trajectories with step fd_step.
+  bool analytic_constraint_jacobian = true;
   double aggregation_slack = 1e-3;     ///< SmoothMax conservatism, fraction of each bound's range
 
   /// Empty when valid, otherwise "field: reason".

@@ -63,10 +63,14 @@ class WorkspaceConstraint final : public TrajectoryConstraint {
   std::string name(int i) const override;  ///< "workspace_radius", "workspace_elevation", "workspace_azimuth"
   void bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const override;
   bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override;
+  /// Analytic: the camera origin moves by bRc v for a body twist (v, w).
+  bool derivative(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 6>> D) override;
   const WorkspaceBounds& workspace() const { return w_; }
 
  private:
   WorkspaceBounds w_;
+  Pose last_ = Pose::Identity();
+  bool has_last_ = false;
 };
 
 class ArmJointLimitConstraint final : public TrajectoryConstraint {
@@ -82,6 +86,8 @@ class ArmJointLimitConstraint final : public TrajectoryConstraint {
   void bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const override;
   void reset() override;
   bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override;
+  /// dq = eJe(q)^-1 eVc xi at the last solved configuration (false near a singularity).
+  bool derivative(Eigen::Ref<Eigen::Matrix<double, Eigen::Dynamic, 6>> D) override;
 
   /// A new start configuration for the trajectories evaluated after the next reset().
   void setStart(const JointVector& q_start);
@@ -99,6 +105,8 @@ class ArmJointLimitConstraint final : public TrajectoryConstraint {
   Pose cMe_;
   JointVector q_start_;
   JointVector q_prev_;
+  Matrix6d eVc_ = Matrix6d::Identity();
+  bool derivative_ok_ = false;
   double margin_;
   ArmIkStatus last_status_ = ArmIkStatus::Ok;
 };
