@@ -37,7 +37,7 @@ int rebuildPlanningTestsCommand(const RebuildArgs& args) {
   }
   int differ = 0;
   for (const RebuiltTest& t : tests) {
-    for (const auto& [file, text] : {std::pair{t.planning_file, t.planning_yaml}, std::pair{t.ibvs_file, t.ibvs_yaml}}) {
+    for (const auto& [file, text] : t.files()) {
       const fs::path path = args.out / file;
       if (args.check) {
         std::ifstream in(path, std::ios::binary);

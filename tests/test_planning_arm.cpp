@@ -52,9 +52,9 @@ TEST(RebuildPlanningTests, ReproducesTheCommittedScenarioFiles) {
   const std::vector<RebuiltTest> tests = rebuildPlanningTests();
   ASSERT_EQ(tests.size(), 4u);
   for (const RebuiltTest& t : tests) {
-    EXPECT_EQ(slurp(scenarioPath(t.planning_file)), t.planning_yaml) << t.planning_file << " is stale: run "
-                                                                     << "`vservo rebuild-planning-tests --out scenarios/`";
-    EXPECT_EQ(slurp(scenarioPath(t.ibvs_file)), t.ibvs_yaml) << t.ibvs_file << " is stale";
+    for (const auto& [file, text] : t.files())
+      EXPECT_EQ(slurp(scenarioPath(file)), text) << file << " is stale: run "
+                                                 << "`vservo rebuild-planning-tests --out scenarios/`";
     // Test 1's initial image is 0.4 m away on average (the paper's depth estimate).
     if (t.number == 1) {
       double meanZ = 0.0;

@@ -293,3 +293,20 @@ TEST(I4rImageLoop, PaperScenarioInImageModeConverges) {
   EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-3);
   EXPECT_LT(r.summary["final_rotation_error_deg"].get<double>(), 0.5);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The four planning tests through images (vision: images in the rebuilt scenarios).
+
+TEST(PlanningImageLoop, FourPlanningTestsInImageModeConvergeWithTheTrueErrorNearOnePixel) {
+  for (int n = 1; n <= 4; ++n) {
+    const std::string file = std::string(VSERVO_SOURCE_DIR) + "/scenarios/planning_test" + std::to_string(n) + "_images.yaml";
+    const Scenario sc = loadScenario(file);
+    const RunResult r = runScenario(sc);
+    EXPECT_EQ(r.summary["status"], "converged") << file << ": " << r.summary.value("message", "");
+    EXPECT_EQ(r.summary["vision"], "images");
+    // Convergence is decided on the extracted corners (< 1 px); the true error adds the
+    // extraction error (docs/vision.md).
+    for (const auto& e : r.summary["final_pixel_error_px"]) EXPECT_LT(e.get<double>(), 1.5) << file;
+    EXPECT_LT(r.summary["max_corner_extraction_error_px"].get<double>(), 1.5) << file;
+  }
+}

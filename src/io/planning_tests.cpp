@@ -391,6 +391,23 @@ std::vector<RebuiltTest> rebuildPlanningTests(const RebuildOptions& o) {
     r.ibvs_yaml += "  saturation:  # the planner's bounds (eq 23), the whole twist scaled\n";
     r.ibvs_yaml += "    linear_m_s: 0.1\n    angular_rad_s: 0.3\n";
     r.ibvs_yaml += "stop:\n  pixel_error_px: 1.0\n  max_time_s: 60\n";
+
+    // Image-mode twins: the same task seen through rendered images (1 grey level of noise).
+    auto imagesVariant = [&](const std::string& yaml, const std::string& stem, std::string& file) {
+      const std::string stem_img = stem + "_images";
+      file = stem_img + ".yaml";
+      std::string text = yaml;
+      const std::string from = "name: " + stem + "\n";
+      const std::size_t at = text.find(from);
+      text.replace(at, from.size(),
+                   "name: " + stem_img + "\n" +
+                       "vision: images  # rendered 320x240 images, corners extracted (docs/vision.md)\n"
+                       "seed: 1\n"
+                       "rendering:\n  blur_sigma_px: 0.8\n  noise_std_grey: 1.0\n");
+      return text;
+    };
+    r.planning_images_yaml = imagesVariant(r.planning_yaml, stem_p, r.planning_images_file);
+    r.ibvs_images_yaml = imagesVariant(r.ibvs_yaml, stem_i, r.ibvs_images_file);
     out.push_back(std::move(r));
   }
   return out;

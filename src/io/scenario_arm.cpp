@@ -59,7 +59,7 @@ WorkspaceBounds parseWorkspace(const Field& f, const WorkspaceBounds& defaults) 
     w.azimuth_min = r.x() * kDeg;
     w.azimuth_max = r.y() * kDeg;
   }
-  if (const std::string why = w.validate(); !why.empty()) f.fail(why);
+  if (const std::string why = w.validate(); !why.empty()) failAtPath(f, why);
   return w;
 }
 }  // namespace
@@ -83,10 +83,10 @@ ArmSetup parseArmSetup(const Field& root) {
 
   if (const auto sim = root.find("simulation")) {
     sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse"});
-    s.sim.joint_rate_hz = positiveOr(*sim, "joint_rate_hz", s.sim.joint_rate_hz);
-    s.sim.camera_fps = positiveOr(*sim, "camera_fps", s.sim.camera_fps);
+    if (const auto r = sim->find("joint_rate_hz")) s.sim.joint_rate_hz = r->positiveAtMost(kMaxRateHz);
+    if (const auto r = sim->find("camera_fps")) s.sim.camera_fps = r->positiveAtMost(kMaxRateHz);
     if (const auto inv = sim->find("inverse")) s.sim.inverse = parseInverse(*inv);
-    if (const std::string why = s.sim.validate(); !why.empty()) sim->fail(why);
+    if (const std::string why = s.sim.validate(); !why.empty()) failAtPath(*sim, why);
   }
   const WorkspaceBounds defaults = defaultWorkspace(arm, s.eMc);
   s.workspace = root.has("workspace") ? parseWorkspace(root.at("workspace"), defaults) : defaults;
@@ -114,7 +114,9 @@ ArmSetup parseArmSetup(const Field& root) {
     const ArmIkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
     if (st != ArmIkStatus::Ok)
       px.fail("the arm cannot reach the camera pose of these pixels (inverse kinematics: " +
-              std::string(toString(st)) + ")");
+              std::string(toString(st)) + "; the camera would be " +
+              formatNumber(bMe.translation().norm()) + " m from the base origin, the target " +
+              formatNumber(cMo.translation().norm()) + " m from the camera)");
     s.q0 = q;
   }
 
@@ -132,6 +134,20 @@ ArmSetup parseArmSetup(const Field& root) {
     const double max_rms = positiveOr(des, "max_pnp_rms_px", 1.0);
     s.cdMo = poseFromPixels(px, s.camera, s.target, inf.desired_pixels, max_rms, &inf.desired_pnp_rms_px);
   }
+  // vision: images (rendered target, extracted corners; docs/vision.md)
+  if (const auto v = root.find("vision"))
+    s.vision = v->oneOf({"geometric", "images"}) == "images" ? VisionMode::Images : VisionMode::Geometric;
+  const unsigned long seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
+  s.render.background_level = 90.0;  // the target's face is light, its marks dark
+  s.render.seed = seed;
+  if (const auto r = root.find("rendering")) {
+    const double level = s.render.background_level;
+    s.render = parseRendering(*r, seed);
+    if (!r->has("background_grey")) s.render.background_level = level;
+  }
+  if (const auto e = root.find("extraction")) s.corners = parseCornerExtraction(*e);
+  if (s.vision == VisionMode::Geometric && (root.has("rendering") || root.has("extraction")))
+    root.at(root.has("rendering") ? "rendering" : "extraction").fail("only used with vision: images");
   return s;
 }
 
@@ -143,12 +159,20 @@ ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults) {
     r.max_time_s = positiveOr(*f, "max_time_s", r.max_time_s);
     r.max_depth_m = positiveOr(*f, "max_depth_m", r.max_depth_m);
   }
+  // The run logs a row per camera frame: a longer run is a typo in a time or a rate.
+  const double fps = root.has("simulation") ? numberOr(root.at("simulation"), "camera_fps", ArmSimSettings{}.camera_fps)
+                                            : ArmSimSettings{}.camera_fps;
+  if (r.max_time_s * fps > static_cast<double>(kMaxLoggedSteps))
+    failAtPath(root, "stop.max_time_s: " + formatNumber(r.max_time_s) + " s at " + formatNumber(fps) +
+                         " frames per second is more than " + std::to_string(kMaxLoggedSteps) +
+                         " camera frames (rows of trajectory.csv)");
   return r;
 }
 
 ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
-                   "desired", "workspace", "controller", "simulation", "stop"});
+                   "desired", "workspace", "controller", "simulation", "stop", "seed", "vision",
+                   "rendering", "extraction"});
   ArmIbvsTask t;
   t.name = name;
   t.setup = parseArmSetup(root);
@@ -178,7 +202,8 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
 
 PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
-                   "desired", "workspace", "simulation", "depth_estimate", "planner", "aibvs", "stop"});
+                   "desired", "workspace", "simulation", "depth_estimate", "planner", "aibvs", "stop",
+                   "seed", "vision", "rendering", "extraction"});
   PlanningArmTask t;
   t.name = name;
   t.setup = parseArmSetup(root);
@@ -226,9 +251,9 @@ PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name
         if (!(ps.feature_weights(k) >= 0.0)) (*fw)[static_cast<std::size_t>(k)].fail("must be >= 0");
       }
     }
-    ps.samples_per_stage = static_cast<int>(integerOr(*p, "samples_per_stage", ps.samples_per_stage, 1));
+    ps.samples_per_stage = static_cast<int>(integerOr(*p, "samples_per_stage", ps.samples_per_stage, 1, 100000));
     ps.reach_tolerance_px = positiveOr(*p, "reach_tolerance_px", ps.reach_tolerance_px);
-    ps.max_iterations = static_cast<int>(integerOr(*p, "max_iterations", ps.max_iterations, 1));
+    ps.max_iterations = static_cast<int>(integerOr(*p, "max_iterations", ps.max_iterations, 1, 1000000));
     ps.solver_tolerance = positiveOr(*p, "solver_tolerance", ps.solver_tolerance);
     ps.constraint_tolerance = positiveOr(*p, "constraint_tolerance", ps.constraint_tolerance);
     t.joint_margin_rad = nonNegativeOr(*p, "joint_margin_deg", 0.0) * kDeg;

@@ -25,6 +25,8 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   const long max_steps = std::lround(task.stop.max_time_s * setup.sim.joint_rate_hz);
   run.log().reserve(static_cast<std::size_t>(task.stop.max_time_s * setup.sim.camera_fps) + 16);
 
+  detail::ArmCamera camera(setup, run.targetInBase(), control.frames);
+  run.setDesiredPixels(camera.desiredPixels());
   PointIbvs ibvs(task.controller, 4);
   {
     const Eigen::Matrix2Xd xy_star = run.desiredPoints();
@@ -49,7 +51,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
     std::optional<RunStatus> stop;
     const bool frame = clock.due(i);
     if (frame) {
-      obs = observePoints(setup.camera, sim.bMc(), run.targetInBase());
+      obs = camera.frame(sim.bMc(), clock.frames() - 1, sim.time());
       run.trackFrame(sim.time(), obs, frame_period);
       const Vector4d e = run.pixelErrors(obs);
       if (!obs.all_in_image) {
@@ -137,6 +139,13 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   s["iterations"] = frames;
   s["max_condition"] = cond_max;
   run.summarize(s, sim, obs);
+  if (camera.images()) {
+    s["vision"] = "images";
+    s["max_corner_extraction_error_px"] = camera.maxCornerErrorPx();
+    s["frames_with_a_lost_corner"] = camera.lostCornerFrames();
+  } else {
+    s["vision"] = "geometric";
+  }
   // The last twist the controller commanded (before any stop): near zero in a local minimum.
   s["final_twist_norm"] = last_command.norm();
   return res;

@@ -2,6 +2,8 @@
 
 #include "vservo/features/six_features.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <cmath>
 #include <numbers>
 
@@ -50,6 +52,10 @@ std::string ArmSetup::validate() const {
   if (!od.all_in_image) return "desired: a target point projects outside the image";
   if (workspaceMargin(workspace, bMc.translation()) < 0.0)
     return "initial: the camera is outside the workspace";
+  if (vision == VisionMode::Images) {
+    if (std::string why = render.validate(); !why.empty()) return "rendering." + why;
+    if (std::string why = corners.validate(); !why.empty()) return "extraction." + why;
+  }
   return {};
 }
 
@@ -121,6 +127,95 @@ ArmRun::ArmRun(const ArmSetup& setup, const SerialArm& arm)
   sn_star_ = sixFeatures(xy_star_);
   min_margin_ = JointVector::Constant(6, std::numeric_limits<double>::infinity());
   start_position_ = last_position_ = (arm.fk(setup.q0) * setup.eMc).translation();
+}
+
+void ArmRun::setDesiredPixels(const Points4& uv) {
+  uv_star_ = uv;
+  for (int i = 0; i < 4; ++i) xy_star_.col(i) = setup_.camera.toNormalized(uv.col(i));
+  sn_star_ = sixFeatures(xy_star_);
+}
+
+// ------------------------------------------------------------------ the camera
+ArmCamera::ArmCamera(const ArmSetup& setup, const Points3x4& bP, FrameSink* sink)
+    : setup_(setup), bP_(bP), sink_(sink) {
+  const PointObservation od = observePoints(setup.camera, setup.bMcd(), bP_);
+  uv_star_ = od.uv;
+  if (!images()) return;
+  RenderSettings rs = setup.render;
+  rs.width = setup.camera.width;
+  rs.height = setup.camera.height;
+  renderer_.emplace(rs);
+  tracker_.emplace(setup.corners);
+  // Teach by showing: the desired pixels are extracted from an image taken at the desired pose.
+  CornerTracker teach(setup.corners);
+  const cv::Mat img = render(setup.bMcd());
+  std::array<Vector2d, 4> guess;
+  for (int i = 0; i < 4; ++i) guess[i] = od.uv.col(i);
+  const CornerMeasurement& m = teach.initialise(img, guess);
+  for (int i = 0; i < 4; ++i) {
+    if (m.status[i] != CornerStatus::Ok)
+      throw InvalidArgument("desired: corner " + std::to_string(i + 1) + " of the target could not be found in the image at the desired pose");
+    uv_star_.col(i) = m.uv[i];
+  }
+  if (sink_) {
+    cv::Mat overlay;
+    cv::cvtColor(img, overlay, cv::COLOR_GRAY2BGR);
+    for (int i = 0; i < 4; ++i)
+      cv::drawMarker(overlay, cv::Point(cvRound(m.uv[i].x()), cvRound(m.uv[i].y())), cv::Scalar(40, 80, 240),
+                     cv::MARKER_CROSS, 9, 1, cv::LINE_AA);
+    sink_->frame(-1, 0.0, img, overlay);
+  }
+  init_uv_ = observePoints(setup.camera, setup.bMc0(), bP_).uv;
+}
+
+cv::Mat ArmCamera::render(const Pose& bMc) {
+  const Pose cMo = bMc.inverse() * setup_.target.bMo;
+  return renderer_->renderPolygons(cornerTargetPolygons(setup_.camera, cMo, setup_.target.side_m));
+}
+
+void ArmCamera::reinitialise(const Points4& uv) {
+  init_uv_ = uv;
+  initialise_next_ = true;
+}
+
+PointObservation ArmCamera::frame(const Pose& bMc, long index, double time) {
+  PointObservation truth = observePoints(setup_.camera, bMc, bP_);
+  if (!images()) return truth;
+  const cv::Mat img = render(bMc);
+  const CornerMeasurement* m;
+  if (initialise_next_) {
+    std::array<Vector2d, 4> guess;
+    for (int i = 0; i < 4; ++i) guess[i] = init_uv_.col(i);
+    m = &tracker_->initialise(img, guess);
+    initialise_next_ = false;
+    ++reinitialisations_;
+  } else {
+    m = &tracker_->track(img);
+  }
+  PointObservation obs = truth;
+  obs.all_in_image = truth.all_in_front;
+  for (int i = 0; i < 4; ++i) {
+    if (m->status[i] == CornerStatus::Ok) {
+      obs.uv.col(i) = m->uv[i];
+      obs.xy.col(i) = setup_.camera.toNormalized(m->uv[i]);
+      if (truth.all_in_front) max_error_ = std::max(max_error_, (m->uv[i] - truth.uv.col(i)).norm());
+    } else {
+      obs.uv.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      obs.xy.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      obs.all_in_image = false;
+    }
+  }
+  if (!obs.all_in_image) ++lost_frames_;
+  if (sink_) {
+    cv::Mat overlay;
+    cv::cvtColor(img, overlay, cv::COLOR_GRAY2BGR);
+    for (int i = 0; i < 4; ++i)
+      if (m->status[i] == CornerStatus::Ok)
+        cv::drawMarker(overlay, cv::Point(cvRound(m->uv[i].x()), cvRound(m->uv[i].y())), cv::Scalar(60, 220, 60),
+                       cv::MARKER_CROSS, 9, 1, cv::LINE_AA);
+    sink_->frame(index, time, img, overlay);
+  }
+  return obs;
 }
 
 Vector4d ArmRun::pixelErrors(const PointObservation& obs) const {

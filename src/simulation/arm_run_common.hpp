@@ -4,6 +4,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -53,6 +54,8 @@ class ArmRun {
   const Points4& desiredPoints() const { return xy_star_; }
   const Vector4d& desiredDepths() const { return Z_star_; }
   const Points3x4& targetInBase() const { return bP_; }
+  /// Replaces the desired pixels (e.g. by those extracted from an image of the desired view).
+  void setDesiredPixels(const Points4& uv);
   double initialFeatureError() const { return initial_error_; }
 
  private:
@@ -81,6 +84,42 @@ class ArmRun {
   double first_out_of_view_ = std::numeric_limits<double>::quiet_NaN();
   double initial_error_ = std::numeric_limits<double>::quiet_NaN();
   bool first_frame_ = true;
+};
+
+/// What the controller's camera sees of the target: the exact projection (vision: geometric)
+/// or, with vision: images, a rendered image and the corner tracker's pixels. In images mode
+/// a corner the tracker lost has NaN pixels and the observation is not all_in_image: the
+/// controller never receives the true projection in its place. Z is always the simulated depth
+/// (for logging and the optional true-depth controllers; a camera measures no depth).
+class ArmCamera {
+ public:
+  ArmCamera(const ArmSetup& setup, const Points3x4& bP, FrameSink* sink);
+  /// One camera frame at bMc (index >= 0; -1 for an extra frame outside the clock).
+  PointObservation frame(const Pose& bMc, long index, double time);
+  /// The next frame re-initialises the tracker around these pixels (images mode).
+  void reinitialise(const Points4& uv);
+  bool images() const { return setup_.vision == VisionMode::Images; }
+  /// Desired pixels: extracted from a rendered image at the desired pose (images mode), else the
+  /// exact projection.
+  const Points4& desiredPixels() const { return uv_star_; }
+  /// Statistics of the extraction against the truth (images mode).
+  double maxCornerErrorPx() const { return max_error_; }
+  long lostCornerFrames() const { return lost_frames_; }
+  long reinitialisations() const { return reinitialisations_; }
+
+ private:
+  cv::Mat render(const Pose& bMc);
+  const ArmSetup& setup_;
+  Points3x4 bP_;
+  FrameSink* sink_;
+  std::optional<SceneRenderer> renderer_;
+  std::optional<CornerTracker> tracker_;
+  bool initialise_next_ = true;
+  Points4 init_uv_ = Points4::Zero();
+  Points4 uv_star_ = Points4::Zero();
+  double max_error_ = 0.0;
+  long lost_frames_ = 0;
+  long reinitialisations_ = 0;
 };
 
 /// Degrees of a joint vector as a JSON array.

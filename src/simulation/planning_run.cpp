@@ -40,6 +40,8 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   const SerialArm arm(setup.arm);
   EyeInHandArm sim(arm, setup.eMc, setup.q0, setup.sim);
   detail::ArmRun run(setup, arm);
+  detail::ArmCamera camera(setup, run.targetInBase(), control.frames);
+  run.setDesiredPixels(camera.desiredPixels());
   const double rate = setup.sim.joint_rate_hz;
   const double dt = 1.0 / rate;
   const double frame_period = 1.0 / setup.sim.camera_fps;
@@ -74,7 +76,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   // A frame if one is due at joint step i: observe, track, log. True when taken.
   auto frameIfDue = [&](int stage, const Twist& cV, const Twist* cA) {
     if (!clock.due(i)) return false;
-    obs = observePoints(setup.camera, sim.bMc(), run.targetInBase());
+    obs = camera.frame(sim.bMc(), clock.frames() - 1, sim.time());
     run.trackFrame(sim.time(), obs, frame_period);
     logRow(stage, clock.frames() - 1, cV, cA);
     return true;
@@ -117,7 +119,8 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     stop = afterStep(sim.stepVelocity(cV));
   }
   sim.stop();
-  const PointObservation after = observePoints(setup.camera, sim.bMc(), run.targetInBase());
+  // The image after the lateral motion (an extra frame at the end of the motion).
+  const PointObservation after = camera.frame(sim.bMc(), -1, sim.time());
   obs = after;
   j_depth["baseline_m"] = b;
   j_depth["duration_s"] = T1_eff;
@@ -215,7 +218,14 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
       stop = afterStep(sim.stepVelocity(cV));
     }
     sim.stop();
-    obs = observePoints(setup.camera, sim.bMc(), run.targetInBase());
+    // After the open-loop motion the points may have left the image and come back: the
+    // tracker starts again from the image the plan predicted (a model-based prediction).
+    {
+      Points4 uv_pred;
+      for (int p = 0; p < 4; ++p) uv_pred.col(p) = setup.camera.toPixel(plan.s_final.col(p));
+      camera.reinitialise(uv_pred);
+    }
+    obs = camera.frame(sim.bMc(), -1, sim.time());
     const Vector4d e = run.pixelErrors(obs);
     j_exec["final_pixel_error_px"] = vec(e);
     j_exec["final_max_pixel_error_px"] = e.maxCoeff();
@@ -258,7 +268,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     const double t4_end = sim.time() + task.aibvs_max_time_s;
     while (!stop) {
       if (clock.due(i)) {
-        obs = observePoints(setup.camera, sim.bMc(), run.targetInBase());
+        obs = camera.frame(sim.bMc(), clock.frames() - 1, sim.time());
         run.trackFrame(sim.time(), obs, frame_period);
         const Vector4d e = run.pixelErrors(obs);
         const Twist cV = sim.cameraTwist();
@@ -315,7 +325,15 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   s["message"] = message;
   s["iterations"] = aibvs_frames;
   s["max_condition"] = aibvs_cond;  // interaction matrix in stage 4 (0 when not run)
-  run.summarize(s, sim, obs);
+  run.summarize(s, sim, observePoints(setup.camera, sim.bMc(), run.targetInBase()));
+  if (camera.images()) {
+    s["vision"] = "images";
+    s["max_corner_extraction_error_px"] = camera.maxCornerErrorPx();
+    s["frames_with_a_lost_corner"] = camera.lostCornerFrames();
+    s["tracker_initialisations"] = camera.reinitialisations();
+  } else {
+    s["vision"] = "geometric";
+  }
   s["depth_estimate"] = j_depth;
   if (!j_plan.is_null()) s["planning"] = j_plan;
   if (!j_exec.is_null()) s["execution"] = j_exec;

@@ -64,12 +64,22 @@ const CornerMeasurement& CornerTracker::search(const cv::Mat& image, const std::
   else image.convertTo(gray, CV_32F);
   const int margin = s_.subpix_half_window + s_.harris_block + 2;
   std::array<double, 4> responses{};
+  near_border_.fill(false);
+  const double edge_margin = s_.edge_border_margin_px;
   for (int i = 0; i < 4; ++i) {
     const Vector2d& p = predicted[i];
     last_.status[i] = CornerStatus::NotFound;
-    if (!p.allFinite() || p.x() < margin || p.y() < margin || p.x() > image.cols - 1 - margin ||
-        p.y() > image.rows - 1 - margin) {
+    const bool inside = p.allFinite() && p.x() >= edge_margin && p.y() >= edge_margin &&
+                        p.x() <= image.cols - 1 - edge_margin && p.y() <= image.rows - 1 - edge_margin;
+    if (!inside) {
       last_.status[i] = CornerStatus::OutOfView;
+      continue;
+    }
+    if (p.x() < margin || p.y() < margin || p.x() > image.cols - 1 - margin || p.y() > image.rows - 1 - margin) {
+      // Too close to the border for the Harris and cornerSubPix windows: only the intersection
+      // of its two face edges (fitted inside the image) can measure it, below.
+      near_border_[i] = true;
+      last_.uv[i] = p;
       continue;
     }
     // Harris response in a window around the prediction.
@@ -139,11 +149,13 @@ void CornerTracker::refineByEdges(const cv::Mat& gray) {
   // meet, which blur does not bias (cornerSubPix is biased by about 0.1 px on blurred L-corners
   // and asymmetric saddles; see docs/vision.md).
   refined_by_edges_ = false;
-  if (!s_.refine_by_edges || !last_.allOk()) return;
+  if (!s_.refine_by_edges) return;
+  for (int i = 0; i < 4; ++i)
+    if (last_.status[i] != CornerStatus::Ok && !near_border_[i]) return;
   const EdgeImage ei(gray);
   MovingEdgeSettings ms;
   ms.sample_step_px = 1.0;
-  ms.search_range_px = 2.0;
+  ms.search_range_px = 3.0;
   ms.end_margin_px = 0.0;
   ms.min_points = 6;
   std::array<Vector3d, 4> lines;  // edge k joins corners k and k+1
@@ -166,9 +178,12 @@ void CornerTracker::refineByEdges(const cv::Mat& gray) {
     const Vector3d x = lines[(k + 3) % 4].cross(lines[k]);  // edges k-1 and k meet at corner k
     if (!(std::abs(x.z()) > 1e-12)) return;
     uv[k] = x.head<2>() / x.z();
-    if (!uv[k].allFinite() || (uv[k] - last_.uv[k]).norm() > 2.0) return;
+    const double tolerance = near_border_[k] ? s_.search_radius_px : 2.0;
+    if (!uv[k].allFinite() || (uv[k] - last_.uv[k]).norm() > tolerance) return;
+    if (uv[k].x() < 0.0 || uv[k].y() < 0.0 || uv[k].x() > gray.cols - 1 || uv[k].y() > gray.rows - 1) return;
   }
   last_.uv = uv;
+  for (int k = 0; k < 4; ++k) last_.status[k] = CornerStatus::Ok;  // near-border ones measured by edges
   refined_by_edges_ = true;
 }
 

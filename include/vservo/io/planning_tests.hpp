@@ -36,6 +36,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vservo/simulation/arm_tasks.hpp"
@@ -78,6 +79,17 @@ struct RebuiltTest {
   double theta_z_change_deg = 0.0;        ///< |theta_z* - theta_z| of Table II's pixels
   std::string planning_file, planning_yaml;
   std::string ibvs_file, ibvs_yaml;
+  /// The same two tasks with `vision: images` (rendered target, extracted corners,
+  /// docs/vision.md): planning_testN_images.yaml, arm_ibvs_testN_images.yaml.
+  std::string planning_images_file, planning_images_yaml;
+  std::string ibvs_images_file, ibvs_images_yaml;
+  /// Every (file name, content) pair of this test.
+  std::vector<std::pair<std::string, std::string>> files() const {
+    return {{planning_file, planning_yaml},
+            {ibvs_file, ibvs_yaml},
+            {planning_images_file, planning_images_yaml},
+            {ibvs_images_file, ibvs_images_yaml}};
+  }
 };
 
 /// Rebuilds the four tests (about a second each). Throws InvalidArgument if a test admits no

@@ -28,6 +28,8 @@
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/simulation/arm_sim.hpp"
 #include "vservo/simulation/point_ibvs_sim.hpp"
+#include "vservo/vision/corner_tracker.hpp"
+#include "vservo/vision/render.hpp"
 
 namespace vservo {
 
@@ -53,6 +55,13 @@ struct ArmSetup {
   WorkspaceBounds workspace;       ///< eq 18
   ArmSimSettings sim;
   ArmSetupProvenance provenance;
+  /// vision: images renders the target at every camera frame (vision/corner_tracker.hpp: a
+  /// light face with dark corner marks) and extracts its corners (Harris, edge-intersection
+  /// refinement, frame-to-frame tracking); the desired pixels are extracted from a rendered
+  /// image at the desired pose. Geometric: the exact projection.
+  VisionMode vision = VisionMode::Geometric;
+  RenderSettings render;            ///< images mode; resolution is the camera's
+  CornerTrackerSettings corners;    ///< images mode
 
   /// Empty when valid, otherwise "field: reason": a bad arm, camera or target; q0 outside the
   /// limits; a point outside the initial or desired image; the initial camera outside the

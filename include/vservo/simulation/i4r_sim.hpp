@@ -55,12 +55,6 @@ struct I4rCalibrationError {
   LegEdgeModel apply(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb) const;
 };
 
-/// Where the controller's edges come from.
-enum class VisionMode {
-  Geometric,  ///< closed-form edges of the true geometry plus the paper's noise model
-  Images,     ///< rendered images, edges tracked by vision/edge_tracker.hpp
-};
-
 struct I4rStopRule {
   double feature_error = 1e-9;  ///< |e| below this ...
   double hold_s = 0.0;          ///< ... continuously for this long: converged

@@ -10,6 +10,12 @@
 
 namespace vservo {
 
+/// Where a run's image features come from.
+enum class VisionMode {
+  Geometric,  ///< exact projection of the simulated geometry (plus the scenario's noise model)
+  Images,     ///< rendered images, features extracted by vision/ (docs/vision.md)
+};
+
 /// Receives the camera images of a run (vision: images), e.g. to save them as PNG.
 class FrameSink {
  public:

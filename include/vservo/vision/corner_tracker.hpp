@@ -48,6 +48,10 @@ struct CornerTrackerSettings {
   /// otherwise cornerSubPix alone.
   bool refine_by_edges = true;
   double edge_corner_margin_px = 3.0;  ///< edge samples keep this far from the corners
+  /// A corner closer to the border than the Harris and cornerSubPix windows allow (but at
+  /// least this far inside) is measured only as the intersection of its two fitted face edges,
+  /// when the other three are found; closer than this it is OutOfView.
+  double edge_border_margin_px = 2.0;
   std::string validate() const;
 };
 
@@ -86,6 +90,7 @@ class CornerTracker {
   std::array<Vector2d, 4> previous_;
   bool has_previous_ = false;
   std::array<bool, 4> previous_ok_{};
+  std::array<bool, 4> near_border_{};
   double response_threshold_ = 0.0;
 };
 
