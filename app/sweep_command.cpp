@@ -72,8 +72,10 @@ class ProgressBar {
     const double eta = rate > 0 ? (p.total - p.done) / rate : NAN;
     char line[200];
     const double frac = p.total > 0 ? static_cast<double>(p.done) / p.total : 1.0;
+    if (last && printed_last_) return;
     if (tty_) {
       if (!last && p.elapsed_s - last_draw_ < 0.2) return;
+      printed_last_ = last;
       last_draw_ = p.elapsed_s;
       constexpr int kWidth = 30;
       const int fill = static_cast<int>(frac * kWidth);
@@ -87,7 +89,6 @@ class ProgressBar {
     }
     const long step = std::max(1L, p.total / 10);
     if (!last && p.done < next_ && p.elapsed_s - last_draw_ < 60.0) return;
-    if (last && printed_last_) return;
     printed_last_ = last;
     while (next_ <= p.done) next_ += step;
     last_draw_ = p.elapsed_s;

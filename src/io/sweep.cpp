@@ -590,6 +590,11 @@ RunRecord Sweep::run(long index, const RunControl& control, RunResult* result) c
           s["planning"].is_object() && s["planning"].contains("status") && s["planning"]["status"].is_string())
         rec.note = "plan " + s["planning"]["status"].get<std::string>();
     }
+    // Why a run failed, when its summary says (e.g. the planning run's stage).
+    if (!rec.converged && s.contains("message") && s["message"].is_string() && !s["message"].get<std::string>().empty()) {
+      if (!rec.note.empty()) rec.note += "; ";
+      rec.note += s["message"].get<std::string>();
+    }
     if (result) {
       res.summary["scenario_file"] = spec_.scenario_file_name;
       nlohmann::json sw;
