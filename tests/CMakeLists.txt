@@ -16,6 +16,9 @@ vservo_add_test(test_geometry test_geometry.cpp)
 vservo_add_test(test_features test_point_feature.cpp)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
+# Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
+# output folders, faults during a run, SIGINT / SIGTERM.
+vservo_add_test(test_robustness test_bad_scenarios.cpp)
 vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
 vservo_add_test(test_planning_arm test_planning_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)

@@ -186,7 +186,7 @@ TEST(ScenarioErrors, TooFewTargetPoints) {
 
 TEST(ScenarioErrors, NegativeIntegerWhereACountIsExpected) {
   const std::string text = kValid + "stop:\n  max_iterations: -5\n";
-  EXPECT_TRUE(mentions(errorOf(text), "stop.max_iterations: must be >= 1, got -5"));
+  EXPECT_TRUE(mentions(errorOf(text), "stop.max_iterations: must be between 1 and 2000000, got -5"));
 }
 
 TEST(ScenarioErrors, MissingFile) {

@@ -35,6 +35,13 @@ Scenario loadScenario(const std::filesystem::path& file) {
     throw ScenarioError(file.string(), 0, 0, "", "no such file");
   if (std::filesystem::is_directory(file, ec))
     throw ScenarioError(file.string(), 0, 0, "", "is a directory, not a scenario file");
+  // Not a device, FIFO or socket (reading /dev/zero would never end), and of a sane size.
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw ScenarioError(file.string(), 0, 0, "", "is not a regular file");
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  if (const std::uintmax_t bytes = std::filesystem::file_size(file, ec); !ec && bytes > kMaxBytes)
+    throw ScenarioError(file.string(), 0, 0, "",
+                        "is too large for a scenario file (" + std::to_string(bytes) + " bytes, at most 16 MiB)");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ScenarioError(file.string(), 0, 0, "", "cannot be opened for reading");
   std::ostringstream ss;

@@ -31,8 +31,8 @@ CameraIntrinsics parseCamera(const Field& f) {
   }
   c.u0 = f.at("u0_px").number();
   c.v0 = f.at("v0_px").number();
-  c.width = static_cast<int>(f.at("width_px").integerAtLeast(1));
-  c.height = static_cast<int>(f.at("height_px").integerAtLeast(1));
+  c.width = static_cast<int>(f.at("width_px").integerInRange(1, kMaxImageSidePx));
+  c.height = static_cast<int>(f.at("height_px").integerInRange(1, kMaxImageSidePx));
   if (const std::string why = c.validate(); !why.empty()) f.fail(why);
   return c;
 }
@@ -56,10 +56,14 @@ StopRule parseStopRule(const Field& f, const StopRule& defaults) {
   f.expectKeys({"feature_error", "max_iterations", "divergence_error", "max_depth_m"});
   StopRule s = defaults;
   s.tolerance = positiveOr(f, "feature_error", s.tolerance);
-  s.max_iterations = integerOr(f, "max_iterations", s.max_iterations, 1);
+  s.max_iterations = integerOr(f, "max_iterations", s.max_iterations, 1, kMaxLoggedSteps);
   s.divergence_error = positiveOr(f, "divergence_error", s.divergence_error);
   s.max_depth_m = positiveOr(f, "max_depth_m", s.max_depth_m);
-  if (const std::string why = s.validate(); !why.empty()) f.fail(why);
+  if (!(s.divergence_error > s.tolerance))
+    (f.has("divergence_error") ? f.at("divergence_error") : f.at("feature_error"))
+        .fail("divergence_error (" + formatNumber(s.divergence_error) + ") must be larger than feature_error (" +
+              formatNumber(s.tolerance) + ")");
+  if (const std::string why = s.validate(); !why.empty()) failAtPath(f, why);
   return s;
 }
 
@@ -79,7 +83,7 @@ InverseSettings parseInverse(const Field& f) {
   if (s.method != InverseMethod::DampedLeastSquares && f.has("damping"))
     f.at("damping").fail("damping is only used by method dls");
   s.max_condition = positiveOr(f, "max_condition", s.max_condition);
-  if (const std::string why = s.validate(); !why.empty()) f.fail(why);
+  if (const std::string why = s.validate(); !why.empty()) failAtPath(f, why);
   return s;
 }
 
@@ -116,10 +120,25 @@ MovingEdgeSettings parseExtraction(const Field& f) {
   m.search_range_px = positiveOr(f, "search_range_px", m.search_range_px);
   m.end_margin_px = nonNegativeOr(f, "end_margin_px", m.end_margin_px);
   m.min_gradient = positiveOr(f, "min_gradient_grey_per_px", m.min_gradient);
-  m.min_points = static_cast<int>(integerOr(f, "min_points", m.min_points, 3));
+  m.min_points = static_cast<int>(integerOr(f, "min_points", m.min_points, 3, 100000));
   m.tukey_c = positiveOr(f, "tukey_c", m.tukey_c);
   if (const std::string why = m.validate(); !why.empty()) f.fail(why);
   return m;
+}
+
+CornerTrackerSettings parseCornerExtraction(const Field& f) {
+  f.expectKeys({"harris_block_px", "harris_k", "search_radius_px", "init_radius_px", "subpix_half_window_px",
+                "min_response_ratio", "refine_by_edges"});
+  CornerTrackerSettings c;
+  c.harris_block = static_cast<int>(integerOr(f, "harris_block_px", c.harris_block, 2));
+  c.harris_k = positiveOr(f, "harris_k", c.harris_k);
+  c.search_radius_px = positiveOr(f, "search_radius_px", c.search_radius_px);
+  c.init_radius_px = positiveOr(f, "init_radius_px", c.init_radius_px);
+  c.subpix_half_window = static_cast<int>(integerOr(f, "subpix_half_window_px", c.subpix_half_window, 2));
+  c.min_response_ratio = positiveOr(f, "min_response_ratio", c.min_response_ratio);
+  c.refine_by_edges = booleanOr(f, "refine_by_edges", c.refine_by_edges);
+  if (const std::string why = c.validate(); !why.empty()) f.fail(why);
+  return c;
 }
 
 }  // namespace vservo::yaml

@@ -6,11 +6,20 @@
 #include "vservo/control/saturation.hpp"
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
 #include "yaml_field.hpp"
 
 namespace vservo::yaml {
+
+/// Largest image side accepted (pixels): beyond it a typo, not a camera.
+constexpr long kMaxImageSidePx = 100000;
+/// Largest number of control steps or camera frames a run may log (rows of trajectory.csv):
+/// a longer run is a typo in a time or a rate, and would need gigabytes.
+constexpr long kMaxLoggedSteps = 2000000;
+/// Largest joint or camera rate accepted (Hz).
+constexpr double kMaxRateHz = 100000.0;
 
 CameraIntrinsics parseCamera(const Field& f);
 /// {translation_m: [x,y,z], rpy_deg: [r,p,y]} or {translation_m, thetau_deg: [..]}.
@@ -23,5 +32,7 @@ VelocityLimits parseSaturation(const Field& f);
 RenderSettings parseRendering(const Field& f, unsigned long seed);
 /// `extraction:` block (moving-edge tracker settings).
 MovingEdgeSettings parseExtraction(const Field& f);
+/// `extraction:` block of the arm kinds (corner tracker settings).
+CornerTrackerSettings parseCornerExtraction(const Field& f);
 
 }  // namespace vservo::yaml

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -130,8 +131,8 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
 
   if (const auto sim = root.find("simulation")) {
     sim->expectKeys({"joint_rate_hz", "camera_rate_hz", "edge_noise_deg", "min_visible_px"});
-    t.joint_rate_hz = positiveOr(*sim, "joint_rate_hz", t.joint_rate_hz);
-    t.camera_rate_hz = positiveOr(*sim, "camera_rate_hz", t.camera_rate_hz);
+    if (const auto r = sim->find("joint_rate_hz")) t.joint_rate_hz = r->positiveAtMost(kMaxRateHz);
+    if (const auto r = sim->find("camera_rate_hz")) t.camera_rate_hz = r->positiveAtMost(kMaxRateHz);
     t.edge_noise_max_rad = nonNegativeOr(*sim, "edge_noise_deg", 0.0) * kDegToRad;
     t.min_visible_px = nonNegativeOr(*sim, "min_visible_px", t.min_visible_px);
   }
@@ -154,8 +155,22 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
   if (const auto e = root.find("extraction")) t.extraction = parseExtraction(*e);
   if (t.vision == VisionMode::Geometric && (root.has("rendering") || root.has("extraction")))
     root.at(root.has("rendering") ? "rendering" : "extraction").fail("only used with vision: images");
+  // Sizes a run could not hold: frames logged, pixels rendered per image.
+  if (t.stop.max_time_s * std::min(t.camera_rate_hz, t.joint_rate_hz) > static_cast<double>(kMaxLoggedSteps))
+    failAtPath(root, "stop.max_time_s: " + formatNumber(t.stop.max_time_s) + " s at " +
+                         formatNumber(t.camera_rate_hz) + " images per second is more than " +
+                         std::to_string(kMaxLoggedSteps) + " camera frames (rows of trajectory.csv)");
+  if (t.vision == VisionMode::Images && static_cast<double>(t.camera.width) * t.camera.height > 4096.0 * 4096.0)
+    root.at("camera").fail("vision: images renders every frame: at most 4096 x 4096 pixels (16.8 Mpx), got " +
+                           std::to_string(t.camera.width) + " x " + std::to_string(t.camera.height));
   // Model-level checks (reachability, joint range, visibility at start and goal) name the field.
-  if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
+  if (std::string why = t.validate(); !why.empty()) {
+    // A pose a few millimetres from the base is most likely metres given as E_mm.
+    for (const auto* which : {&t.start, &t.goal})
+      if (why.rfind(which == &t.start ? "start:" : "goal:", 0) == 0 && which->E.norm() < 10.0 * kMm)
+        why += " (E_mm is in millimetres)";
+    failAtPath(root, why);
+  }
   return t;
 }
 

@@ -21,9 +21,8 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
 
   t.cMo = parsePose(root.at("initial_pose"));
   const bool has_pose = root.has("desired_pose"), has_pixels = root.has("desired_pixels");
-  if (has_pose == has_pixels)
-    root.fail(has_pose ? "give desired_pose or desired_pixels, not both"
-                       : "missing required field 'desired_pose' (or 'desired_pixels')");
+  if (has_pose && has_pixels) root.at("desired_pixels").fail("give desired_pose or desired_pixels, not both");
+  if (!has_pose && !has_pixels) root.fail("missing required field 'desired_pose' (or 'desired_pixels')");
   if (has_pose) {
     t.cdMo = parsePose(root.at("desired_pose"));
   } else {
@@ -76,6 +75,15 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
     std::string msg = why;
     if (msg.rfind("desired:", 0) == 0) msg = (has_pose ? "desired_pose" : "desired_pixels") + msg.substr(7);
     failAtPath(root, msg);
+  }
+  // A start beyond the divergence depth ends the run at once: most likely millimetres given as
+  // metres (translation_m) or points_m.
+  for (Eigen::Index i = 0; i < t.oP.cols(); ++i) {
+    const double Z = (t.cMo * Vector3d(t.oP.col(i))).z();
+    if (Z > t.stop.max_depth_m)
+      failAtPath(root, "initial_pose: target point " + std::to_string(i + 1) + " is " + formatNumber(Z) +
+                           " m in front of the camera, beyond stop.max_depth_m = " +
+                           formatNumber(t.stop.max_depth_m) + " m (lengths are in metres)");
   }
   return t;
 }

@@ -1,7 +1,10 @@
 #include "yaml_field.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <set>
 
 #include "vservo/core/error.hpp"
@@ -64,6 +67,8 @@ void Field::expectKeys(const std::vector<std::string_view>& allowed) const {
     const std::string key = k.Scalar();
     Field keyField(file_, k, join(path_, key));
     if (!seen.insert(key).second) keyField.fail("duplicate field (it appears more than once)");
+    if (key == "<<")
+      keyField.fail("YAML merge keys (<<) are not supported: write the fields out (anchors and aliases are fine)");
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
       std::string msg = "unknown field";
       std::string_view best;
@@ -113,9 +118,18 @@ Field Field::operator[](std::size_t i) const {
 double Field::number() const {
   if (!node_.IsScalar()) fail("expected a number, got " + describe(node_));
   double v;
-  if (!YAML::convert<double>::decode(node_, v)) fail("expected a number, got " + describe(node_));
+  if (!YAML::convert<double>::decode(node_, v)) {
+    // A number too large (1e999) or too small (1e-999) for a double is not a type error.
+    const std::string& s = node_.Scalar();
+    char* end = nullptr;
+    errno = 0;
+    std::strtod(s.c_str(), &end);
+    if (!s.empty() && end == s.c_str() + s.size() && errno == ERANGE)
+      fail("the number " + s + " is out of the range of a double-precision number");
+    fail("expected a number, got " + describe(node_));
+  }
   if (std::isnan(v)) fail("must be a finite number, got NaN");
-  if (std::isinf(v)) fail("must be a finite number, got infinity");
+  if (std::isinf(v)) fail(v > 0 ? "must be a finite number, got infinity" : "must be a finite number, got -infinity");
   return v;
 }
 
@@ -134,9 +148,20 @@ double Field::nonNegative() const {
 double Field::inRange(double lo, double hi) const {
   const double v = number();
   if (v < lo || v > hi)
-    fail("must be between " + YAML::Node(lo).Scalar() + " and " + YAML::Node(hi).Scalar() +
-         ", got " + node_.Scalar());
+    fail("must be between " + formatNumber(lo) + " and " + formatNumber(hi) + ", got " + node_.Scalar());
   return v;
+}
+
+double Field::positiveAtMost(double hi) const {
+  const double v = number();
+  if (!(v > 0.0) || v > hi) fail("must be > 0 and at most " + formatNumber(hi) + ", got " + node_.Scalar());
+  return v;
+}
+
+std::string formatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
 }
 
 long Field::integer() const {
@@ -149,6 +174,13 @@ long Field::integer() const {
 long Field::integerAtLeast(long lo) const {
   const long v = integer();
   if (v < lo) fail("must be >= " + std::to_string(lo) + ", got " + node_.Scalar());
+  return v;
+}
+
+long Field::integerInRange(long lo, long hi) const {
+  const long v = integer();
+  if (v < lo || v > hi)
+    fail("must be between " + std::to_string(lo) + " and " + std::to_string(hi) + ", got " + node_.Scalar());
   return v;
 }
 
@@ -211,9 +243,19 @@ Eigen::MatrixXd Field::matrixColumns(std::size_t cols, std::size_t min_rows) con
 }
 
 Field parseDocument(const std::string* file, const std::string& text) {
+  // A NUL byte: not a text file (yaml-cpp would report a puzzling syntax error further on).
+  if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(nul), '\n'));
+    throw ScenarioError(*file, line, 0, "", "not a text file (a NUL byte on this line)");
+  }
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (!docs.empty()) root.reset(docs.front());
+    // A second document (after ---) would be ignored silently: refuse it.
+    for (std::size_t i = 1; i < docs.size(); ++i)
+      if (docs[i].IsDefined() && !docs[i].IsNull())
+        Field(file, docs[i], "").fail("the file holds more than one YAML document (separated by ---); a scenario is one document");
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(*file, e.mark.line + 1, e.mark.column + 1, "",
                         "YAML syntax error: " + e.msg);
@@ -233,6 +275,7 @@ void failAtPath(const Field& root, const std::string& message) {
   if (colon == std::string::npos) root.fail(message);
   const std::string path = message.substr(0, colon);
   const std::string reason = message.substr(colon + 2);
+  const std::string full = root.path().empty() ? path : root.path() + "." + path;
   YAML::Node node;
   node.reset(root.node());  // rebind, never assign: YAML::Node::operator= writes through
   std::size_t start = 0;
@@ -247,7 +290,7 @@ void failAtPath(const Field& root, const std::string& message) {
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
-  Field(&root.file(), node, path).fail(reason);
+  Field(&root.file(), node, full).fail(reason);
 }
 
 double numberOr(const Field& parent, std::string_view key, double fallback) {
@@ -265,6 +308,10 @@ double nonNegativeOr(const Field& parent, std::string_view key, double fallback)
 long integerOr(const Field& parent, std::string_view key, long fallback, long min_value) {
   const auto f = parent.find(key);
   return f ? f->integerAtLeast(min_value) : fallback;
+}
+long integerOr(const Field& parent, std::string_view key, long fallback, long min_value, long max_value) {
+  const auto f = parent.find(key);
+  return f ? f->integerInRange(min_value, max_value) : fallback;
 }
 bool booleanOr(const Field& parent, std::string_view key, bool fallback) {
   const auto f = parent.find(key);

@@ -52,8 +52,10 @@ class Field {
   double positive() const;
   double nonNegative() const;
   double inRange(double lo, double hi) const;  ///< lo <= x <= hi
+  double positiveAtMost(double hi) const;      ///< 0 < x <= hi
   long integer() const;
   long integerAtLeast(long lo) const;
+  long integerInRange(long lo, long hi) const;  ///< lo <= n <= hi (use it for every int field)
   bool boolean() const;
   std::string text() const;
   std::string oneOf(std::initializer_list<std::string_view> choices) const;
@@ -70,11 +72,15 @@ class Field {
   std::string path_;
 };
 
+/// A number for a message: 6 significant digits (1e-09, 0.1, 418.349).
+std::string formatNumber(double v);
+
 /// Parses YAML text; syntax errors become ScenarioError with the line of the problem.
 Field parseDocument(const std::string* file, const std::string& text);
 
 /// Reports a model-level validation message "a.b.c: reason" at the deepest node of that path
-/// that exists in the document (so the line number points at the offending field).
+/// that exists in the document (so the line number points at the offending field). The path is
+/// relative to `root` (which need not be the document's root: its own path is prefixed).
 [[noreturn]] void failAtPath(const Field& root, const std::string& message);
 
 // Helpers with defaults.
@@ -82,6 +88,7 @@ double numberOr(const Field& parent, std::string_view key, double fallback);
 double positiveOr(const Field& parent, std::string_view key, double fallback);
 double nonNegativeOr(const Field& parent, std::string_view key, double fallback);
 long integerOr(const Field& parent, std::string_view key, long fallback, long min_value);
+long integerOr(const Field& parent, std::string_view key, long fallback, long min_value, long max_value);
 bool booleanOr(const Field& parent, std::string_view key, bool fallback);
 
 }  // namespace vservo::yaml

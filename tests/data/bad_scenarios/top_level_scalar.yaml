@@ -1,0 +1,3 @@
+# expect: a scenario must be a mapping of fields at the top level
+# expect-line: 3
+just some text
