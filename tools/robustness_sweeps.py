@@ -2,7 +2,7 @@
 """Runs the robustness sweeps of docs/robustness.md with `vservo sweep` and plots them.
 
     /usr/bin/python3 tools/robustness_sweeps.py [--vservo build/app/vservo] [--out /tmp/vservo-robustness]
-        [--figures docs/figures/robustness] [--i4r-runs 100] [--arm-runs 30] [--processes 2]
+        [--figures docs/figures/robustness] [--i4r-runs 100] [--arm-runs 50] [--processes 2]
         [--only NAME ...] [--plot-only]
 
 Every sweep is one `vservo sweep` command (printed before it runs) writing OUT/NAME/{sweep.json,
@@ -46,13 +46,13 @@ I4R_SWEEPS = [
     ("i4r_all", ["--grid", "kin_mm=0,1,2,3,4,5", "--grid", "kin_deg=0,0.4,0.8,1.2,1.6,2.0",
                  "--grid", "intrinsics_pct=0,1,2,3,4,5", "--grid", "cam_mm=0,1,2,3,4,5",
                  "--grid", "cam_deg=0,0.4,0.8,1.2,1.6,2.0"],
-     "all calibration errors together (kin mm = intrinsics % = cam mm; deg = x 0.4)"),
+     "all together (kin, cam mm = intrinsics %; deg = 0.4 x)"),
     # Beyond the ranges above: where the I4R stops converging.
     ("i4r_kin_mm_wide", ["--grid", "kin_mm=0,5,10,20,30,50,75,100"], "kinematic length / motor point error (mm)"),
     ("i4r_kin_deg_wide", ["--grid", "kin_deg=0,2,5,10,15,20,30,40"], "motor axis error (deg)"),
     ("i4r_intrinsics_wide", ["--grid", "intrinsics_pct=0,5,10,20,30,40,50"], "intrinsics error (%)"),
     ("i4r_camera_pose_wide", ["--grid", "cam_mm=0,10,25,50,100,150,200", "--grid", "cam_deg=0,2,5,10,20,30,40"],
-     "camera pose error (deg; mm = deg x 5)"),
+     "camera pose error (mm; deg = mm / 5)"),
     ("i4r_start", ["--grid", "start_mm=0,50,100,150,200", "--grid", "start_deg=0,5,10,15,20"],
      "start pose offset (mm; theta deg = mm / 10)"),
 ]
@@ -140,6 +140,8 @@ def i4r_row(axs, agg: dict, xlabel: str, paper: bool = False) -> None:
         for nz, (tx, ty, tz, th) in PAPER_TABLE_II.items():
             axs[1].plot([nz], [ty], "s", mfc="none", color="C1", ms=8, label="paper ty" if nz == 0.2 else None)
             axs[2].plot([nz], [th], "s", mfc="none", color="C3", ms=8, label="paper theta" if nz == 0.2 else None)
+    axs[1].set_ylim(bottom=0)
+    axs[2].set_ylim(bottom=0)
     for ax in axs:
         ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
@@ -160,24 +162,31 @@ def plot_i4r(out: Path, figs: Path, names: list[str], file: str, title: str, pap
 
 
 def plot_arm(out: Path, figs: Path) -> None:
-    fig, axs = plt.subplots(1, 4, figsize=(15, 3.8), sharey=True)
-    for ax, t in zip(axs, TESTS):
+    fig, axs = plt.subplots(2, 4, figsize=(15, 5.2), sharey="row", sharex=True,
+                            gridspec_kw={"height_ratios": [3, 1]})
+    for col, t in enumerate(TESTS):
+        ax, bx = axs[0][col], axs[1][col]
         for name, label, style in ((f"planning_test{t}", "planner + AIBVS", "o-"),
                                    (f"arm_ibvs_test{t}", "classic IBVS", "s--")):
             agg = load(out, name)
             x = xvalues(agg)
             ax.plot(x, success(agg), style, label=label)
-        valid = [p["valid"] for p in load(out, f"arm_ibvs_test{t}")["points"]]
-        n = load(out, f"arm_ibvs_test{t}")["runs_per_point"]
+        ibvs = load(out, f"arm_ibvs_test{t}")
+        valid = [p["valid"] for p in ibvs["points"]]
+        n = ibvs["runs_per_point"]
+        bx.bar(x, valid, width=2.5, color="0.6")
         for xi, v in zip(x, valid):
-            ax.annotate(f"{v}", (xi, -3), ha="center", fontsize=7, color="grey")
-        ax.set_title(f"Test {t} (valid starts of {n} in grey)", fontsize=9)
-        ax.set_xlabel("start offset (mm; deg = mm / 4)")
-        ax.set_ylim(-8, 105)
+            bx.annotate(f"{v}", (xi, v), ha="center", va="bottom", fontsize=7)
+        bx.set_ylim(0, n * 1.35)
+        ax.set_title(f"Test {t}", fontsize=10)
+        bx.set_xlabel("start offset (mm; deg = mm / 4)")
+        ax.set_ylim(-5, 105)
         ax.grid(alpha=0.3)
-    axs[0].set_ylabel("success (% of valid starts)")
-    axs[0].legend(fontsize=8)
-    fig.suptitle("Random start poses around the four rebuilt Table II tests (same starts for both methods)",
+        bx.grid(alpha=0.3, axis="y")
+    axs[0][0].set_ylabel("success (% of valid starts)")
+    axs[1][0].set_ylabel(f"valid starts\n(of {n})")
+    axs[0][0].legend(fontsize=8, loc="center left")
+    fig.suptitle("Random start poses around the four rebuilt Table II tests (the same starts for both methods)",
                  fontsize=11)
     fig.tight_layout()
     save(fig, figs / "arm_start_poses.png")
@@ -234,7 +243,7 @@ def main() -> int:
     ap.add_argument("--out", default="/tmp/vservo-robustness", type=Path)
     ap.add_argument("--figures", default=ROOT / "docs/figures/robustness", type=Path)
     ap.add_argument("--i4r-runs", type=int, default=100)
-    ap.add_argument("--arm-runs", type=int, default=30)
+    ap.add_argument("--arm-runs", type=int, default=50)
     ap.add_argument("--processes", type=int, default=os.cpu_count() or 1,
                     help="shards run side by side for the planning sweeps (default: the number of cores)")
     ap.add_argument("--only", nargs="*", help="run only these sweeps (names as in OUT/)")
