@@ -269,7 +269,8 @@ int sweepCommand(const SweepArgs& a) {
   std::signal(SIGTERM, onSweepSignal);
   if (replay) {
     RunResult res;
-    const RunControl control{&g_stop};
+    RunControl control;
+    control.interrupt = &g_stop;
     const sweep::RunRecord r = sw->run(a.replay, control, &res);
     if (r.status == "invalid") {
       std::cerr << "vservo sweep: run " << a.replay << " is invalid: " << r.note << "\n";

@@ -641,7 +641,8 @@ ExecuteResult execute(const Sweep& sweep, const ExecuteOptions& o) {
   std::mutex m;
   std::condition_variable cv;
   long workers_left = threads;
-  const RunControl control{o.interrupt};
+  RunControl control;
+  control.interrupt = o.interrupt;
   auto worker = [&] {
     for (;;) {
       if (control.interrupted()) {
