@@ -215,7 +215,8 @@ CLI::App* addSweepCommand(CLI::App& app, SweepArgs& a) {
       "wall_s, last, is the only column that varies between executions), aggregate.json (per grid point:\n"
       "runs, statuses, success rate = converged / valid runs, p50/p90/p99/max of every metric over the\n"
       "converged runs). A perturbed task that does not validate is a run with status invalid.\n"
-      "Planning runs (IPOPT + MUMPS, not thread-safe) run one at a time per process: use --shard.\n"
+      "Planning runs share one process-wide IPOPT lock (MUMPS is not thread-safe); their simulated\n"
+      "stages run in parallel.\n"
       "Exit status: 0 done, 2 bad input (nothing written), 3 a run raised an internal error (results\n"
       "written, status error), 130 interrupted (nothing written).\n"
       "Example: vservo sweep scenarios/i4r_paper_noise02.yaml --runs 30 --grid noise_deg=0,0.2,0.4 --out /tmp/s");
@@ -301,9 +302,6 @@ int sweepCommand(const SweepArgs& a) {
   opt.shard = shard;
   opt.interrupt = &g_stop;
   opt.progress = [&bar](const sweep::Progress& p) { bar(p); };
-  if (!a.quiet && sw->kind() == "planning" && a.threads != 1)
-    std::cerr << "vservo sweep: planning runs one at a time in a process (IPOPT/MUMPS is not thread-safe); "
-                 "spread them over processes with --shard K/N and vservo merge\n";
   const sweep::ExecuteResult res = sweep::execute(*sw, opt);
   if (res.interrupted) {
     long done = 0;

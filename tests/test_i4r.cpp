@@ -1,6 +1,7 @@
 // The I4R model, its leg-edge interaction matrices and the sensorless leg-edge IBVS.
 #include <cmath>
 #include <fstream>
+#include <regex>
 #include <numbers>
 #include <sstream>
 
@@ -529,5 +530,29 @@ TEST(I4rScenario, UnreachableGoalIsReportedAtLoad) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("goal: the pose is out of reach"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("bad.yaml:"), std::string::npos);
+  }
+}
+
+TEST(I4rScenario, MotorAxisCalibrationErrorsAreReadAndTheLoopStillConverges) {
+  const std::string file = std::string(VSERVO_SOURCE_DIR) + "/scenarios/i4r_paper.yaml";
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string with_axes = std::regex_replace(
+      text, std::regex("\nstop:"), "\ncalibration_error:\n  motor_axes_deg: [[0.5, 0, 0], [0, 0.5, 0]]\nstop:");
+  const Scenario sc = parseScenario(with_axes, "axes.yaml");
+  const I4rTask& t = std::get<I4rTask>(sc.task);
+  EXPECT_NEAR(t.calibration_error.motor_axis_rotation[0].x(), 0.5 * kDeg, 1e-15);
+  EXPECT_NEAR(t.calibration_error.motor_axis_rotation[1].y(), 0.5 * kDeg, 1e-15);
+  EXPECT_EQ(runI4r(t).summary["status"], "converged");
+  const std::string three = std::regex_replace(
+      text, std::regex("\nstop:"), "\ncalibration_error:\n  motor_axes_deg: [[0.5, 0, 0], [0, 0.5, 0], [0, 0, 1]]\nstop:");
+  try {
+    parseScenario(three, "bad.yaml");
+    FAIL() << "accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("calibration_error.motor_axes_deg: expected 2 rotation vectors"), std::string::npos)
+        << e.what();
   }
 }

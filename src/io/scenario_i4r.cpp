@@ -60,8 +60,8 @@ I4rModel parseRobot(const Field& f) {
 }
 
 I4rCalibrationError parseCalibration(const Field& f) {
-  f.expectKeys({"l_mm", "L_mm", "H_mm", "R_mm", "K_mm_per_rad", "gamma_mm", "motor_points_mm", "camera",
-                "camera_pose"});
+  f.expectKeys({"l_mm", "L_mm", "H_mm", "R_mm", "K_mm_per_rad", "gamma_mm", "motor_points_mm",
+                "motor_axes_deg", "camera", "camera_pose"});
   I4rCalibrationError c;
   c.l = numberOr(f, "l_mm", 0.0) * kMm;
   c.L = numberOr(f, "L_mm", 0.0) * kMm;
@@ -73,6 +73,13 @@ I4rCalibrationError parseCalibration(const Field& f) {
     const Eigen::MatrixXd P = mp->matrixColumns(3, 4);
     if (P.cols() != 4) mp->fail("expected 4 offsets (one per motor), got " + std::to_string(P.cols()));
     for (int i = 0; i < 4; ++i) c.motor_points[i] = P.col(i) * kMm;
+  }
+  if (const auto ma = f.find("motor_axes_deg")) {
+    const Eigen::MatrixXd A = ma->matrixColumns(3, 2);
+    if (A.cols() != 2)
+      ma->fail("expected 2 rotation vectors (legs 1-2, legs 3-4; their axes stay opposite), got " +
+               std::to_string(A.cols()));
+    for (int k = 0; k < 2; ++k) c.motor_axis_rotation[k] = A.col(k) * kDegToRad;
   }
   if (const auto cam = f.find("camera")) {
     cam->expectKeys({"fx_px", "fy_px", "u0_px", "v0_px"});

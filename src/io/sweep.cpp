@@ -274,11 +274,6 @@ struct Overloaded : Ts... {
 template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
-std::mutex& planningMutex() {
-  static std::mutex m;
-  return m;
-}
-
 // ------------------------------------------------------------------ text helpers
 
 std::string formatNumber(double v) {
@@ -563,9 +558,7 @@ RunRecord Sweep::run(long index, const RunControl& control, RunResult* result) c
     rec.note = pr.invalid;
     return rec;
   }
-  // IPOPT's linear solver (MUMPS) is not thread-safe: one planning run at a time per process.
-  std::unique_lock<std::mutex> lock(planningMutex(), std::defer_lock);
-  if (std::holds_alternative<PlanningArmTask>(pr.scenario.task)) lock.lock();
+  // (IPOPT/MUMPS is not thread-safe: the planner serialises its own solves, planner.cpp.)
   const auto t0 = std::chrono::steady_clock::now();
   try {
     RunResult res = runScenario(pr.scenario, control);

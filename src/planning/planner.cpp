@@ -1,3 +1,4 @@
+#include <mutex>
 #include <optional>
 #include "vservo/planning/planner.hpp"
 
@@ -503,8 +504,18 @@ struct StageOutcome {
   double wall_time_s = 0.0;
 };
 
+// Debian's IPOPT 3.11 solves with the sequential MUMPS, whose Fortran state is global: two
+// solves at once in one process corrupt each other (IPOPT guards this itself only from 3.14,
+// coin-or/Ipopt#733). Every IPOPT solve of the process goes through this lock, so planners may be
+// used from several threads (e.g. vservo sweep); everything else in a run stays parallel.
+std::mutex& ipoptMutex() {
+  static std::mutex m;
+  return m;
+}
+
 StageOutcome solveStage(const PlannerSettings& st, StageEvaluator& ev, const Twist& guess) {
   StageOutcome out;
+  const std::lock_guard<std::mutex> ipopt_lock(ipoptMutex());
   const auto t0 = std::chrono::steady_clock::now();
   try {
     Ipopt::SmartPtr<StageNlp> nlp = new StageNlp(ev, guess);
