@@ -12,7 +12,9 @@ endif()
 option(VSERVO_BUILD_APP "Build the vservo command-line program" ON)
 option(VSERVO_BUILD_TESTS "Build the test suite" ON)
 option(VSERVO_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(VSERVO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VSERVO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/test-sanitizers.sh)" OFF)
+option(VSERVO_FUZZ "Also build the libFuzzer target of the scenario parser (clang; with VSERVO_SANITIZE; scripts/fuzz.sh)" OFF)
+option(VSERVO_BUILD_TOOLS "Build the measurement programs in tools/" ON)
 option(VSERVO_WITH_VISP "Compare against ViSP in the benchmarks when ViSP is found" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
@@ -30,8 +32,19 @@ if(VSERVO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(VSERVO_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT VSERVO_SANITIZE)
+    message(FATAL_ERROR "VSERVO_FUZZ needs clang (CXX=clang++) and VSERVO_SANITIZE=ON")
+  endif()
+  # Coverage instrumentation for libFuzzer in every object; only the fuzz target links libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 add_subdirectory(src)
+if(VSERVO_SANITIZE)
+  # A program linking a sanitized libvservo needs the sanitizer runtime (also once installed).
+  target_link_options(vservo INTERFACE -fsanitize=address,undefined)
+endif()
 
 # Optional: ViSP 3.5 (Debian libvisp-dev, scripts/install-deps.sh --visp) for the side-by-side
 # benchmark and the equivalence test. Never needed to build or use vservo.
@@ -55,7 +68,7 @@ endif()
 if(VSERVO_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-if(VSERVO_BUILD_APP)
+if(VSERVO_BUILD_APP AND VSERVO_BUILD_TOOLS)
   add_subdirectory(tools)
 endif()
 

@@ -18,7 +18,10 @@ vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
-vservo_add_test(test_robustness test_bad_scenarios.cpp)
+vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp)
+# The scenario parser's fuzz target (libFuzzer with VSERVO_FUZZ) and, in every build, its
+# regression inputs replayed (tests/fuzz/).
+add_subdirectory(fuzz)
 vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
 vservo_add_test(test_planning_arm test_planning_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)
@@ -36,6 +39,7 @@ add_test(NAME consumer_find_package
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
+    -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT 600)
 

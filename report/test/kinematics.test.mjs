@@ -121,8 +121,11 @@ test('parseCsv keeps NaN rows numeric and text columns as text; lastGoodRows ski
   assert.ok(d.col.q1_rad instanceof Float64Array);
   assert.ok(Array.isArray(d.text.step_status));
   assert.equal(d.text.step_status[d.n - 1], 'joint_limit');
-  assert.ok(Number.isNaN(d.col.q1_rad[d.n - 1]));
-  const good = K.lastGoodRows(d.n, (i) => Number.isFinite(d.col.q1_rad[i]));
+  // The final row: the state where the robot stopped (finite), a zero command, nothing measured.
+  assert.ok(Number.isFinite(d.col.q1_rad[d.n - 1]));
+  assert.equal(d.col.qd1_rad_s[d.n - 1], 0);
+  assert.ok(Number.isNaN(d.col.feature_error[d.n - 1]));
+  const good = K.lastGoodRows(d.n, (i) => Number.isFinite(d.col.feature_error[i]));
   assert.equal(good[d.n - 1], d.n - 2);
   assert.equal(good[0], 0);
 });

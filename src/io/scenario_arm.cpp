@@ -134,6 +134,15 @@ ArmSetup parseArmSetup(const Field& root) {
     const double max_rms = positiveOr(des, "max_pnp_rms_px", 1.0);
     s.cdMo = poseFromPixels(px, s.camera, s.target, inf.desired_pixels, max_rms, &inf.desired_pnp_rms_px);
   }
+  {  // A goal the arm cannot reach within its joint limits can only end in a joint limit.
+    const Pose bMed = s.target.bMo * s.cdMo.inverse() * s.eMc.inverse();
+    JointVector qd;
+    const ArmIkStatus st = arm.ikNearest(bMed, s.q0, qd, IkLimits::Enforce);
+    if (st != ArmIkStatus::Ok)
+      des.fail("the arm cannot reach the desired camera pose (inverse kinematics: " + std::string(toString(st)) +
+               "; the camera would be " + formatNumber((s.target.bMo * s.cdMo.inverse()).translation().norm()) +
+               " m from the base origin)");
+  }
   // vision: images (rendered target, extracted corners; docs/vision.md)
   if (const auto v = root.find("vision"))
     s.vision = v->oneOf({"geometric", "images"}) == "images" ? VisionMode::Images : VisionMode::Geometric;

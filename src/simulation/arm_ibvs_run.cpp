@@ -52,11 +52,19 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
     const bool frame = clock.due(i);
     if (frame) {
       obs = camera.frame(sim.bMc(), clock.frames() - 1, sim.time());
+      using Fault = FaultInjection::Kind;  // test hook (run_control.hpp)
+      const long f = clock.frames() - 1;
+      if (control.injects(Fault::NanMeasurement, f)) obs.xy(0, 0) = obs.uv(0, 0) = std::numeric_limits<double>::quiet_NaN();
+      if (control.injects(Fault::LostFeature, f)) obs.all_in_image = false;
       run.trackFrame(sim.time(), obs, frame_period);
       const Vector4d e = run.pixelErrors(obs);
+      bool solved = false;
       if (!obs.all_in_image) {
         stop = RunStatus::FeatureLost;
         last = StepStatus::FeatureLost;
+      } else if (!obs.xy.allFinite() || !obs.Z.allFinite()) {
+        stop = RunStatus::Failed;
+        last = StepStatus::NotFinite;
       } else if (e.maxCoeff() < task.stop.pixel_tolerance_px) {
         stop = RunStatus::Converged;
       } else if (obs.Z.maxCoeff() > task.stop.max_depth_m) {
@@ -69,18 +77,27 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
           case DepthSource::Desired: Z_used = run.desiredDepths(); break;
           case DepthSource::Constant: Z_used.setConstant(task.constant_depth_m); break;
         }
+        if (control.injects(Fault::NanDepth, f)) Z_used(0) = std::numeric_limits<double>::quiet_NaN();
         last = ibvs.computeControlLaw(xy, Z_used, cV);
+        solved = last == StepStatus::Ok || last == StepStatus::Singular;
+        if (last == StepStatus::Ok) {
+          saturateTwist(cV, task.saturation);
+          if (control.injects(Fault::NanCommand, f)) cV(0) = std::numeric_limits<double>::quiet_NaN();
+          if (!cV.allFinite()) last = StepStatus::NotFinite;  // never sent
+        }
         if (last != StepStatus::Ok) {
           stop = runStatusFor(last);
         } else {
           cond_max = std::max(cond_max, ibvs.inverseReport().condition);
-          saturateTwist(cV, task.saturation);
           last_command = cV;
           ++frames;
         }
       }
       if (!stop && control.interrupted()) stop = RunStatus::Interrupted;
-      if (stop) cV.setZero();
+      if (stop) {  // a zero command: the joints stop (velocity control), the row says so
+        cV.setZero();
+        sim.stop();
+      }
       const JointVector q = sim.q(), qd = sim.qDot();
       r.time = sim.time();
       r.frame = clock.frames() - 1;
@@ -92,6 +109,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
       r.cA.setConstant(std::numeric_limits<double>::quiet_NaN());
       r.speed_scale = sim.lastSpeedScale();
       r.condition = sim.steps() > 0 ? sim.lastCondition() : std::numeric_limits<double>::quiet_NaN();
+      r.interaction_condition = solved ? ibvs.inverseReport().condition : std::numeric_limits<double>::quiet_NaN();
       run.row(toString(last), r);
     }
     if (!stop && i >= max_steps) stop = RunStatus::MaxIterations;
@@ -120,6 +138,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
         r.cV.setZero();
         r.speed_scale = sim.lastSpeedScale();
         r.condition = sim.lastCondition();
+        r.interaction_condition = std::numeric_limits<double>::quiet_NaN();
         run.row(toString(last), r);
       }
     }

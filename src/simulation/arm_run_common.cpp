@@ -110,7 +110,7 @@ std::vector<std::string> columns() {
   for (int i = 1; i <= 6; ++i) c.push_back(named("qd", i, "_rad_s"));
   for (const char* s : {"vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s", "ax_m_s2", "ay_m_s2",
                         "az_m_s2", "alx_rad_s2", "aly_rad_s2", "alz_rad_s2", "min_joint_margin_rad",
-                        "workspace_margin", "speed_scale", "arm_condition"})
+                        "workspace_margin", "speed_scale", "arm_condition", "condition"})
     c.emplace_back(s);
   // The paper's six features' error s_n - s_n* (x_c, y_c, p_z normalised; angles wrapped).
   for (const char* s : {"e_xc", "e_yc", "e_pz", "e_thx_rad", "e_thy_rad", "e_thz_rad"}) c.emplace_back(s);
@@ -286,6 +286,7 @@ void ArmRun::row(std::string_view status, const ArmRowData& r) {
   row[c++] = workspaceMargin(setup_.workspace, t);
   row[c++] = r.speed_scale;
   row[c++] = r.condition;
+  row[c++] = r.interaction_condition;
   if (r.obs && r.obs->all_in_front && minEdgeLength(r.obs->xy) > 0.0) {
     const Vector6d e6 = sixFeatureError(sixFeatures(r.obs->xy), sn_star_);
     for (int j = 0; j < 6; ++j) row[c++] = e6(j);

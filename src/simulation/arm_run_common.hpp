@@ -26,7 +26,9 @@ struct ArmRowData {
   Twist cV = Twist::Zero();  ///< commanded twist (camera frame)
   Twist cA = Twist::Zero();  ///< commanded acceleration (camera frame; NaN when not used)
   double speed_scale = 1.0;
-  double condition = std::numeric_limits<double>::quiet_NaN();
+  double condition = std::numeric_limits<double>::quiet_NaN();  ///< of eJe (arm_condition)
+  /// Of the interaction matrix at this frame, also when it was found singular (NaN: not computed).
+  double interaction_condition = std::numeric_limits<double>::quiet_NaN();
 };
 
 class ArmRun {

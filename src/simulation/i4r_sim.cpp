@@ -294,6 +294,9 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
     } else {
       measure(q, pose, task.edge_noise_max_rad, meas, imgs);
     }
+    using Fault = FaultInjection::Kind;  // test hook (run_control.hpp)
+    if (control.injects(Fault::NanMeasurement, frame)) meas.pixel_lines[ctl.usedEdge(0)](0) = std::nan("");
+    if (control.injects(Fault::LostFeature, frame)) meas.valid[ctl.usedEdge(0)] = false;
     StepStatus st = ctl.computeControl(meas, V, q_dot);
     if (st == StepStatus::Ok && task.max_joint_speed > 0.0) {
       const double m = q_dot.cwiseAbs().maxCoeff();
@@ -303,6 +306,8 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
         V *= s;
       }
     }
+    if (st == StepStatus::Ok && control.injects(Fault::NanCommand, frame)) q_dot(0) = std::nan("");
+    if (st == StepStatus::Ok && !(q_dot.allFinite() && V.allFinite())) st = StepStatus::NotFinite;  // never sent
     error_norm = st == StepStatus::Ok ? ctl.error().norm() : std::nan("");
     // Convergence: |e| below the tolerance, held for hold_s.
     if (st == StepStatus::Ok && error_norm < task.stop.feature_error) {
@@ -370,30 +375,44 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
       break;
     }
 
-    // Joint loop at the joint rate with the command held over the camera period.
+    // Joint loop at the joint rate with the command held over the camera period. A step that
+    // would leave the joint range, or whose forward kinematics fails, is refused: the robot
+    // stays where it is (inside the range) and the run ends with a zero command.
     bool joint_fault = false;
-    for (long s = 0; s < steps_per_frame; ++s) {
-      q += q_dot * dt;
-      if ((q.array() < task.robot.q_min).any() || (q.array() > task.robot.q_max).any()) {
+    long sub = 0;
+    for (; sub < steps_per_frame; ++sub) {
+      const JointVector4 q_next = q + q_dot * dt;
+      if ((q_next.array() < task.robot.q_min).any() || (q_next.array() > task.robot.q_max).any()) {
         joint_fault = true;
         status = RunStatus::JointLimit;
+        step_text = toString(StepStatus::JointLimit);
         break;
       }
-      const FkResult fk = forwardKinematics(task.robot, q, pose);
-      if (!fk.converged) {
+      const FkResult fk = forwardKinematics(task.robot, q_next, pose);
+      if (!fk.converged || !fk.pose.E.allFinite() || !std::isfinite(fk.pose.theta)) {
         joint_fault = true;
         status = RunStatus::Failed;
-        step_text = "kinematics_failed";
+        step_text = toString(StepStatus::KinematicsFailed);
         break;
       }
+      q = q_next;
       pose = fk.pose;
     }
     if (joint_fault) {
-      if (status == RunStatus::JointLimit) step_text = "joint_limit";
+      // The final row: the state where the robot stopped, a zero command, nothing measured.
+      q_dot.setZero();
+      V.setZero();
       double* r2 = log.addRow(step_text);
       for (std::size_t k = 0; k < cols.size(); ++k) r2[k] = std::nan("");
-      r2[0] = (frame + 1) * frame_dt;
+      r2[0] = t + static_cast<double>(sub) * dt;
       r2[1] = static_cast<double>(frame + 1);
+      const Vector3d dE2 = (pose.E - task.goal.E) * 1e3;
+      std::size_t c2 = log.columnIndex("ex_mm");
+      r2[c2++] = dE2.x(), r2[c2++] = dE2.y(), r2[c2++] = dE2.z(), r2[c2++] = (pose.theta - task.goal.theta) * kDeg;
+      r2[c2++] = pose.E.x(), r2[c2++] = pose.E.y(), r2[c2++] = pose.E.z(), r2[c2++] = pose.theta;
+      for (int i = 0; i < 4; ++i) r2[c2++] = q(i);
+      for (int i = 0; i < 4; ++i) r2[c2++] = 0.0;  // qd
+      for (int i = 0; i < 4; ++i) r2[c2++] = 0.0;  // V
       break;
     }
   }

@@ -266,15 +266,24 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     Eigen::VectorXd Z(4);
     Twist cA = Twist::Zero();
     const double t4_end = sim.time() + task.aibvs_max_time_s;
+    using Fault = FaultInjection::Kind;  // test hook (run_control.hpp): stage-4 frames
+    long f4 = -1;
     while (!stop) {
       if (clock.due(i)) {
         obs = camera.frame(sim.bMc(), clock.frames() - 1, sim.time());
+        ++f4;
+        if (control.injects(Fault::NanMeasurement, f4)) obs.xy(0, 0) = obs.uv(0, 0) = kNaN;
+        if (control.injects(Fault::LostFeature, f4)) obs.all_in_image = false;
         run.trackFrame(sim.time(), obs, frame_period);
         const Vector4d e = run.pixelErrors(obs);
         const Twist cV = sim.cameraTwist();
+        bool solved = false;
         if (!obs.all_in_image) {
           last = StepStatus::FeatureLost;
           stop = RunStatus::FeatureLost;
+        } else if (!obs.xy.allFinite() || !obs.Z.allFinite()) {
+          last = StepStatus::NotFinite;
+          stop = RunStatus::Failed;
         } else if (e.maxCoeff() < task.stop.pixel_tolerance_px) {
           stop = RunStatus::Converged;
         } else if (obs.Z.maxCoeff() > task.stop.max_depth_m) {
@@ -287,7 +296,11 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
             const Pose cMb = sim.bMc().inverse();
             for (int p = 0; p < 4; ++p) Z(p) = (cMb * Vector3d(bP_est.col(p))).z();
           }
+          if (control.injects(Fault::NanDepth, f4)) Z(0) = kNaN;
           last = aibvs.computeControlLaw(xy, Z, cV, cA);
+          solved = last == StepStatus::Ok || last == StepStatus::Singular;
+          if (last == StepStatus::Ok && control.injects(Fault::NanCommand, f4)) cA(0) = kNaN;
+          if (last == StepStatus::Ok && !cA.allFinite()) last = StepStatus::NotFinite;  // never sent
           if (last != StepStatus::Ok) {
             stop = runStatusFor(last);
           } else {
@@ -296,7 +309,9 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
           }
         }
         if (stop) cA.setZero();
+        r.interaction_condition = solved ? aibvs.inverseReport().condition : kNaN;
         logRow(4, clock.frames() - 1, cV, &cA);
+        r.interaction_condition = kNaN;
         if (stop) break;
       }
       stop = afterStep(sim.stepAcceleration(cA));

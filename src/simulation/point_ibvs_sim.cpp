@@ -1,6 +1,7 @@
 #include "vservo/simulation/point_ibvs_sim.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -109,14 +110,20 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
       xy.col(i) = task.camera.toNormalized(meas);
       xy_true.col(i) = p.xy;
     }
+    using Fault = FaultInjection::Kind;  // test hook (run_control.hpp)
+    if (control.injects(Fault::NanMeasurement, k)) uv(0, 0) = xy(0, 0) = std::numeric_limits<double>::quiet_NaN();
+    if (control.injects(Fault::LostFeature, k)) lost = true;
     switch (task.depth) {
       case DepthSource::True: Z_used = Z; break;
       case DepthSource::Desired: Z_used = Z_star; break;
       case DepthSource::Constant: Z_used.setConstant(task.constant_depth_m); break;
     }
+    if (control.injects(Fault::NanDepth, k)) Z_used(0) = std::numeric_limits<double>::quiet_NaN();
 
     StepStatus st = lost ? StepStatus::FeatureLost : ibvs.computeControlLaw(xy, Z_used, cV);
     if (lost) cV.setZero();
+    if (st == StepStatus::Ok && control.injects(Fault::NanCommand, k)) cV(0) = std::numeric_limits<double>::quiet_NaN();
+    if (st == StepStatus::Ok && !cV.allFinite()) st = StepStatus::NotFinite;  // never sent
     // Error from the measurement (what the controller sees).
     error_norm = 0.0;
     error_px_max = 0.0;
@@ -154,8 +161,10 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
     for (int j = 0; j < 3; ++j) row[c++] = t(j);
     for (int j = 0; j < 3; ++j) row[c++] = r(j);
     for (int j = 0; j < 6; ++j) row[c++] = cV(j);
-    row[c++] = st == StepStatus::Ok ? ibvs.inverseReport().condition : std::nan("");
-    row[c++] = st == StepStatus::Ok ? ibvs.inverseReport().rank : std::nan("");
+    // The interaction matrix's condition number and rank, also when it was found singular.
+    const bool solved = st == StepStatus::Ok || st == StepStatus::Singular;
+    row[c++] = solved ? ibvs.inverseReport().condition : std::nan("");
+    row[c++] = solved ? ibvs.inverseReport().rank : std::nan("");
 
     if (stop) {
       status = *stop;

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Fuzzes the scenario parser (tests/fuzz/fuzz_scenario.cpp) with libFuzzer under ASan + UBSan.
+#   scripts/fuzz.sh                 60 s (what CI runs)
+#   scripts/fuzz.sh 3600            an hour; or VSERVO_FUZZ_SECONDS=3600 scripts/fuzz.sh
+#   scripts/fuzz.sh 0               until stopped (Ctrl-C) or a crash
+# Builds the sanitizer build (scripts/test-sanitizers.sh's, without running its tests) when the
+# fuzz target is missing. Seeds: scenarios/*.yaml and tests/data/bad_scenarios/*.yaml; the
+# growing corpus is kept in $VSERVO_SAN_BUILD_DIR/fuzz-corpus (reused by the next run). A crash,
+# hang (-timeout), memory blow-up (-rss_limit_mb, -malloc_limit_mb) or sanitizer report stops
+# the run with status 1 and leaves the input in $VSERVO_SAN_BUILD_DIR/fuzz-artifacts/: fix the
+# bug, then copy the input to tests/fuzz/regressions/ (replayed by CTest fuzz_regressions).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+seconds="${1:-${VSERVO_FUZZ_SECONDS:-60}}"
+build_dir="${VSERVO_SAN_BUILD_DIR:-build-san}"
+jobs="${VSERVO_JOBS:-$(nproc)}"
+if [ ! -x "$build_dir/tests/fuzz/fuzz_scenario" ]; then
+  "$root/scripts/install-deps.sh"
+  generator=()
+  if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
+  CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+    -DVSERVO_SANITIZE=ON -DVSERVO_FUZZ=ON -DVSERVO_BUILD_BENCH=OFF -DVSERVO_BUILD_TOOLS=OFF \
+    -DVSERVO_WITH_VISP=OFF >/dev/null
+fi
+cmake --build "$build_dir" -j "$jobs" --target fuzz_scenario
+corpus="$build_dir/fuzz-corpus"
+artifacts="$build_dir/fuzz-artifacts"
+mkdir -p "$corpus" "$artifacts"
+export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/tests/sanitizers/ubsan.supp"
+export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
+echo "fuzz: $seconds s (0 = unbounded) on $jobs worker(s); corpus $corpus, crashes in $artifacts/"
+set +e
+"$build_dir/tests/fuzz/fuzz_scenario" "$corpus" scenarios tests/data/bad_scenarios tests/fuzz/regressions \
+  -dict=tests/fuzz/scenario.dict -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  -malloc_limit_mb=1024 -max_len=16384 -print_final_stats=1 -artifact_prefix="$artifacts/" \
+  2>&1 | tail -n 40
+rc=${PIPESTATUS[0]}
+set -e
+if [ "$rc" -ne 0 ]; then
+  echo "fuzz: FAILED (status $rc): the input is in $artifacts/ (reproduce: $build_dir/tests/fuzz/fuzz_scenario FILE)" >&2
+  exit 1
+fi
+echo "fuzz: no crash, hang or sanitizer report in $seconds s"

@@ -1,0 +1,17 @@
+# The scenario parser under libFuzzer (docs/robustness.md). fuzz_scenario.cpp is the target.
+#  - every build: fuzz_scenario_replay feeds it the regression inputs (crashes the fuzzer found,
+#    regressions/), the shipped scenarios and the bad-scenario corpus (the seed corpus): CTest
+#    fuzz_regressions.
+#  - VSERVO_FUZZ=ON (clang, sanitizers): fuzz_scenario, the libFuzzer binary (scripts/fuzz.sh).
+add_executable(fuzz_scenario_replay fuzz_scenario.cpp replay_main.cpp)
+target_link_libraries(fuzz_scenario_replay PRIVATE vservo::vservo)
+add_test(NAME fuzz_regressions
+  COMMAND fuzz_scenario_replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${PROJECT_SOURCE_DIR}/scenarios
+          ${PROJECT_SOURCE_DIR}/tests/data/bad_scenarios)
+set_tests_properties(fuzz_regressions PROPERTIES LABELS unit TIMEOUT 300)
+
+if(VSERVO_FUZZ)
+  add_executable(fuzz_scenario fuzz_scenario.cpp)
+  target_link_libraries(fuzz_scenario PRIVATE vservo::vservo)
+  target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer)
+endif()
