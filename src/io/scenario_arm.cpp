@@ -186,24 +186,7 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   t.name = name;
   t.setup = parseArmSetup(root);
 
-  const Field ctl = root.at("controller");
-  ctl.expectKeys({"type", "lambda", "interaction", "depth", "depth_m", "inverse", "saturation"});
-  if (const auto ty = ctl.find("type")) ty->oneOf({"ibvs"});
-  t.controller.lambda = ctl.at("lambda").positive();
-  if (const auto ia = ctl.find("interaction")) {
-    const std::string v = ia->oneOf({"current", "desired", "mean"});
-    t.controller.interaction = v == "current"   ? InteractionAt::Current
-                               : v == "desired" ? InteractionAt::Desired
-                                                : InteractionAt::Mean;
-  }
-  if (const auto d = ctl.find("depth")) {
-    const std::string v = d->oneOf({"true", "desired", "constant"});
-    t.depth = v == "true" ? DepthSource::True : v == "desired" ? DepthSource::Desired : DepthSource::Constant;
-  }
-  if (t.depth == DepthSource::Constant) t.constant_depth_m = ctl.at("depth_m").positive();
-  else if (ctl.has("depth_m")) ctl.at("depth_m").fail("depth_m is only used with depth: constant");
-  if (const auto inv = ctl.find("inverse")) t.controller.inverse = parseInverse(*inv);
-  if (const auto sat = ctl.find("saturation")) t.saturation = parseSaturation(*sat);
+  parsePointIbvsController(root.at("controller"), t.controller, t.depth, t.constant_depth_m, t.saturation);
   t.stop = parseArmStop(root, ArmStopRule{});
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
   return t;

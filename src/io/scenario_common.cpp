@@ -141,4 +141,25 @@ CornerTrackerSettings parseCornerExtraction(const Field& f) {
   return c;
 }
 
+void parsePointIbvsController(const Field& ctl, PointIbvsSettings& settings, DepthSource& depth,
+                              double& constant_depth_m, VelocityLimits& saturation) {
+  ctl.expectKeys({"type", "lambda", "interaction", "depth", "depth_m", "inverse", "saturation"});
+  if (const auto ty = ctl.find("type")) ty->oneOf({"ibvs"});
+  settings.lambda = ctl.at("lambda").positive();
+  if (const auto ia = ctl.find("interaction")) {
+    const std::string v = ia->oneOf({"current", "desired", "mean"});
+    settings.interaction = v == "current"   ? InteractionAt::Current
+                           : v == "desired" ? InteractionAt::Desired
+                                            : InteractionAt::Mean;
+  }
+  if (const auto d = ctl.find("depth")) {
+    const std::string v = d->oneOf({"true", "desired", "constant"});
+    depth = v == "true" ? DepthSource::True : v == "desired" ? DepthSource::Desired : DepthSource::Constant;
+  }
+  if (depth == DepthSource::Constant) constant_depth_m = ctl.at("depth_m").positive();
+  else if (ctl.has("depth_m")) ctl.at("depth_m").fail("depth_m is only used with depth: constant");
+  if (const auto inv = ctl.find("inverse")) settings.inverse = parseInverse(*inv);
+  if (const auto sat = ctl.find("saturation")) saturation = parseSaturation(*sat);
+}
+
 }  // namespace vservo::yaml

@@ -6,6 +6,7 @@
 #include "vservo/control/saturation.hpp"
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/simulation/point_ibvs_sim.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
@@ -27,6 +28,11 @@ Pose parsePose(const Field& f);
 StopRule parseStopRule(const Field& f, const StopRule& defaults);
 InverseSettings parseInverse(const Field& f);
 VelocityLimits parseSaturation(const Field& f);
+/// `controller:` block of classic point IBVS (kinds ibvs and arm_ibvs): type, lambda,
+/// interaction, depth (+ depth_m), inverse, saturation.
+void parsePointIbvsController(const Field& ctl, PointIbvsSettings& settings, DepthSource& depth,
+                              double& constant_depth_m, VelocityLimits& saturation);
+
 /// `rendering:` block of vision: images (resolution comes from the camera); seed defaults to
 /// the scenario's.
 RenderSettings parseRendering(const Field& f, unsigned long seed);
