@@ -349,6 +349,52 @@ TEST(PlannerMath, ExactObjectiveGradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(PlannerMath, ExactErrorJacobianMatchesFiniteDifferencesOfTheFeatureError) {
+  // G = d e / d v_m, used by the planner's Gauss-Newton Hessian 2 G^T W G.
+  const Task t = test1Like();
+  const Vector6d sn_star = sixFeatures(t.problem.s_star);
+  const double F = 2.0 * 10.0 / kPi;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto error = [&](const Twist& v) {
+    const Pose M = expSE3(v * F);
+    Points3x4 p;
+    for (int i = 0; i < 4; ++i) p.col(i) = M.linear().transpose() * (t.problem.c0P.col(i) - M.translation());
+    return sixFeatureError(sixFeatures(projectPoints(p)), sn_star);
+  };
+  for (int k = 0; k < 20; ++k) {
+    Twist v;
+    for (int j = 0; j < 6; ++j) v(j) = (j < 3 ? 0.01 : 0.08) * u(rng);
+    Matrix6d G;
+    ASSERT_TRUE(exactStageErrorJacobian(t.problem.c0P, v, F, G));
+    Matrix6d N;
+    for (int j = 0; j < 6; ++j) {
+      Twist p = v, m = v;
+      p(j) += 1e-7;
+      m(j) -= 1e-7;
+      N.col(j) = (error(p) - error(m)) / 2e-7;
+    }
+    EXPECT_LT(relativeError(G, N), 1e-6) << "v = " << v.transpose();
+  }
+}
+
+TEST(Planner, GaussNewtonAndLimitedMemoryHessiansGiveTheSamePlan) {
+  const Task t = test1Like();
+  PlannerSettings gn = paperSettings(), lbfgs = paperSettings();
+  gn.hessian = PlannerHessian::GaussNewton;
+  lbfgs.hessian = PlannerHessian::LimitedMemory;
+  for (PlanMode mode : {PlanMode::Decoupled, PlanMode::Coupled}) {
+    const PlanResult a = TrajectoryPlanner(gn).plan(t.problem, mode), b = TrajectoryPlanner(lbfgs).plan(t.problem, mode);
+    ASSERT_EQ(a.plan.stages.size(), b.plan.stages.size());
+    for (std::size_t k = 0; k < a.plan.stages.size(); ++k)
+      EXPECT_LT((a.plan.stages[k].v_m - b.plan.stages[k].v_m).norm(), 1e-6);
+    int ia = 0, ib = 0;
+    for (const auto& s : a.stages) ia += s.iterations;
+    for (const auto& s : b.stages) ib += s.iterations;
+    EXPECT_LT(ia, ib) << "Gauss-Newton should need fewer iterations";
+  }
+}
+
 // ---- Exact prediction, eq 3 and eq 15 ------------------------------------------------------
 
 TEST(Prediction, ExactMotionMatchesFineIntegrationOfPointVelocities) {

@@ -163,11 +163,13 @@ TEST(PlanningTests, AnalyticAndFiniteDifferenceConstraintJacobiansGiveTheSamePla
   Points4 s_star;
   const Points4 uv_star = setup.desiredPixels();
   for (int i = 0; i < 4; ++i) s_star.col(i) = setup.camera.toNormalized(uv_star.col(i));
-  auto planWith = [&](bool analytic, ConstraintAggregation agg) {
+  auto planWith = [&](bool analytic, ConstraintAggregation agg,
+                      PlannerHessian hessian = PlannerHessian::LimitedMemory) {
     PlannerSettings ps = task.planner;
     ps.camera = setup.camera;
     ps.analytic_constraint_jacobian = analytic;
     ps.constraint_aggregation = agg;
+    ps.hessian = hessian;
     ArmJointLimitConstraint joints(arm, setup.eMc, setup.q0, task.joint_margin_rad);
     WorkspaceConstraint workspace(setup.workspace);
     PlanningProblem problem = PlanningProblem::fromImage(obs.xy, obs.Z, s_star, bMc0);
@@ -177,6 +179,10 @@ TEST(PlanningTests, AnalyticAndFiniteDifferenceConstraintJacobiansGiveTheSamePla
   const PlanResult fast = planWith(true, ConstraintAggregation::SmoothMax);
   const PlanResult fd = planWith(false, ConstraintAggregation::SmoothMax);
   const PlanResult exact = planWith(false, ConstraintAggregation::PerSample);
+  const PlanResult gn = planWith(true, ConstraintAggregation::SmoothMax, PlannerHessian::GaussNewton);
+  ASSERT_EQ(gn.plan.stages.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_LT((gn.plan.stages[k].v_m - fast.plan.stages[k].v_m).norm(), 1e-6) << "Gauss-Newton, stage " << k;
   ASSERT_EQ(fast.plan.stages.size(), 2u);
   for (std::size_t k = 0; k < 2; ++k) {
     EXPECT_LT((fast.plan.stages[k].v_m - fd.plan.stages[k].v_m).norm(), 1e-6) << "stage " << k;

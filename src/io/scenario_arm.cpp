@@ -212,8 +212,15 @@ PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name
   if (const auto p = root.find("planner")) {
     p->expectKeys({"mode", "model", "profile", "max_twist", "feature_weights", "samples_per_stage",
                    "reach_tolerance_px", "max_iterations", "solver_tolerance", "constraint_tolerance",
-                   "joint_margin_deg", "constraints"});
+                   "joint_margin_deg", "constraints", "hessian", "constraint_aggregation"});
     PlannerSettings& ps = t.planner;
+    if (const auto h = p->find("hessian"))
+      ps.hessian = h->oneOf({"gauss_newton", "limited_memory"}) == "gauss_newton" ? PlannerHessian::GaussNewton
+                                                                                  : PlannerHessian::LimitedMemory;
+    if (const auto a = p->find("constraint_aggregation"))
+      ps.constraint_aggregation = a->oneOf({"smooth_max", "per_sample"}) == "smooth_max"
+                                      ? ConstraintAggregation::SmoothMax
+                                      : ConstraintAggregation::PerSample;
     if (const auto m = p->find("mode"))
       t.mode = m->oneOf({"decoupled", "coupled"}) == "decoupled" ? PlanMode::Decoupled : PlanMode::Coupled;
     if (const auto m = p->find("model"))

@@ -205,6 +205,28 @@ class StageEvaluator {
     return e.dot(We);
   }
 
+  // Gauss-Newton approximation 2 G^T W G of the objective's Hessian over the stage's variables
+  // (row-major lower triangle, n(n+1)/2 values), G = d e / d v_m.
+  bool gaussNewton(const double* x, double scale, double* H) {
+    Matrix6d G;
+    const Twist v = twist(x);
+    if (st_.model == PredictionModel::Exact) {
+      if (!exactStageErrorJacobian(csP_, v, F_end_, G)) return false;
+    } else {
+      G = A_start_ * F_end_;
+    }
+    const int n = spec_.nvar;
+    int k = 0;
+    for (int r = 0; r < n; ++r)
+      for (int c = 0; c <= r; ++c) {
+        const int jr = spec_.vars[r], jc = spec_.vars[c];
+        double h = 0.0;
+        for (int i = 0; i < 6; ++i) h += G(i, jr) * spec_.weights(i) * G(i, jc);
+        H[k++] = scale * 2.0 * h;
+      }
+    return std::isfinite(H[0]);
+  }
+
   bool objective(const double* x, double& f) {
     f = objective(twist(x), nullptr);
     return std::isfinite(f);
@@ -427,14 +449,30 @@ class StageEvaluator {
 
 class StageNlp final : public Ipopt::TNLP {
  public:
-  StageNlp(StageEvaluator& ev, const Twist& guess) : ev_(ev), guess_(guess) {}
+  StageNlp(StageEvaluator& ev, const Twist& guess, bool gauss_newton)
+      : ev_(ev), guess_(guess), gauss_newton_(gauss_newton) {}
+
+  // The objective's Gauss-Newton matrix; the constraints' curvature is left out (their
+  // multipliers' terms), which IPOPT tolerates as an inexact Hessian.
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number*, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
+              Ipopt::Number* values) override {
+    if (!gauss_newton_) return false;
+    if (values == nullptr) {
+      int k = 0;
+      for (Ipopt::Index r = 0; r < n; ++r)
+        for (Ipopt::Index c = 0; c <= r; ++c) iRow[k] = r, jCol[k] = c, ++k;
+      return true;
+    }
+    return ev_.gaussNewton(x, obj_factor, values);
+  }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g,
                     Ipopt::Index& nnz_h_lag, IndexStyleEnum& index_style) override {
     n = ev_.nvar();
     m = ev_.m();
     nnz_jac_g = n * m;
-    nnz_h_lag = 0;
+    nnz_h_lag = gauss_newton_ ? n * (n + 1) / 2 : 0;
     index_style = C_STYLE;
     return true;
   }
@@ -488,6 +526,7 @@ class StageNlp final : public Ipopt::TNLP {
  private:
   StageEvaluator& ev_;
   Twist guess_;
+  bool gauss_newton_ = false;
   Twist solution_ = Twist::Zero();
   double objective_ = 0.0;
   bool has_solution_ = false;
@@ -518,13 +557,14 @@ StageOutcome solveStage(const PlannerSettings& st, StageEvaluator& ev, const Twi
   const std::lock_guard<std::mutex> ipopt_lock(ipoptMutex());
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    Ipopt::SmartPtr<StageNlp> nlp = new StageNlp(ev, guess);
+    const bool gn = st.hessian == PlannerHessian::GaussNewton;
+    Ipopt::SmartPtr<StageNlp> nlp = new StageNlp(ev, guess, gn);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->RethrowNonIpoptException(false);
     Ipopt::SmartPtr<Ipopt::OptionsList> opt = app->Options();
     opt->SetStringValue("sb", "yes");
     opt->SetIntegerValue("print_level", 0);
-    opt->SetStringValue("hessian_approximation", "limited-memory");
+    opt->SetStringValue("hessian_approximation", gn ? "exact" : "limited-memory");
     // With at most 6 variables a longer L-BFGS memory is cheap; on the Test-1-like coupled task
     // it cuts the iterations from about 75 to about 23 (IPOPT's default keeps 6 pairs).
     opt->SetIntegerValue("limited_memory_max_history", 20);
@@ -744,24 +784,41 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
   std::string failure;
 
   for (const StageSpec& spec : specs) {
-    PlannerSettings exact = st;  // outlives ev_holder's reference to it
-    exact.constraint_aggregation = ConstraintAggregation::PerSample;
+    // Attempts, fastest first; the next runs only when the previous did not converge to a
+    // feasible point: the Gauss-Newton Hessian leaves the constraints' curvature out and can
+    // stall on a strongly active constraint (then L-BFGS); the smooth maximum over-estimates by
+    // up to aggregation_slack of a bound's range, so a value sitting on its bound for a whole
+    // stage (a distance that stays 0 while the camera only turns) looks violated (then one
+    // constraint per sample). The settings outlive ev_holder's reference to them.
+    std::array<PlannerSettings, 3> attempts = {st, st, st};
+    attempts[0].max_iterations = std::min(st.max_iterations, 60);
+    attempts[1].hessian = PlannerHessian::LimitedMemory;
+    attempts[2].hessian = PlannerHessian::LimitedMemory;
+    attempts[2].constraint_aggregation = ConstraintAggregation::PerSample;
+    std::array<bool, 3> use = {true, st.hessian == PlannerHessian::GaussNewton,
+                               st.constraint_aggregation == ConstraintAggregation::SmoothMax};
+    if (st.hessian != PlannerHessian::GaussNewton) attempts[0] = st;
     std::optional<StageEvaluator> ev_holder;
-    ev_holder.emplace(st, spec, csP, problem.bMc0 * c0Mcs, sn_star, problem.constraints, prefix);
-    const Twist guess = ev_holder->initialGuess();
-    StageOutcome out = solveStage(st, *ev_holder, guess);
-    if (out.ipopt_infeasible && st.constraint_aggregation == ConstraintAggregation::SmoothMax) {
-      // The smooth maximum over-estimates by up to aggregation_slack of a bound's range: a value
-      // that sits on its bound for the whole stage (e.g. a distance that stays 0 while the camera
-      // only turns) looks violated. Before declaring the stage infeasible, solve it exactly with
-      // one constraint per sample.
-      ev_holder.emplace(exact, spec, csP, problem.bMc0 * c0Mcs, sn_star, problem.constraints, prefix);
-      const double first_time = out.wall_time_s;
-      const int first_iterations = out.iterations;
-      out = solveStage(exact, *ev_holder, guess);
-      out.wall_time_s += first_time;
-      out.iterations += first_iterations;
+    Twist guess = Twist::Zero();
+    StageOutcome out;
+    double total_time = 0.0;
+    int total_iterations = 0;
+    bool first = true;
+    for (int a = 0; a < 3; ++a) {
+      if (!use[a]) continue;
+      ev_holder.emplace(attempts[a], spec, csP, problem.bMc0 * c0Mcs, sn_star, problem.constraints, prefix);
+      if (first) guess = ev_holder->initialGuess();
+      first = false;
+      out = solveStage(attempts[a], *ev_holder, guess);
+      total_time += out.wall_time_s;
+      total_iterations += out.iterations;
+      std::string where;
+      const bool feasible = out.finite && !out.ipopt_infeasible &&
+                            (ev_holder->m() == 0 || ev_holder->margin(out.v, where) >= -st.constraint_tolerance);
+      if (out.converged && feasible) break;
     }
+    out.wall_time_s = total_time;
+    out.iterations = total_iterations;
     StageEvaluator& ev = *ev_holder;
 
     StageReport rep;
@@ -907,6 +964,23 @@ Matrix6d rightJacobianSE3(const Vector6d& xi) {
   Jr.bottomLeftCorner<3, 3>().setZero();
   Jr.bottomRightCorner<3, 3>() = J;
   return Jr;
+}
+
+bool exactStageErrorJacobian(const Points3x4& csP, const Twist& v_m, double F, Matrix6d& G) {
+  const Vector6d xi = v_m * F;
+  const Pose M = expSE3(xi);
+  const Matrix3d Rt = M.linear().transpose();
+  Points3x4 p;
+  for (int i = 0; i < 4; ++i) {
+    p.col(i) = Rt * (csP.col(i) - M.translation());
+    if (!(p(2, i) > kMinDepth)) return false;
+  }
+  const Points4 s = projectPoints(p);
+  if (!(minEdgeLength(s) > 1e-12)) return false;
+  Matrix6d A;
+  sixFeatureInteraction(s, p.row(2).transpose(), A);
+  G = (A * rightJacobianSE3(xi)) * F;
+  return G.allFinite();
 }
 
 double exactStageObjective(const Points3x4& csP, const Vector6d& sn_star, const Vector6d& weights,

@@ -87,6 +87,12 @@ enum class ConstraintAggregation {
   SmoothMax,
 };
 
+/// The Hessian IPOPT works with.
+enum class PlannerHessian {
+  GaussNewton,    ///< 2 G^T W G of the weighted feature error (G = d e / d v_m); constraints' curvature left out
+  LimitedMemory,  ///< IPOPT's L-BFGS approximation
+};
+
 struct PlannerSettings {
   CameraIntrinsics camera;  ///< used for pixel errors; must validate
   VelocityProfile profile;  ///< shape and duration of every stage (paper: half-sine, 10 s)
@@ -109,6 +115,7 @@ struct PlannerSettings {
   /// constraint Jacobian when they all provide one; otherwise (or when false) central
   /// differences of whole trajectories with step fd_step.
   bool analytic_constraint_jacobian = true;
+  PlannerHessian hessian = PlannerHessian::GaussNewton;
   double aggregation_slack = 1e-3;     ///< SmoothMax conservatism, fraction of each bound's range
 
   /// Empty when valid, otherwise "field: reason".
@@ -231,6 +238,10 @@ Points4 integratePointVelocities(const Points4& s0, const Vector4d& Z0, const Tw
 /// SE(3) right Jacobian: expSE3(xi + d) = expSE3(xi) expSE3(J_r(xi) d + O(|d|^2)),
 /// xi = (rho, phi). Closed form (Barfoot's Q matrix), series near phi = 0.
 Matrix6d rightJacobianSE3(const Vector6d& xi);
+
+/// d e / d v_m of the Exact model at the end of a stage (6x6); false when a point is behind the
+/// camera or the image is degenerate.
+bool exactStageErrorJacobian(const Points3x4& csP, const Twist& v_m, double F, Matrix6d& G);
 
 /// Objective e^T W e of the Exact model for points csP, desired features sn_star, weights W and
 /// displacement xi = v_m F; if gradient is not null, writes d objective / d v_m (all six
