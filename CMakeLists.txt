@@ -36,14 +36,20 @@ if(VSERVO_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT VSERVO_SANITIZE)
     message(FATAL_ERROR "VSERVO_FUZZ needs clang (CXX=clang++) and VSERVO_SANITIZE=ON")
   endif()
-  # Coverage instrumentation for libFuzzer in every object; only the fuzz target links libFuzzer.
-  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(src)
 if(VSERVO_SANITIZE)
   # A program linking a sanitized libvservo needs the sanitizer runtime (also once installed).
   target_link_options(vservo INTERFACE -fsanitize=address,undefined)
+endif()
+if(VSERVO_FUZZ)
+  # libFuzzer's coverage instrumentation where the fuzz target spends its time, the scenario
+  # parser (src/io); only tests/fuzz/fuzz_scenario links libFuzzer. Instrumenting the whole
+  # library would slow the sanitizer test suite for no gain in the parser's coverage.
+  file(GLOB vservo_io_sources ${PROJECT_SOURCE_DIR}/src/io/*.cpp)
+  set_source_files_properties(${vservo_io_sources} DIRECTORY ${PROJECT_SOURCE_DIR}/src
+    PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 endif()
 
 # Optional: ViSP 3.5 (Debian libvisp-dev, scripts/install-deps.sh --visp) for the side-by-side

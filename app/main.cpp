@@ -22,11 +22,12 @@ int main(int argc, char** argv) {
       ->required();
   run_cmd->add_flag("--overwrite", run.overwrite, "Replace results already in the output folder");
   run_cmd->add_flag("--quiet,-q", run.quiet, "Print nothing but errors");
-  run_cmd->add_flag("--save-frames", run.save_frames,
+  CLI::Option* save_frames = run_cmd->add_flag("--save-frames", run.save_frames,
                     "With vision: images, write every camera image and an overlay of the extracted "
                     "features as PNG under OUT/frames/");
   run_cmd->add_option("--frames-every", run.frames_every, "With --save-frames, keep one frame in N (default 1)")
-      ->check(CLI::Range(1L, 1000000L));
+      ->check(CLI::Range(1L, 1000000L))
+      ->needs(save_frames);
 
   ReportArgs report;
   CLI::App* report_cmd = app.add_subcommand(

@@ -1,4 +1,9 @@
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <iostream>
 #include <memory>
 
@@ -48,6 +53,19 @@ class PngFrameSink : public FrameSink {
 std::atomic<bool> g_interrupt{false};
 extern "C" void onSignal(int) { g_interrupt.store(true); }
 
+/// SIGINT and SIGTERM set the interrupt flag the loops poll; the run ends at its next control
+/// step with status `interrupted` and its results are written. Every further signal does the same
+/// (tools such as timeout(1) send one to the process and one to its group): SIGKILL or SIGQUIT
+/// end the program at once, and then nothing is written.
+void catchSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
 /// Checks (without creating anything) that `out` can receive results. Empty string when fine.
 std::string checkOutputFolder(const std::filesystem::path& out, bool overwrite) {
   namespace fs = std::filesystem;
@@ -59,6 +77,10 @@ std::string checkOutputFolder(const std::filesystem::path& out, bool overwrite) 
         if (fs::exists(out / f, ec))
           return "'" + out.string() + "' already holds results (" + f +
                  "); pass --overwrite to replace them";
+      // Anything else there (a typo such as --out . or --out ~): refuse too.
+      for (const auto& e : fs::directory_iterator(out, ec))
+        return "'" + out.string() + "' is not empty (it holds '" + e.path().filename().string() +
+               "'); pass --overwrite to write the results into it";
     }
     return {};
   }
@@ -67,6 +89,34 @@ std::string checkOutputFolder(const std::filesystem::path& out, bool overwrite) 
   while (!p.empty() && !fs::exists(p, ec)) p = p.parent_path();
   if (!p.empty() && !fs::is_directory(p, ec)) return "'" + p.string() + "' is not a folder";
   return {};
+}
+
+/// Creates `out` (and its parents) and proves it writable by creating and removing a file in
+/// it, before the run: a folder that cannot take the results must not cost a whole run (root
+/// passes permission checks; this catches read-only and immutable folders, /proc, /sys, ...).
+/// `created` says whether the folder is new. Empty string when fine.
+std::string prepareOutputFolder(const std::filesystem::path& out, bool& created) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  created = !fs::exists(out, ec);
+  if (created && !fs::create_directories(out, ec) && ec)
+    return "cannot create '" + out.string() + "': " + ec.message();
+  std::string probe = (out / ".vservo-write-test.XXXXXX").string();
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) {
+    const std::string why = std::strerror(errno);
+    if (created) fs::remove(out, ec);
+    return "'" + out.string() + "' is not writable: " + why;
+  }
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return {};
+}
+
+/// Removes a folder this run created when it is still empty (nothing to show for the run).
+void removeIfCreatedAndEmpty(const std::filesystem::path& out, bool created) {
+  std::error_code ec;
+  if (created && std::filesystem::is_empty(out, ec)) std::filesystem::remove(out, ec);
 }
 }  // namespace
 
@@ -82,9 +132,13 @@ int runCommand(const RunArgs& args) {
     std::cerr << "vservo: --out: " << why << "\n";
     return kBadInput;
   }
+  bool created = false;
+  if (const std::string why = prepareOutputFolder(args.out, created); !why.empty()) {
+    std::cerr << "vservo: --out: " << why << "\n";
+    return kBadInput;
+  }
 
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  catchSignals();
   RunControl control{&g_interrupt};
   std::unique_ptr<PngFrameSink> frames;
   if (args.save_frames) {
@@ -96,7 +150,11 @@ int runCommand(const RunArgs& args) {
     res = runScenario(sc, control);
   } catch (const InvalidArgument& e) {
     std::cerr << "vservo: " << sc.file << ": " << e.what() << "\n";
+    removeIfCreatedAndEmpty(args.out, created);
     return kBadInput;
+  } catch (...) {
+    removeIfCreatedAndEmpty(args.out, created);
+    throw;  // internal error (main: exit status 3)
   }
   res.summary["scenario_file"] = sc.file;
   if (frames) {

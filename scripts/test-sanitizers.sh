@@ -3,7 +3,7 @@
 # clang 14), which also instruments for libFuzzer so that scripts/fuzz.sh reuses it.
 #   scripts/test-sanitizers.sh            configure, build, run every CTest test
 # Environment: VSERVO_SAN_BUILD_DIR (default build-san), VSERVO_JOBS (default: number of cores).
-# The build is -O1 with assertions on (Eigen's bounds and size checks included) and without the
+# The build is -O2 with assertions on (Eigen's bounds and size checks included) and without the
 # benchmarks and tools/, which no test uses. Suppressions: tests/sanitizers/ (docs/robustness.md).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,7 +14,7 @@ jobs="${VSERVO_JOBS:-$(nproc)}"
 generator=()
 if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
 CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
   -DVSERVO_SANITIZE=ON -DVSERVO_FUZZ=ON -DVSERVO_BUILD_BENCH=OFF -DVSERVO_BUILD_TOOLS=OFF \
   -DVSERVO_WITH_VISP=OFF >/dev/null
 cmake --build "$build_dir" -j "$jobs"

@@ -18,7 +18,7 @@ vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
-vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp)
+vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_cli_robustness.cpp)
 # The scenario parser's fuzz target (libFuzzer with VSERVO_FUZZ) and, in every build, its
 # regression inputs replayed (tests/fuzz/).
 add_subdirectory(fuzz)

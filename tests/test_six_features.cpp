@@ -41,11 +41,18 @@ Points4 unstack(const Vector8d& v) { return Eigen::Map<const Points4>(v.data());
 Points4 randomQuad(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double a = kPi * u(rng), sc = 0.05 + 0.1 * std::abs(u(rng));
-  const Vector2d c(0.2 * u(rng), 0.2 * u(rng));
+  // One draw per statement: the order of evaluation of function arguments is unspecified (gcc
+  // and clang differ), and the quads must be the same with every compiler. y is drawn first,
+  // as GCC did when these draws were arguments.
+  const double cy = 0.2 * u(rng);
+  const double cx = 0.2 * u(rng);
+  const Vector2d c(cx, cy);
   const double sq[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
   Points4 s;
   for (int i = 0; i < 4; ++i) {
-    const Vector2d p(sq[i][0] + 0.3 * u(rng), sq[i][1] + 0.3 * u(rng));
+    const double py = sq[i][1] + 0.3 * u(rng);
+    const double px = sq[i][0] + 0.3 * u(rng);
+    const Vector2d p(px, py);
     s.col(i) = c + sc * (Eigen::Rotation2Dd(a) * p);
   }
   return s;
