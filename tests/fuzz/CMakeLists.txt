@@ -1,13 +1,14 @@
 # The scenario parser under libFuzzer (docs/robustness.md). fuzz_scenario.cpp is the target.
 #  - every build: fuzz_scenario_replay feeds it the regression inputs (crashes the fuzzer found,
-#    regressions/), the shipped scenarios and the bad-scenario corpus (the seed corpus): CTest
-#    fuzz_regressions.
+#    regressions/), the bad-scenario corpus and one shipped scenario per kind (the seeds; every
+#    shipped scenario is loaded by other tests): CTest fuzz_regressions.
 #  - VSERVO_FUZZ=ON (clang, sanitizers): fuzz_scenario, the libFuzzer binary (scripts/fuzz.sh).
 add_executable(fuzz_scenario_replay fuzz_scenario.cpp replay_main.cpp)
 target_link_libraries(fuzz_scenario_replay PRIVATE vservo::vservo)
 add_test(NAME fuzz_regressions
-  COMMAND fuzz_scenario_replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${PROJECT_SOURCE_DIR}/scenarios
-          ${PROJECT_SOURCE_DIR}/tests/data/bad_scenarios)
+  COMMAND fuzz_scenario_replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${PROJECT_SOURCE_DIR}/tests/data/bad_scenarios
+          ${PROJECT_SOURCE_DIR}/scenarios/ibvs_4pts.yaml ${PROJECT_SOURCE_DIR}/scenarios/i4r_paper.yaml
+          ${PROJECT_SOURCE_DIR}/scenarios/arm_ibvs_test1.yaml ${PROJECT_SOURCE_DIR}/scenarios/planning_test1_images.yaml)
 set_tests_properties(fuzz_regressions PROPERTIES LABELS unit TIMEOUT 300)
 
 if(VSERVO_FUZZ)
