@@ -157,6 +157,9 @@ ArmSetup parseArmSetup(const Field& root) {
   if (const auto e = root.find("extraction")) s.corners = parseCornerExtraction(*e);
   if (s.vision == VisionMode::Geometric && (root.has("rendering") || root.has("extraction")))
     root.at(root.has("rendering") ? "rendering" : "extraction").fail("only used with vision: images");
+  if (s.vision == VisionMode::Images && static_cast<double>(s.camera.width) * s.camera.height > 4096.0 * 4096.0)
+    root.at("camera").fail("vision: images renders every frame: at most 4096 x 4096 pixels (16.8 Mpx), got " +
+                           std::to_string(s.camera.width) + " x " + std::to_string(s.camera.height));
   return s;
 }
 
