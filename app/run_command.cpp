@@ -139,7 +139,8 @@ int runCommand(const RunArgs& args) {
   }
 
   catchSignals();
-  RunControl control{&g_interrupt};
+  RunControl control;
+  control.interrupt = &g_interrupt;
   std::unique_ptr<PngFrameSink> frames;
   if (args.save_frames) {
     frames = std::make_unique<PngFrameSink>(args.out / "frames", args.frames_every);

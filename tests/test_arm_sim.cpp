@@ -108,6 +108,31 @@ TEST(EyeInHandArm, SpeedLimitsScaleTheWholeJointVelocity) {
   EXPECT_LT((sim.qDot() - sim.lastSpeedScale() * unlimited).norm(), 1e-9);  // direction kept
 }
 
+TEST(EyeInHandArm, SpeedLimitActionStopRefusesTheStepWithAZeroCommand) {
+  ArmSimSettings settings;
+  settings.speed_limit = SpeedLimitAction::Stop;
+  EyeInHandArm sim(densoVs6556g(), handEye(), kGeneric, settings);
+  Twist slow;
+  slow << 0.01, 0.0, 0.0, 0.0, 0.0, 0.0;
+  ASSERT_EQ(sim.stepVelocity(slow), StepStatus::Ok);  // below every limit: moves
+  EXPECT_EQ(sim.lastSpeedScale(), 1.0);
+  EXPECT_GT(sim.qDot().norm(), 0.0);
+  const JointVector q_before = sim.q();
+  Twist fast;
+  fast << 2.0, -1.0, 1.5, 3.0, 2.0, -4.0;
+  EXPECT_EQ(sim.stepVelocity(fast), StepStatus::JointSpeedLimit);
+  EXPECT_LT(sim.lastSpeedScale(), 1.0);  // how far over the limit the command was
+  EXPECT_EQ(sim.qDot(), JointVector::Zero(6));
+  EXPECT_EQ(sim.q(), q_before);
+  // The same in acceleration control: a huge acceleration exceeds the speed within one step.
+  EyeInHandArm acc(densoVs6556g(), handEye(), kGeneric, settings);
+  Twist cA;
+  cA << 0.0, 0.0, 0.0, 0.0, 0.0, 1e5;
+  EXPECT_EQ(acc.stepAcceleration(cA), StepStatus::JointSpeedLimit);
+  EXPECT_EQ(acc.qDot(), JointVector::Zero(6));
+  EXPECT_EQ(acc.q(), kGeneric);
+}
+
 TEST(EyeInHandArm, JointLimitRefusesTheStepWithAZeroCommand) {
   const JointVector q0 = jointsFromDegrees({0, 30, 60, 0, 119.99, 0});
   EyeInHandArm sim(densoVs6556g(), handEye(), q0, {});

@@ -230,6 +230,17 @@ TEST(RunFaults, I4rJointSpeedLimitScalesEveryCommandBelowIt) {
   EXPECT_NEAR(largest, task.max_joint_speed, 1e-12) << "the limit was never reached: the test checks nothing";
 }
 
+TEST(RunFaults, I4rJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCommand) {
+  auto task = load<I4rTask>("i4r_paper.yaml");
+  task.max_joint_speed = 5.0 * kDeg;
+  task.speed_limit = SpeedLimitAction::Stop;
+  const RunResult res = runI4r(task);
+  expectSafeStop(res, "joint_limit", "joint_speed_limit");
+  const TrajectoryLog& log = res.trajectory;
+  EXPECT_EQ(log.rows(), 1u);  // the first command already asks for more than 5 deg/s
+  EXPECT_TRUE(std::isfinite(log.at(0, "feature_error"))) << "the measured error is still logged";
+}
+
 // ------------------------------------------------------------------ eye-in-hand arm
 
 TEST(RunFaults, ArmIbvsNanMeasurementStopsWithNotFinite) {
@@ -283,6 +294,30 @@ TEST(RunFaults, ArmJointSpeedLimitScalesTheWholeJointVelocity) {
     limited += log.at(r, "speed_scale") < 1.0;
   }
   EXPECT_GT(limited, 0) << "no step was speed limited: the test checks nothing";
+}
+
+TEST(RunFaults, ArmJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCommand) {
+  auto task = load<ArmIbvsTask>("arm_ibvs_test1.yaml");
+  task.controller.lambda = 20.0;
+  task.saturation = VelocityLimits{};
+  task.setup.sim.speed_limit = SpeedLimitAction::Stop;
+  const RunResult res = runArmIbvs(task);
+  expectSafeStop(res, "joint_limit", "joint_speed_limit");
+  const SerialArm arm(task.setup.arm);
+  const TrajectoryLog& log = res.trajectory;
+  EXPECT_GT(log.at(log.rows() - 1, "speed_scale"), 0.0);
+  EXPECT_LT(log.at(log.rows() - 1, "speed_scale"), 1.0);
+  for (std::size_t r = 0; r < log.rows(); ++r)
+    for (int j = 0; j < 6; ++j)
+      EXPECT_LE(std::abs(log.at(r, "qd" + std::to_string(j + 1) + "_rad_s")), arm.speedLimits()(j)) << "row " << r;
+}
+
+TEST(RunFaults, PlanningJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCommand) {
+  auto task = load<PlanningArmTask>("planning_test1.yaml");
+  task.setup.sim.speed_limit = SpeedLimitAction::Stop;
+  for (DhJoint& j : task.setup.arm.joints) j.qdot_max = 0.01;  // rad/s: the planned motion is faster
+  const RunResult res = runPlanningArm(task);
+  expectSafeStop(res, "joint_limit", "joint_speed_limit");
 }
 
 TEST(RunFaults, ArmIllConditionedInteractionMatrixStopsWithSingularAndLogsItsCondition) {

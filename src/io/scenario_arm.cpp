@@ -82,7 +82,9 @@ ArmSetup parseArmSetup(const Field& root) {
   s.target.bMo = parsePose(tg.at("pose_in_base"));
 
   if (const auto sim = root.find("simulation")) {
-    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse"});
+    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit"});
+    if (const auto sl = sim->find("speed_limit"))
+      s.sim.speed_limit = sl->oneOf({"scale", "stop"}) == "stop" ? SpeedLimitAction::Stop : SpeedLimitAction::Scale;
     if (const auto r = sim->find("joint_rate_hz")) s.sim.joint_rate_hz = r->positiveAtMost(kMaxRateHz);
     if (const auto r = sim->find("camera_fps")) s.sim.camera_fps = r->positiveAtMost(kMaxRateHz);
     if (const auto inv = sim->find("inverse")) s.sim.inverse = parseInverse(*inv);

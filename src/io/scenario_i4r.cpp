@@ -122,7 +122,7 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
   t.goal = parseI4rPose(root.at("goal"));
 
   const Field ctl = root.at("controller");
-  ctl.expectKeys({"type", "lambda", "error_frame", "rods", "inverse", "max_joint_speed_deg_s",
+  ctl.expectKeys({"type", "lambda", "error_frame", "rods", "inverse", "max_joint_speed_deg_s", "speed_limit",
                   "max_reconstruction_condition"});
   if (const auto ty = ctl.find("type")) ty->oneOf({"leg_edge_ibvs"});
   t.controller.lambda = ctl.at("lambda").positive();
@@ -133,6 +133,10 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
     t.controller.rods = rods->oneOf({"one", "both"}) == "one" ? RodsUsed::One : RodsUsed::Both;
   if (const auto inv = ctl.find("inverse")) t.controller.inverse = parseInverse(*inv);
   t.max_joint_speed = nonNegativeOr(ctl, "max_joint_speed_deg_s", 0.0) * kDegToRad;
+  if (const auto sl = ctl.find("speed_limit")) {
+    t.speed_limit = sl->oneOf({"scale", "stop"}) == "stop" ? SpeedLimitAction::Stop : SpeedLimitAction::Scale;
+    if (!(t.max_joint_speed > 0.0)) sl->fail("only used with controller.max_joint_speed_deg_s > 0");
+  }
   if (const auto mc = ctl.find("max_reconstruction_condition"))
     t.controller.max_reconstruction_condition = mc->inRange(1.0 + 1e-9, 1e15);
 

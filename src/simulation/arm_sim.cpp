@@ -59,6 +59,20 @@ StepStatus EyeInHandArm::solve(const Vector6d& rhs, Vector6d& x) {
   return StepStatus::Ok;
 }
 
+StepStatus EyeInHandArm::limitSpeed(JointVector& q_dot_next) {
+  speed_scale_ = 1.0;
+  for (int i = 0; i < 6; ++i) {
+    const double m = arm_.speedLimits()(i);
+    if (std::abs(q_dot_next(i)) * speed_scale_ > m) speed_scale_ = m / std::abs(q_dot_next(i));
+  }
+  if (speed_scale_ < 1.0 && settings_.speed_limit == SpeedLimitAction::Stop) {
+    q_dot_.setZero();
+    return StepStatus::JointSpeedLimit;
+  }
+  q_dot_next *= speed_scale_;
+  return StepStatus::Ok;
+}
+
 StepStatus EyeInHandArm::commit(const JointVector& q_next, const JointVector& q_dot_next) {
   if (!arm_.withinLimits(q_next)) {
     q_dot_.setZero();
@@ -84,11 +98,7 @@ StepStatus EyeInHandArm::stepVelocity(const Twist& cV) {
     return st;
   }
   JointVector q_dot_next = qd;
-  for (int i = 0; i < 6; ++i) {
-    const double m = arm_.speedLimits()(i);
-    if (std::abs(q_dot_next(i)) * speed_scale_ > m) speed_scale_ = m / std::abs(q_dot_next(i));
-  }
-  q_dot_next *= speed_scale_;
+  if (const StepStatus st = limitSpeed(q_dot_next); st != StepStatus::Ok) return st;
   const JointVector q_next = q_ + q_dot_next * dt_;
   return commit(q_next, q_dot_next);
 }
@@ -108,11 +118,7 @@ StepStatus EyeInHandArm::stepAcceleration(const Twist& cA) {
     return st;
   }
   JointVector q_dot_next = q_dot_ + qdd * dt_;
-  for (int i = 0; i < 6; ++i) {
-    const double m = arm_.speedLimits()(i);
-    if (std::abs(q_dot_next(i)) * speed_scale_ > m) speed_scale_ = m / std::abs(q_dot_next(i));
-  }
-  q_dot_next *= speed_scale_;
+  if (const StepStatus st = limitSpeed(q_dot_next); st != StepStatus::Ok) return st;
   const JointVector q_next = q_ + 0.5 * (q_dot_ + q_dot_next) * dt_;
   return commit(q_next, q_dot_next);
 }

@@ -298,17 +298,22 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
     if (control.injects(Fault::NanMeasurement, frame)) meas.pixel_lines[ctl.usedEdge(0)](0) = std::nan("");
     if (control.injects(Fault::LostFeature, frame)) meas.valid[ctl.usedEdge(0)] = false;
     StepStatus st = ctl.computeControl(meas, V, q_dot);
-    if (st == StepStatus::Ok && task.max_joint_speed > 0.0) {
+    const bool law_ok = st == StepStatus::Ok;  // the error and its diagnostics are valid
+    if (law_ok && task.max_joint_speed > 0.0) {
       const double m = q_dot.cwiseAbs().maxCoeff();
       if (m > task.max_joint_speed) {
-        const double s = task.max_joint_speed / m;
-        q_dot *= s;
-        V *= s;
+        if (task.speed_limit == SpeedLimitAction::Stop) {
+          st = StepStatus::JointSpeedLimit;  // refused: a zero command below
+        } else {
+          const double s = task.max_joint_speed / m;
+          q_dot *= s;
+          V *= s;
+        }
       }
     }
     if (st == StepStatus::Ok && control.injects(Fault::NanCommand, frame)) q_dot(0) = std::nan("");
     if (st == StepStatus::Ok && !(q_dot.allFinite() && V.allFinite())) st = StepStatus::NotFinite;  // never sent
-    error_norm = st == StepStatus::Ok ? ctl.error().norm() : std::nan("");
+    error_norm = law_ok ? ctl.error().norm() : std::nan("");
     // Convergence: |e| below the tolerance, held for hold_s.
     if (st == StepStatus::Ok && error_norm < task.stop.feature_error) {
       if (below_since < 0.0) below_since = t;
@@ -332,7 +337,7 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
 
     // Diagnostics against the truth (never given to the controller).
     double u_err = std::nan(""), B_err = std::nan(""), min_vis = 1.0;
-    if (st == StepStatus::Ok) {
+    if (law_ok) {
       cond_max = std::max(cond_max, ctl.inverseReport().condition);
       u_err = 0.0;
       B_err = 0.0;
@@ -357,14 +362,14 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
     std::size_t c = 0;
     row[c++] = t;
     row[c++] = static_cast<double>(frame);
-    for (int k = 0; k < n_edges; ++k) row[c++] = st == StepStatus::Ok ? ctl.edgeError(k) : std::nan("");
+    for (int k = 0; k < n_edges; ++k) row[c++] = law_ok ? ctl.edgeError(k) : std::nan("");
     row[c++] = error_norm;
     row[c++] = dE.x(), row[c++] = dE.y(), row[c++] = dE.z(), row[c++] = dth;
     row[c++] = pose.E.x(), row[c++] = pose.E.y(), row[c++] = pose.E.z(), row[c++] = pose.theta;
     for (int i = 0; i < 4; ++i) row[c++] = q(i);
     for (int i = 0; i < 4; ++i) row[c++] = q_dot(i);
     for (int i = 0; i < 4; ++i) row[c++] = V(i);
-    row[c++] = st == StepStatus::Ok ? ctl.inverseReport().condition : std::nan("");
+    row[c++] = law_ok ? ctl.inverseReport().condition : std::nan("");
     row[c++] = u_err;
     row[c++] = B_err;
     row[c++] = min_vis;

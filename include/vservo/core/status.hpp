@@ -27,7 +27,8 @@ enum class StepStatus {
   FeatureLost,    ///< a feature is missing, outside the image, or behind the camera
   Singular,       ///< the interaction matrix is rank deficient or too ill-conditioned
   NotFinite,      ///< a NaN or Inf reached the control law (input or output)
-  JointLimit,     ///< a joint limit would be violated
+  JointLimit,     ///< a joint position limit would be violated
+  JointSpeedLimit,   ///< a joint speed limit would be exceeded (SpeedLimitAction::Stop)
   KinematicsFailed,  ///< inverse / forward kinematics failed
   WorkspaceLimit,
 };
@@ -53,6 +54,7 @@ constexpr std::string_view toString(StepStatus s) {
     case StepStatus::Singular: return "singular";
     case StepStatus::NotFinite: return "not_finite";
     case StepStatus::JointLimit: return "joint_limit";
+    case StepStatus::JointSpeedLimit: return "joint_speed_limit";
     case StepStatus::KinematicsFailed: return "kinematics_failed";
     case StepStatus::WorkspaceLimit: return "workspace_limit";
   }
@@ -64,7 +66,8 @@ constexpr RunStatus runStatusFor(StepStatus s) {
   switch (s) {
     case StepStatus::Ok: return RunStatus::Converged;  // not used for Ok
     case StepStatus::FeatureLost: return RunStatus::FeatureLost;
-    case StepStatus::JointLimit: return RunStatus::JointLimit;
+    case StepStatus::JointLimit:
+    case StepStatus::JointSpeedLimit: return RunStatus::JointLimit;
     case StepStatus::WorkspaceLimit: return RunStatus::WorkspaceLimit;
     case StepStatus::Singular:
     case StepStatus::NotFinite:
@@ -72,6 +75,14 @@ constexpr RunStatus runStatusFor(StepStatus s) {
   }
   return RunStatus::Failed;
 }
+
+/// What a simulated robot does with a joint velocity above its speed limit.
+enum class SpeedLimitAction {
+  Scale,  ///< scale the whole joint velocity by one factor (direction kept) and go on
+  Stop,   ///< refuse the step: StepStatus::JointSpeedLimit, zero joint velocity
+};
+
+constexpr std::string_view toString(SpeedLimitAction a) { return a == SpeedLimitAction::Stop ? "stop" : "scale"; }
 
 /// Exit status of the command-line program for a run that ended with `s`.
 constexpr int exitCodeFor(RunStatus s) { return s == RunStatus::Converged ? 0 : 1; }

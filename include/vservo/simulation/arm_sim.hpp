@@ -16,10 +16,12 @@
 //   acceleration  q_ddot = eJe(q)^+ (eVc cA - eJe_dot(q, q_dot) q_dot)   (analytic eJe_dot)
 //                 q_dot' = q_dot + q_ddot dt, q' = q + (q_dot + q_dot') dt / 2
 // then, explicitly and in this order:
-//   speed limits  if some |q_dot_i| > qdot_max_i the whole q_dot is scaled by one factor
+//   speed limits  if some |q_dot_i| > qdot_max_i, with ArmSimSettings::speed_limit
+//                 Scale (default): the whole q_dot is scaled by one factor
 //                 s = min_i qdot_max_i / |q_dot_i| (the direction of motion is kept);
-//                 lastSpeedScale() reports s (1 when nothing was limited). The motion is not
-//                 stopped: saturation is reported, not a failure.
+//                 lastSpeedScale() reports s (1 when nothing was limited), the motion goes on;
+//                 Stop: the step is refused, StepStatus::JointSpeedLimit, q_dot = 0 and q
+//                 unchanged (lastSpeedScale() still reports s).
 //   position      if q' leaves [q_min, q_max] the step is refused: StepStatus::JointLimit,
 //   limits        q_dot = 0 and q unchanged (a zero command).
 // J^+ is the explicit pseudo-inverse of LeastSquares<6> (control/least_squares.hpp): a step whose
@@ -41,6 +43,7 @@ struct ArmSimSettings {
   double joint_rate_hz = 1000.0;  ///< joint control rate (the paper's 1 kHz)
   double camera_fps = 30.0;       ///< camera frame rate (the paper's 30 fps)
   InverseSettings inverse;        ///< how eJe^+ is computed (SVD by default)
+  SpeedLimitAction speed_limit = SpeedLimitAction::Scale;  ///< what a joint speed above the data sheet's limit does
   /// Empty when valid, otherwise "field: reason" (rates > 0, camera_fps <= joint_rate_hz).
   std::string validate() const;
 };
@@ -80,6 +83,7 @@ class EyeInHandArm {
 
  private:
   StepStatus solve(const Vector6d& rhs, Vector6d& x);
+  StepStatus limitSpeed(JointVector& q_dot_next);
   StepStatus commit(const JointVector& q_next, const JointVector& q_dot_next);
 
   SerialArm arm_;

@@ -70,7 +70,8 @@ struct I4rTask {
   Pose cMb = Pose::Identity(); ///< the true camera pose
   I4rCalibrationError calibration_error;
   LegEdgeSettings controller;
-  double max_joint_speed = 0.0;  ///< rad/s, uniform scaling of q_dot; 0 = none
+  double max_joint_speed = 0.0;  ///< rad/s, largest |q_dot_i| sent; 0 = none
+  SpeedLimitAction speed_limit = SpeedLimitAction::Scale;  ///< above it: scale q_dot, or stop
   I4rPose start, goal;
   double joint_rate_hz = 1000.0;
   double camera_rate_hz = 100.0;
