@@ -19,7 +19,12 @@
 #include "vservo/core/error.hpp"
 #include "vservo/io/scenario.hpp"
 
+#include "cli_helpers.hpp"
+
 namespace fs = std::filesystem;
+using Output = vservo::testing::CliOutput;
+using vservo::testing::runCli;
+using vservo::testing::slurp;
 using namespace vservo;
 
 namespace {
@@ -54,24 +59,8 @@ std::vector<BadCase> loadCorpus() {
   return out;
 }
 
-struct Output {
-  int status;
-  std::string text;  // stdout and stderr
-};
-
-Output runCli(const std::string& args) {
-  const std::string cmd = std::string(VSERVO_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf;
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int rc = pclose(p);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text};
-}
-
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vservo_bad_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
+  const fs::path p = vservo::testing::scratchPath("vservo_bad", name);
   return p;
 }
 

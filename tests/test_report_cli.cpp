@@ -12,27 +12,16 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_helpers.hpp"
+
 namespace fs = std::filesystem;
+using Output = vservo::testing::CliOutput;
+using vservo::testing::runCli;
+using vservo::testing::slurp;
 
 namespace {
-struct Output {
-  int status;
-  std::string text;  // stdout and stderr
-};
-
-Output runCli(const std::string& args) {
-  const std::string cmd = std::string(VSERVO_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string text;
-  std::array<char, 4096> buf;
-  while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int rc = pclose(p);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text};
-}
-
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vservo_report_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(p);
+  const fs::path p = vservo::testing::scratchPath("vservo_report_test", name);
   fs::create_directories(p);
   return p;
 }
@@ -40,13 +29,6 @@ fs::path scratch(const std::string& name) {
 void write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
   std::ofstream(p) << text;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 std::size_t filesIn(const fs::path& dir) {
