@@ -59,17 +59,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
       run.trackFrame(sim.time(), obs, frame_period);
       const Vector4d e = run.pixelErrors(obs);
       bool solved = false;
-      if (!obs.all_in_image) {
-        stop = RunStatus::FeatureLost;
-        last = StepStatus::FeatureLost;
-      } else if (!obs.xy.allFinite() || !obs.Z.allFinite()) {
-        stop = RunStatus::Failed;
-        last = StepStatus::NotFinite;
-      } else if (e.maxCoeff() < task.stop.pixel_tolerance_px) {
-        stop = RunStatus::Converged;
-      } else if (obs.Z.maxCoeff() > task.stop.max_depth_m) {
-        stop = RunStatus::Diverged;
-      } else {
+      if (!detail::frameStops(obs, e, task.stop, stop, last)) {
         xy = obs.xy;
         Z = obs.Z;
         switch (task.depth) {

@@ -218,6 +218,22 @@ PointObservation ArmCamera::frame(const Pose& bMc, long index, double time) {
   return obs;
 }
 
+bool frameStops(const PointObservation& obs, const Vector4d& pixel_errors, const ArmStopRule& rule,
+                std::optional<RunStatus>& stop, StepStatus& last) {
+  if (!obs.all_in_image) {
+    stop = RunStatus::FeatureLost;
+    last = StepStatus::FeatureLost;
+  } else if (!obs.xy.allFinite() || !obs.Z.allFinite()) {
+    stop = RunStatus::Failed;
+    last = StepStatus::NotFinite;
+  } else if (pixel_errors.maxCoeff() < rule.pixel_tolerance_px) {
+    stop = RunStatus::Converged;
+  } else if (obs.Z.maxCoeff() > rule.max_depth_m) {
+    stop = RunStatus::Diverged;
+  }
+  return stop.has_value();
+}
+
 Vector4d ArmRun::pixelErrors(const PointObservation& obs) const {
   Vector4d e;
   for (int i = 0; i < 4; ++i) e(i) = (obs.uv.col(i) - uv_star_.col(i)).norm();

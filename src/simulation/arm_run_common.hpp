@@ -31,6 +31,13 @@ struct ArmRowData {
   double interaction_condition = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The stop a camera frame decides before any control law, in this order: a point out of the
+/// image (feature_lost), a NaN in the measurement (failed / not_finite), every point within the
+/// pixel tolerance (converged), a point beyond stop.max_depth_m (diverged). Sets `stop` (and
+/// `last` for a fault) and returns true when the run stops at this frame.
+bool frameStops(const PointObservation& obs, const Vector4d& pixel_errors, const ArmStopRule& rule,
+                std::optional<RunStatus>& stop, StepStatus& last);
+
 class ArmRun {
  public:
   ArmRun(const ArmSetup& setup, const SerialArm& arm);

@@ -278,17 +278,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
         const Vector4d e = run.pixelErrors(obs);
         const Twist cV = sim.cameraTwist();
         bool solved = false;
-        if (!obs.all_in_image) {
-          last = StepStatus::FeatureLost;
-          stop = RunStatus::FeatureLost;
-        } else if (!obs.xy.allFinite() || !obs.Z.allFinite()) {
-          last = StepStatus::NotFinite;
-          stop = RunStatus::Failed;
-        } else if (e.maxCoeff() < task.stop.pixel_tolerance_px) {
-          stop = RunStatus::Converged;
-        } else if (obs.Z.maxCoeff() > task.stop.max_depth_m) {
-          stop = RunStatus::Diverged;
-        } else {
+        if (!detail::frameStops(obs, e, task.stop, stop, last)) {
           xy = obs.xy;
           if (task.aibvs_depth == AibvsDepth::True) {
             Z = obs.Z;
