@@ -218,3 +218,101 @@ TEST(ArmScenario, JointFormAndDesiredPose) {
   EXPECT_LT((t.setup.cdMo.translation() - Vector3d(0.01, 0.0, 0.4)).norm(), 1e-15);
   EXPECT_FALSE(t.setup.provenance.initial_from_pixels);
 }
+
+// ------------------------------------------------------------------ measurement noise and model
+
+namespace {
+/// Measured minus true pixels at every camera-frame row of an arm run (the true projection is
+/// recomputed from the logged camera pose bMc).
+std::vector<double> pixelResiduals(const ArmSetup& s, const TrajectoryLog& log) {
+  std::vector<double> r;
+  const Points3x4 bP = s.target.pointsInBase();
+  for (std::size_t row = 0; row < log.rows(); ++row) {
+    if (std::isnan(log.at(row, "frame"))) continue;
+    const Vector3d t(log.at(row, "cam_x_m"), log.at(row, "cam_y_m"), log.at(row, "cam_z_m"));
+    const Vector3d rv(log.at(row, "cam_rx_rad"), log.at(row, "cam_ry_rad"), log.at(row, "cam_rz_rad"));
+    const PointObservation truth = observePoints(s.camera, poseFromTranslationRotationVector(t, rv), bP);
+    for (int i = 0; i < 4; ++i) {
+      r.push_back(log.at(row, "u" + std::to_string(i + 1) + "_px") - truth.uv(0, i));
+      r.push_back(log.at(row, "v" + std::to_string(i + 1) + "_px") - truth.uv(1, i));
+    }
+  }
+  return r;
+}
+}  // namespace
+
+TEST(ArmMeasurement, PixelNoiseIsZeroMeanGaussianWithTheGivenStandardDeviation) {
+  ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
+  t.setup.pixel_noise_px = 0.5;
+  t.setup.seed = 11;
+  ASSERT_EQ(t.validate(), "");
+  const RunResult r = runArmIbvs(t);
+  const std::vector<double> res = pixelResiduals(t.setup, r.trajectory);
+  ASSERT_GT(res.size(), 800u);
+  double mean = 0.0, sq = 0.0, within1 = 0.0;
+  for (double e : res) {
+    mean += e;
+    sq += e * e;
+    within1 += std::abs(e) < 0.5;
+  }
+  const double n = static_cast<double>(res.size());
+  mean /= n;
+  const double sd = std::sqrt(sq / n - mean * mean);
+  EXPECT_LT(std::abs(mean), 4.0 * 0.5 / std::sqrt(n));
+  EXPECT_NEAR(sd, 0.5, 0.05);
+  EXPECT_NEAR(within1 / n, 0.6827, 0.05);  // a Gaussian's share within one standard deviation
+  // Without noise the measured pixels are the projection.
+  t.setup.pixel_noise_px = 0.0;
+  for (double e : pixelResiduals(t.setup, runArmIbvs(t).trajectory)) ASSERT_LT(std::abs(e), 1e-9);
+}
+
+TEST(ArmMeasurement, SameSeedSameNoisyRunOtherSeedOtherRun) {
+  ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
+  t.setup.pixel_noise_px = 0.3;
+  t.setup.seed = 5;
+  t.stop.max_time_s = 2.0;
+  const RunResult a = runArmIbvs(t), b = runArmIbvs(t);
+  t.setup.seed = 6;
+  const RunResult c = runArmIbvs(t);
+  ASSERT_EQ(a.trajectory.rows(), b.trajectory.rows());
+  double same = 0.0, other = 0.0;
+  for (std::size_t row = 0; row < a.trajectory.rows() && row < c.trajectory.rows(); ++row) {
+    same = std::max(same, std::abs(a.trajectory.at(row, "u1_px") - b.trajectory.at(row, "u1_px")));
+    other = std::max(other, std::abs(a.trajectory.at(row, "u1_px") - c.trajectory.at(row, "u1_px")));
+  }
+  EXPECT_EQ(same, 0.0);
+  EXPECT_GT(other, 0.05);
+}
+
+TEST(ArmMeasurement, NoisyClassicIbvsConvergesWithTheTruePixelErrorNearTheNoise) {
+  ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
+  t.setup.pixel_noise_px = 0.3;
+  t.setup.seed = 3;
+  const RunResult r = runArmIbvs(t);
+  EXPECT_EQ(r.summary["status"], "converged");
+  // The stop rule reads measured pixels; the reported error is the true one, within a few sigma.
+  EXPECT_LT(r.summary["final_feature_error_px_max"].get<double>(), 1.0 + 4.0 * 0.3);
+  EXPECT_DOUBLE_EQ(r.summary["pixel_noise_px"].get<double>(), 0.3);
+}
+
+TEST(ArmMeasurement, IntrinsicsErrorChangesTheControllerOnlyAndTeachByShowingStillConverges) {
+  ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
+  const RunResult nominal = runArmIbvs(t);
+  t.setup.intrinsics_error = {0.05 * t.setup.camera.fx, -0.05 * t.setup.camera.fy, 8.0, -8.0};
+  ASSERT_EQ(t.validate(), "");
+  const RunResult biased = runArmIbvs(t);
+  // The true pixels are still the measurement (no noise): the residual to the projection is 0.
+  for (double e : pixelResiduals(t.setup, biased.trajectory)) ASSERT_LT(std::abs(e), 1e-9);
+  // The controller's normalisation differs, so the commanded twist does.
+  EXPECT_GT(std::abs(biased.trajectory.at(0, "vx_m_s") - nominal.trajectory.at(0, "vx_m_s")), 1e-4);
+  // The desired image is the same pixels: the loop still converges to them (teach by showing).
+  EXPECT_EQ(biased.summary["status"], "converged");
+  EXPECT_LT(biased.summary["final_feature_error_px_max"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(biased.summary["intrinsics_error_px"]["u0"].get<double>(), 8.0);
+  // An error that makes the controller's camera invalid is refused.
+  t.setup.intrinsics_error.fx = -2.0 * t.setup.camera.fx;
+  EXPECT_NE(t.validate().find("calibration_error.camera"), std::string::npos) << t.validate();
+  t.setup.intrinsics_error = {};
+  t.setup.pixel_noise_px = std::nan("");
+  EXPECT_NE(t.validate().find("simulation.pixel_noise_px"), std::string::npos) << t.validate();
+}

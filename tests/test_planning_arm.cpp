@@ -191,3 +191,29 @@ TEST(PlanningTests, AnalyticAndFiniteDifferenceConstraintJacobiansGiveTheSamePla
   EXPECT_GE(fast.min_constraint_margin, 0.0);
   EXPECT_NEAR(fast.max_pixel_error, exact.max_pixel_error, 0.01);
 }
+
+TEST(PlanningTests, PixelNoiseAndIntrinsicsErrorsEnterTheDepthEstimateAndThePlanAndTest1StillConverges) {
+  const Scenario sc = loadScenario(scenarioPath("planning_test1.yaml"));
+  const PlanningArmTask nominal = std::get<PlanningArmTask>(sc.task);
+  const RunResult exact = runPlanningArm(nominal);
+  // Pixel noise: the depth estimate is no longer exact, the plan differs, the loop still converges.
+  PlanningArmTask noisy = nominal;
+  noisy.setup.pixel_noise_px = 0.3;
+  noisy.setup.seed = 2;
+  const RunResult rn = runPlanningArm(noisy);
+  EXPECT_EQ(rn.summary["status"], "converged") << rn.summary["message"];
+  const double depth_error = rn.summary["depth_estimate"]["max_abs_error_m"].get<double>();
+  EXPECT_GT(depth_error, 1e-4);  // 0.3 px on a disparity of tens of pixels: millimetres
+  EXPECT_LT(depth_error, 0.05);
+  EXPECT_NE(rn.summary["planning"]["stages"][0]["objective"], exact.summary["planning"]["stages"][0]["objective"]);
+  // Intrinsics 2 % off: the planner predicts with the wrong camera, AIBVS finishes the job.
+  PlanningArmTask biased = nominal;
+  biased.setup.intrinsics_error = {0.02 * nominal.setup.camera.fx, 0.02 * nominal.setup.camera.fy,
+                                   0.02 * nominal.setup.camera.u0, -0.02 * nominal.setup.camera.v0};
+  const RunResult rb = runPlanningArm(biased);
+  EXPECT_EQ(rb.summary["status"], "converged") << rb.summary["message"];
+  for (double e : rb.summary["final_pixel_error_px"]) EXPECT_LT(e, 1.0);
+  EXPECT_GT(std::abs(rb.summary["depth_estimate"]["max_abs_error_m"].get<double>() -
+                     exact.summary["depth_estimate"]["max_abs_error_m"].get<double>()),
+            1e-4);
+}

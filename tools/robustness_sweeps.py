@@ -57,6 +57,17 @@ I4R_SWEEPS = [
      "start pose offset (mm; theta deg = mm / 10)"),
 ]
 ARM_GRID = ["--grid", "start_mm=0,5,10,20,40", "--grid", "start_deg=0,1.25,2.5,5,10"]
+# Arm sweeps at the nominal start: (name suffix, grid options, x label, figure file, title).
+ARM_SWEEPS = [
+    ("", ARM_GRID, "start offset (mm; deg = mm / 4)", "arm_start_poses.png",
+     "Random start poses around the four rebuilt Table II tests (the same starts for both methods)"),
+    ("_noise", ["--grid", "pixel_noise_px=0,0.25,0.5,1,2"], "pixel noise, standard deviation (px)",
+     "arm_pixel_noise.png", "Pixel noise on the four rebuilt Table II tests (nominal starts; the same noise seeds "
+     "for both methods)"),
+    ("_intrinsics", ["--grid", "intrinsics_pct=0,1,2,5,10"], "controller's intrinsics error (%)",
+     "arm_intrinsics.png", "Errors of the controller's intrinsics on the four rebuilt Table II tests (nominal "
+     "starts; the same errors for both methods)"),
+]
 TESTS = [1, 2, 3, 4]
 PAPER_TABLE_II = {0.2: (0.0, 0.298, 0.0, 0.779), 0.4: (0.235, 0.698, 0.01, 2.75)}  # tx ty tz mm, theta deg
 
@@ -161,35 +172,34 @@ def plot_i4r(out: Path, figs: Path, names: list[str], file: str, title: str, pap
     save(fig, figs / file)
 
 
-def plot_arm(out: Path, figs: Path) -> None:
+def plot_arm(out: Path, figs: Path, suffix: str, xlabel: str, file: str, title: str) -> None:
     fig, axs = plt.subplots(2, 4, figsize=(15, 5.2), sharey="row", sharex=True,
                             gridspec_kw={"height_ratios": [3, 1]})
     for col, t in enumerate(TESTS):
         ax, bx = axs[0][col], axs[1][col]
-        for name, label, style in ((f"planning_test{t}", "planner + AIBVS", "o-"),
-                                   (f"arm_ibvs_test{t}", "classic IBVS", "s--")):
+        for name, label, style in ((f"planning_test{t}{suffix}", "planner + AIBVS", "o-"),
+                                   (f"arm_ibvs_test{t}{suffix}", "classic IBVS", "s--")):
             agg = load(out, name)
             x = xvalues(agg)
             ax.plot(x, success(agg), style, label=label)
-        ibvs = load(out, f"arm_ibvs_test{t}")
+        ibvs = load(out, f"arm_ibvs_test{t}{suffix}")
         valid = [p["valid"] for p in ibvs["points"]]
         n = ibvs["runs_per_point"]
-        bx.bar(x, valid, width=2.5, color="0.6")
+        bx.bar(x, valid, width=0.06 * (max(x) - min(x)), color="0.6")
         for xi, v in zip(x, valid):
             bx.annotate(f"{v}", (xi, v), ha="center", va="bottom", fontsize=7)
         bx.set_ylim(0, n * 1.35)
         ax.set_title(f"Test {t}", fontsize=10)
-        bx.set_xlabel("start offset (mm; deg = mm / 4)")
+        bx.set_xlabel(xlabel)
         ax.set_ylim(-5, 105)
         ax.grid(alpha=0.3)
         bx.grid(alpha=0.3, axis="y")
     axs[0][0].set_ylabel("success (% of valid starts)")
     axs[1][0].set_ylabel(f"valid starts\n(of {n})")
     axs[0][0].legend(fontsize=8, loc="center left")
-    fig.suptitle("Random start poses around the four rebuilt Table II tests (the same starts for both methods)",
-                 fontsize=11)
+    fig.suptitle(title, fontsize=11)
     fig.tight_layout()
-    save(fig, figs / "arm_start_poses.png")
+    save(fig, figs / file)
 
 
 def fmt(v, digits=3) -> str:
@@ -217,23 +227,32 @@ def tables(out: Path) -> str:
             cells.append(f"{fmt(m['tail_theta_deg']['p50'])} / {fmt(m['tail_theta_deg']['p90'])} / "
                          f"{fmt(m['tail_theta_deg']['max'])}")
             lines.append("| " + " | ".join(cells) + " |")
-    if all((out / f"{k}_test{t}" / "aggregate.json").exists() for t in TESTS for k in ("planning", "arm_ibvs")):
-        lines.append("\n#### Arm: planner + AIBVS against classic IBVS over random start poses\n")
-        lines.append("| test | start_mm / start_deg | valid starts | planner + AIBVS converged | its other outcomes "
-                     "| classic IBVS converged | its other outcomes |")
-        lines.append("|---|---|---|---|---|---|---|")
+    for suffix, _, xlabel, _, _ in ARM_SWEEPS:
+        if not all((out / f"{k}_test{t}{suffix}" / "aggregate.json").exists()
+                   for t in TESTS for k in ("planning", "arm_ibvs")):
+            continue
+        keys = load(out, f"planning_test1{suffix}")["grid_keys"]
+        lines.append(f"\n#### Arm: planner + AIBVS against classic IBVS, {xlabel}\n")
+        lines.append(f"| test | {' / '.join(keys)} | valid | planner + AIBVS converged | its other outcomes "
+                     "| final true error p50 / max (px) | classic IBVS converged | its other outcomes "
+                     "| final true error p50 / max (px) |")
+        lines.append("|---|---|---|---|---|---|---|---|---|")
         for t in TESTS:
-            pa, ia = load(out, f"planning_test{t}"), load(out, f"arm_ibvs_test{t}")
+            pa, ia = load(out, f"planning_test{t}{suffix}"), load(out, f"arm_ibvs_test{t}{suffix}")
             for pp, ip in zip(pa["points"], ia["points"]):
                 v = pp["values"]
 
                 def other(p):
                     return ", ".join(f"{k} {n}" for k, n in p["statuses"].items()
                                      if k not in ("converged", "invalid")) or "-"
+
+                def err(p):
+                    m = p["metrics"]["final_error_px"]
+                    return f"{fmt(m['p50'], 2)} / {fmt(m['max'], 2)}"
                 assert pp["valid"] == ip["valid"], (t, pp["valid"], ip["valid"])
-                lines.append(f"| {t} | {v['start_mm']:g} / {v['start_deg']:g} | {pp['valid']}/{pp['runs']} | "
-                             f"{pp['converged']}/{pp['valid']} | {other(pp)} | {ip['converged']}/{ip['valid']} | "
-                             f"{other(ip)} |")
+                lines.append(f"| {t} | {' / '.join(f'{v[k]:g}' for k in keys)} | {pp['valid']}/{pp['runs']} | "
+                             f"{pp['converged']}/{pp['valid']} | {other(pp)} | {err(pp)} | "
+                             f"{ip['converged']}/{ip['valid']} | {other(ip)} | {err(ip)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -243,7 +262,9 @@ def main() -> int:
     ap.add_argument("--out", default="/tmp/vservo-robustness", type=Path)
     ap.add_argument("--figures", default=ROOT / "docs/figures/robustness", type=Path)
     ap.add_argument("--i4r-runs", type=int, default=100)
-    ap.add_argument("--arm-runs", type=int, default=50)
+    ap.add_argument("--arm-runs", type=int, default=50, help="runs per point of the arm start-pose sweeps")
+    ap.add_argument("--arm-noise-runs", type=int, default=20,
+                    help="runs per point of the arm pixel-noise and intrinsics sweeps")
     ap.add_argument("--processes", type=int, default=os.cpu_count() or 1,
                     help="shards run side by side for the planning sweeps (default: the number of cores)")
     ap.add_argument("--only", nargs="*", help="run only these sweeps (names as in OUT/)")
@@ -254,9 +275,11 @@ def main() -> int:
     timings = json.loads(timings_path.read_text()) if timings_path.exists() else {}
 
     todo = [(n, "i4r_paper_noise02.yaml", args.i4r_runs, g, False) for n, g, _ in I4R_SWEEPS]
-    for t in TESTS:
-        todo.append((f"planning_test{t}", f"planning_test{t}.yaml", args.arm_runs, ARM_GRID, True))
-        todo.append((f"arm_ibvs_test{t}", f"arm_ibvs_test{t}.yaml", args.arm_runs, ARM_GRID, False))
+    for suffix, grid, _, _, _ in ARM_SWEEPS:
+        runs = args.arm_runs if suffix == "" else args.arm_noise_runs
+        for t in TESTS:
+            todo.append((f"planning_test{t}{suffix}", f"planning_test{t}.yaml", runs, grid, True))
+            todo.append((f"arm_ibvs_test{t}{suffix}", f"arm_ibvs_test{t}.yaml", runs, grid, False))
     if not args.plot_only:
         for name, scen, runs, grid, planning in todo:
             if args.only and name not in args.only:
@@ -281,8 +304,9 @@ def main() -> int:
     if have(wide):
         plot_i4r(args.out, args.figures, wide, "i4r_calibration_wide.png",
                  "I4R: larger calibration errors and start offsets (0.2 deg of edge noise)")
-    if have([f"{k}_test{t}" for t in TESTS for k in ("planning", "arm_ibvs")]):
-        plot_arm(args.out, args.figures)
+    for suffix, _, xlabel, file, title in ARM_SWEEPS:
+        if have([f"{k}_test{t}{suffix}" for t in TESTS for k in ("planning", "arm_ibvs")]):
+            plot_arm(args.out, args.figures, suffix, xlabel, file, title)
     (args.out / "tables.md").write_text(tables(args.out))
     print(f"wrote {args.out / 'tables.md'}")
     for name, t in timings.items():

@@ -82,7 +82,8 @@ ArmSetup parseArmSetup(const Field& root) {
   s.target.bMo = parsePose(tg.at("pose_in_base"));
 
   if (const auto sim = root.find("simulation")) {
-    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit"});
+    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit", "pixel_noise_px"});
+    s.pixel_noise_px = nonNegativeOr(*sim, "pixel_noise_px", 0.0);
     if (const auto sl = sim->find("speed_limit"))
       s.sim.speed_limit = sl->oneOf({"scale", "stop"}) == "stop" ? SpeedLimitAction::Stop : SpeedLimitAction::Scale;
     if (const auto r = sim->find("joint_rate_hz")) s.sim.joint_rate_hz = r->positiveAtMost(kMaxRateHz);
@@ -149,6 +150,16 @@ ArmSetup parseArmSetup(const Field& root) {
   if (const auto v = root.find("vision"))
     s.vision = v->oneOf({"geometric", "images"}) == "images" ? VisionMode::Images : VisionMode::Geometric;
   const unsigned long seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
+  s.seed = seed;
+  if (const auto ce = root.find("calibration_error")) {
+    ce->expectKeys({"camera"});
+    const Field cam = ce->at("camera");
+    cam.expectKeys({"fx_px", "fy_px", "u0_px", "v0_px"});
+    s.intrinsics_error = {numberOr(cam, "fx_px", 0.0), numberOr(cam, "fy_px", 0.0), numberOr(cam, "u0_px", 0.0),
+                          numberOr(cam, "v0_px", 0.0)};
+  }
+  if (s.pixel_noise_px > 0.0 && s.vision == VisionMode::Images)
+    root.at("simulation").at("pixel_noise_px").fail("only with vision: geometric (rendered images have rendering.noise_std_grey)");
   s.render.background_level = 90.0;  // the target's face is light, its marks dark
   s.render.seed = seed;
   if (const auto r = root.find("rendering")) {
@@ -186,7 +197,7 @@ ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults) {
 ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
                    "desired", "workspace", "controller", "simulation", "stop", "seed", "vision",
-                   "rendering", "extraction"});
+                   "rendering", "extraction", "calibration_error"});
   ArmIbvsTask t;
   t.name = name;
   t.setup = parseArmSetup(root);
@@ -200,7 +211,7 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
 PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
                    "desired", "workspace", "simulation", "depth_estimate", "planner", "aibvs", "stop",
-                   "seed", "vision", "rendering", "extraction"});
+                   "seed", "vision", "rendering", "extraction", "calibration_error"});
   PlanningArmTask t;
   t.name = name;
   t.setup = parseArmSetup(root);

@@ -34,7 +34,7 @@ const std::vector<ParameterInfo> kParameters = {
     {"noise_deg", "deg", true, "i4r",
      "edge noise: the largest rotation of each measured edge normal (replaces simulation.edge_noise_deg); "
      "the convergence tolerance becomes max(stop.feature_error, 0.1 * noise_deg) as in the shipped noisy scenarios"},
-    {"pixel_noise_px", "px", true, "ibvs",
+    {"pixel_noise_px", "px", true, "ibvs,arm_ibvs,planning",
      "standard deviation of the Gaussian noise on the measured pixels (replaces simulation.pixel_noise_px)"},
     {"kin_mm", "mm", false, "i4r",
      "model lengths l, L, H, gamma and every coordinate of every motor point P_i: each + U[-a, a]"},
@@ -43,7 +43,8 @@ const std::vector<ParameterInfo> kParameters = {
      "direction perpendicular to z_p, uniform in angle"},
     {"radius_mm", "mm", false, "i4r", "model rod radius R: + U[-a, a]"},
     {"rack_pct", "%", false, "i4r", "model rack-and-pinion ratio K: x (1 + U[-a, a] / 100)"},
-    {"intrinsics_pct", "%", false, "i4r", "model intrinsics fx, fy, u0, v0: each x (1 + U[-a, a] / 100)"},
+    {"intrinsics_pct", "%", false, "i4r,arm_ibvs,planning",
+     "the controller's intrinsics fx, fy, u0, v0: each + U[-a, a] / 100 of its true value"},
     {"cam_mm", "mm", false, "i4r",
      "model camera pose, translation: cMb_model = cMb_model * dT, each coordinate of dT's translation U[-a, a]"},
     {"cam_deg", "deg", false, "i4r",
@@ -145,7 +146,8 @@ const std::vector<std::string> kI4rMetrics = {
     "final_feature_error", "final_x_mm", "final_y_mm", "final_z_mm", "final_position_mm", "final_theta_deg",
     "tail_x_mm", "tail_y_mm", "tail_z_mm", "tail_theta_deg", "first_converged_s"};
 const std::vector<std::string> kArmPerturbation = {"start_dx_mm", "start_dy_mm", "start_dz_mm", "start_rot_deg",
-                                                   "start_dq_max_deg"};
+                                                   "start_dq_max_deg", "dfx_px", "dfy_px", "du0_px", "dv0_px",
+                                                   "pixel_noise_px"};
 const std::vector<std::string> kArmMetrics = {"initial_error_px", "final_error_px", "final_position_mm",
                                               "final_rotation_deg", "sim_time_s", "min_joint_margin_deg",
                                               "time_out_of_view_s"};
@@ -224,26 +226,42 @@ Pose drawStartMotion(const Params& p, Draws& d, std::vector<double>& col) {
   return poseFromTranslationRotationVector(dt, axis * angle);
 }
 
-/// Arm: the start camera pose bMc0 * dT, the configuration the IK branch nearest to the file's.
-std::string perturbArm(ArmSetup& s, const Params& p, Draws& d, std::vector<double>& col) {
+/// Arm: the start camera pose bMc0 * dT, the configuration the IK branch nearest to the file's;
+/// then the controller's intrinsics error and the pixel noise (drawn after the start, so that
+/// start-pose sweeps draw the same starts as before these parameters existed).
+std::string perturbArm(ArmSetup& s, const Params& p, Draws& d, std::uint64_t sim_seed, std::vector<double>& col) {
   const Pose dT = drawStartMotion(p, d, col);
+  std::string invalid;
   if (p.get("start_mm") == 0.0 && p.get("start_deg") == 0.0) {
     col.push_back(0.0);
-    return {};
+  } else {
+    const SerialArm arm(s.arm);
+    const Pose bMe = s.bMc0() * dT * s.eMc.inverse();
+    JointVector q(6);
+    const ArmIkStatus ik = arm.ikNearest(bMe, s.q0, q, IkLimits::Enforce);
+    if (ik != ArmIkStatus::Ok) {
+      col.push_back(kNaN);
+      invalid = "initial: the perturbed start camera pose has no configuration within the joint limits (" +
+                std::string(toString(ik)) + ")";
+    } else {
+      col.push_back((q - s.q0).cwiseAbs().maxCoeff() / kDeg);
+      s.q0 = q;
+      s.provenance.initial_from_pixels = false;
+    }
   }
-  const SerialArm arm(s.arm);
-  const Pose bMe = s.bMc0() * dT * s.eMc.inverse();
-  JointVector q(6);
-  const ArmIkStatus ik = arm.ikNearest(bMe, s.q0, q, IkLimits::Enforce);
-  if (ik != ArmIkStatus::Ok) {
-    col.push_back(kNaN);
-    return "initial: the perturbed start camera pose has no configuration within the joint limits (" +
-           std::string(toString(ik)) + ")";
+  const double pct = p.get("intrinsics_pct") / 100.0;
+  double* intr[4] = {&s.intrinsics_error.fx, &s.intrinsics_error.fy, &s.intrinsics_error.u0, &s.intrinsics_error.v0};
+  const double nominal[4] = {s.camera.fx, s.camera.fy, s.camera.u0, s.camera.v0};
+  for (int k = 0; k < 4; ++k) {
+    const double dv = pct > 0.0 ? d.sym() * pct * nominal[k] : 0.0;
+    *intr[k] += dv;
+    col.push_back(dv);
   }
-  col.push_back((q - s.q0).cwiseAbs().maxCoeff() / kDeg);
-  s.q0 = q;
-  s.provenance.initial_from_pixels = false;
-  return {};
+  if (p.has("pixel_noise_px")) s.pixel_noise_px = p.get("pixel_noise_px");
+  col.push_back(s.pixel_noise_px);
+  s.seed = sim_seed;
+  s.render.seed = sim_seed;
+  return invalid;
 }
 
 /// Free camera: the start camera moved by dT in its own frame (c'Mo = dT^-1 cMo).
@@ -536,11 +554,11 @@ PerturbedRun Sweep::perturb(long index) const {
   pr.invalid = std::visit(
       Overloaded{[&](I4rTask& t) { return perturbI4r(t, p, d, sim_seed, r.perturbation); },
                  [&](ArmIbvsTask& t) {
-                   const std::string why = perturbArm(t.setup, p, d, r.perturbation);
+                   const std::string why = perturbArm(t.setup, p, d, sim_seed, r.perturbation);
                    return why.empty() ? t.validate() : why;
                  },
                  [&](PlanningArmTask& t) {
-                   const std::string why = perturbArm(t.setup, p, d, r.perturbation);
+                   const std::string why = perturbArm(t.setup, p, d, sim_seed, r.perturbation);
                    return why.empty() ? t.validate() : why;
                  },
                  [&](PointIbvsTask& t) { return perturbPointIbvs(t, p, d, sim_seed, r.perturbation); },

@@ -52,6 +52,12 @@ std::string ArmSetup::validate() const {
   if (!od.all_in_image) return "desired: a target point projects outside the image";
   if (workspaceMargin(workspace, bMc.translation()) < 0.0)
     return "initial: the camera is outside the workspace";
+  if (!(pixel_noise_px >= 0.0) || !std::isfinite(pixel_noise_px))
+    return "simulation.pixel_noise_px: must be a finite number >= 0";
+  if (pixel_noise_px > 0.0 && vision == VisionMode::Images)
+    return "simulation.pixel_noise_px: only with vision: geometric (rendered images have rendering.noise_std_grey)";
+  if (const std::string why = modelCamera().validate(); !why.empty())
+    return "calibration_error.camera: the controller's intrinsics (true + error) are invalid: " + why;
   if (vision == VisionMode::Images) {
     if (std::string why = render.validate(); !why.empty()) return "rendering." + why;
     if (std::string why = corners.validate(); !why.empty()) return "extraction." + why;
@@ -61,6 +67,15 @@ std::string ArmSetup::validate() const {
 
 Pose ArmSetup::bMc0() const { return SerialArm(arm).fk(q0) * eMc; }
 Pose ArmSetup::bMcd() const { return target.bMo * cdMo.inverse(); }
+CameraIntrinsics ArmSetup::modelCamera() const {
+  CameraIntrinsics m = camera;
+  m.fx += intrinsics_error.fx;
+  m.fy += intrinsics_error.fy;
+  m.u0 += intrinsics_error.u0;
+  m.v0 += intrinsics_error.v0;
+  return m;
+}
+
 Points4 ArmSetup::desiredPixels() const {
   return observePoints(camera, bMcd(), target.pointsInBase()).uv;
 }
@@ -131,13 +146,14 @@ ArmRun::ArmRun(const ArmSetup& setup, const SerialArm& arm)
 
 void ArmRun::setDesiredPixels(const Points4& uv) {
   uv_star_ = uv;
-  for (int i = 0; i < 4; ++i) xy_star_.col(i) = setup_.camera.toNormalized(uv.col(i));
+  const CameraIntrinsics model = setup_.modelCamera();
+  for (int i = 0; i < 4; ++i) xy_star_.col(i) = model.toNormalized(uv.col(i));
   sn_star_ = sixFeatures(xy_star_);
 }
 
 // ------------------------------------------------------------------ the camera
 ArmCamera::ArmCamera(const ArmSetup& setup, const Points3x4& bP, FrameSink* sink)
-    : setup_(setup), bP_(bP), sink_(sink) {
+    : setup_(setup), model_(setup.modelCamera()), bP_(bP), sink_(sink), rng_(setup.seed) {
   const PointObservation od = observePoints(setup.camera, setup.bMcd(), bP_);
   uv_star_ = od.uv;
   if (!images()) return;
@@ -180,7 +196,19 @@ void ArmCamera::reinitialise(const Points4& uv) {
 
 PointObservation ArmCamera::frame(const Pose& bMc, long index, double time) {
   PointObservation truth = observePoints(setup_.camera, bMc, bP_);
-  if (!images()) return truth;
+  if (!images()) {
+    if (setup_.pixel_noise_px == 0.0 && setup_.intrinsics_error.isZero()) return truth;
+    PointObservation obs = truth;  // measured: noisy pixels, normalised by the model's intrinsics
+    for (int i = 0; i < 4; ++i) {
+      if (setup_.pixel_noise_px > 0.0) {
+        const double du = noise_(rng_), dv = noise_(rng_);
+        obs.uv.col(i) += setup_.pixel_noise_px * Vector2d(du, dv);
+      }
+      obs.xy.col(i) = model_.toNormalized(obs.uv.col(i));
+      if (!setup_.camera.contains(obs.uv.col(i))) obs.all_in_image = false;  // a real camera loses it
+    }
+    return obs;
+  }
   const cv::Mat img = render(bMc);
   const CornerMeasurement* m;
   if (initialise_next_) {
@@ -197,7 +225,7 @@ PointObservation ArmCamera::frame(const Pose& bMc, long index, double time) {
   for (int i = 0; i < 4; ++i) {
     if (m->status[i] == CornerStatus::Ok) {
       obs.uv.col(i) = m->uv[i];
-      obs.xy.col(i) = setup_.camera.toNormalized(m->uv[i]);
+      obs.xy.col(i) = model_.toNormalized(m->uv[i]);
       if (truth.all_in_front) max_error_ = std::max(max_error_, (m->uv[i] - truth.uv.col(i)).norm());
     } else {
       obs.uv.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -240,7 +268,14 @@ Vector4d ArmRun::pixelErrors(const PointObservation& obs) const {
   return e;
 }
 
-double ArmRun::featureError(const PointObservation& obs) const { return (obs.xy - xy_star_).norm(); }
+double ArmRun::featureError(const PointObservation& obs) const {
+  // The normalised error as the controller computes it: pixels through its own intrinsics.
+  if (setup_.intrinsics_error.isZero()) return (obs.xy - xy_star_).norm();
+  const CameraIntrinsics model = setup_.modelCamera();
+  double sq = 0.0;
+  for (int i = 0; i < 4; ++i) sq += (model.toNormalized(obs.uv.col(i)) - xy_star_.col(i)).squaredNorm();
+  return std::sqrt(sq);
+}
 
 void ArmRun::track(const EyeInHandArm& sim) {
   const JointVector m = arm_.limitMargins(sim.q());
@@ -362,6 +397,11 @@ void ArmRun::summarize(nlohmann::json& s, const EyeInHandArm& sim, const PointOb
   s["dt_s"] = sim.dt();
   s["joint_rate_hz"] = setup_.sim.joint_rate_hz;
   s["camera_fps"] = setup_.sim.camera_fps;
+  s["speed_limit"] = std::string(toString(setup_.sim.speed_limit));
+  s["pixel_noise_px"] = setup_.pixel_noise_px;
+  s["seed"] = setup_.seed;
+  const ArmIntrinsicsError& ie = setup_.intrinsics_error;
+  s["intrinsics_error_px"] = {{"fx", ie.fx}, {"fy", ie.fy}, {"u0", ie.u0}, {"v0", ie.v0}};
   s["points"] = 4;
   s["initial_feature_error"] = initial_error_;
   s["final_feature_error"] = featureError(final_obs);

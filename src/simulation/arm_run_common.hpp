@@ -5,6 +5,7 @@
 
 #include <limits>
 #include <optional>
+#include <random>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -119,8 +120,11 @@ class ArmCamera {
  private:
   cv::Mat render(const Pose& bMc);
   const ArmSetup& setup_;
+  CameraIntrinsics model_;  ///< the controller's intrinsics
   Points3x4 bP_;
   FrameSink* sink_;
+  std::mt19937_64 rng_;     ///< pixel noise (geometric mode)
+  std::normal_distribution<double> noise_{0.0, 1.0};
   std::optional<SceneRenderer> renderer_;
   std::optional<CornerTracker> tracker_;
   bool initialise_next_ = true;

@@ -25,7 +25,7 @@ std::string PlanningArmTask::validate() const {
   if (!std::isfinite(depth_duration_s) || depth_duration_s <= 0.0)
     return "depth_estimate.duration_s: must be a finite number > 0";
   PlannerSettings ps = planner;
-  ps.camera = setup.camera;
+  ps.camera = setup.modelCamera();
   if (std::string why = ps.validate(); !why.empty()) return "planner." + why;
   if (!std::isfinite(joint_margin_rad) || joint_margin_rad < 0.0) return "planner.joint_margin_deg: must be >= 0";
   if (std::string why = aibvs.validate(); !why.empty()) return "aibvs." + why;
@@ -152,7 +152,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   const Points3x4 bP_est = bMc_plan * backProject(after.xy, depth.Z);
   if (!stop) {
     PlannerSettings ps = task.planner;
-    ps.camera = setup.camera;
+    ps.camera = setup.modelCamera();
     ArmJointLimitConstraint joints(arm, setup.eMc, sim.q(), task.joint_margin_rad);
     WorkspaceConstraint workspace(setup.workspace);
     PlanningProblem problem = PlanningProblem::fromImage(after.xy, depth.Z, run.desiredPoints(), bMc_plan);

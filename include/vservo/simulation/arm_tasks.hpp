@@ -18,8 +18,17 @@
 //   failed           a singular arm Jacobian or interaction matrix
 //   max_iterations   stop.max_time_s of simulated time passed
 // Rows of trajectory.csv are written at every camera frame and at the final joint step.
+//
+// Measurement and model (ArmSetup): with vision: geometric the measured pixels are the exact
+// projection plus, when pixel_noise_px > 0, Gaussian noise of that standard deviation on each
+// coordinate, fresh at every frame (seeded by `seed`); with vision: images they are the corner
+// tracker's. The controller turns pixels into normalised coordinates with its own intrinsics,
+// modelCamera() = camera + intrinsics_error (the true camera when the error is zero); the desired
+// pixels, the depth estimate and the planner's predictions use the same model. The simulated arm,
+// the rendering and every reported error use the true camera.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include "vservo/control/ibvs.hpp"
@@ -44,6 +53,12 @@ struct ArmSetupProvenance {
   double desired_pnp_rms_px = 0.0;
 };
 
+/// Error of the controller's intrinsics: its camera is the true one plus these offsets (px).
+struct ArmIntrinsicsError {
+  double fx = 0.0, fy = 0.0, u0 = 0.0, v0 = 0.0;
+  bool isZero() const { return fx == 0.0 && fy == 0.0 && u0 == 0.0 && v0 == 0.0; }
+};
+
 /// The eye-in-hand setup shared by the arm experiments. Immutable description.
 struct ArmSetup {
   SerialArmParameters arm = densoVs6556gParameters();
@@ -62,6 +77,11 @@ struct ArmSetup {
   VisionMode vision = VisionMode::Geometric;
   RenderSettings render;            ///< images mode; resolution is the camera's
   CornerTrackerSettings corners;    ///< images mode
+  /// Geometric mode: standard deviation of the Gaussian noise on each measured pixel coordinate
+  /// (px, >= 0; 0: exact measurements).
+  double pixel_noise_px = 0.0;
+  std::uint64_t seed = 0;           ///< seeds the pixel noise (and the rendering's, render.seed)
+  ArmIntrinsicsError intrinsics_error;  ///< the controller's intrinsics are camera + this
 
   /// Empty when valid, otherwise "field: reason": a bad arm, camera or target; q0 outside the
   /// limits; a point outside the initial or desired image; the initial camera outside the
@@ -72,6 +92,8 @@ struct ArmSetup {
   Pose bMcd() const;
   /// The desired pixels (projection at cdMo).
   Points4 desiredPixels() const;
+  /// The controller's camera: the true intrinsics plus intrinsics_error (same image size).
+  CameraIntrinsics modelCamera() const;
 };
 
 /// When an arm run ends.
