@@ -217,3 +217,28 @@ TEST(PlanningTests, PixelNoiseAndIntrinsicsErrorsEnterTheDepthEstimateAndThePlan
                      exact.summary["depth_estimate"]["max_abs_error_m"].get<double>()),
             1e-4);
 }
+
+TEST(PlanningTests, AveragingTheDepthImagesOverTenFramesShrinksTheDepthErrorUnderPixelNoise) {
+  const Scenario sc = loadScenario(scenarioPath("planning_test1.yaml"));
+  PlanningArmTask task = std::get<PlanningArmTask>(sc.task);
+  task.setup.pixel_noise_px = 1.0;
+  task.stop.max_time_s = 2.0;  // stage 1 only matters here
+  auto depthError = [&](int frames) {
+    double sum = 0.0;
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      PlanningArmTask t = task;
+      t.depth_frames = frames;
+      t.setup.seed = seed;
+      const RunResult r = runPlanningArm(t);
+      EXPECT_EQ(r.summary["depth_estimate"]["frames"].get<int>(), frames);
+      sum += r.summary["depth_estimate"]["max_abs_error_m"].get<double>();
+    }
+    return sum / 4.0;
+  };
+  const double one = depthError(1), ten = depthError(10);
+  // The noise of a mean of 10 frames is sqrt(10) = 3.2 times smaller.
+  EXPECT_LT(ten, one / 2.0) << "1 frame: " << one << " m, 10 frames: " << ten << " m";
+  EXPECT_GT(one, 1e-3);  // 1 px of noise on a 0.1 m baseline at 0.4 m: millimetres
+  task.depth_frames = 0;
+  EXPECT_NE(task.validate().find("depth_estimate.frames"), std::string::npos);
+}

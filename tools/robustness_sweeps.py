@@ -68,6 +68,10 @@ ARM_SWEEPS = [
      "arm_intrinsics.png", "Errors of the controller's intrinsics on the four rebuilt Table II tests (nominal "
      "starts; the same errors for both methods)"),
 ]
+# The planned method with depth_estimate.frames = 10 (images before and after the lateral motion
+# averaged over 10 frames at rest), under the same pixel noise: planning only, drawn with "_noise".
+AVG_FRAMES = 10
+AVG_SUFFIX = f"_noise_avg{AVG_FRAMES}"
 TESTS = [1, 2, 3, 4]
 PAPER_TABLE_II = {0.2: (0.0, 0.298, 0.0, 0.779), 0.4: (0.235, 0.698, 0.01, 2.75)}  # tx ty tz mm, theta deg
 
@@ -80,7 +84,8 @@ def run(cmd: list[str]) -> None:
 def sweep(vservo: str, out: Path, name: str, scenario: str, runs: int, extra: list[str], processes: int,
           planning: bool) -> float:
     t0 = time.monotonic()
-    base = [vservo, "sweep", str(ROOT / "scenarios" / scenario), "--runs", str(runs), "--seed", "1", *extra,
+    path = Path(scenario) if Path(scenario).is_absolute() else ROOT / "scenarios" / scenario
+    base = [vservo, "sweep", str(path), "--runs", str(runs), "--seed", "1", *extra,
             "--no-progress", "--quiet"]
     if planning and processes > 1:
         shards = [out / f"{name}.shard{k}" for k in range(1, processes + 1)]
@@ -182,6 +187,10 @@ def plot_arm(out: Path, figs: Path, suffix: str, xlabel: str, file: str, title: 
             agg = load(out, name)
             x = xvalues(agg)
             ax.plot(x, success(agg), style, label=label)
+        avg = out / f"planning_test{t}{AVG_SUFFIX}" / "aggregate.json"
+        if suffix == "_noise" and avg.exists():
+            agg = load(out, f"planning_test{t}{AVG_SUFFIX}")
+            ax.plot(xvalues(agg), success(agg), "^:", label=f"planner + AIBVS, {AVG_FRAMES}-frame depth images")
         ibvs = load(out, f"arm_ibvs_test{t}{suffix}")
         valid = [p["valid"] for p in ibvs["points"]]
         n = ibvs["runs_per_point"]
@@ -253,6 +262,17 @@ def tables(out: Path) -> str:
                 lines.append(f"| {t} | {' / '.join(f'{v[k]:g}' for k in keys)} | {pp['valid']}/{pp['runs']} | "
                              f"{pp['converged']}/{pp['valid']} | {other(pp)} | {err(pp)} | "
                              f"{ip['converged']}/{ip['valid']} | {other(ip)} | {err(ip)} |")
+    if all((out / f"planning_test{t}{AVG_SUFFIX}" / "aggregate.json").exists() for t in TESTS):
+        lines.append(f"\n#### Arm: planner + AIBVS with depth_estimate.frames = {AVG_FRAMES}, pixel noise\n")
+        lines.append("| test | pixel_noise_px | converged | other outcomes | final true error p50 / max (px) |")
+        lines.append("|---|---|---|---|---|")
+        for t in TESTS:
+            for p in load(out, f"planning_test{t}{AVG_SUFFIX}")["points"]:
+                m = p["metrics"]["final_error_px"]
+                others = ", ".join(f"{k} {n}" for k, n in p["statuses"].items()
+                                   if k not in ("converged", "invalid")) or "-"
+                lines.append(f"| {t} | {p['values']['pixel_noise_px']:g} | {p['converged']}/{p['valid']} | {others} "
+                             f"| {fmt(m['p50'], 2)} / {fmt(m['max'], 2)} |")
     return "\n".join(lines) + "\n"
 
 
@@ -280,6 +300,14 @@ def main() -> int:
         for t in TESTS:
             todo.append((f"planning_test{t}{suffix}", f"planning_test{t}.yaml", runs, grid, True))
             todo.append((f"arm_ibvs_test{t}{suffix}", f"arm_ibvs_test{t}.yaml", runs, grid, False))
+    for t in TESTS:  # the same planning tests with averaged depth images (a copy of the file)
+        text = (ROOT / "scenarios" / f"planning_test{t}.yaml").read_text()
+        head, sep, tail = text.partition("\ndepth_estimate:")
+        line_end = tail.index("\n")
+        copy = args.out / "scenarios" / f"planning_test{t}_frames{AVG_FRAMES}.yaml"
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        copy.write_text(head + sep + tail[:line_end] + f"\n  frames: {AVG_FRAMES}" + tail[line_end:])
+        todo.append((f"planning_test{t}{AVG_SUFFIX}", str(copy), args.arm_noise_runs, ARM_SWEEPS[1][1], True))
     if not args.plot_only:
         for name, scen, runs, grid, planning in todo:
             if args.only and name not in args.only:

@@ -217,7 +217,8 @@ PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name
   t.setup = parseArmSetup(root);
 
   if (const auto d = root.find("depth_estimate")) {
-    d->expectKeys({"baseline_m", "duration_s"});
+    d->expectKeys({"baseline_m", "duration_s", "frames"});
+    t.depth_frames = static_cast<int>(integerOr(*d, "frames", 1, 1, 1000));
     if (const auto b = d->find("baseline_m")) {
       t.depth_baseline_m = b->number();
       if (t.depth_baseline_m == 0.0) b->fail("must not be 0 (the camera must move)");

@@ -24,6 +24,7 @@ std::string PlanningArmTask::validate() const {
     return "depth_estimate.baseline_m: must be a finite non-zero number (m)";
   if (!std::isfinite(depth_duration_s) || depth_duration_s <= 0.0)
     return "depth_estimate.duration_s: must be a finite number > 0";
+  if (depth_frames < 1 || depth_frames > 1000) return "depth_estimate.frames: must be an integer in [1, 1000]";
   PlannerSettings ps = planner;
   ps.camera = setup.modelCamera();
   if (std::string why = ps.validate(); !why.empty()) return "planner." + why;
@@ -107,7 +108,32 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   j_times["depth_estimate_start_s"] = 0.0;
 
   // ---------------------------------------------------------------- stage 1: depth estimate
-  const PointObservation before = obs;
+  // The mean of the measured points over n camera frames with the arm at rest (depth_frames > 1).
+  auto framesAtRest = [&](int n) {
+    PointObservation mean = obs;
+    mean.uv.setZero();
+    mean.xy.setZero();
+    int got = 0;
+    while (!stop) {
+      if (frameIfDue(1, Twist::Zero(), nullptr)) {
+        mean.uv += obs.uv;
+        mean.xy += obs.xy;
+        mean.Z = obs.Z;
+        mean.all_in_image = (got == 0 || mean.all_in_image) && obs.all_in_image;
+        mean.all_in_front = (got == 0 || mean.all_in_front) && obs.all_in_front;
+        if (++got == n) break;
+      }
+      stop = afterStep(sim.stepVelocity(Twist::Zero()));
+    }
+    if (got > 0) {
+      mean.uv /= static_cast<double>(got);
+      mean.xy /= static_cast<double>(got);
+    }
+    return mean;
+  };
+  const int n_avg = task.depth_frames;
+  PointObservation before = obs;
+  if (n_avg > 1) before = framesAtRest(n_avg);
   const double b = task.depth_baseline_m, T1 = task.depth_duration_s;
   const long n1 = std::max<long>(1, std::lround(T1 * rate));
   const double T1_eff = static_cast<double>(n1) * dt;
@@ -115,15 +141,18 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   for (long k = 0; k < n1 && !stop; ++k) {
     Twist cV = Twist::Zero();
     cV(0) = v_peak * std::sin(std::numbers::pi * (static_cast<double>(k) + 0.5) / static_cast<double>(n1));
-    frameIfDue(1, cV, nullptr);
+    // One image before the motion: its first frame, measured like every other (noise, model).
+    if (frameIfDue(1, cV, nullptr) && k == 0 && n_avg == 1) before = obs;
     stop = afterStep(sim.stepVelocity(cV));
   }
   sim.stop();
-  // The image after the lateral motion (an extra frame at the end of the motion).
-  const PointObservation after = camera.frame(sim.bMc(), -1, sim.time());
+  // The image after the lateral motion: an extra frame at the end of the motion, or the mean of
+  // depth_frames frames at rest.
+  const PointObservation after = n_avg > 1 ? framesAtRest(n_avg) : camera.frame(sim.bMc(), -1, sim.time());
   obs = after;
   j_depth["baseline_m"] = b;
   j_depth["duration_s"] = T1_eff;
+  j_depth["frames"] = n_avg;
   j_depth["Z_true_m"] = vec(after.Z);
   DepthEstimate depth;
   if (!stop) {

@@ -48,6 +48,9 @@ struct PlanningArmTask {
   ArmSetup setup;
   double depth_baseline_m = 0.05;   ///< b, metres along the camera x axis (sign allowed, != 0)
   double depth_duration_s = 1.0;    ///< duration of the stage-1 motion
+  /// Frames averaged, arm at rest, for the images before and after the stage-1 motion (>= 1;
+  /// 1: one image each, the paper's). The planner starts from the averaged image after it.
+  int depth_frames = 1;
   PlannerSettings planner;          ///< planner.camera is overwritten with setup.camera
   PlanMode mode = PlanMode::Decoupled;
   bool joint_limit_constraint = true;
