@@ -2,6 +2,8 @@
 // what they say, the results do not depend on the threads or the shard split, merge rejects
 // what is not one sweep, and the command line's exit statuses.
 #include <gtest/gtest.h>
+
+#include <set>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -234,6 +236,34 @@ TEST(Sweep, ArmStartPerturbationMovesTheStartCameraByTheDrawnOffsetInItsFrame) {
     EXPECT_GT(v[column(sw, "start_dq_max_deg")], 0.0);
   }
   EXPECT_GE(valid, 15);
+}
+
+TEST(Sweep, ArmIntrinsicsAndPixelNoiseReachTheControllersModelAndStartPosesStayAsDrawnBefore) {
+  const Scenario sc = parseScenario(shortArm(), "x.yaml");
+  const ArmSetup& nominal = std::get<ArmIbvsTask>(sc.task).setup;
+  const Sweep both(spec(shortArm(), 10, {{"start_mm", 20.0}, {"intrinsics_pct", 5.0}, {"pixel_noise_px", 0.5}}));
+  const Sweep start_only(spec(shortArm(), 10, {{"start_mm", 20.0}}));
+  std::set<std::uint64_t> seeds;
+  for (long i = 0; i < 10; ++i) {
+    const PerturbedRun pr = both.perturb(i), ps = start_only.perturb(i);
+    const std::vector<double>& v = pr.record.perturbation;
+    const ArmSetup& s = std::get<ArmIbvsTask>(pr.scenario.task).setup;
+    // The intrinsics error is what the controller's camera gets, within 5 % of each true value.
+    EXPECT_DOUBLE_EQ(s.intrinsics_error.fx, v[column(both, "dfx_px")]);
+    EXPECT_DOUBLE_EQ(s.intrinsics_error.v0, v[column(both, "dv0_px")]);
+    EXPECT_LE(std::abs(v[column(both, "dfx_px")]), 0.05 * nominal.camera.fx);
+    EXPECT_LE(std::abs(v[column(both, "du0_px")]), 0.05 * nominal.camera.u0);
+    EXPECT_DOUBLE_EQ(s.modelCamera().u0, nominal.camera.u0 + v[column(both, "du0_px")]);
+    EXPECT_DOUBLE_EQ(s.pixel_noise_px, 0.5);
+    EXPECT_DOUBLE_EQ(v[column(both, "pixel_noise_px")], 0.5);
+    seeds.insert(s.seed);
+    EXPECT_EQ(s.render.seed, s.seed);
+    // Drawn after the start: the same starts as a start-only sweep.
+    for (const char* n : {"start_dx_mm", "start_dy_mm", "start_dz_mm", "start_rot_deg"})
+      EXPECT_EQ(v[column(both, n)], ps.record.perturbation[column(start_only, n)]) << n;
+    EXPECT_EQ(ps.record.perturbation[column(start_only, "dfx_px")], 0.0);
+  }
+  EXPECT_EQ(seeds.size(), 10u) << "every run has its own noise seed";
 }
 
 TEST(Sweep, APerturbedTaskThatNoLongerValidatesIsAnInvalidRunNotACrash) {
