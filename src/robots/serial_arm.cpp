@@ -115,33 +115,34 @@ SerialArm::SerialArm(SerialArmParameters parameters) : p_(std::move(parameters))
     ik_reason_ = "closed-form IK needs a_2 > 0";
   else if (std::hypot(J[2].a, J[3].d) < 1e-9)
     ik_reason_ = "closed-form IK needs a_3 and d_4 not both 0";
+}
 
-  if (ikSupported()) {
-    // Farthest wrist centre over (q2, q3): 1 deg scan, then a shrinking pattern search.
-    auto dist = [&](double q2, double q3) {
-      JointVector q = JointVector::Zero(n_);
-      q(1) = q2;
-      q(2) = q3;
-      return linkPose(q, 4).translation().norm();
-    };
-    const double step0 = kPi / 180.0;
-    double b2 = q_min_(1), b3 = q_min_(2), best = -1.0;
-    for (double q2 = q_min_(1); q2 <= q_max_(1); q2 += step0)
-      for (double q3 = q_min_(2); q3 <= q_max_(2); q3 += step0)
-        if (const double d = dist(q2, q3); d > best) best = d, b2 = q2, b3 = q3;
-    for (double h = step0; h > 1e-10; h *= 0.5) {
-      bool improved = true;
-      while (improved) {
-        improved = false;
-        for (const auto& [d2, d3] : {std::pair{h, 0.0}, {-h, 0.0}, {0.0, h}, {0.0, -h}}) {
-          const double c2 = std::clamp(b2 + d2, q_min_(1), q_max_(1));
-          const double c3 = std::clamp(b3 + d3, q_min_(2), q_max_(2));
-          if (const double d = dist(c2, c3); d > best + 1e-15) best = d, b2 = c2, b3 = c3, improved = true;
-        }
+double SerialArm::wristCentreReach() const {
+  if (!ikSupported()) return 0.0;
+  // Farthest wrist centre over (q2, q3): 1 deg scan, then a shrinking pattern search.
+  auto dist = [&](double q2, double q3) {
+    JointVector q = JointVector::Zero(n_);
+    q(1) = q2;
+    q(2) = q3;
+    return linkPose(q, 4).translation().norm();
+  };
+  const double step0 = kPi / 180.0;
+  double b2 = q_min_(1), b3 = q_min_(2), best = -1.0;
+  for (double q2 = q_min_(1); q2 <= q_max_(1); q2 += step0)
+    for (double q3 = q_min_(2); q3 <= q_max_(2); q3 += step0)
+      if (const double d = dist(q2, q3); d > best) best = d, b2 = q2, b3 = q3;
+  for (double h = step0; h > 1e-10; h *= 0.5) {
+    bool improved = true;
+    while (improved) {
+      improved = false;
+      for (const auto& [d2, d3] : {std::pair{h, 0.0}, {-h, 0.0}, {0.0, h}, {0.0, -h}}) {
+        const double c2 = std::clamp(b2 + d2, q_min_(1), q_max_(1));
+        const double c3 = std::clamp(b3 + d3, q_min_(2), q_max_(2));
+        if (const double d = dist(c2, c3); d > best + 1e-15) best = d, b2 = c2, b3 = c3, improved = true;
       }
     }
-    wrist_reach_ = best;
   }
+  return best;
 }
 
 Vector3d SerialArm::wristCentreInFlange() const {

@@ -168,7 +168,9 @@ class SerialArm {
   /// (it does not depend on q_1; a 1 deg scan refined by a shrinking pattern search). Only
   /// for arms with ikSupported(); 0 otherwise. A point p fixed in the flange frame is never
   /// farther from the base origin than wristCentreReach() + |p - wristCentreInFlange()|.
-  double wristCentreReach() const { return wrist_reach_; }
+  /// Computed at each call (tens of thousands of forward kinematics of the wrist: about 20 ms),
+  /// not at construction, so that building a SerialArm stays cheap.
+  double wristCentreReach() const;
   /// The wrist centre in the flange frame: (-a_6, -d_6 sin(alpha_6), -d_6 cos(alpha_6)).
   Vector3d wristCentreInFlange() const;
 
@@ -177,7 +179,6 @@ class SerialArm {
   int n_ = 0;
   JointVector q_min_, q_max_, qdot_max_;
   std::string ik_reason_;
-  double wrist_reach_ = 0.0;
 };
 
 /// The joint vector of a std::initializer of values in degrees (convenience for tests and
