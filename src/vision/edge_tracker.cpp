@@ -60,8 +60,9 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
   p[3] = t0;
   p[4] = 1.0;
   for (int it = 0; it < 6; ++it) {
-    Eigen::Matrix<double, 5, 5> JtJ = Eigen::Matrix<double, 5, 5>::Zero();
-    Eigen::Matrix<double, 5, 1> Jtr = Eigen::Matrix<double, 5, 1>::Zero();
+    // Normal equations accumulated by hand, lower triangle only (LDLT reads no other): the same
+    // arithmetic as JtJ += J J^T, without an outer-product temporary per sample.
+    double A[5][5] = {}, g[5] = {};
     for (int k = 0; k < n; ++k) {
       const double sg = p[4];
       const double z = (p[3] - t[k]) / sg;
@@ -71,11 +72,18 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
       const double model = p[0] + p[1] * Ph + p[2] * sg * Rz;
       // dmodel/dz = c phi + b sigma Phi ; dz/dt0 = 1/sigma ; dz/dsigma = -z/sigma
       const double dz = p[1] * ph + p[2] * sg * Ph;
-      Eigen::Matrix<double, 5, 1> J;
-      J << 1.0, Ph, sg * Rz, dz / sg, p[2] * Rz + dz * (-z / sg);
+      const double J[5] = {1.0, Ph, sg * Rz, dz / sg, p[2] * Rz + dz * (-z / sg)};
       const double r = I[k] - model;
-      JtJ += J * J.transpose();
-      Jtr += J * r;
+      for (int i = 0; i < 5; ++i) {
+        for (int j = 0; j <= i; ++j) A[i][j] += J[i] * J[j];
+        g[i] += J[i] * r;
+      }
+    }
+    Eigen::Matrix<double, 5, 5> JtJ;
+    Eigen::Matrix<double, 5, 1> Jtr;
+    for (int i = 0; i < 5; ++i) {
+      Jtr(i) = g[i];
+      for (int j = 0; j <= i; ++j) JtJ(i, j) = JtJ(j, i) = A[i][j];
     }
     JtJ.diagonal() *= 1.0 + 1e-6;
     const Eigen::Matrix<double, 5, 1> step = JtJ.ldlt().solve(Jtr);
