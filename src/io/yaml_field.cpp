@@ -6,6 +6,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <set>
+#include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include "vservo/core/error.hpp"
 
@@ -242,6 +246,43 @@ Eigen::MatrixXd Field::matrixColumns(std::size_t cols, std::size_t min_rows) con
   return M;
 }
 
+namespace {
+/// Records where each document starts; ignores the content.
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+/// yaml-cpp 0.7 (Debian 12) never returns from YAML::LoadAll when a document starts with a token
+/// its parser does not handle there, e.g. a ',' at the start of the file or after a block
+/// sequence (jbeder/yaml-cpp#1040, fixed upstream by #1319): every call makes an empty document
+/// at the same place and the list grows until memory runs out. Walk the documents first and
+/// refuse the input as soon as one starts where the previous one did.
+void guardAgainstStuckParser(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts docs;
+  while (parser.HandleNextDocument(docs)) {
+    const std::size_t n = docs.starts.size();
+    if (n >= 2 && docs.starts[n - 1].pos == docs.starts[n - 2].pos) {
+      const YAML::Mark& m = docs.starts[n - 1];
+      const std::string what = m.pos >= 0 && static_cast<std::size_t>(m.pos) < text.size()
+                                   ? std::string("'") + text[static_cast<std::size_t>(m.pos)] + "'"
+                                   : std::string("token");
+      throw YAML::ParserException(m, "unexpected " + what + " where a value should start");
+    }
+  }
+}
+}  // namespace
+
 Field parseDocument(const std::string* file, const std::string& text) {
   // A NUL byte: not a text file (yaml-cpp would report a puzzling syntax error further on).
   if (const std::size_t nul = text.find('\0'); nul != std::string::npos) {
@@ -250,6 +291,7 @@ Field parseDocument(const std::string* file, const std::string& text) {
   }
   YAML::Node root;
   try {
+    guardAgainstStuckParser(text);
     std::vector<YAML::Node> docs = YAML::LoadAll(text);
     if (!docs.empty()) root.reset(docs.front());
     // A second document (after ---) would be ignored silently: refuse it.
