@@ -3,6 +3,8 @@
 #   scripts/fuzz.sh                 60 s (what CI runs)
 #   scripts/fuzz.sh 3600            an hour; or VSERVO_FUZZ_SECONDS=3600 scripts/fuzz.sh
 #   scripts/fuzz.sh 0               until stopped (Ctrl-C) or a crash
+# VSERVO_FUZZ_SEED=N fixes libFuzzer's random seed (CI sets 1, so that its minute explores the same
+# inputs for the same build); unset, every run explores differently.
 # Builds the sanitizer build (scripts/test-sanitizers.sh's, without running its tests) when the
 # fuzz target is missing. Seeds: scenarios/*.yaml and tests/data/bad_scenarios/*.yaml; the
 # growing corpus is kept in $VSERVO_SAN_BUILD_DIR/fuzz-corpus (reused by the next run). A crash,
@@ -32,8 +34,10 @@ export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/tests/sanitizers/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 echo "fuzz: $seconds s (0 = unbounded) on $jobs worker(s); corpus $corpus, crashes in $artifacts/"
+seed=()
+if [ -n "${VSERVO_FUZZ_SEED:-}" ]; then seed=(-seed="$VSERVO_FUZZ_SEED"); fi
 set +e
-"$build_dir/tests/fuzz/fuzz_scenario" "$corpus" scenarios tests/data/bad_scenarios tests/fuzz/regressions \
+"$build_dir/tests/fuzz/fuzz_scenario" "$corpus" scenarios tests/data/bad_scenarios tests/fuzz/regressions "${seed[@]}" \
   -dict=tests/fuzz/scenario.dict -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -malloc_limit_mb=1024 -max_len=16384 -print_final_stats=1 -artifact_prefix="$artifacts/" \
   2>&1 | tail -n 40
