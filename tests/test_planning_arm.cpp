@@ -242,3 +242,52 @@ TEST(PlanningTests, AveragingTheDepthImagesOverTenFramesShrinksTheDepthErrorUnde
   task.depth_frames = 0;
   EXPECT_NE(task.validate().find("depth_estimate.frames"), std::string::npos);
 }
+
+TEST(PlanningTests, DepthEstimateWithAnIntrinsicsErrorIsTheModelsConsistentEstimate) {
+  // No noise, fx 2 % too large and u0 10 px off in the controller: both images are normalised by
+  // the same model, so the disparity is du / fx_model and Z_est = Z_true fx_model / fx exactly
+  // (u0 cancels). Normalising one image with the true camera (the bug this guards) would not.
+  const Scenario sc = loadScenario(scenarioPath("planning_test1.yaml"));
+  PlanningArmTask task = std::get<PlanningArmTask>(sc.task);
+  task.setup.intrinsics_error = {0.02 * task.setup.camera.fx, 0.0, 10.0, 0.0};
+  task.stop.max_time_s = 1.5;
+  const RunResult r = runPlanningArm(task);
+  const auto& d = r.summary["depth_estimate"];
+  for (int i = 0; i < 4; ++i)
+    EXPECT_NEAR(d["Z_estimated_m"][i].get<double>() / d["Z_true_m"][i].get<double>(), 1.02, 2e-4) << "point " << i;
+}
+
+TEST(PlanningTests, AStopDuringTheDepthMotionLogsARealMeasurementNotAveragedZeros) {
+  const Scenario sc = loadScenario(scenarioPath("planning_test1.yaml"));
+  PlanningArmTask task = std::get<PlanningArmTask>(sc.task);
+  task.depth_frames = 10;
+  task.stop.max_time_s = 0.5;  // ends during the lateral motion, before the frames at its end
+  const RunResult r = runPlanningArm(task);
+  EXPECT_EQ(r.summary["status"], "max_iterations");
+  const TrajectoryLog& log = r.trajectory;
+  const std::size_t last = log.rows() - 1;
+  const Points3x4 bP = task.setup.target.pointsInBase();
+  const Vector3d t(log.at(last, "cam_x_m"), log.at(last, "cam_y_m"), log.at(last, "cam_z_m"));
+  const Vector3d rv(log.at(last, "cam_rx_rad"), log.at(last, "cam_ry_rad"), log.at(last, "cam_rz_rad"));
+  const PointObservation truth = observePoints(task.setup.camera, poseFromTranslationRotationVector(t, rv), bP);
+  for (int i = 0; i < 4; ++i) {
+    // The last real frame (noise-free), taken up to one camera period (33 ms, about 3 px of
+    // motion here) before the stop; averaged zeros would be 200 px off.
+    EXPECT_NEAR(log.at(last, "u" + std::to_string(i + 1) + "_px"), truth.uv(0, i), 10.0) << i;
+    EXPECT_NEAR(log.at(last, "v" + std::to_string(i + 1) + "_px"), truth.uv(1, i), 10.0) << i;
+  }
+}
+
+TEST(PlanningTests, ImageModeWithAnIntrinsicsErrorRestartsTheTrackerAtTheModelsPrediction) {
+  const Scenario sc = loadScenario(scenarioPath("planning_test1_images.yaml"));
+  PlanningArmTask task = std::get<PlanningArmTask>(sc.task);
+  task.setup.intrinsics_error = {0.0, 0.0, 16.0, 16.0};
+  const RunResult r = runPlanningArm(task);
+  EXPECT_EQ(r.summary["status"], "converged") << r.summary.value("message", "");
+  // The six-feature error of the final row (true projection) and of the last frame agree: both
+  // are normalised by the controller's model.
+  const TrajectoryLog& log = r.trajectory;
+  std::size_t frame_row = log.rows() - 1;
+  while (frame_row > 0 && std::isnan(log.at(frame_row, "frame"))) --frame_row;
+  EXPECT_NEAR(log.at(log.rows() - 1, "e_xc"), log.at(frame_row, "e_xc"), 2e-3);
+}

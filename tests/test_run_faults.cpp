@@ -315,9 +315,12 @@ TEST(RunFaults, ArmJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCom
 TEST(RunFaults, PlanningJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCommand) {
   auto task = load<PlanningArmTask>("planning_test1.yaml");
   task.setup.sim.speed_limit = SpeedLimitAction::Stop;
-  for (DhJoint& j : task.setup.arm.joints) j.qdot_max = 0.01;  // rad/s: the planned motion is faster
+  // 0.01 rad/s: the stage-1 lateral motion (0.62 rad/s at its peak) already exceeds it. The
+  // acceleration-controlled case (stage 4) is covered by EyeInHandArm.SpeedLimitActionStop...
+  for (DhJoint& j : task.setup.arm.joints) j.qdot_max = 0.01;
   const RunResult res = runPlanningArm(task);
   expectSafeStop(res, "joint_limit", "joint_speed_limit");
+  EXPECT_EQ(res.trajectory.at(res.trajectory.rows() - 1, "stage"), 1.0);
 }
 
 TEST(RunFaults, ArmIllConditionedInteractionMatrixStopsWithSingularAndLogsItsCondition) {

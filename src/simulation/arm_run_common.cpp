@@ -338,8 +338,15 @@ void ArmRun::row(std::string_view status, const ArmRowData& r) {
   row[c++] = r.speed_scale;
   row[c++] = r.condition;
   row[c++] = r.interaction_condition;
-  if (r.obs && r.obs->all_in_front && minEdgeLength(r.obs->xy) > 0.0) {
-    const Vector6d e6 = sixFeatureError(sixFeatures(r.obs->xy), sn_star_);
+  // The six features as the controller sees them: pixels through its intrinsics (a row may hold
+  // the true projection, whose xy are the true camera's).
+  Points4 xy = r.obs ? r.obs->xy : Points4::Zero();
+  if (r.obs && !setup_.intrinsics_error.isZero()) {
+    const CameraIntrinsics model = setup_.modelCamera();
+    for (int i = 0; i < 4; ++i) xy.col(i) = model.toNormalized(r.obs->uv.col(i));
+  }
+  if (r.obs && r.obs->all_in_front && minEdgeLength(xy) > 0.0) {
+    const Vector6d e6 = sixFeatureError(sixFeatures(xy), sn_star_);
     for (int j = 0; j < 6; ++j) row[c++] = e6(j);
   }
 }

@@ -110,6 +110,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   // ---------------------------------------------------------------- stage 1: depth estimate
   // The mean of the measured points over n camera frames with the arm at rest (depth_frames > 1).
   auto framesAtRest = [&](int n) {
+    if (stop) return obs;  // stopped already: the last real measurement, never a made-up one
     PointObservation mean = obs;
     mean.uv.setZero();
     mean.xy.setZero();
@@ -125,10 +126,9 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
       }
       stop = afterStep(sim.stepVelocity(Twist::Zero()));
     }
-    if (got > 0) {
-      mean.uv /= static_cast<double>(got);
-      mean.xy /= static_cast<double>(got);
-    }
+    if (got == 0) return obs;  // stopped before any frame at rest
+    mean.uv /= static_cast<double>(got);
+    mean.xy /= static_cast<double>(got);
     return mean;
   };
   const int n_avg = task.depth_frames;
@@ -251,7 +251,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     // tracker starts again from the image the plan predicted (a model-based prediction).
     {
       Points4 uv_pred;
-      for (int p = 0; p < 4; ++p) uv_pred.col(p) = setup.camera.toPixel(plan.s_final.col(p));
+      for (int p = 0; p < 4; ++p) uv_pred.col(p) = setup.modelCamera().toPixel(plan.s_final.col(p));
       camera.reinitialise(uv_pred);
     }
     obs = camera.frame(sim.bMc(), -1, sim.time());
