@@ -19,12 +19,7 @@ build_dir="${VSERVO_SAN_BUILD_DIR:-build-san}"
 jobs="${VSERVO_JOBS:-$(nproc)}"
 if [ ! -x "$build_dir/tests/fuzz/fuzz_scenario" ]; then
   "$root/scripts/install-deps.sh"
-  generator=()
-  if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
-  CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
-    -DVSERVO_SANITIZE=ON -DVSERVO_FUZZ=ON -DVSERVO_BUILD_BENCH=OFF -DVSERVO_BUILD_TOOLS=OFF \
-    -DVSERVO_WITH_VISP=OFF >/dev/null
+  "$root/scripts/configure-sanitizers.sh" "$build_dir"
 fi
 cmake --build "$build_dir" -j "$jobs" --target fuzz_scenario
 corpus="$build_dir/fuzz-corpus"

@@ -11,12 +11,7 @@ cd "$root"
 "$root/scripts/install-deps.sh"
 build_dir="${VSERVO_SAN_BUILD_DIR:-build-san}"
 jobs="${VSERVO_JOBS:-$(nproc)}"
-generator=()
-if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
-CC=clang CXX=clang++ cmake -S . -B "$build_dir" "${generator[@]}" \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only" \
-  -DVSERVO_SANITIZE=ON -DVSERVO_FUZZ=ON -DVSERVO_BUILD_BENCH=OFF -DVSERVO_BUILD_TOOLS=OFF \
-  -DVSERVO_WITH_VISP=OFF >/dev/null
+"$root/scripts/configure-sanitizers.sh" "$build_dir"
 cmake --build "$build_dir" -j "$jobs"
 # Sanitizer reports end the test that triggered them (halt_on_error, abort_on_error); LSan
 # reports leaks at exit. Third-party noise is suppressed narrowly by the files named here.
