@@ -114,14 +114,15 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     PointObservation mean = obs;
     mean.uv.setZero();
     mean.xy.setZero();
+    mean.all_in_image = mean.all_in_front = true;
     int got = 0;
     while (!stop) {
       if (frameIfDue(1, Twist::Zero(), nullptr)) {
         mean.uv += obs.uv;
         mean.xy += obs.xy;
         mean.Z = obs.Z;
-        mean.all_in_image = (got == 0 || mean.all_in_image) && obs.all_in_image;
-        mean.all_in_front = (got == 0 || mean.all_in_front) && obs.all_in_front;
+        mean.all_in_image = mean.all_in_image && obs.all_in_image;
+        mean.all_in_front = mean.all_in_front && obs.all_in_front;
         if (++got == n) break;
       }
       stop = afterStep(sim.stepVelocity(Twist::Zero()));
