@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
-#include "vservo/io/planning_tests.hpp"
+#include "vservo/experiments/planning_tests.hpp"
 
 namespace vservo::app {
 

@@ -12,7 +12,9 @@
 #include "commands.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/results.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/vision/opencv_image.hpp"
 
 namespace vservo::app {
 
@@ -21,7 +23,8 @@ namespace {
 class PngFrameSink : public FrameSink {
  public:
   PngFrameSink(std::filesystem::path dir, long every) : dir_(std::move(dir)), every_(every) {}
-  void frame(long index, double, const cv::Mat& image, const cv::Mat& overlay) override {
+  void frame(long index, double, const Image& image_in, const Image& overlay_in) override {
+    const cv::Mat image = toMat(image_in), overlay = toMat(overlay_in);
     if (!ok_ || (index >= 0 && index % every_ != 0)) return;
     try {
       std::filesystem::create_directories(dir_);
@@ -157,13 +160,14 @@ int runCommand(const RunArgs& args) {
     removeIfCreatedAndEmpty(args.out, created);
     throw;  // internal error (main: exit status 3)
   }
-  res.summary["scenario_file"] = sc.file;
+  nlohmann::json summary = summaryJson(sc, res);
+  summary["scenario_file"] = sc.file;
   if (frames) {
     if (!frames->ok()) {
       std::cerr << "vservo: --save-frames: " << frames->error() << "\n";
       return kBadInput;
     }
-    res.summary["frames_written"] = frames->written();
+    summary["frames_written"] = frames->written();
   }
 
   std::error_code ec;
@@ -174,20 +178,19 @@ int runCommand(const RunArgs& args) {
   }
   try {
     // trajectory first, summary last: a summary on disk means the run's files are complete.
-    writeFileAtomically(args.out / "trajectory.csv", res.trajectory.toCsv());
-    writeFileAtomically(args.out / "summary.json", res.summary.dump(2) + "\n");
+    writeFileAtomically(args.out / "trajectory.csv", trajectoryCsv(res.trajectory));
+    writeFileAtomically(args.out / "summary.json", summary.dump(2) + "\n");
   } catch (const std::exception& e) {
     std::cerr << "vservo: --out: " << e.what() << "\n";
     return kBadInput;
   }
-  const std::string status = res.summary.value("status", "failed");
+  const RunSummary& rs = res.summary;
   if (!args.quiet) {
-    std::cout << sc.name << ": " << status << " after " << res.summary.value("iterations", 0L)
-              << " iterations (" << res.summary.value("sim_time_s", 0.0) << " s simulated), final "
-              << "feature error " << res.summary.value("final_feature_error", 0.0) << " -> "
+    std::cout << sc.name << ": " << toString(rs.status) << " after " << rs.iterations << " iterations ("
+              << rs.sim_time_s << " s simulated), final feature error " << rs.final_feature_error << " -> "
               << (args.out / "summary.json").string() << "\n";
   }
-  return status == "converged" ? kConverged : kNotConverged;
+  return rs.converged() ? kConverged : kNotConverged;
 }
 
 }  // namespace vservo::app

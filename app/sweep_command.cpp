@@ -1,6 +1,6 @@
 // vservo sweep SCENARIO --runs N [--grid KEY=V,...] [--KEY VALUE ...] --out DIR: robustness sweeps;
 // vservo merge DIR... --out DIR: combines the shards of one sweep. The engine is
-// include/vservo/io/sweep.hpp; this file parses the arguments, draws the progress bar and writes.
+// include/vservo/experiments/sweep.hpp (files: io/sweep_files.hpp); this file parses the arguments, draws the progress bar and writes.
 #include "sweep_command.hpp"
 
 #include <unistd.h>
@@ -16,7 +16,9 @@
 #include "commands.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
-#include "vservo/io/sweep.hpp"
+#include "vservo/io/results.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/io/sweep_files.hpp"
 
 namespace vservo::app {
 
@@ -247,7 +249,7 @@ int sweepCommand(const SweepArgs& a) {
     return kBadInput;
   }
   try {
-    sw.emplace(specFromArgs(a));
+    sw.emplace(sweep::makeSweep(specFromArgs(a)));
     if (a.replay >= 0 && a.replay >= sw->totalRuns())
       throw InvalidArgument("--replay " + std::to_string(a.replay) + ": the sweep has runs 0.." +
                             std::to_string(sw->totalRuns() - 1));
@@ -284,8 +286,12 @@ int sweepCommand(const SweepArgs& a) {
     try {
       std::error_code ec;
       fs::create_directories(a.out, ec);
-      writeFileAtomically(a.out / "trajectory.csv", res.trajectory.toCsv());
-      writeFileAtomically(a.out / "summary.json", res.summary.dump(2) + "\n");
+      sweep::PerturbedRun pr = sw->perturb(a.replay);
+      nlohmann::json summary = summaryJson(pr.scenario, res);
+      summary["scenario_file"] = sw->spec().scenario_file_name;
+      summary["sweep"] = sweep::runJson(*sw, r);
+      writeFileAtomically(a.out / "trajectory.csv", trajectoryCsv(res.trajectory));
+      writeFileAtomically(a.out / "summary.json", summary.dump(2) + "\n");
     } catch (const std::exception& e) {
       std::cerr << "vservo sweep: --out: " << e.what() << "\n";
       return kBadInput;

@@ -38,7 +38,7 @@ void controlLaw(benchmark::State& state, InverseMethod method) {
   ibvs.setDesired(task.s_star, task.Z_star);
   Twist v;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ibvs.computeControlLaw(task.s, task.Z, v));
+    benchmark::DoNotOptimize(ibvs.step(task.s, task.Z, v));
     benchmark::ClobberMemory();
   }
   state.counters["points"] = task.n;
@@ -71,7 +71,7 @@ void wholeStep(benchmark::State& state, InverseMethod method) {
       xy.col(i) = p.xy;
       Z(i) = p.Z;
     }
-    ibvs.computeControlLaw(xy, Z, v);
+    ibvs.step(xy, Z, v);
     oMc = integrateBodyTwist(oMc, v, task.dt);
     if (++k % 500 == 0) oMc = oMc0;  // stay on the task's early, general part
     benchmark::DoNotOptimize(oMc);
@@ -112,7 +112,7 @@ void legEdgeStep(benchmark::State& state, RodsUsed rods, EdgeErrorFrame frame, I
   Vector4d V;
   JointVector4 qd;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ctl.computeControl(now, V, qd));
+    benchmark::DoNotOptimize(ctl.step(now, V, qd));
     benchmark::ClobberMemory();
   }
 }

@@ -9,7 +9,7 @@
 
 #include "vservo/features/six_features.hpp"
 #include "vservo/io/scenario.hpp"
-#include "vservo/robots/arm_constraints.hpp"
+#include "vservo/planning/arm_constraints.hpp"
 #include "vservo/simulation/planning_task.hpp"
 
 using namespace vservo;

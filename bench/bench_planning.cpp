@@ -117,7 +117,7 @@ static void BM_AibvsStep(benchmark::State& state) {
   const Twist V = (Twist() << 0.01, -0.02, 0.03, 0.04, -0.05, 0.06).finished();
   Twist A;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ctl.computeControlLaw(xy, Z, V, A));
+    benchmark::DoNotOptimize(ctl.step(xy, Z, V, A));
     benchmark::DoNotOptimize(A.data());
   }
 }

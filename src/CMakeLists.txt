@@ -1,52 +1,67 @@
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/vservo/version.hpp @ONLY)
 
+# One library, its sources by folder in the order of the data flow (docs/architecture.md): no
+# folder includes one below it in this list.
 add_library(vservo SHARED
   core/error.cpp
   geometry/se3.cpp
   geometry/camera.cpp
   geometry/pnp.cpp
+  features/cylinder_edge.cpp
+  features/six_features.cpp
+  robots/i4r.cpp
+  robots/i4r_rod_image.cpp
+  robots/serial_arm.cpp
+  robots/denso_vs6556g.cpp
+  robots/workspace.cpp
   control/least_squares.cpp
   control/saturation.cpp
   control/stop_rule.cpp
   control/ibvs.cpp
   control/aibvs.cpp
-  features/six_features.cpp
+  control/leg_edge_ibvs.cpp
+  control/point_controllers.cpp
+  control/leg_edge_controller.cpp
   planning/velocity_profile.cpp
   planning/depth_estimation.cpp
   planning/planner.cpp
-  control/leg_edge_ibvs.cpp
-  features/cylinder_edge.cpp
-  robots/i4r.cpp
-  simulation/i4r_sim.cpp
-  simulation/i4r_vision.cpp
+  planning/arm_constraints.cpp
+  planning/plan_player.cpp
+  vision/opencv_image.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
   vision/corner_tracker.cpp
-  io/scenario_i4r.cpp
-  simulation/point_ibvs_sim.cpp
-  io/trajectory_log.cpp
+  vision/rod_edge_extractor.cpp
+  vision/corner_extractor.cpp
+  loop/servo_loop.cpp
+  simulation/free_camera.cpp
+  simulation/arm_sim.cpp
+  simulation/i4r_robot.cpp
+  simulation/point_camera.cpp
+  simulation/rod_cameras.cpp
+  simulation/target_camera.cpp
+  experiments/trajectory_log.cpp
+  experiments/fault_seam.cpp
+  experiments/point_ibvs.cpp
+  experiments/i4r.cpp
+  experiments/arm_common.cpp
+  experiments/arm_ibvs.cpp
+  experiments/planning.cpp
+  experiments/scenario.cpp
+  experiments/sweep.cpp
+  experiments/planning_tests.cpp
   io/atomic_file.cpp
   io/yaml_field.cpp
   io/scenario_common.cpp
   io/scenario_ibvs.cpp
-  io/scenario.cpp
+  io/scenario_i4r.cpp
+  io/scenario_arm.cpp
+  io/scenario_file.cpp
+  io/results.cpp
+  io/sweep_files.cpp
 )
 add_library(vservo::vservo ALIAS vservo)
-# Serial arms and the eye-in-hand arm simulation (trajectory-planned IBVS, Keshmiri & Xie).
-target_sources(vservo PRIVATE
-  robots/serial_arm.cpp
-  robots/denso_vs6556g.cpp
-  robots/arm_constraints.cpp
-  simulation/arm_sim.cpp
-  simulation/arm_run_common.cpp
-  simulation/arm_ibvs_run.cpp
-  simulation/planning_run.cpp
-  io/scenario_arm.cpp
-  io/planning_tests.cpp
-)
-# Robustness sweeps (docs/robustness.md): seeded perturbed runs on a thread pool, shards, merge.
 find_package(Threads REQUIRED)
-target_sources(vservo PRIVATE io/sweep.cpp)
 target_link_libraries(vservo PRIVATE Threads::Threads)
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
   POSITION_INDEPENDENT_CODE ON)

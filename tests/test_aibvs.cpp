@@ -52,7 +52,7 @@ Response simulate(double kp, const Pose& cMo0, const Pose& cdMo, const Twist& V0
   observe(cMo0, oP, xy, Z);
   Eigen::VectorXd e0(8), ed0(8);
   Twist A;
-  EXPECT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::Ok);
+  EXPECT_EQ(ctl.step(xy, Z, V, A), StepStatus::Ok);
   e0 = ctl.error();
   ed0 = ctl.errorRate();
   Response r;
@@ -60,7 +60,7 @@ Response simulate(double kp, const Pose& cMo0, const Pose& cdMo, const Twist& V0
   const double scale = e0.cwiseAbs().maxCoeff();
   for (double t = 0.0; t < T; t += dt) {
     observe(oMc.inverse(), oP, xy, Z);
-    EXPECT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::Ok);
+    EXPECT_EQ(ctl.step(xy, Z, V, A), StepStatus::Ok);
     const Eigen::VectorXd cf = (e0 + (ed0 + w * e0) * t) * std::exp(-w * t);
     r.max_deviation = std::max(r.max_deviation, (ctl.error() - cf).cwiseAbs().maxCoeff() / scale);
     oMc = integrateBodyTwist(oMc, V + 0.5 * dt * A, dt);
@@ -87,7 +87,7 @@ TEST(Aibvs, InteractionRateMatchesFiniteDifferenceAlongTheMotion) {
     PointAibvs ctl(s, 4);
     ctl.setDesired(xy);
     Twist A;
-    ASSERT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::Ok);
+    ASSERT_EQ(ctl.step(xy, Z, V, A), StepStatus::Ok);
     const double h = 1e-6;
     const auto Lat = [&](double tau) {
       const Pose c2Mo = expSE3(V * tau).inverse() * cMo;
@@ -141,22 +141,22 @@ TEST(Aibvs, BadInputGivesStatusAndZeroAcceleration) {
   ctl.setDesired(xy * 1.1);
   Eigen::VectorXd Z = Eigen::VectorXd::Constant(4, 0.5);
   Twist A = Twist::Ones(), V = Twist::Zero();
-  ASSERT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::Ok);
+  ASSERT_EQ(ctl.step(xy, Z, V, A), StepStatus::Ok);
   EXPECT_GT(A.norm(), 0.0);
   V(3) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::NotFinite);
+  EXPECT_EQ(ctl.step(xy, Z, V, A), StepStatus::NotFinite);
   EXPECT_EQ(A, Twist::Zero());
   V.setZero();
   Z(2) = -0.1;
   A.setOnes();
-  EXPECT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::FeatureLost);
+  EXPECT_EQ(ctl.step(xy, Z, V, A), StepStatus::FeatureLost);
   EXPECT_EQ(A, Twist::Zero());
   Z.setConstant(0.5);
   Eigen::Matrix2Xd same = Eigen::Matrix2Xd::Constant(2, 4, 0.05);  // all points coincide
   A.setOnes();
-  EXPECT_EQ(ctl.computeControlLaw(same, Z, V, A), StepStatus::Singular);
+  EXPECT_EQ(ctl.step(same, Z, V, A), StepStatus::Singular);
   EXPECT_EQ(A, Twist::Zero());
-  EXPECT_EQ(ctl.computeControlLaw(Eigen::Matrix2Xd::Zero(2, 3), Z, V, A), StepStatus::FeatureLost);
+  EXPECT_EQ(ctl.step(Eigen::Matrix2Xd::Zero(2, 3), Z, V, A), StepStatus::FeatureLost);
 }
 
 TEST(Aibvs, BadSettingsThrowNamingTheField) {

@@ -164,7 +164,7 @@ TEST(SerialArm, IkIsNotSupportedWithoutASphericalWrist) {
   EXPECT_FALSE(arm.ikSupported());
   EXPECT_NE(arm.ikSupportReason().find("spherical wrist"), std::string::npos);
   JointVector q(6);
-  EXPECT_EQ(arm.ikNearest(arm.fk(JointVector::Zero(6)), JointVector::Zero(6), q), ArmIkStatus::NotSupported);
+  EXPECT_EQ(arm.ikNearest(arm.fk(JointVector::Zero(6)), JointVector::Zero(6), q), IkStatus::NotSupported);
 }
 
 // ---------------------------------------------------------------- Jacobians
@@ -230,7 +230,7 @@ TEST(SerialArm, IkThenFkRoundTripsOnEveryBranch) {
       // Ignore the limits: the 8 branches of a generic pose exist, or 4 when the arm reaching
       // over its back (the other shoulder) cannot get that far (the a_1 offset).
       const IkSolutions all = arm.ikAll(M, q0, IkLimits::Ignore);
-      ASSERT_EQ(all.status, ArmIkStatus::Ok);
+      ASSERT_EQ(all.status, IkStatus::Ok);
       ASSERT_TRUE(all.count == 8 || all.count == 4) << arm.name() << " q0 = " << q0.transpose();
       n_solutions += all.count;
       for (int s = 0; s < all.count; ++s) {
@@ -241,7 +241,7 @@ TEST(SerialArm, IkThenFkRoundTripsOnEveryBranch) {
       // The original configuration is one of them, and the nearest to itself.
       JointVector q;
       IkBranch b;
-      ASSERT_EQ(arm.ikNearest(M, q0, q, IkLimits::Enforce, &b), ArmIkStatus::Ok);
+      ASSERT_EQ(arm.ikNearest(M, q0, q, IkLimits::Enforce, &b), IkStatus::Ok);
       worst_self = std::max(worst_self, (q - q0).cwiseAbs().maxCoeff());
       // Enforced solutions are inside the limits and still reproduce the pose.
       const IkSolutions inside = arm.ikAll(M, JointVector::Zero(arm.dof()), IkLimits::Enforce);
@@ -281,17 +281,17 @@ TEST(SerialArm, IkUsesTwoPiMultiplesOfWideJoints) {
   const JointVector qa = jointsFromDegrees({10, 20, 30, 40, 50, 300});
   const Pose M = arm.fk(qa);
   JointVector q;
-  ASSERT_EQ(arm.ikNearest(M, qa, q), ArmIkStatus::Ok);
+  ASSERT_EQ(arm.ikNearest(M, qa, q), IkStatus::Ok);
   EXPECT_NEAR(q(5), 300 * kDeg, 1e-9);
   JointVector ref = qa;
   ref(5) = -50 * kDeg;
-  ASSERT_EQ(arm.ikNearest(M, ref, q), ArmIkStatus::Ok);
+  ASSERT_EQ(arm.ikNearest(M, ref, q), IkStatus::Ok);
   EXPECT_NEAR(q(5), -60 * kDeg, 1e-9);
   // J4 spans +-190 deg: 185 deg and -175 deg are both valid.
   const JointVector qb = jointsFromDegrees({10, 20, 30, 185, 50, 0});
   ref = qb;
   ref(3) = -170 * kDeg;
-  ASSERT_EQ(arm.ikNearest(arm.fk(qb), ref, q), ArmIkStatus::Ok);
+  ASSERT_EQ(arm.ikNearest(arm.fk(qb), ref, q), IkStatus::Ok);
   EXPECT_NEAR(q(3), -175 * kDeg, 1e-9);
   // J1 spans +-170 deg only: at 175 deg the same branch is not allowed.
   const JointVector qc = jointsFromDegrees({175, 20, 30, 40, 50, 0});
@@ -314,7 +314,7 @@ TEST(SerialArm, IkIgnoringLimitsFollowsTheReferenceContinuously) {
     JointVector q_true = jointsFromDegrees({0.5 * k, 30, 60, 0, 45, 1.0 * k});  // J6 to 400 deg
     JointVector q;
     IkBranch b;
-    ASSERT_EQ(arm.ikNearest(arm.fk(q_true), q_prev, q, IkLimits::Ignore, &b), ArmIkStatus::Ok);
+    ASSERT_EQ(arm.ikNearest(arm.fk(q_true), q_prev, q, IkLimits::Ignore, &b), IkStatus::Ok);
     EXPECT_LT((q - q_true).cwiseAbs().maxCoeff(), 1e-9) << k;
     EXPECT_EQ(b, b0);
     q_prev = q;
@@ -329,10 +329,10 @@ TEST(SerialArm, WristSingularityKeepsTheReferenceWristAngle) {
   JointVector ref = q0;
   ref(3) = 25 * kDeg;
   JointVector q;
-  ASSERT_EQ(arm.ikNearest(arm.fk(q0), ref, q), ArmIkStatus::Ok);
+  ASSERT_EQ(arm.ikNearest(arm.fk(q0), ref, q), IkStatus::Ok);
   EXPECT_LT((q - q0).cwiseAbs().maxCoeff(), 1e-9);
   ref(3) = -30 * kDeg;
-  ASSERT_EQ(arm.ikNearest(arm.fk(q0), ref, q), ArmIkStatus::Ok);
+  ASSERT_EQ(arm.ikNearest(arm.fk(q0), ref, q), IkStatus::Ok);
   EXPECT_NEAR(q(3), -30 * kDeg, 1e-9);
   EXPECT_LT(poseError(arm.fk(q), arm.fk(q0)), 1e-9);
 }
@@ -343,20 +343,20 @@ TEST(SerialArm, OutOfReachPoseReportsTheStatus) {
   far.translation() << 1.2, 0.3, 0.6;
   JointVector q = JointVector::Constant(6, 0.123);
   const JointVector before = q;
-  EXPECT_EQ(arm.ikNearest(far, JointVector::Zero(6), q), ArmIkStatus::OutOfReach);
+  EXPECT_EQ(arm.ikNearest(far, JointVector::Zero(6), q), IkStatus::OutOfReach);
   EXPECT_EQ(q, before);  // untouched
-  EXPECT_EQ(arm.ikAll(far, JointVector::Zero(6), IkLimits::Ignore).status, ArmIkStatus::OutOfReach);
+  EXPECT_EQ(arm.ikAll(far, JointVector::Zero(6), IkLimits::Ignore).status, IkStatus::OutOfReach);
   // Just beyond the reach of the wrist centre along the q = 0 direction.
   Pose edge = arm.fk(JointVector::Zero(6));
   const double reach = arm.wristCentreReach();
   Vector3d pw = arm.linkPose(JointVector::Zero(6), 4).translation();
   edge.translation() += pw.normalized() * (reach - pw.norm() + 1e-3);
-  EXPECT_EQ(arm.ikNearest(edge, JointVector::Zero(6), q, IkLimits::Ignore), ArmIkStatus::OutOfReach);
+  EXPECT_EQ(arm.ikNearest(edge, JointVector::Zero(6), q, IkLimits::Ignore), IkStatus::OutOfReach);
   // NaN input.
   Pose bad = Pose::Identity();
   bad.translation().x() = std::nan("");
-  EXPECT_EQ(arm.ikNearest(bad, JointVector::Zero(6), q), ArmIkStatus::InvalidInput);
-  EXPECT_EQ(arm.ikNearest(Pose::Identity(), JointVector::Zero(3), q), ArmIkStatus::InvalidInput);
+  EXPECT_EQ(arm.ikNearest(bad, JointVector::Zero(6), q), IkStatus::InvalidInput);
+  EXPECT_EQ(arm.ikNearest(Pose::Identity(), JointVector::Zero(3), q), IkStatus::InvalidInput);
 }
 
 TEST(SerialArm, ReachablePoseOutsideEveryBranchLimitReportsJointLimits) {
@@ -365,8 +365,8 @@ TEST(SerialArm, ReachablePoseOutsideEveryBranchLimitReportsJointLimits) {
   const SerialArm arm(p);
   JointVector q;
   const Pose M = arm.fk(jointsFromDegrees({40, 40, 40, 40, 40, 40}));
-  EXPECT_EQ(arm.ikNearest(M, JointVector::Zero(6), q), ArmIkStatus::OutsideJointLimits);
-  EXPECT_EQ(arm.ikNearest(M, JointVector::Zero(6), q, IkLimits::Ignore), ArmIkStatus::Ok);
+  EXPECT_EQ(arm.ikNearest(M, JointVector::Zero(6), q), IkStatus::OutsideJointLimits);
+  EXPECT_EQ(arm.ikNearest(M, JointVector::Zero(6), q, IkLimits::Ignore), IkStatus::Ok);
 }
 
 TEST(SerialArm, WristCentreReachBoundsEveryConfiguration) {

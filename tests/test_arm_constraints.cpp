@@ -8,7 +8,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/robots/arm_constraints.hpp"
+#include "vservo/planning/arm_constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 
 using namespace vservo;
@@ -90,7 +90,7 @@ TEST(ArmJointLimitConstraint, MarginShrinksTheBoundsAndUnreachablePosesFail) {
   far.translation() << 2.0, 0.0, 0.5;
   c.reset();
   EXPECT_FALSE(c.evaluate(far, g));
-  EXPECT_EQ(c.lastStatus(), ArmIkStatus::OutOfReach);
+  EXPECT_EQ(c.lastStatus(), IkStatus::OutOfReach);
   EXPECT_THROW(ArmJointLimitConstraint(arm, handEye(), JointVector::Zero(5)), InvalidArgument);
   EXPECT_THROW(ArmJointLimitConstraint(arm, handEye(), JointVector::Zero(6), -1.0), InvalidArgument);
   EXPECT_THROW(ArmJointLimitConstraint(arm, handEye(), JointVector::Zero(6), 2.1), InvalidArgument);  // J2 spans 4.1 rad

@@ -196,7 +196,7 @@ TEST(I4rKinematics, UnreachablePoseReportsOutOfReach) {
   JointVector4 q;
   EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -2.0), 0.0}, q), IkStatus::OutOfReach);
   // Reachable, but leg 1's arm would have to rise to -34 deg (range starts at -30 deg).
-  EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.6), 0.0}, q), IkStatus::JointLimit);
+  EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.6), 0.0}, q), IkStatus::OutsideJointLimits);
   EXPECT_LT(q(0), m.q_min);
 }
 
@@ -334,14 +334,14 @@ TEST(LegEdgeInteraction, CameraFrameEdgeInteractionMatchesFiniteDifferences) {
   ctl.setDesired(meas);
   Vector4d V;
   JointVector4 qd;
-  ASSERT_EQ(ctl.computeControl(meas, V, qd), StepStatus::Ok);
+  ASSERT_EQ(ctl.step(meas, V, qd), StepStatus::Ok);
   const Eigen::MatrixXd fd = numericJacobian([&](const Eigen::Vector4d& x) { return allEdges(m, cMb, x); }, x0);
   Eigen::Matrix4d Tcb = Eigen::Matrix4d::Identity();
   Tcb.topLeftCorner<3, 3>() = cMb.linear();
   for (int k = 0; k < 16; ++k) {
     const int idx = ctl.usedEdge(k);
     const Vector3d n = allEdges(m, cMb, x0).segment<3>(3 * idx);
-    const Eigen::Matrix<double, 3, 4> cL = skew(n) * ctl.interaction().middleRows<3>(3 * k);
+    const Eigen::Matrix<double, 3, 4> cL = skew(n) * ctl.interactionMatrix().middleRows<3>(3 * k);
     EXPECT_LT(relativeError(cL * Tcb, fd.middleRows(3 * idx, 3)), 1e-6) << "edge " << idx;
   }
 }
@@ -363,12 +363,12 @@ TEST(LegEdgeInteraction, ErrorInteractionNMatchesFiniteDifferencesInBothFrames) 
       auto error = [&](const Eigen::Vector4d& x) -> Eigen::VectorXd {
         Vector4d V;
         JointVector4 qd;
-        ctl.computeControl(measure(m, cam, cMb, poseOf(x)), V, qd);
+        ctl.step(measure(m, cam, cMb, poseOf(x)), V, qd);
         return ctl.error();
       };
       const Eigen::MatrixXd fd = numericJacobian(error, x0, 1e-7);
       error(x0);
-      EXPECT_LT(relativeError(ctl.interaction() * Tcb, fd), 1e-6)
+      EXPECT_LT(relativeError(ctl.interactionMatrix() * Tcb, fd), 1e-6)
           << (frame == EdgeErrorFrame::Pixel ? "pixel" : "camera") << " frame, "
           << (rods == RodsUsed::Both ? "both rods" : "one rod");
     }
@@ -385,7 +385,7 @@ TEST(LegEdgeIbvs, MissingEdgeGivesFeatureLostAndZeroCommand) {
   meas.valid[LegEdgeMeasurement::index(2, 1, 0)] = false;
   Vector4d V = Vector4d::Constant(1);
   JointVector4 qd = JointVector4::Constant(1);
-  EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::FeatureLost);
+  EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::FeatureLost);
   EXPECT_TRUE(V.isZero());
   EXPECT_TRUE(qd.isZero());
 }
@@ -400,7 +400,7 @@ TEST(LegEdgeIbvs, NanEdgeGivesNotFiniteAndZeroCommand) {
   meas.pixel_lines[5](1) = std::nan("");
   Vector4d V = Vector4d::Constant(1);
   JointVector4 qd = JointVector4::Constant(1);
-  EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::NotFinite);
+  EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::NotFinite);
   EXPECT_TRUE(V.isZero() && qd.isZero());
 }
 
@@ -423,7 +423,7 @@ TEST(LegEdgeIbvs, DegenerateAttachmentSystemGivesSingularAndZeroCommand) {
       }
     Vector4d V = Vector4d::Constant(1);
     JointVector4 qd = JointVector4::Constant(1);
-    EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::Singular);
+    EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::Singular);
     EXPECT_TRUE(V.isZero() && qd.isZero() && V.allFinite());
   }
 }
@@ -448,7 +448,7 @@ TEST(LegEdgeIbvs, RodThroughTheOpticalCentreHasNoEdgesAndIsReportedLost) {
   const LegEdgeMeasurement meas = measure(m, cam, cMb, p);
   Vector4d V;
   JointVector4 qd;
-  EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::FeatureLost);
+  EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::FeatureLost);
   EXPECT_TRUE(V.isZero() && qd.isZero());
 }
 

@@ -100,7 +100,7 @@ TEST(PointIbvs, NotFiniteInputGivesStatusAndZeroTwist) {
   ibvs.setDesired(xy, Eigen::VectorXd::Ones(4));
   Twist v = Twist::Constant(5.0);
   xy(1, 2) = std::nan("");
-  EXPECT_EQ(ibvs.computeControlLaw(xy, Eigen::VectorXd::Ones(4), v), StepStatus::NotFinite);
+  EXPECT_EQ(ibvs.step(xy, Eigen::VectorXd::Ones(4), v), StepStatus::NotFinite);
   EXPECT_TRUE(v.isZero());
 }
 
@@ -111,7 +111,7 @@ TEST(PointIbvs, PointBehindCameraGivesFeatureLostAndZeroTwist) {
   Eigen::VectorXd Z = Eigen::VectorXd::Ones(4);
   Z(0) = -0.5;
   Twist v = Twist::Constant(1.0);
-  EXPECT_EQ(ibvs.computeControlLaw(xy, Z, v), StepStatus::FeatureLost);
+  EXPECT_EQ(ibvs.step(xy, Z, v), StepStatus::FeatureLost);
   EXPECT_TRUE(v.isZero());
 }
 
@@ -121,7 +121,7 @@ TEST(PointIbvs, CoincidentPointsGiveSingularStatusAndZeroTwist) {
   ibvs.setDesired(star, Eigen::VectorXd::Ones(4));
   Eigen::Matrix2Xd xy = Eigen::Matrix2Xd::Zero(2, 4);  // all four points on top of each other
   Twist v = Twist::Constant(1.0);
-  EXPECT_EQ(ibvs.computeControlLaw(xy, Eigen::VectorXd::Ones(4), v), StepStatus::Singular);
+  EXPECT_EQ(ibvs.step(xy, Eigen::VectorXd::Ones(4), v), StepStatus::Singular);
   EXPECT_TRUE(v.isZero());
   EXPECT_LT(ibvs.inverseReport().rank, 6);
 }

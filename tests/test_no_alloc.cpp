@@ -10,7 +10,7 @@
 #include "vservo/simulation/i4r_sim.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/robots/arm_constraints.hpp"
+#include "vservo/planning/arm_constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/simulation/arm_sim.hpp"
 #include "vservo/control/aibvs.hpp"
@@ -55,12 +55,12 @@ void checkPointIbvsStepDoesNotAllocate(InverseSettings inverse, InteractionAt at
   const Eigen::VectorXd Z = Eigen::VectorXd::Constant(n, 0.8);
   ibvs.setDesired(star, Z);
   Twist v;
-  ASSERT_EQ(ibvs.computeControlLaw(xy, Z, v), StepStatus::Ok);  // warm-up
+  ASSERT_EQ(ibvs.step(xy, Z, v), StepStatus::Ok);  // warm-up
   std::size_t allocations;
   {
     AllocationGuard g;
     for (int k = 0; k < 10; ++k) {
-      ibvs.computeControlLaw(xy, Z, v);
+      ibvs.step(xy, Z, v);
       xy *= 0.99;
     }
     allocations = g.count();
@@ -113,7 +113,7 @@ TEST_F(NoAllocation, SerialArmFkJacobianAndIk) {
     arm.jacobianFlangeDerivative(q, qd, Jd);
     const IkSolutions all = arm.ikAll(M, q, IkLimits::Ignore);
     EXPECT_EQ(all.count, 8);
-    EXPECT_EQ(arm.ikNearest(M, q, q_out, IkLimits::Enforce, &branch), ArmIkStatus::Ok);
+    EXPECT_EQ(arm.ikNearest(M, q, q_out, IkLimits::Enforce, &branch), IkStatus::Ok);
     allocations = g.count();
   }
   EXPECT_EQ(allocations, 0u);
@@ -149,11 +149,11 @@ TEST_F(NoAllocation, LegEdgeIbvsControlStepBothFramesAndRodCounts) {
       ctl.setDesired(goal);
       Vector4d V;
       JointVector4 qd;
-      ASSERT_EQ(ctl.computeControl(now, V, qd), StepStatus::Ok);
+      ASSERT_EQ(ctl.step(now, V, qd), StepStatus::Ok);
       std::size_t allocations;
       {
         AllocationGuard g;
-        for (int k = 0; k < 10; ++k) ctl.computeControl(now, V, qd);
+        for (int k = 0; k < 10; ++k) ctl.step(now, V, qd);
         allocations = g.count();
       }
       EXPECT_EQ(allocations, 0u);
@@ -219,10 +219,10 @@ TEST_F(NoAllocation, AibvsAccelerationStep) {
     const Eigen::VectorXd Z = Eigen::VectorXd::Constant(n, 0.8);
     Twist V, A;
     V << 0.01, -0.02, 0.03, 0.04, -0.05, 0.06;
-    ASSERT_EQ(ctl.computeControlLaw(xy, Z, V, A), StepStatus::Ok);  // warm-up
+    ASSERT_EQ(ctl.step(xy, Z, V, A), StepStatus::Ok);  // warm-up
     AllocationGuard g;
     for (int k = 0; k < 10; ++k) {
-      ctl.computeControlLaw(xy, Z, V, A);
+      ctl.step(xy, Z, V, A);
       V += 0.001 * A;
       xy *= 0.99;
     }

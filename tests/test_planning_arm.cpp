@@ -11,7 +11,7 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/planning_tests.hpp"
 #include "vservo/io/scenario.hpp"
-#include "vservo/robots/arm_constraints.hpp"
+#include "vservo/planning/arm_constraints.hpp"
 #include "vservo/simulation/planning_task.hpp"
 
 using namespace vservo;

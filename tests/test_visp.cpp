@@ -37,7 +37,7 @@ TEST(VispEquivalence, SameTwistAsVispAtSeveralStatesOfTheTask) {
         Twist v_visp;
         visp.computeControlLaw(v_visp.data());
         Twist v;
-        ASSERT_EQ(ibvs.computeControlLaw(task.s, task.Z, v), StepStatus::Ok);
+        ASSERT_EQ(ibvs.step(task.s, task.Z, v), StepStatus::Ok);
         EXPECT_LT((v - v_visp).cwiseAbs().maxCoeff(), 1e-9) << "n " << n << " a " << a << "\n"
                                                             << v.transpose() << "\n" << v_visp.transpose();
       }
@@ -63,11 +63,11 @@ TEST(VispEquivalence, HeapAllocationsPerControlLawStep) {
   PointIbvs ibvs({}, 4);
   ibvs.setDesired(task.s_star, task.Z_star);
   Twist v;
-  ibvs.computeControlLaw(task.s, task.Z, v);
+  ibvs.step(task.s, task.Z, v);
   std::size_t ours;
   {
     vservo::testing::AllocationGuard g;
-    ibvs.computeControlLaw(task.s, task.Z, v);
+    ibvs.step(task.s, task.Z, v);
     ours = g.count();
   }
   EXPECT_EQ(ours, 0u);

@@ -43,10 +43,16 @@ void PointAibvs::setDesired(const Eigen::Matrix2Xd& xy_star) {
   xy_star_ = xy_star;
 }
 
-StepStatus PointAibvs::computeControlLaw(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
+StepStatus PointAibvs::step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
+                                         const Twist& cV, Twist& cA) {
+  status_ = stepImpl(xy, Z, cV, cA);
+  return status_;
+}
+
+StepStatus PointAibvs::stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                          const Twist& cV, Twist& cA) {
   cA.setZero();
-  if (xy.cols() != n_ || Z.size() != n_) return StepStatus::FeatureLost;
+  if (xy.cols() != n_ || Z.size() != n_) return StepStatus::InvalidInput;  // a programming error
   if (!xy.allFinite() || !Z.allFinite() || !cV.allFinite()) return StepStatus::NotFinite;
   if ((Z.array() <= 0.0).any()) return StepStatus::FeatureLost;  // behind the camera
 

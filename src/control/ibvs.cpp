@@ -50,10 +50,16 @@ void PointIbvs::setDesired(const Eigen::Matrix2Xd& xy_star, const Eigen::VectorX
   stackPointInteraction(xy_star_, Z_star_, L_star_);
 }
 
-StepStatus PointIbvs::computeControlLaw(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
+StepStatus PointIbvs::step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
+                                        Twist& cV) {
+  status_ = stepImpl(xy, Z, cV);
+  return status_;
+}
+
+StepStatus PointIbvs::stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                         Twist& cV) {
   cV.setZero();
-  if (xy.cols() != n_ || Z.size() != n_) return StepStatus::FeatureLost;
+  if (xy.cols() != n_ || Z.size() != n_) return StepStatus::InvalidInput;  // a programming error
   if (!xy.allFinite() || !Z.allFinite()) return StepStatus::NotFinite;
   if ((Z.array() <= 0.0).any()) return StepStatus::FeatureLost;  // behind the camera
 

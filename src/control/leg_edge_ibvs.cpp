@@ -145,10 +145,15 @@ StepStatus LegEdgeIbvs::reconstruct(const LegEdgeMeasurement& m) {
   return StepStatus::Ok;
 }
 
-StepStatus LegEdgeIbvs::computeControl(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot) {
+StepStatus LegEdgeIbvs::step(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot) {
+  status_ = stepImpl(m, V, q_dot);
+  return status_;
+}
+
+StepStatus LegEdgeIbvs::stepImpl(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot) {
   V.setZero();
   q_dot.setZero();
-  if (!has_desired_) return StepStatus::FeatureLost;
+  if (!has_desired_) return StepStatus::InvalidInput;  // setDesired() was not called: a programming error
   if (StepStatus st = reconstruct(m); st != StepStatus::Ok) return st;
   const I4rModel& km = model_.kinematics;
   const bool pixel = settings_.error_frame == EdgeErrorFrame::Pixel;

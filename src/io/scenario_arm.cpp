@@ -8,7 +8,7 @@
 #include "scenario_parsers.hpp"
 #include "vservo/geometry/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/simulation/planning_task.hpp"
+#include "vservo/experiments/arm.hpp"
 
 namespace vservo::yaml {
 
@@ -114,8 +114,8 @@ ArmSetup parseArmSetup(const Field& root) {
     const JointVector ref = jointsDeg(ini.at("ik_reference_deg"));
     const Pose bMe = s.target.bMo * cMo.inverse() * s.eMc.inverse();
     JointVector q;
-    const ArmIkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
-    if (st != ArmIkStatus::Ok)
+    const IkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
+    if (st != IkStatus::Ok)
       px.fail("the arm cannot reach the camera pose of these pixels (inverse kinematics: " +
               std::string(toString(st)) + "; the camera would be " +
               formatNumber(bMe.translation().norm()) + " m from the base origin, the target " +
@@ -140,8 +140,8 @@ ArmSetup parseArmSetup(const Field& root) {
   {  // A goal the arm cannot reach within its joint limits can only end in a joint limit.
     const Pose bMed = s.target.bMo * s.cdMo.inverse() * s.eMc.inverse();
     JointVector qd;
-    const ArmIkStatus st = arm.ikNearest(bMed, s.q0, qd, IkLimits::Enforce);
-    if (st != ArmIkStatus::Ok)
+    const IkStatus st = arm.ikNearest(bMed, s.q0, qd, IkLimits::Enforce);
+    if (st != IkStatus::Ok)
       des.fail("the arm cannot reach the desired camera pose (inverse kinematics: " + std::string(toString(st)) +
                "; the camera would be " + formatNumber((s.target.bMo * s.cdMo.inverse()).translation().norm()) +
                " m from the base origin)");
@@ -176,14 +176,8 @@ ArmSetup parseArmSetup(const Field& root) {
   return s;
 }
 
-ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults) {
-  ArmStopRule r = defaults;
-  if (const auto f = root.find("stop")) {
-    f->expectKeys({"pixel_error_px", "max_time_s", "max_depth_m"});
-    r.pixel_tolerance_px = positiveOr(*f, "pixel_error_px", r.pixel_tolerance_px);
-    r.max_time_s = positiveOr(*f, "max_time_s", r.max_time_s);
-    r.max_depth_m = positiveOr(*f, "max_depth_m", r.max_depth_m);
-  }
+StopRule parseArmStop(const Field& root, const StopRule& defaults) {
+  const StopRule r = parseStopRule(root, "stop", defaults);
   // The run logs a row per camera frame: a longer run is a typo in a time or a rate.
   const double fps = root.has("simulation") ? numberOr(root.at("simulation"), "camera_fps", ArmSimSettings{}.camera_fps)
                                             : ArmSimSettings{}.camera_fps;
@@ -203,7 +197,7 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   t.setup = parseArmSetup(root);
 
   parsePointIbvsController(root.at("controller"), t.controller, t.depth, t.constant_depth_m, t.saturation);
-  t.stop = parseArmStop(root, ArmStopRule{});
+  t.stop = parseArmStop(root, defaultArmStopRule());
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
   return t;
 }
@@ -285,11 +279,11 @@ PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name
     t.aibvs.kp = positiveOr(*a, "kp", t.aibvs.kp);
     if (const auto kv = a->find("kv")) t.aibvs.kv = kv->nonNegative();
     if (const auto d = a->find("depth"))
-      t.aibvs_depth = d->oneOf({"estimated", "true"}) == "true" ? AibvsDepth::True : AibvsDepth::Estimated;
+      t.aibvs_depth = d->oneOf({"estimated", "true"}) == "true" ? DepthSource::Measured : DepthSource::BasePoints;
     t.aibvs_max_time_s = positiveOr(*a, "max_time_s", t.aibvs_max_time_s);
     if (const auto inv = a->find("inverse")) t.aibvs.inverse = parseInverse(*inv);
   }
-  ArmStopRule defaults;
+  StopRule defaults = defaultArmStopRule();
   defaults.max_time_s = 120.0;
   t.stop = parseArmStop(root, defaults);
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);

@@ -2,7 +2,7 @@
 // initial, desired, workspace, simulation, stop), parsed and validated through yaml::Field.
 #pragma once
 
-#include "vservo/simulation/arm_tasks.hpp"
+#include "vservo/experiments/arm.hpp"
 #include "yaml_field.hpp"
 
 namespace vservo::yaml {
@@ -13,7 +13,7 @@ namespace vservo::yaml {
 /// ik_reference_deg inside the joint limits.
 ArmSetup parseArmSetup(const Field& root);
 
-/// The optional `stop` block: pixel_error_px, max_time_s, max_depth_m.
-ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults);
+/// The optional `stop` block (scenario_common.hpp's keys), with the check that the run's rows fit.
+StopRule parseArmStop(const Field& root, const StopRule& defaults);
 
 }  // namespace vservo::yaml

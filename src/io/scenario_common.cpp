@@ -53,18 +53,30 @@ Pose parsePose(const Field& f) {
 }
 
 StopRule parseStopRule(const Field& f, const StopRule& defaults) {
-  f.expectKeys({"feature_error", "max_iterations", "divergence_error", "max_depth_m"});
+  f.expectKeys({"feature_error", "pixel_error_px", "hold_s", "run_full_time", "max_time_s", "max_iterations",
+                "divergence_error", "max_depth_m"});
   StopRule s = defaults;
-  s.tolerance = positiveOr(f, "feature_error", s.tolerance);
+  s.feature_error = positiveOr(f, "feature_error", s.feature_error);
+  s.pixel_error_px = positiveOr(f, "pixel_error_px", s.pixel_error_px);
+  s.hold_s = nonNegativeOr(f, "hold_s", s.hold_s);
+  s.run_full_time = booleanOr(f, "run_full_time", s.run_full_time);
+  s.max_time_s = positiveOr(f, "max_time_s", s.max_time_s);
   s.max_iterations = integerOr(f, "max_iterations", s.max_iterations, 1, kMaxLoggedSteps);
   s.divergence_error = positiveOr(f, "divergence_error", s.divergence_error);
   s.max_depth_m = positiveOr(f, "max_depth_m", s.max_depth_m);
-  if (!(s.divergence_error > s.tolerance))
+  if (!(s.divergence_error > s.feature_error))
     (f.has("divergence_error") ? f.at("divergence_error") : f.at("feature_error"))
         .fail("divergence_error (" + formatNumber(s.divergence_error) + ") must be larger than feature_error (" +
-              formatNumber(s.tolerance) + ")");
+              formatNumber(s.feature_error) + ")");
+  if (s.run_full_time && !std::isfinite(s.max_time_s))
+    f.at("run_full_time").fail("needs a max_time_s (the run goes on until then)");
   if (const std::string why = s.validate(); !why.empty()) failAtPath(f, why);
   return s;
+}
+
+StopRule parseStopRule(const Field& root, const char* key, const StopRule& defaults) {
+  if (const auto f = root.find(key)) return parseStopRule(*f, defaults);
+  return defaults;
 }
 
 InverseSettings parseInverse(const Field& f) {
@@ -154,7 +166,7 @@ void parsePointIbvsController(const Field& ctl, PointIbvsSettings& settings, Dep
   }
   if (const auto d = ctl.find("depth")) {
     const std::string v = d->oneOf({"true", "desired", "constant"});
-    depth = v == "true" ? DepthSource::True : v == "desired" ? DepthSource::Desired : DepthSource::Constant;
+    depth = v == "true" ? DepthSource::Measured : v == "desired" ? DepthSource::Desired : DepthSource::Constant;
   }
   if (depth == DepthSource::Constant) constant_depth_m = ctl.at("depth_m").positive();
   else if (ctl.has("depth_m")) ctl.at("depth_m").fail("depth_m is only used with depth: constant");

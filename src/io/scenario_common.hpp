@@ -6,7 +6,8 @@
 #include "vservo/control/saturation.hpp"
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/geometry/camera.hpp"
-#include "vservo/simulation/point_ibvs_sim.hpp"
+#include "vservo/control/point_depth.hpp"
+#include "vservo/control/ibvs.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
@@ -25,7 +26,12 @@ constexpr double kMaxRateHz = 100000.0;
 CameraIntrinsics parseCamera(const Field& f);
 /// {translation_m: [x,y,z], rpy_deg: [r,p,y]} or {translation_m, thetau_deg: [..]}.
 Pose parsePose(const Field& f);
+/// The `stop` block (control/stop_rule.hpp), the same keys for every kind: feature_error,
+/// pixel_error_px, hold_s, run_full_time, max_time_s, max_iterations, divergence_error,
+/// max_depth_m. Absent keys keep the kind's defaults.
 StopRule parseStopRule(const Field& f, const StopRule& defaults);
+/// The same for root[key] when present, else the defaults.
+StopRule parseStopRule(const Field& root, const char* key, const StopRule& defaults);
 InverseSettings parseInverse(const Field& f);
 VelocityLimits parseSaturation(const Field& f);
 /// `controller:` block of classic point IBVS (kinds ibvs and arm_ibvs): type, lambda,

@@ -148,13 +148,7 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
     t.min_visible_px = nonNegativeOr(*sim, "min_visible_px", t.min_visible_px);
   }
   if (const auto ce = root.find("calibration_error")) t.calibration_error = parseCalibration(*ce);
-  if (const auto st = root.find("stop")) {
-    st->expectKeys({"feature_error", "hold_s", "max_time_s", "run_full_time"});
-    t.stop.feature_error = positiveOr(*st, "feature_error", t.stop.feature_error);
-    t.stop.hold_s = nonNegativeOr(*st, "hold_s", t.stop.hold_s);
-    t.stop.max_time_s = positiveOr(*st, "max_time_s", t.stop.max_time_s);
-    t.stop.run_full_time = booleanOr(*st, "run_full_time", t.stop.run_full_time);
-  }
+  t.stop = parseStopRule(root, "stop", t.stop);
   if (const auto rp = root.find("report")) {
     rp->expectKeys({"tail_s"});
     t.tail_s = positiveOr(*rp, "tail_s", t.tail_s);

@@ -47,7 +47,7 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
   t.pixel_noise_px = nonNegativeOr(sim, "pixel_noise_px", 0.0);
 
   StopRule defaults;
-  defaults.tolerance = 1e-8;
+  defaults.feature_error = 1e-8;
   defaults.max_iterations = 5000;
   defaults.divergence_error = 100.0;
   defaults.max_depth_m = 100.0;

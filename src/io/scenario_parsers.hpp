@@ -1,7 +1,7 @@
 // Private: one parser per scenario kind.
 #pragma once
 
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/scenario_file.hpp"
 #include "yaml_field.hpp"
 
 namespace vservo::yaml {

@@ -89,7 +89,7 @@ IkStatus inverseKinematics(const I4rModel& m, const I4rPose& pose, JointVector4&
     q(i) = centre + std::remainder(q(i) - centre, 2.0 * M_PI);
     if (q(i) < m.q_min || q(i) > m.q_max) limit = true;
   }
-  return limit ? IkStatus::JointLimit : IkStatus::Ok;
+  return limit ? IkStatus::OutsideJointLimits : IkStatus::Ok;
 }
 
 FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPose& guess,

@@ -242,11 +242,11 @@ IkSolutions SerialArm::ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits
   IkSolutions out;
   out.count = 0;
   if (!ikSupported()) {
-    out.status = ArmIkStatus::NotSupported;
+    out.status = IkStatus::NotSupported;
     return out;
   }
   if (q_ref.size() != n_ || !q_ref.allFinite() || !bMe.matrix().allFinite()) {
-    out.status = ArmIkStatus::InvalidInput;
+    out.status = IkStatus::InvalidInput;
     return out;
   }
   const auto& J = p_.joints;
@@ -338,16 +338,16 @@ IkSolutions SerialArm::ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits
       }
     }
   }
-  out.status = out.count > 0 ? ArmIkStatus::Ok
-               : reached     ? ArmIkStatus::OutsideJointLimits
-                             : ArmIkStatus::OutOfReach;
+  out.status = out.count > 0 ? IkStatus::Ok
+               : reached     ? IkStatus::OutsideJointLimits
+                             : IkStatus::OutOfReach;
   return out;
 }
 
-ArmIkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
+IkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
                                  IkLimits limits, IkBranch* branch) const {
   const IkSolutions all = ikAll(bMe, q_ref, limits);
-  if (all.status != ArmIkStatus::Ok) return all.status;
+  if (all.status != IkStatus::Ok) return all.status;
   int best = 0;
   double best_d = std::numeric_limits<double>::infinity();
   for (int i = 0; i < all.count; ++i) {
@@ -356,7 +356,7 @@ ArmIkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, Join
   }
   q = all.solution[static_cast<std::size_t>(best)].q;
   if (branch) *branch = all.solution[static_cast<std::size_t>(best)].branch;
-  return ArmIkStatus::Ok;
+  return IkStatus::Ok;
 }
 
 }  // namespace vservo

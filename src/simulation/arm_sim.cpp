@@ -123,6 +123,62 @@ StepStatus EyeInHandArm::stepAcceleration(const Twist& cA) {
   return commit(q_next, q_dot_next);
 }
 
+StepStatus EyeInHandArm::stepJointVelocity(const JointVector& q_dot) {
+  speed_scale_ = 1.0;
+  if (q_dot.size() != 6) return StepStatus::InvalidInput;
+  if (!q_dot.allFinite()) {
+    q_dot_.setZero();
+    return StepStatus::NotFinite;
+  }
+  JointVector q_dot_next = q_dot;
+  if (const StepStatus st = limitSpeed(q_dot_next); st != StepStatus::Ok) return st;
+  const JointVector q_next = q_ + q_dot_next * dt_;
+  return commit(q_next, q_dot_next);
+}
+
+void EyeInHandArm::setWorkspace(const WorkspaceBounds& bounds) {
+  if (const std::string why = bounds.validate(); !why.empty()) throw InvalidArgument("EyeInHandArm: workspace." + why);
+  workspace_ = bounds;
+  has_workspace_ = true;
+}
+
+StepStatus EyeInHandArm::send(const Command& command) {
+  StepStatus st = StepStatus::InvalidInput;
+  switch (command.kind) {
+    case CommandKind::CameraTwist:
+      if (command.value.size() == 6) st = stepVelocity(command.twist());
+      break;
+    case CommandKind::CameraAcceleration:
+      if (command.value.size() == 6) st = stepAcceleration(command.twist());
+      break;
+    case CommandKind::JointVelocity:
+      st = stepJointVelocity(command.value);
+      break;
+    case CommandKind::JointAcceleration:
+      break;
+  }
+  if (st == StepStatus::Ok && has_workspace_ && workspaceMargin(workspace_, bMc().translation()) < 0.0) {
+    q_dot_.setZero();
+    return StepStatus::WorkspaceLimit;
+  }
+  return st;
+}
+
+StepStatus EyeInHandArm::state(RobotState& s) {
+  s.time_s = time_;
+  s.q = q_;
+  s.q_dot = q_dot_;
+  s.has_camera_pose = true;
+  s.bMc = bMc();
+  s.has_camera_twist = true;
+  s.cV = cameraTwist();
+  return StepStatus::Ok;
+}
+
+RobotLimits EyeInHandArm::limits() const {
+  return {arm_.lowerLimits(), arm_.upperLimits(), arm_.speedLimits()};
+}
+
 Points3x4 PlanarSquareTarget::pointsInObject() const {
   const double h = 0.5 * side_m;
   Points3x4 P;

@@ -15,7 +15,7 @@ int main() {
   s = s_star.array() + 0.02;  // every point shifted right and down
   ibvs.setDesired(s_star, Eigen::VectorXd::Constant(4, 1.0));
   Twist v;
-  if (ibvs.computeControlLaw(s, Eigen::VectorXd::Constant(4, 1.0), v) != StepStatus::Ok) return 1;
+  if (ibvs.step(s, Eigen::VectorXd::Constant(4, 1.0), v) != StepStatus::Ok) return 1;
   // The image must move left/up, so the camera moves right/down (+x, +y) in its own frame.
   std::printf("vservo %s consumer: v = %.4f %.4f %.4f\n", std::string(kVersion).c_str(), v(0), v(1), v(2));
   return (v(0) > 0 && v(1) > 0) ? 0 : 1;

@@ -15,7 +15,7 @@
 // K_v in 1/s; depths in metres. At joint level the caller maps cA to q_ddot = J^+ (A_e - J_dot q_dot).
 //
 // Model/data split as PointIbvs (control/ibvs.hpp): AibvsSettings is the immutable description,
-// PointAibvs owns the preallocated workspace for n points. computeControlLaw() allocates nothing
+// PointAibvs owns the preallocated workspace for n points. step() allocates nothing
 // and never throws; on bad input (NaN, non-positive depth) or a singular L it returns a status and
 // a zero acceleration.
 #pragma once
@@ -50,13 +50,19 @@ class PointAibvs {
   void setDesired(const Eigen::Matrix2Xd& xy_star);
 
   /// One evaluation from the current normalised points (2 x n), their depths Z (n, metres) and
-  /// the current camera twist cV (camera frame). Writes cA (camera frame); returns Ok,
-  /// FeatureLost (size mismatch or Z <= 0), NotFinite or Singular (then cA = 0).
-  StepStatus computeControlLaw(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
+  /// the current camera twist cV (camera frame). Writes cA (camera frame). Returns
+  ///   Ok
+  ///   NotFinite     a NaN or Inf in xy, Z or cV, or in the result
+  ///   FeatureLost   a depth Z_i <= 0 (the point is behind the camera)
+  ///   Singular      L has rank < min(2n, 6), or a condition number above inverse.max_condition
+  ///   InvalidInput  xy or Z does not have n columns / entries (a programming error)
+  /// and a zero cA whenever it is not Ok.
+  StepStatus step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                const Twist& cV, Twist& cA);
 
   const AibvsSettings& settings() const { return settings_; }
   Eigen::Index size() const { return n_; }
+  StepStatus lastStatus() const { return status_; }             ///< of the last step()
   const Eigen::VectorXd& error() const { return e_; }          ///< e = s - s*
   const Eigen::VectorXd& errorRate() const { return e_dot_; }  ///< e_dot = L cV
   const StackedL& interactionMatrix() const { return L_; }     ///< L at the last step
@@ -65,7 +71,9 @@ class PointAibvs {
   const Eigen::Matrix2Xd& desired() const { return xy_star_; }
 
  private:
+  StepStatus stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, const Twist& cV, Twist& cA);
   AibvsSettings settings_;
+  StepStatus status_ = StepStatus::Ok;
   double kv_;
   Eigen::Index n_;
   Eigen::Matrix2Xd xy_star_;

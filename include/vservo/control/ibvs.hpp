@@ -6,7 +6,7 @@
 // features (L(s, Z)), at the desired ones (L(s*, Z*)) or at their mean ((L + L*)/2).
 //
 // Model/data split: PointIbvsSettings is the immutable description, PointIbvs owns the
-// preallocated workspace for n points. computeControlLaw() allocates nothing and never throws;
+// preallocated workspace for n points. step() allocates nothing and never throws;
 // on bad input (NaN, non-positive depth) or a singular L it returns a status and a zero twist.
 #pragma once
 
@@ -40,19 +40,29 @@ class PointIbvs {
   void setDesired(const Eigen::Matrix2Xd& xy_star, const Eigen::VectorXd& Z_star);
 
   /// One control-law evaluation from the current normalised points (2 x n) and the depth
-  /// estimates Z (n). Writes cV; returns Ok, NotFinite or Singular (then cV = 0).
-  StepStatus computeControlLaw(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, Twist& cV);
+  /// estimates Z (n, metres). Writes cV (camera frame). Returns
+  ///   Ok
+  ///   NotFinite     a NaN or Inf in xy or Z, or in the result
+  ///   FeatureLost   a depth Z_i <= 0 (the point is behind the camera)
+  ///   Singular      L has rank < min(2n, 6), or a condition number above inverse.max_condition
+  ///                 (not with DampedLeastSquares)
+  ///   InvalidInput  xy or Z does not have n columns / entries (a programming error)
+  /// and a zero cV whenever it is not Ok.
+  StepStatus step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, Twist& cV);
 
   const PointIbvsSettings& settings() const { return settings_; }
   Eigen::Index size() const { return n_; }
+  StepStatus lastStatus() const { return status_; }             ///< of the last step()
   const Eigen::VectorXd& error() const { return e_; }            ///< e = s - s*
   const StackedL& interactionMatrix() const { return L_; }      ///< L used at the last step
   const InverseReport& inverseReport() const { return solver_.report(); }
   const Eigen::Matrix2Xd& desired() const { return xy_star_; }
 
  private:
+  StepStatus stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, Twist& cV);
   PointIbvsSettings settings_;
   Eigen::Index n_;
+  StepStatus status_ = StepStatus::Ok;
   Eigen::Matrix2Xd xy_star_;
   Eigen::VectorXd Z_star_;
   StackedL L_;

@@ -88,13 +88,21 @@ class LegEdgeIbvs {
   StepStatus reconstruct(const LegEdgeMeasurement& m);
 
   /// One control step: reconstruction, interaction matrices, V = -lambda N^+ e and
-  /// q_dot = D_inv V. On any failure V and q_dot are zero and the status says why.
-  StepStatus computeControl(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot);
+  /// q_dot = D_inv V. Returns
+  ///   Ok
+  ///   FeatureLost   an edge the controller uses is not valid in `m`
+  ///   NotFinite     a NaN or Inf in a used edge, in N or e, or in the result
+  ///   Singular      degenerate edges (reconstruct()), a leg at a serial singularity
+  ///                 (y_p . u = 0), or N of rank < 4 / condition above inverse.max_condition
+  ///   InvalidInput  setDesired() was never called (a programming error)
+  /// and zero V and q_dot whenever it is not Ok.
+  StepStatus step(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot);
 
   const LegEdgeSettings& settings() const { return settings_; }
   const LegReconstruction& reconstruction() const { return rec_; }
   const Eigen::VectorXd& error() const { return e_; }   ///< stacked e_ijk (3 per used edge)
-  const MatrixN& interaction() const { return N_; }     ///< stacked N_ijk
+  const MatrixN& interactionMatrix() const { return N_; }  ///< stacked N_ijk
+  StepStatus lastStatus() const { return status_; }        ///< of the last step()
   const Eigen::Matrix4d& inverseDifferential() const { return Dinv_; }
   const InverseReport& inverseReport() const { return solver_.report(); }
   /// e^T e of used edge number k (0 .. edgesUsed()-1), in the order of usedEdge(k).
@@ -112,8 +120,10 @@ class LegEdgeIbvs {
                          std::array<Vector3d, 16>& p_n) const;
   StepStatus solveAttachment(int leg_a, int leg_b);  // B of leg_b from legs (leg_a, leg_b)
 
+  StepStatus stepImpl(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot);
   LegEdgeModel model_;
   LegEdgeSettings settings_;
+  StepStatus status_ = StepStatus::Ok;
   Matrix3d K_;
   std::array<Vector3d, 4> P_, z_p_;
   Vector3d x_b_;

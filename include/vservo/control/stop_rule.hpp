@@ -1,24 +1,100 @@
-// vservo/control/stop_rule.hpp - when a servoing run ends.
+// vservo/control/stop_rule.hpp - when a servoing run ends: one rule for every scenario kind and
+// for runs on hardware.
+//
+// Convergence (when a tolerance is set; with both set, both must hold):
+//   feature_error    |e| of the controller's task error (Controller::errorNorm(): normalised
+//                    point coordinates for point IBVS, stacked edge errors for the I4R) below this;
+//   pixel_error_px   every measured point within this many pixels of its desired pixel;
+// continuously for hold_s seconds of capture time (0: at the first frame that meets them). With
+// run_full_time the run goes on to max_time_s anyway and ends Converged if it is converged then.
+// Divergence: |e| above divergence_error, or a measured depth (Measurements::depth_m) beyond
+// max_depth_m. Budget: max_time_s of loop time (checked at every cycle: the run ends at cycle
+// lround(max_time_s / period)) and max_iterations frames used by the control law (the frame index
+// within the run, checked after the law).
+//
+// The order of the checks at a frame (StopMonitor, called by loop/servo_loop.hpp):
+//   1 before the control law: the pixel tolerance (when feature_error is off): a converged frame
+//     sends no new command;
+//   2 the law's own status (a lost feature, a NaN, a singular matrix) ends the run with
+//     runStatusFor(status);
+//   3 after the law: the feature-error tolerance with its hold, then divergence, then
+//     max_iterations;
+// and at every cycle: max_time_s, then the caller's interrupt. Times and tolerances are SI (s, px).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 
+#include "vservo/core/measurement.hpp"
 #include "vservo/core/status.hpp"
 
 namespace vservo {
 
 struct StopRule {
-  double tolerance = 1e-8;          ///< converged when |e| (norm of the feature error) < tolerance
-  long max_iterations = 10000;      ///< control steps before MaxIterations
-  double divergence_error = 1e3;    ///< Diverged when |e| exceeds this
-  double max_depth_m = 1e3;         ///< Diverged when a point's depth exceeds this (metres)
+  double feature_error = 0.0;   ///< |e| tolerance (> 0 to use it)
+  double pixel_error_px = 0.0;  ///< per-point pixel tolerance (> 0 to use it)
+  double hold_s = 0.0;          ///< a tolerance must hold this long (s, >= 0)
+  bool run_full_time = false;   ///< keep going to max_time_s after convergence
+  double max_time_s = std::numeric_limits<double>::infinity();  ///< loop-time budget (s, > 0)
+  long max_iterations = std::numeric_limits<long>::max();       ///< frames used by the law (>= 1)
+  double divergence_error = std::numeric_limits<double>::infinity();  ///< |e| bound
+  double max_depth_m = std::numeric_limits<double>::infinity();       ///< measured-depth bound (m)
+
+  /// Empty when valid, otherwise "field: reason" (field names as in scenario files' stop block).
   std::string validate() const;
+  bool hasTolerance() const { return feature_error > 0.0 || pixel_error_px > 0.0; }
 };
 
-/// Decides whether the run stops after `iteration` steps with feature-error norm `error_norm`
-/// and largest point depth `max_depth` (pass 0 when not applicable).
-std::optional<RunStatus> evaluateStop(const StopRule& rule, long iteration, double error_norm,
-                                      double max_depth);
+/// Why a run stops, as the stop rule or the loop decides it.
+struct StopDecision {
+  RunStatus status = RunStatus::Converged;
+  StepStatus step = StepStatus::Ok;  ///< the step status that caused it (Ok for convergence, budgets)
+};
+
+/// Applies a StopRule along a run (allocation-free). Desired pixels are needed for
+/// pixel_error_px (setDesiredPixels, setup).
+class StopMonitor {
+ public:
+  StopMonitor() = default;
+  /// period_s: the loop's cycle period, to turn max_time_s into a number of cycles.
+  StopMonitor(const StopRule& rule, double period_s);
+
+  void setDesiredPixels(const Eigen::Matrix2Xd& uv_star) { uv_star_ = uv_star; }
+  const Eigen::Matrix2Xd& desiredPixels() const { return uv_star_; }
+  /// A new run (or stage) starting at loop cycle `start_cycle`.
+  void reset(long start_cycle);
+
+  /// Step 1 at a frame: the pixel tolerance.
+  std::optional<StopDecision> beforeControl(const Measurements& m);
+  /// Steps 2-3 at a frame: the law's status, the feature-error tolerance, divergence, the frame
+  /// budget. `error_norm`: the controller's |e| (ignored unless law == Ok).
+  std::optional<StopDecision> afterControl(const Measurements& m, StepStatus law, double error_norm);
+  /// At every cycle (after the frame's checks): the time budget.
+  std::optional<StopDecision> atCycle(long cycle);
+
+  /// Largest pixel distance of a measured point to its desired pixel (NaN if a point is missing
+  /// or no desired pixels are set).
+  double maxPixelError(const Measurements& m) const;
+  /// Whether the tolerances hold now (with hold_s), and since when (capture time, NaN if never).
+  bool convergedNow() const { return converged_now_; }
+  double firstConvergedTime() const { return first_converged_; }
+  /// Frames seen since reset().
+  long frames() const { return frames_; }
+  const StopRule& rule() const { return rule_; }
+  long maxCycles() const { return max_cycles_; }
+
+ private:
+  void holdUpdate(double t, bool below);
+  StopRule rule_;
+  double period_s_ = 1.0;
+  long start_cycle_ = 0;
+  long max_cycles_ = std::numeric_limits<long>::max();
+  Eigen::Matrix2Xd uv_star_;
+  long frames_ = 0;
+  double below_since_ = -1.0;
+  bool converged_now_ = false;
+  double first_converged_ = std::numeric_limits<double>::quiet_NaN();
+};
 
 }  // namespace vservo

@@ -22,6 +22,13 @@ using Matrix26d = Eigen::Matrix<double, 2, 6>;
 /// Twist (v, w): linear part (m/s) in rows 0..2, angular part (rad/s) in rows 3..5.
 using Twist = Vector6d;
 
+/// Largest number of joints of a robot (serial arms, the I4R's four motors).
+constexpr int kMaxArmJoints = 8;
+
+/// Joint-space vector (size = number of joints; rad or m per joint) with inline storage: never
+/// allocates.
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>;
+
 /// Rigid transform aMb: maps coordinates in frame b to frame a (p_a = aMb * p_b).
 using Pose = Eigen::Isometry3d;
 

@@ -20,6 +20,7 @@
 #include <optional>
 #include <string>
 
+#include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
 
 namespace vservo {
@@ -74,12 +75,10 @@ struct Rod {
 };
 Rod rod(const I4rModel& m, int i, int j, double q, const I4rPose& pose);
 
-enum class IkStatus { Ok, OutOfReach, JointLimit };
-
 /// Inverse kinematics (E, theta) -> q with the consistent "elbow out" branch
 /// q_i = phi_i - acos(c_i / r_i) (the one inside the joint range for the default geometry).
-/// Returns OutOfReach when a leg cannot close, JointLimit when the solution leaves [q_min, q_max]
-/// (q is still written).
+/// Returns OutOfReach when a leg cannot close, OutsideJointLimits when the solution leaves
+/// [q_min, q_max] (q is still written).
 IkStatus inverseKinematics(const I4rModel& m, const I4rPose& pose, JointVector4& q);
 
 struct FkResult {

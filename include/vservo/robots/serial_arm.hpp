@@ -17,7 +17,7 @@
 // Model/data split: SerialArmParameters is the plain description; SerialArm validates it once
 // (throws InvalidArgument naming the bad parameter) and is immutable afterwards. Every kinematic
 // call below works on fixed-capacity Eigen types (at most kMaxArmJoints joints, no heap), never
-// allocates, never throws and reports failures as an ArmIkStatus.
+// allocates, never throws and reports failures as an IkStatus.
 #pragma once
 
 #include <array>
@@ -26,14 +26,12 @@
 #include <string_view>
 #include <vector>
 
+#include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
 
 namespace vservo {
 
-constexpr int kMaxArmJoints = 8;
-
-/// Joint-space vector (size = number of joints) with inline storage: never allocates.
-using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxArmJoints, 1>;
+// kMaxArmJoints and JointVector (a joint-space vector with inline storage) are in core/types.hpp.
 /// 6 x N Jacobian with inline storage.
 using ArmJacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxArmJoints>;
 
@@ -53,26 +51,6 @@ struct SerialArmParameters {
   std::string name;
   std::vector<DhJoint> joints;
 };
-
-/// Outcome of an inverse-kinematics call.
-enum class ArmIkStatus : std::uint8_t {
-  Ok,
-  OutOfReach,          ///< no branch reaches the pose (wrist centre too far / too close)
-  OutsideJointLimits,  ///< reachable, but every branch violates a joint limit
-  NotSupported,        ///< the arm has no closed-form IK (see SerialArm::ikSupportReason)
-  InvalidInput,        ///< NaN in the pose or a reference of the wrong size
-};
-
-constexpr std::string_view toString(ArmIkStatus s) {
-  switch (s) {
-    case ArmIkStatus::Ok: return "ok";
-    case ArmIkStatus::OutOfReach: return "out_of_reach";
-    case ArmIkStatus::OutsideJointLimits: return "outside_joint_limits";
-    case ArmIkStatus::NotSupported: return "not_supported";
-    case ArmIkStatus::InvalidInput: return "invalid_input";
-  }
-  return "invalid_input";
-}
 
 /// Which of the (up to) 8 closed-form solutions. Each sign is +1 or -1.
 ///   shoulder +1: joint 1 faces the wrist centre (its horizontal offset from the z_0 axis is
@@ -107,7 +85,7 @@ struct IkSolution {
 struct IkSolutions {
   std::array<IkSolution, 8> solution;
   int count = 0;
-  ArmIkStatus status = ArmIkStatus::InvalidInput;
+  IkStatus status = IkStatus::InvalidInput;
 };
 
 class SerialArm {
@@ -161,7 +139,7 @@ class SerialArm {
   /// The solution nearest to q_ref (Euclidean distance in joint space), written to q.
   /// Returns Ok, OutOfReach, OutsideJointLimits (Enforce only), NotSupported or InvalidInput;
   /// q is left unchanged unless Ok. `branch` (optional) receives the branch chosen.
-  ArmIkStatus ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
+  IkStatus ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
                         IkLimits limits = IkLimits::Enforce, IkBranch* branch = nullptr) const;
 
   /// Largest distance from the base origin to the wrist centre over the (q_2, q_3) joint ranges

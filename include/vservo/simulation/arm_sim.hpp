@@ -27,6 +27,12 @@
 // J^+ is the explicit pseudo-inverse of LeastSquares<6> (control/least_squares.hpp): a step whose
 // Jacobian has rank < 6 or a condition number above inverse.max_condition returns Singular and a
 // zero command (q_dot = 0); NaN input returns NotFinite. No step allocates or throws.
+//
+// As a Robot (robots/robot.hpp) it accepts camera twists (stepVelocity), camera accelerations
+// (stepAcceleration) and joint velocities (stepJointVelocity), one joint period per send(); its
+// state is q, q_dot, the camera pose bMc = fk(q) eMc and the camera twist. With a workspace set
+// (setWorkspace), a step that takes the camera outside it is reported as WorkspaceLimit after the
+// motion (the arm is then stopped): the bound is checked at every joint step.
 #pragma once
 
 #include <string>
@@ -35,6 +41,8 @@
 #include "vservo/core/status.hpp"
 #include "vservo/features/six_features.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/robots/workspace.hpp"
+#include "vservo/robots/robot.hpp"
 #include "vservo/robots/serial_arm.hpp"
 
 namespace vservo {
@@ -49,7 +57,7 @@ struct ArmSimSettings {
 };
 
 /// The simulated robot with its camera. Construct at setup; the step functions never allocate.
-class EyeInHandArm {
+class EyeInHandArm final : public Robot {
  public:
   /// arm must have 6 joints; q0 inside the joint limits. Throws InvalidArgument otherwise.
   EyeInHandArm(SerialArm arm, const Pose& eMc, const JointVector& q0, const ArmSimSettings& settings);
@@ -58,8 +66,24 @@ class EyeInHandArm {
   StepStatus stepVelocity(const Twist& cV);
   /// One joint period with the camera acceleration cA (camera frame) held.
   StepStatus stepAcceleration(const Twist& cA);
+  /// One joint period with the joint velocity q_dot (rad/s, 6 values) held (speed and position
+  /// limits as above).
+  StepStatus stepJointVelocity(const JointVector& q_dot);
   /// Stops the arm (q_dot = 0) without moving it.
-  void stop() { q_dot_.setZero(); }
+  void stop() override { q_dot_.setZero(); }
+
+  // Robot
+  std::string_view name() const override { return "eye_in_hand_arm"; }
+  CommandKinds accepts() const override {
+    return {CommandKind::CameraTwist, CommandKind::CameraAcceleration, CommandKind::JointVelocity};
+  }
+  double period_s() const override { return dt_; }
+  /// The step of the command's kind, then the workspace check (when set).
+  StepStatus send(const Command& command) override;
+  StepStatus state(RobotState& state) override;
+  RobotLimits limits() const override;
+  /// The camera must stay inside these bounds (eq 18; validated: throws InvalidArgument).
+  void setWorkspace(const WorkspaceBounds& bounds);
 
   const JointVector& q() const { return q_; }
   const JointVector& qDot() const { return q_dot_; }
@@ -88,6 +112,8 @@ class EyeInHandArm {
 
   SerialArm arm_;
   Pose eMc_;
+  bool has_workspace_ = false;
+  WorkspaceBounds workspace_;
   Matrix6d eVc_;
   Matrix6d cVe_;
   ArmSimSettings settings_;

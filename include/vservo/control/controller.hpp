@@ -1,0 +1,78 @@
+// vservo/control/controller.hpp - measurements in, a command out: the interface every control
+// law of vservo offers to the servo loop (loop/servo_loop.hpp).
+//
+// update() is called once per loop cycle. At a cycle with a new camera frame, `input.measurements`
+// holds what the extractor measured (pixel frame, core/measurement.hpp) and a feedback law
+// computes a new command; at the other cycles it is null and the law holds its last command
+// (zero-order hold), while a trajectory player (planning/plan_player.hpp) plays its time profile.
+// `input.robot` is the robot's state when it has one (joint values, camera twist), else null.
+//
+// Statuses (one type for every law, core/status.hpp): update() returns Ok, or why it could not
+// compute a command: FeatureLost (a feature it uses is not Ok), NotFinite (a NaN or Inf in its
+// input or output), Singular (an ill-conditioned interaction matrix), JointSpeedLimit (a command
+// above a speed limit it was told to refuse) or KinematicsFailed; the command is then zero. It
+// never throws and never allocates.
+//
+// The error: errorNorm() is |e| of the law's task error at its last update with measurements
+// (NaN before the first, or when the last could not be computed), the quantity the stop rule's
+// feature_error tolerance applies to (control/stop_rule.hpp).
+#pragma once
+
+#include <limits>
+#include <string_view>
+
+#include "vservo/control/least_squares.hpp"
+#include "vservo/core/command.hpp"
+#include "vservo/core/measurement.hpp"
+#include "vservo/core/status.hpp"
+#include "vservo/robots/robot.hpp"
+
+namespace vservo {
+
+struct ControlInput {
+  long cycle = 0;                         ///< the loop's cycle counter
+  double time_s = 0.0;                    ///< the loop's clock, s
+  const Measurements* measurements = nullptr;  ///< a new frame's measurements, or null
+  const RobotState* robot = nullptr;      ///< the robot's state, or null when it has none
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual std::string_view name() const = 0;
+  /// The kinds of command update() writes.
+  virtual CommandKinds produces() const = 0;
+  /// Called by the loop before the first update() of a run (or of a stage of a run).
+  virtual void start(const ControlInput& /*input*/) {}
+  /// One cycle (see the header comment). Writes `command` (its kind one of produces()).
+  virtual StepStatus update(const ControlInput& input, Command& command) = 0;
+  /// |e| at the last update with measurements (NaN when none).
+  virtual double errorNorm() const = 0;
+  /// The pseudo-inverse's report of the last update, when the law has one.
+  virtual const InverseReport* inverseReport() const { return nullptr; }
+  /// Open-loop laws (a planned trajectory, a scripted motion) end: true once their last command
+  /// was sent. The loop checks it at the start of each cycle and ends the stage there, before the
+  /// cycle's frame.
+  virtual bool finished() const { return false; }
+};
+
+/// Holds the robot still: a zero command of one kind at every cycle (a stage at rest, e.g. frames
+/// averaged before a motion). Never fails.
+class HoldStill final : public Controller {
+ public:
+  explicit HoldStill(CommandKind kind = CommandKind::CameraTwist, int size = 6) : kind_(kind), size_(size) {}
+  std::string_view name() const override { return "hold_still"; }
+  CommandKinds produces() const override { return {kind_}; }
+  StepStatus update(const ControlInput&, Command& command) override {
+    command.kind = kind_;
+    command.value.setZero(size_);
+    return StepStatus::Ok;
+  }
+  double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
+
+ private:
+  CommandKind kind_;
+  int size_;
+};
+
+}  // namespace vservo

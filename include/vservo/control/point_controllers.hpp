@@ -1,0 +1,96 @@
+// vservo/control/point_controllers.hpp - the point-feature laws behind the Controller interface
+// (control/controller.hpp): classic IBVS (control/ibvs.hpp) commanding the camera twist, and
+// acceleration IBVS (control/aibvs.hpp) commanding the camera acceleration.
+//
+// Input: the normalised, undistorted points Measurements::xy (camera frame c; the extractor
+// normalised them with the controller's camera model) and their statuses; the depths from a
+// PointDepth rule (control/point_depth.hpp); for AIBVS also the camera twist cV the robot reports
+// (RobotState::cV). Output: cV (m/s, rad/s) or cA (m/s^2, rad/s^2) in the camera frame.
+// At a frame: a point that is not Ok gives FeatureLost, a NaN gives NotFinite, then the law's own
+// statuses; the command is zero whenever the status is not Ok. Between frames the last command is
+// held (zero-order hold). Velocity saturation (control/saturation.hpp) is an explicit step after
+// classic IBVS, applied when its limits are set. errorNorm() is |s - s*| over the normalised
+// points, summed point by point.
+#pragma once
+
+#include <optional>
+
+#include "vservo/control/aibvs.hpp"
+#include "vservo/control/controller.hpp"
+#include "vservo/control/ibvs.hpp"
+#include "vservo/control/point_depth.hpp"
+#include "vservo/control/saturation.hpp"
+
+namespace vservo {
+
+class PointIbvsController final : public Controller {
+ public:
+  /// Preallocates for n points. Throws InvalidArgument on bad settings.
+  PointIbvsController(const PointIbvsSettings& law, Eigen::Index n_points, const PointDepthSettings& depth = {},
+                      const VelocityLimits& saturation = {});
+  /// Desired normalised points (2 x n) and their depths Z* (n, m). Throws InvalidArgument.
+  void setDesired(const Eigen::Matrix2Xd& xy_star, const Eigen::VectorXd& Z_star);
+  /// Replaces the depth rule (not owned; null: back to the settings' rule).
+  void setDepth(PointDepth* depth) { depth_ = depth ? depth : &standard_depth_; }
+
+  std::string_view name() const override { return "point_ibvs"; }
+  CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
+  void start(const ControlInput& in) override;
+  StepStatus update(const ControlInput& in, Command& command) override;
+  double errorNorm() const override { return error_norm_; }
+  const InverseReport* inverseReport() const override { return &law_.inverseReport(); }
+
+  const PointIbvs& law() const { return law_; }
+  /// Depths used at the last frame (m).
+  const Eigen::VectorXd& depths() const { return Z_; }
+  /// Saturation scale applied at the last frame (1: none).
+  double saturationScale() const { return saturation_scale_; }
+  /// The twist computed at the last frame (after saturation; zero when the step failed), before
+  /// any stop decision of the loop.
+  const Twist& twist() const { return cV_; }
+
+ private:
+  PointIbvs law_;
+  VelocityLimits saturation_;
+  StandardPointDepth standard_depth_;
+  PointDepth* depth_;
+  Eigen::Matrix2Xd xy_;
+  Eigen::VectorXd Z_;
+  Twist cV_ = Twist::Zero();
+  StepStatus held_ = StepStatus::Ok;
+  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double saturation_scale_ = 1.0;
+};
+
+class AibvsController final : public Controller {
+ public:
+  AibvsController(const AibvsSettings& law, Eigen::Index n_points, const PointDepthSettings& depth = {});
+  /// Desired normalised points (2 x n). Throws InvalidArgument.
+  void setDesired(const Eigen::Matrix2Xd& xy_star);
+  void setDepth(PointDepth* depth) { depth_ = depth ? depth : &standard_depth_; }
+
+  std::string_view name() const override { return "aibvs"; }
+  CommandKinds produces() const override { return {CommandKind::CameraAcceleration}; }
+  void start(const ControlInput& in) override;
+  /// Needs the robot's camera twist (RobotState::has_camera_twist): without it, NotFinite.
+  StepStatus update(const ControlInput& in, Command& command) override;
+  double errorNorm() const override { return error_norm_; }
+  const InverseReport* inverseReport() const override { return &law_.inverseReport(); }
+
+  const PointAibvs& law() const { return law_; }
+  const Eigen::VectorXd& depths() const { return Z_; }
+  /// The camera twist the last frame's law used (from the robot's state).
+  const Twist& twistUsed() const { return cV_; }
+
+ private:
+  PointAibvs law_;
+  StandardPointDepth standard_depth_;
+  PointDepth* depth_;
+  Eigen::Matrix2Xd xy_;
+  Eigen::VectorXd Z_;
+  Twist cV_ = Twist::Zero();
+  Twist cA_ = Twist::Zero();
+  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
+};
+
+}  // namespace vservo

@@ -1,0 +1,37 @@
+// vservo/core/image.hpp - an 8-bit image buffer that needs no imaging library.
+//
+// Pixel (row r, column c) is the unit square centred on (u, v) = (c, r) of the pixel frame
+// (u right, v down, pixels): OpenCV's convention and that of geometry/camera.hpp. Rows are stored
+// top to bottom, each `stride` bytes long, channels interleaved (1: grey, 3: BGR as OpenCV).
+// resize() allocates only when the image grows: a camera source that reuses one Image per frame
+// allocates nothing after its first frame.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace vservo {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 1;
+  std::vector<std::uint8_t> pixels;  ///< height * stride() bytes
+
+  int stride() const { return width * channels; }
+  bool empty() const { return width <= 0 || height <= 0; }
+  std::uint8_t* data() { return pixels.data(); }
+  const std::uint8_t* data() const { return pixels.data(); }
+  std::uint8_t* row(int r) { return pixels.data() + static_cast<std::size_t>(r) * stride(); }
+  const std::uint8_t* row(int r) const { return pixels.data() + static_cast<std::size_t>(r) * stride(); }
+  /// Sets the size; the content is unspecified afterwards.
+  void resize(int w, int h, int c = 1) {
+    width = w;
+    height = h;
+    channels = c;
+    pixels.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * static_cast<std::size_t>(c));
+  }
+};
+
+}  // namespace vservo

@@ -1,0 +1,57 @@
+// vservo/experiments/point_ibvs.hpp - classic point IBVS of a free-flying camera (scenario kind
+// ibvs) on the servo loop.
+//
+// Frames: object frame o (the world of this experiment; the target points oP are fixed in it),
+// camera frame c. cMo is the object pose in the camera frame; the camera pose in the world is
+// oMc = cMo^-1. The parts (loop/servo_loop.hpp): FreeCameraRobot (simulation/free_camera.hpp)
+// stepped at dt_s with exact SE(3) integration, a PointCamera (simulation/point_camera.hpp) taking
+// a frame every step (true projection, optional pixel noise, true depths), PointIbvsController
+// (control/point_controllers.hpp: cV = -lambda L^+ (s - s*), then saturation), the stop rule
+// (control/stop_rule.hpp: stop.feature_error on |s - s*| of the normalised points).
+// Units: SI (m, rad, s); pixels where named _px.
+#pragma once
+
+#include <string>
+
+#include "vservo/control/ibvs.hpp"
+#include "vservo/control/point_depth.hpp"
+#include "vservo/control/saturation.hpp"
+#include "vservo/control/stop_rule.hpp"
+#include "vservo/experiments/run_result.hpp"
+#include "vservo/geometry/camera.hpp"
+
+namespace vservo {
+
+/// Immutable description of a point-IBVS experiment.
+struct PointIbvsTask {
+  std::string name;
+  CameraIntrinsics camera;
+  Eigen::Matrix3Xd oP;       ///< target points, object frame, metres (3 x n)
+  Pose cMo;                  ///< initial object pose in the camera frame
+  Pose cdMo;                 ///< desired object pose in the camera frame
+  PointIbvsSettings controller;
+  VelocityLimits saturation;  ///< applied after the control law (0 = off)
+  DepthSource depth = DepthSource::Measured;  ///< Measured: the simulated true depth
+  double constant_depth_m = 1.0;
+  double dt_s = 0.01;
+  /// feature_error (default 1e-8), max_iterations (10000), divergence_error (1e3), max_depth_m (1e3).
+  StopRule stop = [] {
+    StopRule r;
+    r.feature_error = 1e-8;
+    r.max_iterations = 10000;
+    r.divergence_error = 1e3;
+    r.max_depth_m = 1e3;
+    return r;
+  }();
+  double pixel_noise_px = 0.0;  ///< std of Gaussian noise added to measured pixels
+  unsigned long seed = 0;
+
+  /// Empty when valid, otherwise "field: reason" (e.g. a point behind the camera at the start).
+  std::string validate() const;
+};
+
+/// Runs the task to its stop rule. Never throws for in-loop faults (they end the run with a
+/// status); throws InvalidArgument if the task does not validate.
+RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control = {});
+
+}  // namespace vservo

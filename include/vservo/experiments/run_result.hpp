@@ -1,0 +1,230 @@
+// vservo/experiments/run_result.hpp - what a scenario run takes (RunControl) and returns
+// (RunResult): a typed summary and the trajectory table.
+//
+// The summary's fields are what summary.json holds (io/results.hpp writes it; docs/cli.md lists
+// the keys): SI units unless the field's name says otherwise (_deg, _mm, _px). The kind-specific
+// parts are optional members, set for the kinds they belong to. Nothing here is JSON: sweeps and
+// tests read the fields.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vservo/core/image.hpp"
+#include "vservo/core/status.hpp"
+#include "vservo/core/types.hpp"
+#include "vservo/experiments/trajectory_log.hpp"
+#include "vservo/loop/servo_loop.hpp"
+
+namespace vservo {
+
+/// Receives the camera images of a run (vision: images), e.g. to save them as PNG.
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  /// `image`: the grey image the extractor saw; `overlay`: a colour (BGR) copy with the extracted
+  /// features drawn. index -1 is the image taken at the desired pose (teach by showing). Called
+  /// outside the control step.
+  virtual void frame(long index, double time_s, const Image& image, const Image& overlay) = 0;
+};
+
+/// Lets a caller stop a run from another thread or a signal handler, and receive its frames.
+struct RunControl {
+  const std::atomic<bool>* interrupt = nullptr;
+  FrameSink* frames = nullptr;
+  bool interrupted() const { return interrupt && interrupt->load(std::memory_order_relaxed); }
+};
+
+constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+
+/// Classic IBVS of the free camera (kind ibvs).
+struct IbvsRunDetails {
+  double dt_s = 0.0;
+  long points = 0;
+  double final_feature_error_px_max = kNoValue;
+};
+
+/// Largest |error| per axis over the last tail_s seconds (the paper's Table II).
+struct I4rTail {
+  double start_s = 0.0, end_s = 0.0;
+  double tx_mm = 0.0, ty_mm = 0.0, tz_mm = 0.0, theta_deg = 0.0;
+};
+
+/// The I4R's leg-edge IBVS (kind i4r).
+struct I4rRunDetails {
+  double camera_rate_hz = 0.0;
+  double joint_rate_hz = 0.0;
+  std::string error_frame;  ///< "pixel" or "camera"
+  int rods_per_leg = 2;
+  double edge_noise_max_deg = 0.0;
+  bool images = false;
+  double max_extraction_error_deg = kNoValue;  ///< images only
+  long edge_reinitialisations = 0;             ///< images only
+  double first_converged_s = kNoValue;         ///< NaN: never
+  Vector3d final_position_error_mm = Vector3d::Zero();
+  I4rTail tail;
+  double max_u_reconstruction_error_deg = 0.0;
+  double max_B_reconstruction_error_mm = 0.0;
+};
+
+/// The joint-limit margins of an arm run (degrees).
+struct ArmJointMargins {
+  JointVector min_over_run_deg;
+  double min_deg = 0.0;
+  int min_joint = 1;  ///< 1-based
+  JointVector initial_deg, final_deg;
+  std::optional<JointVector> desired_deg;
+};
+
+/// The camera's motion over an arm run (base frame, metres).
+struct ArmCameraStats {
+  double max_distance_from_start_m = 0.0;
+  double path_length_m = 0.0;
+  double final_distance_from_start_m = 0.0;
+  double initial_mean_depth_m = kNoValue;
+  double max_mean_depth_m = 0.0;
+  double max_retreat_m = 0.0;
+  double min_depth_m = kNoValue;
+  double max_depth_m = 0.0;
+  double min_workspace_margin = 0.0;
+  Vector3d final_position_b_m = Vector3d::Zero();
+};
+
+/// What both arm kinds report (arm_ibvs and planning).
+struct ArmRunDetails {
+  double dt_s = 0.0;
+  double joint_rate_hz = 0.0;
+  double camera_fps = 0.0;
+  std::string speed_limit;  ///< "scale" or "stop"
+  double pixel_noise_px = 0.0;
+  std::array<double, 4> intrinsics_error_px{};  ///< fx, fy, u0, v0
+  double final_feature_error_px_max = kNoValue;
+  Vector4d final_pixel_error_px = Vector4d::Zero();
+  Eigen::Matrix<double, 2, 4> initial_pixels, desired_pixels, final_pixels;
+  bool final_in_view = false;
+  /// Set when the scenario gave pixels: those pixels and the PnP residual of the pose used.
+  std::optional<Eigen::Matrix<double, 2, 4>> scenario_initial_pixels, scenario_desired_pixels;
+  double scenario_initial_pnp_rms_px = 0.0, scenario_desired_pnp_rms_px = 0.0;
+  JointVector q_initial_deg, q_final_deg;
+  IkStatus desired_ik_status = IkStatus::Ok;
+  std::optional<JointVector> q_desired_deg;
+  ArmJointMargins joint_margins;
+  ArmCameraStats camera;
+  double time_out_of_view_s = 0.0;
+  double first_out_of_view_s = kNoValue;  ///< NaN: never
+  double speed_limited_fraction = 0.0;
+  double max_arm_condition = 0.0;
+  bool images = false;
+  double max_corner_extraction_error_px = 0.0;  ///< images only
+  long frames_with_a_lost_corner = 0;           ///< images only
+  long tracker_initialisations = 0;             ///< images, planning only
+  double final_twist_norm = kNoValue;           ///< arm_ibvs: the last commanded twist's norm
+};
+
+/// Stage 1 of the planned method.
+struct DepthEstimateReport {
+  double baseline_m = 0.0;
+  double duration_s = 0.0;
+  int frames = 1;
+  Vector4d Z_true_m = Vector4d::Zero();
+  bool attempted = false;  ///< false when the run stopped before the estimate
+  bool ok = false;
+  Vector4d Z_estimated_m = Vector4d::Zero();
+  double mean_Z_m = 0.0;
+  double max_abs_error_m = 0.0;
+};
+
+struct PlanStageReport {
+  std::string name;
+  std::string solver_status;
+  bool solver_converged = false;
+  int iterations = 0;
+  double objective = 0.0;
+  double wall_time_s = 0.0;
+  int objective_evaluations = 0;
+  int trajectory_evaluations = 0;
+  Vector6d v_m = Vector6d::Zero();
+  Vector6d initial_guess = Vector6d::Zero();
+  Vector6d predicted_feature_error = Vector6d::Zero();
+  Vector4d predicted_pixel_error_px = Vector4d::Zero();
+  double min_constraint_margin = 0.0;
+  std::string tightest_constraint;
+  std::optional<double> start_s, t_f_s;  ///< when the stage is played (simulated time)
+};
+
+/// Stage 2.
+struct PlanningReport {
+  std::string status;  ///< PlanStatus as text
+  std::string message;
+  double wall_time_s = 0.0;
+  double duration_s = 0.0;
+  Vector4d predicted_final_pixel_error_px = Vector4d::Zero();
+  double predicted_max_pixel_error_px = 0.0;
+  double min_constraint_margin = 0.0;
+  std::vector<std::string> constraints;
+  std::vector<PlanStageReport> stages;
+};
+
+/// Stage 3.
+struct ExecutionReport {
+  Vector4d final_pixel_error_px = Vector4d::Zero();
+  double final_max_pixel_error_px = 0.0;
+  bool final_in_view = false;
+  double final_position_error_m = 0.0;
+  double time_out_of_view_s = 0.0;
+};
+
+/// Stage 4.
+struct AibvsReport {
+  long frames = 0;
+  double time_s = 0.0;
+  double kp = 0.0, kv = 0.0;
+  std::string depth;  ///< "true" or "estimated"
+};
+
+struct PlanningRunDetails {
+  DepthEstimateReport depth_estimate;
+  std::optional<PlanningReport> planning;   ///< unset when the run stopped before stage 2
+  std::optional<ExecutionReport> execution;  ///< unset when the run stopped before stage 3
+  AibvsReport aibvs;
+  /// depth_estimate_start_s, depth_estimate_end_s, execution_start_s, execution_end_s,
+  /// aibvs_start_s, end_s (simulated time).
+  double depth_estimate_start_s = 0.0, depth_estimate_end_s = 0.0, execution_start_s = 0.0,
+         execution_end_s = 0.0, aibvs_start_s = 0.0, end_s = 0.0;
+  double total_task_time_s = 0.0;
+};
+
+/// summary.json, typed.
+struct RunSummary {
+  std::string scenario;  ///< the scenario's name
+  std::string kind;      ///< "ibvs", "i4r", "arm_ibvs", "planning"
+  RunStatus status = RunStatus::Failed;
+  StepStatus last_step = StepStatus::Ok;
+  std::string message;   ///< why the run ended, when more than the status says (planning stages)
+  long iterations = 0;   ///< control-law evaluations with measurements (frames; planning: stage-4 frames)
+  double sim_time_s = 0.0;
+  std::uint64_t seed = 0;
+  double max_condition = 0.0;   ///< of the interaction matrix over the run
+  double initial_feature_error = kNoValue;
+  double final_feature_error = kNoValue;
+  double final_position_error_m = kNoValue;
+  double final_rotation_error_deg = kNoValue;
+  std::optional<IbvsRunDetails> ibvs;
+  std::optional<I4rRunDetails> i4r;
+  std::optional<ArmRunDetails> arm;           ///< arm_ibvs and planning
+  std::optional<PlanningRunDetails> planning;  ///< planning
+  bool converged() const { return status == RunStatus::Converged; }
+};
+
+/// What a run produces: summary.json's content and trajectory.csv's table.
+struct RunResult {
+  RunSummary summary;
+  TrajectoryLog trajectory;
+};
+
+}  // namespace vservo

@@ -1,0 +1,42 @@
+// vservo/robots/workspace.hpp - the eye-in-hand arm's workspace as a part of a sphere in polar
+// coordinates (Keshmiri & Xie eq 18).
+//
+// Frames: base frame b of the arm; the point p is the camera origin in b. Units: metres, radians.
+//   p - p0 = R (cos(theta) cos(alpha), cos(theta) sin(alpha), sin(theta)),
+//   R in [0, R_max], theta (elevation above the base x-y plane) in [theta_min, theta_max],
+//   alpha (azimuth about z_b from x_b, atan2, in (-pi, pi]) in [alpha_min, alpha_max].
+#pragma once
+
+#include <string>
+
+#include "vservo/robots/serial_arm.hpp"
+
+namespace vservo {
+
+/// Bounds of eq 18. Immutable description; validate() once.
+struct WorkspaceBounds {
+  Vector3d centre = Vector3d::Zero();  ///< p0 in the base frame, m
+  double radius_max = 1.0;             ///< R_max, m (> 0)
+  double elevation_min = 0.0;          ///< theta_min, rad, >= -pi/2
+  double elevation_max = 1.5707963267948966;   ///< theta_max, rad, <= pi/2
+  double azimuth_min = -3.141592653589793;     ///< alpha_min, rad, >= -pi
+  double azimuth_max = 3.141592653589793;      ///< alpha_max, rad, <= pi
+  /// Empty when valid, otherwise "field: reason".
+  std::string validate() const;
+};
+
+/// Defaults from the arm's reach: centre at the base origin, R_max = the farthest the camera
+/// origin can be from it (SerialArm::wristCentreReach() + |etc - wrist centre|), elevation
+/// [0, 90] deg (the half sphere above the mounting plane drawn in the paper's figures), azimuth
+/// [-180, 180] deg. Throws InvalidArgument if the arm has no closed-form IK (no wrist centre).
+WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc);
+
+/// (R, theta, alpha) of point p about centre (eq 18). At R = 0 the angles are 0.
+Vector3d polarCoordinates(const Vector3d& p, const Vector3d& centre);
+
+/// Signed distance of p to the nearest bound, in the units of each bound (the minimum of
+/// R_max - R, theta - theta_min, theta_max - theta, alpha - alpha_min, alpha_max - alpha);
+/// negative outside.
+double workspaceMargin(const WorkspaceBounds& w, const Vector3d& p);
+
+}  // namespace vservo

@@ -1,0 +1,61 @@
+// vservo/vision/rod_edge_extractor.hpp - the I4R's rod edges tracked in grey images: a
+// FeatureExtractor (vision/feature_extractor.hpp) producing the 16 edge lines of
+// LegEdgeMeasurement's layout (line LegEdgeMeasurement::index(leg, rod, edge)).
+//
+// Frames: pixel frame p (geometry/camera.hpp); lines are unit 3-vectors p_n with
+// p_n . (u, v, 1) = 0, oriented and labelled by features/cylinder_edge.hpp. The extractor is
+// initialised near a coarse prediction made with the CONTROLLER's model (kinematic parameters,
+// intrinsics, camera pose cMb) at a pose the operator knows (initialiseAt: the start pose after
+// homing, the goal pose for the desired image), with OpenCV's LSD detector and moving-edge
+// refinement (vision/edge_tracker.hpp); afterwards each edge is tracked from frame to frame and
+// re-detected near its last position after a loss. An edge that cannot be found is NotFound
+// (never replaced by a guess); two trackers of one rod that land on the same image edge are both
+// dropped. Each found line carries its 1-sigma direction uncertainty from the fit.
+#pragma once
+
+#include <array>
+
+#include <opencv2/core.hpp>
+
+#include "vservo/control/leg_edge_ibvs.hpp"
+#include "vservo/vision/edge_tracker.hpp"
+#include "vservo/vision/feature_extractor.hpp"
+#include "vservo/vision/opencv_image.hpp"
+
+namespace vservo {
+
+class RodEdgeExtractor final : public FeatureExtractor {
+ public:
+  /// rods: 1 (rod 1 of each leg) or 2. Throws InvalidArgument on bad settings.
+  RodEdgeExtractor(const LegEdgeModel& model, const MovingEdgeSettings& settings, int rods);
+
+  std::string_view name() const override { return "rod_edges"; }
+  int pointCount() const override { return 0; }
+  int lineCount() const override { return LegEdgeMeasurement::kEdges; }
+  void extract(const Frame& frame, Measurements& out) override;
+
+  /// The next extract() re-initialises every edge from the model's prediction at `coarse_pose`.
+  void initialiseAt(const I4rPose& coarse_pose);
+
+  /// Edges not found at the last frame, and re-detections since the start.
+  int lostEdges() const { return lost_; }
+  int reinitialisations() const { return reinit_; }
+  const std::array<TrackedEdge, 16>& edges() const { return edges_; }
+  bool tracking(int idx) const { return tracking_[idx]; }
+  /// The last frame with the tracked edges drawn (BGR).
+  cv::Mat overlay(const cv::Mat& grey) const;
+
+ private:
+  LegEdgeModel model_;
+  MovingEdgeSettings settings_;
+  int rods_;
+  std::array<TrackedEdge, 16> edges_;
+  std::array<bool, 16> tracking_{};
+  bool initialise_ = false;
+  I4rPose coarse_;
+  std::vector<cv::Vec4f> segments_;
+  int lost_ = 0;
+  int reinit_ = 0;
+};
+
+}  // namespace vservo

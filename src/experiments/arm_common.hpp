@@ -1,0 +1,149 @@
+// Private: what the arm experiments (arm_ibvs, planning) share - the camera parts for a setup, the
+// trajectory.csv columns, the per-step statistics (joint-limit margins, camera travel, depths,
+// visibility) and the common summary fields.
+#pragma once
+
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "vservo/experiments/arm.hpp"
+#include "vservo/simulation/point_camera.hpp"
+#include "vservo/simulation/target_camera.hpp"
+#include "vservo/vision/corner_extractor.hpp"
+
+namespace vservo::detail {
+
+/// The camera of an arm setup: a PointCamera (geometric) or a RenderedTargetCamera with the
+/// CornerExtractor (images), the desired pixels (extracted from a rendered image at the desired
+/// pose in images mode: teach by showing), and the extraction's error against the truth.
+class ArmCameraParts {
+ public:
+  ArmCameraParts(const ArmSetup& setup, const EyeInHandArm& sim, FrameSink* sink);
+  CameraSource& camera();
+  FeatureExtractor& extractor() { return checked_; }
+  bool images() const { return setup_.vision == VisionMode::Images; }
+  /// Desired pixels: extracted (images) or the exact projection.
+  const Points4& desiredPixels() const { return uv_star_; }
+  /// A frame now, outside the frame clock (index -1), measured like every other frame.
+  void extraFrame(double time_s, Measurements& m);
+  /// The exact projection at the arm's current pose (no noise).
+  void truth(Measurements& m) const;
+  /// The next measured frame re-initialises the tracker around these pixels (images mode).
+  void reinitialise(const Points4& uv) { checked_.reinitialise(uv); }
+  double maxCornerErrorPx() const { return checked_.max_error; }
+  long lostCornerFrames() const { return corners_ ? corners_->lostFrames() : 0; }
+  long initialisations() const { return corners_ ? corners_->initialisations() : 0; }
+  /// Sends the last measured frame to the sink (images mode).
+  void sendFrame(const Frame& frame);
+
+ private:
+  /// Measures the corners' error against the truth at every extracted frame (images mode).
+  class Checked final : public FeatureExtractor {
+   public:
+    Checked(ArmCameraParts& parts) : parts_(parts) {}
+    std::string_view name() const override { return "arm_camera"; }
+    int pointCount() const override { return 4; }
+    int lineCount() const override { return 0; }
+    void extract(const Frame& frame, Measurements& out) override;
+    void reinitialise(const Eigen::Matrix2Xd& uv) override;
+    double max_error = 0.0;
+
+   private:
+    ArmCameraParts& parts_;
+  };
+  const ArmSetup& setup_;
+  const EyeInHandArm& sim_;
+  FrameSink* sink_;
+  Points3x4 bP_;
+  std::optional<PointCamera> points_;
+  std::optional<RenderedTargetCamera> rendered_;
+  std::optional<CornerExtractor> corners_;
+  std::optional<PassThroughExtractor> pass_;
+  Checked checked_{*this};
+  Frame extra_;
+  Points4 uv_star_ = Points4::Zero();
+};
+
+/// Everything one row of an arm run's trajectory.csv holds.
+struct ArmRowData {
+  double time = 0.0;
+  int stage = 0;  ///< 0 classic IBVS; 1 depth estimate, 2 planning, 3 plan execution, 4 AIBVS
+  long frame = -1;
+  const Measurements* obs = nullptr;  ///< null: pixels not measured at this row
+  Pose bMc = Pose::Identity();
+  const JointVector* q = nullptr;
+  const JointVector* q_dot = nullptr;
+  Twist cV = Twist::Zero();  ///< commanded twist (camera frame)
+  Twist cA = Twist::Constant(std::numeric_limits<double>::quiet_NaN());  ///< commanded acceleration (NaN when not used)
+  double speed_scale = 1.0;
+  double condition = std::numeric_limits<double>::quiet_NaN();  ///< of eJe (arm_condition)
+  /// Of the interaction matrix at this frame, also when it was found singular (NaN: not computed).
+  double interaction_condition = std::numeric_limits<double>::quiet_NaN();
+};
+
+bool allInView(const Measurements& m);
+bool allInFront(const Measurements& m);
+
+class ArmRecorder {
+ public:
+  ArmRecorder(const ArmSetup& setup, const SerialArm& arm);
+
+  /// Call after every joint step (and once at the start) with the current state.
+  void track(const EyeInHandArm& sim);
+  /// Call at every camera frame with its observation (updates errors and visibility).
+  void trackFrame(double time, const Measurements& obs, double frame_period);
+  /// Appends a row.
+  void row(std::string_view status, const ArmRowData& r);
+  /// A row of the arm's current state, with observation `obs` (or none).
+  void stateRow(std::string_view status, const EyeInHandArm& sim, int stage, long frame, const Measurements* obs,
+                const Twist& cV, const Twist* cA, double interaction_condition);
+
+  /// Per-point pixel distances to the desired pixels (NaN for a point behind the camera).
+  Vector4d pixelErrors(const Measurements& obs) const;
+  /// Norm of the normalised error s - s* (the controller's normalisation).
+  double featureError(const Measurements& obs) const;
+
+  /// The fields every arm run shares.
+  void summarize(RunSummary& s, ArmRunDetails& d, const EyeInHandArm& sim, const Measurements& final_obs) const;
+
+  TrajectoryLog& log() { return log_; }
+  const Points4& desiredPixels() const { return uv_star_; }
+  const Points4& desiredPoints() const { return xy_star_; }
+  const Vector4d& desiredDepths() const { return Z_star_; }
+  const Points3x4& targetInBase() const { return bP_; }
+  /// Replaces the desired pixels (e.g. by those extracted from an image of the desired view).
+  void setDesiredPixels(const Points4& uv);
+
+ private:
+  const ArmSetup& setup_;
+  const SerialArm& arm_;
+  Points3x4 bP_;
+  Points4 uv_star_, xy_star_;
+  Vector4d Z_star_;
+  Vector6d sn_star_ = Vector6d::Zero();
+  TrajectoryLog log_;
+  // statistics
+  JointVector min_margin_;
+  Vector3d start_position_;
+  Vector3d last_position_;
+  double path_length_ = 0.0;
+  double max_distance_ = 0.0;
+  double min_workspace_margin_ = std::numeric_limits<double>::infinity();
+  double min_depth_ = std::numeric_limits<double>::infinity();
+  double max_depth_ = 0.0;
+  double initial_mean_depth_ = std::numeric_limits<double>::quiet_NaN();
+  double max_mean_depth_ = 0.0;
+  long steps_ = 0;
+  long speed_limited_steps_ = 0;
+  double max_arm_condition_ = 0.0;
+  double out_of_view_time_ = 0.0;
+  double first_out_of_view_ = std::numeric_limits<double>::quiet_NaN();
+  double initial_error_ = std::numeric_limits<double>::quiet_NaN();
+  bool first_frame_ = true;
+};
+
+/// The joint vector in degrees.
+JointVector degrees(const JointVector& q);
+
+}  // namespace vservo::detail

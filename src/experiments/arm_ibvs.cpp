@@ -1,0 +1,150 @@
+#include <cmath>
+
+#include "arm_common.hpp"
+#include "fault_seam.hpp"
+#include "vservo/control/point_controllers.hpp"
+#include "vservo/core/error.hpp"
+
+namespace vservo {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+class ArmIbvsObserver final : public LoopObserver {
+ public:
+  ArmIbvsObserver(const ArmSetup& setup, EyeInHandArm& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
+                  const PointIbvsController& ibvs, const Frame& frame)
+      : setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), frame_(frame),
+        frame_period_(1.0 / setup.sim.camera_fps), last_obs_(4, 0) {}
+
+  void onCycle(const CycleInfo& c) override {
+    if (!c.new_frame && !c.stop) return;
+    const Measurements& obs = *c.measurements;
+    if (c.new_frame) {
+      rec_.trackFrame(sim_.time(), obs, frame_period_);
+      parts_.sendFrame(frame_);
+    }
+    bool solved = false;
+    if (c.control_ran && c.new_frame) {
+      last_ = c.control;
+      solved = c.control == StepStatus::Ok || c.control == StepStatus::Singular;
+      if (c.control == StepStatus::Ok && !(c.stop && c.stop->status == RunStatus::Diverged)) {
+        cond_max_ = std::max(cond_max_, ibvs_.inverseReport()->condition);
+        last_command_ = ibvs_.twist();
+        ++frames_;
+      }
+    }
+    rec_.stateRow(toString(last_), sim_, 0, c.new_frame ? frame_.index : -1, &obs, c.command->twist(), nullptr,
+                  solved ? ibvs_.inverseReport()->condition : kNaN);
+    last_obs_ = obs;
+  }
+
+  void onRobotStep(const CycleInfo& c) override {
+    if (c.robot_status == StepStatus::Ok || c.robot_status == StepStatus::WorkspaceLimit) rec_.track(sim_);
+    if (c.robot_status == StepStatus::Ok) return;
+    // The final state, between frames.
+    last_ = c.robot_status;
+    parts_.truth(last_obs_);
+    const JointVector q = sim_.q(), qd = sim_.qDot();
+    detail::ArmRowData r;
+    r.time = sim_.time();
+    r.frame = -1;
+    r.obs = &last_obs_;
+    r.bMc = sim_.bMc();
+    r.q = &q;
+    r.q_dot = &qd;
+    r.speed_scale = sim_.lastSpeedScale();
+    r.condition = sim_.lastCondition();
+    rec_.row(toString(last_), r);
+  }
+
+  StepStatus last_ = StepStatus::Ok;
+  long frames_ = 0;
+  double cond_max_ = 0.0;
+  Twist last_command_ = Twist::Zero();
+  Measurements last_obs_;
+
+ private:
+  const ArmSetup& setup_;
+  EyeInHandArm& sim_;
+  detail::ArmRecorder& rec_;
+  detail::ArmCameraParts& parts_;
+  const PointIbvsController& ibvs_;
+  const Frame& frame_;
+  double frame_period_;
+};
+}  // namespace
+
+std::string ArmIbvsTask::validate() const {
+  if (std::string why = setup.validate(); !why.empty()) return why;
+  if (std::string why = controller.validate(); !why.empty()) return "controller." + why;
+  if (std::string why = saturation.validate(); !why.empty()) return "controller.saturation." + why;
+  if (depth == DepthSource::Constant && !(constant_depth_m > 0.0)) return "controller.depth_m: must be > 0";
+  if (depth == DepthSource::BasePoints) return "controller.depth: base_points is not available for arm_ibvs";
+  if (std::string why = stop.validate(); !why.empty()) return "stop." + why;
+  if (!stop.hasTolerance()) return "stop.pixel_error_px: must be > 0";
+  if (!std::isfinite(stop.max_time_s)) return "stop.max_time_s: must be finite";
+  return {};
+}
+
+RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
+  if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
+  const ArmSetup& setup = task.setup;
+  const SerialArm arm(setup.arm);
+  EyeInHandArm sim(arm, setup.eMc, setup.q0, setup.sim);
+  sim.setWorkspace(setup.workspace);
+  detail::ArmRecorder rec(setup, arm);
+  rec.log().reserve(static_cast<std::size_t>(task.stop.max_time_s * setup.sim.camera_fps) + 16);
+  detail::ArmCameraParts parts(setup, sim, control.frames);
+  rec.setDesiredPixels(parts.desiredPixels());
+
+  PointDepthSettings depth;
+  depth.source = task.depth;
+  depth.constant_m = task.constant_depth_m;
+  PointIbvsController ibvs(task.controller, 4, depth, task.saturation);
+  ibvs.setDesired(Eigen::Matrix2Xd(rec.desiredPoints()), Eigen::VectorXd(rec.desiredDepths()));
+
+  const detail::FaultInjection fault = detail::faultInjection();
+  const bool faulty = fault.kind != detail::FaultInjection::Kind::None;
+  detail::FaultyExtractor faulty_extractor(parts.extractor(), fault);
+  detail::FaultyController faulty_ctl(ibvs, fault);
+  StandardPointDepth standard_depth(depth, 4);
+  standard_depth.setDesired(rec.desiredDepths());
+  detail::FaultyDepth faulty_depth(standard_depth, fault);
+  if (faulty) ibvs.setDepth(&faulty_depth);
+
+  ServoLoop loop(sim, parts.camera(), faulty ? static_cast<FeatureExtractor&>(faulty_extractor) : parts.extractor());
+  rec.track(sim);
+  ArmIbvsObserver obs(setup, sim, rec, parts, ibvs, loop.frame());
+  parts.truth(obs.last_obs_);
+  LoopRun run;
+  run.controller = faulty ? static_cast<Controller*>(&faulty_ctl) : &ibvs;
+  run.stop = task.stop;
+  run.desired_uv = rec.desiredPixels();
+  run.observer = &obs;
+  run.interrupt = control.interrupt;
+  const LoopResult lr = loop.run(run);
+
+  RunResult res;
+  RunSummary& s = res.summary;
+  s.scenario = task.name;
+  s.kind = "arm_ibvs";
+  s.status = lr.status;
+  s.last_step = obs.last_;
+  s.iterations = obs.frames_;
+  s.max_condition = obs.cond_max_;
+  ArmRunDetails d;
+  rec.summarize(s, d, sim, obs.last_obs_);
+  d.images = parts.images();
+  if (d.images) {
+    d.max_corner_extraction_error_px = parts.maxCornerErrorPx();
+    d.frames_with_a_lost_corner = parts.lostCornerFrames();
+  }
+  // The last twist the controller commanded (before any stop): near zero in a local minimum.
+  d.final_twist_norm = obs.last_command_.norm();
+  s.arm = d;
+  res.trajectory = std::move(rec.log());
+  return res;
+}
+
+}  // namespace vservo

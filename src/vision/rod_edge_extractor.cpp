@@ -1,0 +1,111 @@
+#include "vservo/vision/rod_edge_extractor.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+#include "vservo/core/error.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+
+namespace vservo {
+
+RodEdgeExtractor::RodEdgeExtractor(const LegEdgeModel& model, const MovingEdgeSettings& settings, int rods)
+    : model_(model), settings_(settings), rods_(rods) {
+  if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("extraction." + why);
+  if (rods != 1 && rods != 2) throw InvalidArgument("RodEdgeExtractor: rods must be 1 or 2");
+}
+
+void RodEdgeExtractor::initialiseAt(const I4rPose& coarse_pose) {
+  initialise_ = true;
+  coarse_ = coarse_pose;
+}
+
+void RodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
+  m.frame = frame.index;
+  m.time_s = frame.capture_time_s;
+  for (auto& s : m.line_status) s = FeatureStatus::NotFound;
+  lost_ = 0;
+  if (!frame.has_image || frame.image.empty() || frame.image.channels != 1) {
+    lost_ = 2 * 4 * rods_;
+    return;
+  }
+  const cv::Mat image = toMat(frame.image);
+  const EdgeImage ei(image);
+  bool have_segments = false;
+  auto segs = [&]() -> const std::vector<cv::Vec4f>& {
+    if (!have_segments) segments_ = detectSegments(image), have_segments = true;
+    return segments_;
+  };
+  const bool coarse = initialise_;
+  initialise_ = false;
+  JointVector4 q_model = JointVector4::Zero();
+  if (coarse) inverseKinematics(model_.kinematics, coarse_, q_model);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < rods_; ++j) {
+      RodImage predicted;
+      if (coarse) predicted = imageRod(model_.kinematics, model_.camera, model_.cMb, i, j, q_model(i), coarse_);
+      for (int e = 0; e < 2; ++e) {
+        const int idx = LegEdgeMeasurement::index(i, j, e);
+        TrackedEdge out;
+        EdgeStatus st = EdgeStatus::Lost;
+        if (coarse) {
+          if (predicted.exists && predicted.visible_px > 0.0) {
+            TrackedEdge guess;
+            const Vector3d& p = predicted.p[e];
+            guess.line = p / p.head<2>().norm();
+            guess.p0 = predicted.a_px;
+            guess.p1 = predicted.b_px;
+            st = initialiseEdge(ei, segs(), guess, settings_, out);
+          }
+        } else if (tracking_[idx]) {
+          st = trackEdge(ei, edges_[idx], settings_, out);
+          if (st != EdgeStatus::Ok) {
+            st = initialiseEdge(ei, segs(), edges_[idx], settings_, out);
+            ++reinit_;
+          }
+        } else if (edges_[idx].line.head<2>().norm() > 0.0) {
+          st = initialiseEdge(ei, segs(), edges_[idx], settings_, out);
+          ++reinit_;
+        }
+        tracking_[idx] = st == EdgeStatus::Ok;
+        if (st == EdgeStatus::Ok) edges_[idx] = out;
+      }
+      // Both trackers of a rod must not sit on the same image edge.
+      const int i0 = LegEdgeMeasurement::index(i, j, 0), i1 = LegEdgeMeasurement::index(i, j, 1);
+      if (tracking_[i0] && tracking_[i1]) {
+        const Vector2d mid = 0.5 * (edges_[i0].p0 + edges_[i0].p1);
+        const double gap = std::abs(edges_[i1].line.head<2>().dot(mid) + edges_[i1].line.z());
+        if (gap < 2.0) tracking_[i0] = tracking_[i1] = false;
+      }
+      for (int e = 0; e < 2; ++e) {
+        const int idx = LegEdgeMeasurement::index(i, j, e);
+        if (!tracking_[idx]) {
+          ++lost_;
+          continue;
+        }
+        m.line_status[static_cast<std::size_t>(idx)] = FeatureStatus::Ok;
+        m.lines.col(idx) = edges_[idx].line.normalized();
+        m.line_sigma_rad(idx) = edges_[idx].angle_std_rad;
+      }
+    }
+}
+
+cv::Mat RodEdgeExtractor::overlay(const cv::Mat& grey) const {
+  cv::Mat out;
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  for (int idx = 0; idx < 16; ++idx) {
+    if (!tracking_[idx]) continue;
+    const TrackedEdge& e = edges_[idx];
+    const cv::Scalar colour = idx % 2 == 0 ? cv::Scalar(60, 220, 60) : cv::Scalar(40, 80, 240);
+    // Sub-pixel drawing (4 fractional bits), between the ends of the edge itself (the tracked
+    // extent minus the search margin).
+    const Vector2d d = (e.p1 - e.p0).normalized();
+    const Vector2d a = e.p0 + settings_.end_margin_px * d, b = e.p1 - settings_.end_margin_px * d;
+    cv::line(out, cv::Point(cvRound(a.x() * 16), cvRound(a.y() * 16)), cv::Point(cvRound(b.x() * 16), cvRound(b.y() * 16)),
+             colour, 1, cv::LINE_AA, 4);
+  }
+  return out;
+}
+
+}  // namespace vservo
