@@ -13,7 +13,9 @@
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/simulation/i4r_sim.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
 #include "bench_tasks.hpp"
 #ifdef VSERVO_HAVE_VISP
 #include "visp_servo.hpp"

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "vservo/features/six_features.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/scenario_file.hpp"
 #include "vservo/planning/arm_constraints.hpp"
-#include "vservo/simulation/planning_task.hpp"
+#include "vservo/experiments/arm.hpp"
 
 using namespace vservo;
 

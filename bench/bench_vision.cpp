@@ -4,8 +4,10 @@
 #include <benchmark/benchmark.h>
 
 #include "vservo/geometry/se3.hpp"
-#include "vservo/simulation/i4r_sim.hpp"
-#include "vservo/simulation/i4r_vision.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 

@@ -5,7 +5,7 @@ include(GoogleTest)
 function(vservo_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE vservo::vservo GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VSERVO_CLI="$<TARGET_FILE:vservo_cli>")

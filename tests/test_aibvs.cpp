@@ -156,7 +156,8 @@ TEST(Aibvs, BadInputGivesStatusAndZeroAcceleration) {
   A.setOnes();
   EXPECT_EQ(ctl.step(same, Z, V, A), StepStatus::Singular);
   EXPECT_EQ(A, Twist::Zero());
-  EXPECT_EQ(ctl.step(Eigen::Matrix2Xd::Zero(2, 3), Z, V, A), StepStatus::FeatureLost);
+  // A wrong point count is a programming error, not a lost feature.
+  EXPECT_EQ(ctl.step(Eigen::Matrix2Xd::Zero(2, 3), Z, V, A), StepStatus::InvalidInput);
 }
 
 TEST(Aibvs, BadSettingsThrowNamingTheField) {

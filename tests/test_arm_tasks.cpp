@@ -5,10 +5,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "test_helpers.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/io/scenario.hpp"
-#include "vservo/simulation/arm_tasks.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/experiments/arm.hpp"
 
 using namespace vservo;
 
@@ -52,7 +53,7 @@ TEST(ArmIbvs, NominalTaskConvergesBelowOnePixelWithinJointLimits) {
   const ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
   ASSERT_EQ(t.validate(), "");
   const RunResult r = runArmIbvs(t);
-  const auto& s = r.summary;
+  const nlohmann::json s = vservo::testing::summaryJsonOf(t, r);
   EXPECT_EQ(s["status"], "converged");
   EXPECT_LT(s["final_feature_error_px_max"].get<double>(), 1.0);
   for (double e : s["final_pixel_error_px"]) EXPECT_LT(e, 1.0);
@@ -82,8 +83,8 @@ TEST(ArmIbvs, OvershootingGainLosesTheFeatures) {
   t.controller.lambda = 3.8;
   ASSERT_EQ(t.validate(), "");
   const RunResult r = runArmIbvs(t);
-  EXPECT_EQ(r.summary["status"], "feature_lost");
-  EXPECT_FALSE(r.summary["final_in_view"].get<bool>());
+  EXPECT_EQ(r.summary.status, RunStatus::FeatureLost);
+  EXPECT_FALSE(r.summary.arm->final_in_view);
 }
 
 TEST(ArmIbvs, StopsAtAJointLimitWithoutCrossingIt) {
@@ -92,9 +93,9 @@ TEST(ArmIbvs, StopsAtAJointLimitWithoutCrossingIt) {
   const JointVector q0 = jointsFromDegrees({9, -30, 55, 13, 60, 355});
   const ArmIbvsTask t = simpleTask(q0, motion(0.0, 0.0, 0.0, 30.0));
   const RunResult r = runArmIbvs(t);
-  EXPECT_EQ(r.summary["status"], "joint_limit");
-  EXPECT_EQ(r.summary["joint_limit_margins"]["min_joint"], 6);
-  const double m = r.summary["joint_limit_margins"]["min_deg"].get<double>();
+  EXPECT_EQ(r.summary.status, RunStatus::JointLimit);
+  EXPECT_EQ(r.summary.arm->joint_margins.min_joint, 6);
+  const double m = r.summary.arm->joint_margins.min_deg;
   EXPECT_GE(m, 0.0);
   EXPECT_LT(m, 0.1);  // it got to within one joint step of the limit
 }
@@ -106,8 +107,8 @@ TEST(ArmIbvs, StopsWhenTheCameraLeavesTheWorkspace) {
   ASSERT_EQ(t.validate(), "");
   const RunResult r = runArmIbvs(t);
   // Retreating along the optical axis moves the camera away from the base here.
-  EXPECT_EQ(r.summary["status"], "workspace_limit");
-  EXPECT_NEAR(r.summary["camera"]["min_workspace_margin"].get<double>(), 0.0, 1e-3);
+  EXPECT_EQ(r.summary.status, RunStatus::WorkspaceLimit);
+  EXPECT_NEAR(r.summary.arm->camera.min_workspace_margin, 0.0, 1e-3);
 }
 
 TEST(ArmIbvs, TaskValidationNamesTheProblem) {
@@ -182,7 +183,7 @@ TEST(ArmScenario, PixelFormIsSolvedByPnpAndInverseKinematics) {
   const PointObservation o = observePoints(t.setup.camera, t.setup.bMc0(), t.setup.target.pointsInBase());
   EXPECT_LT((o.uv - t.setup.provenance.initial_pixels).colwise().norm().maxCoeff(), 1.0);
   EXPECT_NEAR(t.setup.workspace.radius_max, defaultWorkspace(SerialArm(t.setup.arm), t.setup.eMc).radius_max, 1e-12);
-  EXPECT_DOUBLE_EQ(t.stop.pixel_tolerance_px, 1.0);
+  EXPECT_DOUBLE_EQ(t.stop.pixel_error_px, 1.0);
   EXPECT_DOUBLE_EQ(t.stop.max_time_s, 30.0);
 }
 
@@ -289,10 +290,10 @@ TEST(ArmMeasurement, NoisyClassicIbvsConvergesWithTheTruePixelErrorNearTheNoise)
   t.setup.pixel_noise_px = 0.3;
   t.setup.seed = 3;
   const RunResult r = runArmIbvs(t);
-  EXPECT_EQ(r.summary["status"], "converged");
+  EXPECT_EQ(r.summary.status, RunStatus::Converged);
   // The stop rule reads measured pixels; the reported error is the true one, within a few sigma.
-  EXPECT_LT(r.summary["final_feature_error_px_max"].get<double>(), 1.0 + 4.0 * 0.3);
-  EXPECT_DOUBLE_EQ(r.summary["pixel_noise_px"].get<double>(), 0.3);
+  EXPECT_LT(r.summary.arm->final_feature_error_px_max, 1.0 + 4.0 * 0.3);
+  EXPECT_DOUBLE_EQ(r.summary.arm->pixel_noise_px, 0.3);
 }
 
 TEST(ArmMeasurement, IntrinsicsErrorChangesTheControllerOnlyAndTeachByShowingStillConverges) {
@@ -306,9 +307,9 @@ TEST(ArmMeasurement, IntrinsicsErrorChangesTheControllerOnlyAndTeachByShowingSti
   // The controller's normalisation differs, so the commanded twist does.
   EXPECT_GT(std::abs(biased.trajectory.at(0, "vx_m_s") - nominal.trajectory.at(0, "vx_m_s")), 1e-4);
   // The desired image is the same pixels: the loop still converges to them (teach by showing).
-  EXPECT_EQ(biased.summary["status"], "converged");
-  EXPECT_LT(biased.summary["final_feature_error_px_max"].get<double>(), 1.0);
-  EXPECT_DOUBLE_EQ(biased.summary["intrinsics_error_px"]["u0"].get<double>(), 8.0);
+  EXPECT_EQ(biased.summary.status, RunStatus::Converged);
+  EXPECT_LT(biased.summary.arm->final_feature_error_px_max, 1.0);
+  EXPECT_DOUBLE_EQ(biased.summary.arm->intrinsics_error_px[2], 8.0);
   // An error that makes the controller's camera invalid is refused.
   t.setup.intrinsics_error.fx = -2.0 * t.setup.camera.fx;
   EXPECT_NE(t.validate().find("calibration_error.camera"), std::string::npos) << t.validate();

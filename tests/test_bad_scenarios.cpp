@@ -17,7 +17,7 @@
 #include <sstream>
 
 #include "vservo/core/error.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/scenario_file.hpp"
 
 #include "cli_helpers.hpp"
 

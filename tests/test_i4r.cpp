@@ -9,9 +9,12 @@
 #include "vservo/control/leg_edge_ibvs.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/features/cylinder_edge.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/results.hpp"
+#include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/i4r.hpp"
-#include "vservo/simulation/i4r_sim.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
 
 using namespace vservo;
 using vservo::testing::numericJacobian;
@@ -474,12 +477,12 @@ TEST(I4rClosedLoop, NoiseFreePaperTaskReachesTheGoalWithEdgeErrorsDecayingAtTwic
     I4rTask t = paperTask();
     t.controller.rods = rods;
     const RunResult r = runI4r(t);
-    ASSERT_EQ(r.summary["status"], "converged");
-    EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-4);
-    EXPECT_LT(r.summary["final_rotation_error_deg"].get<double>(), 0.01);
+    ASSERT_EQ(r.summary.status, RunStatus::Converged);
+    EXPECT_LT(r.summary.final_position_error_m, 1e-4);
+    EXPECT_LT(r.summary.final_rotation_error_deg, 0.01);
     // Every e^T e decays at 2 lambda once the error is in the linear regime (t >= 4/lambda).
     const double lambda = t.controller.lambda;
-    const double t_end = r.summary["sim_time_s"].get<double>();
+    const double t_end = r.summary.sim_time_s;
     for (int k = 0; k < t.controller.edgesUsed(); ++k) {
       const int idx = LegEdgeIbvs({t.calibration_error.apply(t.robot, t.camera, t.cMb)}, t.controller).usedEdge(k);
       const std::string col = "eTe_leg" + std::to_string(idx / 4 + 1) + "_rod" + std::to_string((idx / 2) % 2 + 1) +
@@ -498,8 +501,8 @@ TEST(I4rClosedLoop, SameSeedSameNoisyRunDifferentSeedDifferentRun) {
   const RunResult a = runI4r(t), b = runI4r(t);
   t.seed += 1;
   const RunResult c = runI4r(t);
-  EXPECT_EQ(a.trajectory.toCsv(), b.trajectory.toCsv());
-  EXPECT_NE(a.trajectory.toCsv(), c.trajectory.toCsv());
+  EXPECT_EQ(trajectoryCsv(a.trajectory), trajectoryCsv(b.trajectory));
+  EXPECT_NE(trajectoryCsv(a.trajectory), trajectoryCsv(c.trajectory));
 }
 
 TEST(I4rClosedLoop, SmallCalibrationErrorsStillConvergeToTheTaughtImage) {
@@ -512,9 +515,9 @@ TEST(I4rClosedLoop, SmallCalibrationErrorsStillConvergeToTheTaughtImage) {
   t.calibration_error.camera_pose = poseFromTranslationRotationVector(Vector3d(0.002, 0, 0), Vector3d(0, 0, 0.3 * kDeg));
   t.stop.feature_error = 1e-8;
   const RunResult r = runI4r(t);
-  EXPECT_EQ(r.summary["status"], "converged");
+  EXPECT_EQ(r.summary.status, RunStatus::Converged);
   // The image error vanishes, so the robot reaches the goal it was shown.
-  EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-4);
+  EXPECT_LT(r.summary.final_position_error_m, 1e-4);
 }
 
 TEST(I4rScenario, UnreachableGoalIsReportedAtLoad) {
@@ -545,7 +548,7 @@ TEST(I4rScenario, MotorAxisCalibrationErrorsAreReadAndTheLoopStillConverges) {
   const I4rTask& t = std::get<I4rTask>(sc.task);
   EXPECT_NEAR(t.calibration_error.motor_axis_rotation[0].x(), 0.5 * kDeg, 1e-15);
   EXPECT_NEAR(t.calibration_error.motor_axis_rotation[1].y(), 0.5 * kDeg, 1e-15);
-  EXPECT_EQ(runI4r(t).summary["status"], "converged");
+  EXPECT_EQ(runI4r(t).summary.status, RunStatus::Converged);
   const std::string three = std::regex_replace(
       text, std::regex("\nstop:"), "\ncalibration_error:\n  motor_axes_deg: [[0.5, 0, 0], [0, 0.5, 0], [0, 0, 1]]\nstop:");
   try {

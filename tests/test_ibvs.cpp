@@ -2,8 +2,8 @@
 
 #include "test_helpers.hpp"
 #include "vservo/control/ibvs.hpp"
-#include "vservo/io/scenario.hpp"
-#include "vservo/simulation/point_ibvs_sim.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/experiments/point_ibvs.hpp"
 
 using namespace vservo;
 
@@ -18,9 +18,9 @@ PointIbvsTask nominalTask() {
   t.cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.75}, Vector3d::Zero());
   t.controller.lambda = 0.5;
   t.controller.interaction = InteractionAt::Current;
-  t.depth = DepthSource::True;
+  t.depth = DepthSource::Measured;
   t.dt_s = 0.01;
-  t.stop.tolerance = 1e-9;
+  t.stop.feature_error = 1e-9;
   t.stop.max_iterations = 10000;
   return t;
 }
@@ -44,7 +44,7 @@ TEST(PointIbvs, ExactInteractionErrorDecaysExponentiallyAtRateLambda) {
     PointIbvsTask t = nominalTask();
     t.controller.lambda = lambda;
     const RunResult r = runPointIbvs(t);
-    ASSERT_EQ(r.summary["status"], "converged") << "lambda " << lambda;
+    ASSERT_EQ(r.summary.status, RunStatus::Converged) << "lambda " << lambda;
     const double slope = fitLogSlope(r.trajectory, 0, r.trajectory.rows() - 1);
     EXPECT_NEAR(-slope, lambda, 0.02 * lambda) << "fitted rate " << -slope;
   }
@@ -52,10 +52,10 @@ TEST(PointIbvs, ExactInteractionErrorDecaysExponentiallyAtRateLambda) {
 
 TEST(PointIbvs, NominalTaskConvergesToDesiredPose) {
   const RunResult r = runPointIbvs(nominalTask());
-  EXPECT_EQ(r.summary["status"], "converged");
-  EXPECT_LT(r.summary["final_feature_error"].get<double>(), 1e-9);
-  EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-8);
-  EXPECT_LT(r.summary["final_rotation_error_deg"].get<double>(), 1e-6);
+  EXPECT_EQ(r.summary.status, RunStatus::Converged);
+  EXPECT_LT(r.summary.final_feature_error, 1e-9);
+  EXPECT_LT(r.summary.final_position_error_m, 1e-8);
+  EXPECT_LT(r.summary.final_rotation_error_deg, 1e-6);
 }
 
 TEST(PointIbvs, DesiredAndMeanInteractionAlsoConverge) {
@@ -63,15 +63,15 @@ TEST(PointIbvs, DesiredAndMeanInteractionAlsoConverge) {
     PointIbvsTask t = nominalTask();
     t.controller.interaction = at;
     const RunResult r = runPointIbvs(t);
-    EXPECT_EQ(r.summary["status"], "converged");
+    EXPECT_EQ(r.summary.status, RunStatus::Converged);
   }
 }
 
 TEST(PointIbvs, Rotation180AboutOpticalAxisRetreatsAndDoesNotConverge) {
   const Scenario sc = loadScenario(std::string(VSERVO_SOURCE_DIR) + "/scenarios/ibvs_rot180.yaml");
   const RunResult r = runScenario(sc);
-  EXPECT_NE(r.summary["status"], "converged");
-  EXPECT_FALSE(r.summary["converged"].get<bool>());
+  EXPECT_NE(r.summary.status, RunStatus::Converged);
+  EXPECT_FALSE(r.summary.converged());
   const TrajectoryLog& log = r.trajectory;
   const std::size_t cz = log.columnIndex("cam_z_m"), cx = log.columnIndex("cam_x_m"),
                     cy = log.columnIndex("cam_y_m"), crz = log.columnIndex("cam_rz_rad"),
@@ -141,7 +141,7 @@ TEST(PointIbvs, SaturatedRunRespectsLimitsAndStillConverges) {
   t.controller.lambda = 2.0;
   t.saturation = {0.05, 0.2};
   const RunResult r = runPointIbvs(t);
-  EXPECT_EQ(r.summary["status"], "converged");
+  EXPECT_EQ(r.summary.status, RunStatus::Converged);
   const TrajectoryLog& log = r.trajectory;
   const std::size_t c0 = log.columnIndex("vx_m_s");
   for (std::size_t k = 0; k < log.rows(); ++k) {
@@ -160,6 +160,6 @@ TEST(PointIbvs, FeatureLeavingTheImageEndsTheRunWithFeatureLost) {
   t.cMo = poseFromTranslationRotationVector({0.25, 0.0, 0.9}, {0.0, 0.0, 0.0});
   t.cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.3}, {0.0, 0.0, 2.5});
   const RunResult r = runPointIbvs(t);
-  EXPECT_EQ(r.summary["status"], "feature_lost");
+  EXPECT_EQ(r.summary.status, RunStatus::FeatureLost);
   EXPECT_EQ(r.trajectory.text(r.trajectory.rows() - 1), "feature_lost");
 }

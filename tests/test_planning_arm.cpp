@@ -8,11 +8,12 @@
 #include <fstream>
 #include <sstream>
 
+#include "test_helpers.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/io/planning_tests.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/experiments/planning_tests.hpp"
+#include "vservo/io/scenario_file.hpp"
 #include "vservo/planning/arm_constraints.hpp"
-#include "vservo/simulation/planning_task.hpp"
+#include "vservo/experiments/arm.hpp"
 
 using namespace vservo;
 
@@ -29,12 +30,14 @@ std::string slurp(const std::string& path) {
 struct PlanningRun {
   PlanningArmTask task;
   RunResult result;
+  nlohmann::json summary;  ///< summary.json's content
 };
 
 PlanningRun runPlanningTest(int k) {
   const Scenario sc = loadScenario(scenarioPath("planning_test" + std::to_string(k) + ".yaml"));
   PlanningRun r{std::get<PlanningArmTask>(sc.task), {}};
   r.result = runScenario(sc);
+  r.summary = summaryJson(sc, r.result);
   return r;
 }
 
@@ -69,7 +72,7 @@ TEST(RebuildPlanningTests, ReproducesTheCommittedScenarioFiles) {
 
 TEST(PlanningTests, WholeMethodEndsBelowOnePixelOnEveryPointWithinJointLimits) {
   for (std::size_t k = 0; k < 4; ++k) {
-    const auto& s = planningRuns()[k].result.summary;
+    const auto& s = planningRuns()[k].summary;
     SCOPED_TRACE("Test " + std::to_string(k + 1));
     EXPECT_EQ(s["status"], "converged") << s["message"];
     for (double e : s["final_pixel_error_px"]) EXPECT_LT(e, 1.0);
@@ -90,7 +93,7 @@ TEST(PlanningTests, EveryPlannedTrajectoryRespectsBoundsWorkspaceAndJointLimitsA
   for (std::size_t k = 0; k < 4; ++k) {
     SCOPED_TRACE("Test " + std::to_string(k + 1));
     const PlanningRun& run = planningRuns()[k];
-    const auto& s = run.result.summary;
+    const auto& s = run.summary;
     const TrajectoryLog& log = run.result.trajectory;
     // The plan's start: the row written at stage 2.
     std::size_t row = log.rows();
@@ -140,8 +143,10 @@ TEST(PlanningTests, ClassicIbvsBaselineOutcomesOnTheRebuiltTasks) {
   // bounds): Tests 1 and 2 converge (the paper says Test 2 fails), Test 3 retreats into a joint
   // limit, Test 4 stops in a local minimum (residual error, vanishing twist).
   std::vector<nlohmann::json> s;
-  for (int k = 1; k <= 4; ++k)
-    s.push_back(runScenario(loadScenario(scenarioPath("arm_ibvs_test" + std::to_string(k) + ".yaml"))).summary);
+  for (int k = 1; k <= 4; ++k) {
+    const Scenario sc = loadScenario(scenarioPath("arm_ibvs_test" + std::to_string(k) + ".yaml"));
+    s.push_back(summaryJson(sc, runScenario(sc)));
+  }
   EXPECT_EQ(s[0]["status"], "converged");
   EXPECT_EQ(s[1]["status"], "converged");
   EXPECT_EQ(s[2]["status"], "joint_limit");
@@ -201,20 +206,20 @@ TEST(PlanningTests, PixelNoiseAndIntrinsicsErrorsEnterTheDepthEstimateAndThePlan
   noisy.setup.pixel_noise_px = 0.3;
   noisy.setup.seed = 2;
   const RunResult rn = runPlanningArm(noisy);
-  EXPECT_EQ(rn.summary["status"], "converged") << rn.summary["message"];
-  const double depth_error = rn.summary["depth_estimate"]["max_abs_error_m"].get<double>();
+  EXPECT_EQ(rn.summary.status, RunStatus::Converged) << rn.summary.message;
+  const double depth_error = rn.summary.planning->depth_estimate.max_abs_error_m;
   EXPECT_GT(depth_error, 1e-4);  // 0.3 px on a disparity of tens of pixels: millimetres
   EXPECT_LT(depth_error, 0.05);
-  EXPECT_NE(rn.summary["planning"]["stages"][0]["objective"], exact.summary["planning"]["stages"][0]["objective"]);
+  EXPECT_NE(rn.summary.planning->planning->stages[0].objective, exact.summary.planning->planning->stages[0].objective);
   // Intrinsics 2 % off: the planner predicts with the wrong camera, AIBVS finishes the job.
   PlanningArmTask biased = nominal;
   biased.setup.intrinsics_error = {0.02 * nominal.setup.camera.fx, 0.02 * nominal.setup.camera.fy,
                                    0.02 * nominal.setup.camera.u0, -0.02 * nominal.setup.camera.v0};
   const RunResult rb = runPlanningArm(biased);
-  EXPECT_EQ(rb.summary["status"], "converged") << rb.summary["message"];
-  for (double e : rb.summary["final_pixel_error_px"]) EXPECT_LT(e, 1.0);
-  EXPECT_GT(std::abs(rb.summary["depth_estimate"]["max_abs_error_m"].get<double>() -
-                     exact.summary["depth_estimate"]["max_abs_error_m"].get<double>()),
+  EXPECT_EQ(rb.summary.status, RunStatus::Converged) << rb.summary.message;
+  for (double e : rb.summary.arm->final_pixel_error_px) EXPECT_LT(e, 1.0);
+  EXPECT_GT(std::abs(rb.summary.planning->depth_estimate.max_abs_error_m -
+                     exact.summary.planning->depth_estimate.max_abs_error_m),
             1e-4);
 }
 
@@ -230,8 +235,8 @@ TEST(PlanningTests, AveragingTheDepthImagesOverTenFramesShrinksTheDepthErrorUnde
       t.depth_frames = frames;
       t.setup.seed = seed;
       const RunResult r = runPlanningArm(t);
-      EXPECT_EQ(r.summary["depth_estimate"]["frames"].get<int>(), frames);
-      sum += r.summary["depth_estimate"]["max_abs_error_m"].get<double>();
+      EXPECT_EQ(r.summary.planning->depth_estimate.frames, frames);
+      sum += r.summary.planning->depth_estimate.max_abs_error_m;
     }
     return sum / 4.0;
   };
@@ -252,9 +257,8 @@ TEST(PlanningTests, DepthEstimateWithAnIntrinsicsErrorIsTheModelsConsistentEstim
   task.setup.intrinsics_error = {0.02 * task.setup.camera.fx, 0.0, 10.0, 0.0};
   task.stop.max_time_s = 1.5;
   const RunResult r = runPlanningArm(task);
-  const auto& d = r.summary["depth_estimate"];
-  for (int i = 0; i < 4; ++i)
-    EXPECT_NEAR(d["Z_estimated_m"][i].get<double>() / d["Z_true_m"][i].get<double>(), 1.02, 2e-4) << "point " << i;
+  const DepthEstimateReport& d = r.summary.planning->depth_estimate;
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(d.Z_estimated_m(i) / d.Z_true_m(i), 1.02, 2e-4) << "point " << i;
 }
 
 TEST(PlanningTests, AStopDuringTheDepthMotionLogsARealMeasurementNotAveragedZeros) {
@@ -263,7 +267,7 @@ TEST(PlanningTests, AStopDuringTheDepthMotionLogsARealMeasurementNotAveragedZero
   task.depth_frames = 10;
   task.stop.max_time_s = 0.5;  // ends during the lateral motion, before the frames at its end
   const RunResult r = runPlanningArm(task);
-  EXPECT_EQ(r.summary["status"], "max_iterations");
+  EXPECT_EQ(r.summary.status, RunStatus::MaxIterations);
   const TrajectoryLog& log = r.trajectory;
   const std::size_t last = log.rows() - 1;
   const Points3x4 bP = task.setup.target.pointsInBase();
@@ -283,7 +287,7 @@ TEST(PlanningTests, ImageModeWithAnIntrinsicsErrorRestartsTheTrackerAtTheModelsP
   PlanningArmTask task = std::get<PlanningArmTask>(sc.task);
   task.setup.intrinsics_error = {0.0, 0.0, 16.0, 16.0};
   const RunResult r = runPlanningArm(task);
-  EXPECT_EQ(r.summary["status"], "converged") << r.summary.value("message", "");
+  EXPECT_EQ(r.summary.status, RunStatus::Converged) << r.summary.message;
   // The six-feature error of the final row (true projection) and of the last frame agree: both
   // are normalised by the controller's model.
   const TrajectoryLog& log = r.trajectory;

@@ -2,7 +2,7 @@
 // a feature lost / behind the camera / out of view, an ill-conditioned or singular interaction
 // matrix (its condition number logged), an inverse-kinematics failure, a joint position and a
 // joint speed limit, a NaN in the measurement, the depth or the command (the test hook
-// RunControl::fault). Every test checks: the run ends with the right status and step status, no
+// of src/experiments/fault_seam.hpp, which only the tests see). Every test checks: the run ends with the right status and step status, no
 // exception, the last trajectory row has a zero command and that step status, no commanded value
 // and no state value is NaN in any row.
 #include <gtest/gtest.h>
@@ -13,11 +13,12 @@
 #include <sstream>
 
 #include "vservo/core/error.hpp"
-#include "vservo/io/scenario.hpp"
+#include "experiments/fault_seam.hpp"
+#include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/serial_arm.hpp"
 
 using namespace vservo;
-using Fault = FaultInjection::Kind;
+using Fault = detail::FaultInjection::Kind;
 
 namespace {
 
@@ -53,10 +54,10 @@ Columns columnsOf(const std::string& kind) {
 
 /// The checks every fault test shares.
 void expectSafeStop(const RunResult& res, const std::string& run_status, const std::string& step_status) {
-  const std::string kind = res.summary.at("kind").get<std::string>();
-  EXPECT_EQ(res.summary.at("status"), run_status);
-  EXPECT_EQ(res.summary.at("last_step_status"), step_status);
-  EXPECT_FALSE(res.summary.at("converged").get<bool>());
+  const std::string kind = res.summary.kind;
+  EXPECT_EQ(toString(res.summary.status), run_status);
+  EXPECT_EQ(toString(res.summary.last_step), step_status);
+  EXPECT_FALSE(res.summary.converged());
   const TrajectoryLog& log = res.trajectory;
   ASSERT_GT(log.rows(), 0u);
   const std::size_t last = log.rows() - 1;
@@ -81,11 +82,11 @@ void expectSafeStop(const RunResult& res, const std::string& run_status, const s
   }
 }
 
-RunControl faultAt(Fault kind, long step) {
-  RunControl c;
-  c.fault.kind = kind;
-  c.fault.step = step;
-  return c;
+/// Runs `run` with the fault set for this thread (the test seam).
+template <class Run>
+RunResult withFault(Fault kind, long step, Run run) {
+  const detail::ScopedFault fault(kind, step);
+  return run();
 }
 
 }  // namespace
@@ -94,19 +95,19 @@ RunControl faultAt(Fault kind, long step) {
 
 TEST(RunFaults, IbvsNanMeasurementStopsWithNotFiniteAndAZeroTwist) {
   const auto task = load<PointIbvsTask>("ibvs_4pts.yaml");
-  const RunResult res = runPointIbvs(task, faultAt(Fault::NanMeasurement, 40));
+  const RunResult res = withFault(Fault::NanMeasurement, 40, [&] { return runPointIbvs(task); });
   expectSafeStop(res, "failed", "not_finite");
-  EXPECT_EQ(res.summary.at("iterations"), 40);
+  EXPECT_EQ(res.summary.iterations, 40);
 }
 
 TEST(RunFaults, IbvsNanDepthStopsWithNotFiniteAndAZeroTwist) {
   const auto task = load<PointIbvsTask>("ibvs_4pts.yaml");
-  expectSafeStop(runPointIbvs(task, faultAt(Fault::NanDepth, 40)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanDepth, 40, [&] { return runPointIbvs(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, IbvsNanCommandIsNeverSent) {
   const auto task = load<PointIbvsTask>("ibvs_4pts.yaml");
-  const RunResult res = runPointIbvs(task, faultAt(Fault::NanCommand, 40));
+  const RunResult res = withFault(Fault::NanCommand, 40, [&] { return runPointIbvs(task); });
   expectSafeStop(res, "failed", "not_finite");
   // The camera did not move at the faulty step: the last two rows have the same pose.
   const TrajectoryLog& log = res.trajectory;
@@ -115,7 +116,7 @@ TEST(RunFaults, IbvsNanCommandIsNeverSent) {
 
 TEST(RunFaults, IbvsLostFeatureStopsWithFeatureLost) {
   const auto task = load<PointIbvsTask>("ibvs_4pts.yaml");
-  expectSafeStop(runPointIbvs(task, faultAt(Fault::LostFeature, 40)), "feature_lost", "feature_lost");
+  expectSafeStop(withFault(Fault::LostFeature, 40, [&] { return runPointIbvs(task); }), "feature_lost", "feature_lost");
 }
 
 TEST(RunFaults, IbvsPointLeavingTheImageStopsWithFeatureLost) {
@@ -184,17 +185,17 @@ TEST(RunFaults, IbvsSingularInteractionMatrixOfCollinearPointsStopsWithSingular)
 
 TEST(RunFaults, I4rNanEdgeMeasurementStopsWithNotFinite) {
   const auto task = load<I4rTask>("i4r_paper.yaml");
-  expectSafeStop(runI4r(task, faultAt(Fault::NanMeasurement, 30)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanMeasurement, 30, [&] { return runI4r(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, I4rLostEdgeStopsWithFeatureLost) {
   const auto task = load<I4rTask>("i4r_paper.yaml");
-  expectSafeStop(runI4r(task, faultAt(Fault::LostFeature, 30)), "feature_lost", "feature_lost");
+  expectSafeStop(withFault(Fault::LostFeature, 30, [&] { return runI4r(task); }), "feature_lost", "feature_lost");
 }
 
 TEST(RunFaults, I4rNanJointVelocityIsNeverSent) {
   const auto task = load<I4rTask>("i4r_paper.yaml");
-  const RunResult res = runI4r(task, faultAt(Fault::NanCommand, 30));
+  const RunResult res = withFault(Fault::NanCommand, 30, [&] { return runI4r(task); });
   expectSafeStop(res, "failed", "not_finite");
   EXPECT_EQ(res.trajectory.rows(), 31u);
 }
@@ -218,7 +219,7 @@ TEST(RunFaults, I4rJointSpeedLimitScalesEveryCommandBelowIt) {
   task.max_joint_speed = 5.0 * kDeg;
   task.stop.max_time_s = 3.0;
   const RunResult res = runI4r(task);
-  EXPECT_EQ(res.summary.at("status"), "max_iterations");
+  EXPECT_EQ(res.summary.status, RunStatus::MaxIterations);
   const TrajectoryLog& log = res.trajectory;
   double largest = 0.0;
   for (std::size_t r = 0; r < log.rows(); ++r)
@@ -245,22 +246,22 @@ TEST(RunFaults, I4rJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCom
 
 TEST(RunFaults, ArmIbvsNanMeasurementStopsWithNotFinite) {
   const auto task = load<ArmIbvsTask>("arm_ibvs_test1.yaml");
-  expectSafeStop(runArmIbvs(task, faultAt(Fault::NanMeasurement, 20)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanMeasurement, 20, [&] { return runArmIbvs(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, ArmIbvsNanDepthStopsWithNotFinite) {
   const auto task = load<ArmIbvsTask>("arm_ibvs_test1.yaml");
-  expectSafeStop(runArmIbvs(task, faultAt(Fault::NanDepth, 20)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanDepth, 20, [&] { return runArmIbvs(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, ArmIbvsNanCommandIsNeverSent) {
   const auto task = load<ArmIbvsTask>("arm_ibvs_test1.yaml");
-  expectSafeStop(runArmIbvs(task, faultAt(Fault::NanCommand, 20)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanCommand, 20, [&] { return runArmIbvs(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, ArmIbvsLostFeatureStopsWithFeatureLost) {
   const auto task = load<ArmIbvsTask>("arm_ibvs_test1.yaml");
-  expectSafeStop(runArmIbvs(task, faultAt(Fault::LostFeature, 20)), "feature_lost", "feature_lost");
+  expectSafeStop(withFault(Fault::LostFeature, 20, [&] { return runArmIbvs(task); }), "feature_lost", "feature_lost");
 }
 
 TEST(RunFaults, ArmIbvsJointPositionLimitRefusesTheStep) {
@@ -361,26 +362,26 @@ TEST(RunFaults, ArmDesiredPoseOutOfReachIsRefusedByTheFileAndStopsSafelyWhenBuil
   task.setup.cdMo.translation() = Vector3d(0.0, 0.0, 1.6);
   ASSERT_EQ(task.validate(), "");
   const RunResult res = runArmIbvs(task);
-  EXPECT_EQ(res.summary.at("desired_ik_status"), "out_of_reach");
-  const std::string status = res.summary.at("status");
+  EXPECT_EQ(toString(res.summary.arm->desired_ik_status), "out_of_reach");
+  const std::string status(toString(res.summary.status));
   ASSERT_TRUE(status == "joint_limit" || status == "workspace_limit" || status == "failed") << status;
-  expectSafeStop(res, status, res.summary.at("last_step_status"));
+  expectSafeStop(res, status, std::string(toString(res.summary.last_step)));
 }
 
 // ------------------------------------------------------------------ planning (stage 4, AIBVS)
 
 TEST(RunFaults, PlanningNanMeasurementInAibvsStopsWithNotFinite) {
   const auto task = load<PlanningArmTask>("planning_test2.yaml");
-  expectSafeStop(runPlanningArm(task, faultAt(Fault::NanMeasurement, 3)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanMeasurement, 3, [&] { return runPlanningArm(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, PlanningNanDepthAndNanCommandInAibvsStopWithNotFinite) {
   const auto task = load<PlanningArmTask>("planning_test2.yaml");
-  expectSafeStop(runPlanningArm(task, faultAt(Fault::NanDepth, 3)), "failed", "not_finite");
-  expectSafeStop(runPlanningArm(task, faultAt(Fault::NanCommand, 3)), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanDepth, 3, [&] { return runPlanningArm(task); }), "failed", "not_finite");
+  expectSafeStop(withFault(Fault::NanCommand, 3, [&] { return runPlanningArm(task); }), "failed", "not_finite");
 }
 
 TEST(RunFaults, PlanningLostFeatureInAibvsStopsWithFeatureLost) {
   const auto task = load<PlanningArmTask>("planning_test2.yaml");
-  expectSafeStop(runPlanningArm(task, faultAt(Fault::LostFeature, 3)), "feature_lost", "feature_lost");
+  expectSafeStop(withFault(Fault::LostFeature, 3, [&] { return runPlanningArm(task); }), "feature_lost", "feature_lost");
 }

@@ -5,7 +5,7 @@
 #include <regex>
 
 #include "vservo/core/error.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/scenario_file.hpp"
 
 using namespace vservo;
 

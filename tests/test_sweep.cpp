@@ -1,4 +1,4 @@
-// Robustness sweeps (include/vservo/io/sweep.hpp, app/sweep_command.cpp): the perturbations are
+// Robustness sweeps (include/vservo/io/sweep_files.hpp, app/sweep_command.cpp): the perturbations are
 // what they say, the results do not depend on the threads or the shard split, merge rejects
 // what is not one sweep, and the command line's exit statuses.
 #include <gtest/gtest.h>
@@ -18,7 +18,8 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/io/sweep.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/io/sweep_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace vservo;
@@ -112,8 +113,8 @@ TEST(Sweep, RunSeedDependsOnTheSweepSeedGridIndexAndRunOnly) {
   EXPECT_EQ(runSeed(3, 1, 4), runSeed(3, 1, 4));
   // More runs per point keep the first runs: run (g, r) is the same whatever spec.runs is.
   const std::map<std::string, double> p = {{"kin_mm", 2.0}, {"intrinsics_pct", 3.0}};
-  const Sweep a(spec(shortI4r(), 3, p, {"noise_deg"}, {{0.0, 0.2}}));
-  const Sweep b(spec(shortI4r(), 5, p, {"noise_deg"}, {{0.0, 0.2}}));
+  const Sweep a = makeSweep(spec(shortI4r(), 3, p, {"noise_deg"}, {{0.0, 0.2}}));
+  const Sweep b = makeSweep(spec(shortI4r(), 5, p, {"noise_deg"}, {{0.0, 0.2}}));
   const PerturbedRun ra = a.perturb(1 * 3 + 2), rb = b.perturb(1 * 5 + 2);
   EXPECT_EQ(ra.record.seed, rb.record.seed);
   EXPECT_EQ(ra.record.perturbation, rb.record.perturbation);
@@ -127,7 +128,7 @@ TEST(Sweep, I4rPerturbationsStayWithinTheirAmplitudesAndAreWhatTheModelGets) {
   const std::map<std::string, double> amp = {{"kin_mm", 3.0},     {"kin_deg", 1.5},       {"radius_mm", 0.5},
                                              {"rack_pct", 2.0},   {"intrinsics_pct", 4.0}, {"cam_mm", 2.0},
                                              {"cam_deg", 0.5},    {"start_mm", 5.0},      {"start_deg", 2.0}};
-  const Sweep sw(spec(shortI4r(), 60, amp));
+  const Sweep sw = makeSweep(spec(shortI4r(), 60, amp));
   const Scenario nominal_scenario = parseScenario(shortI4r(), "x.yaml");
   const I4rTask& nominal = std::get<I4rTask>(nominal_scenario.task);
   const auto cols = sw.perturbationColumns();
@@ -182,7 +183,7 @@ TEST(Sweep, I4rPerturbationsStayWithinTheirAmplitudesAndAreWhatTheModelGets) {
 }
 
 TEST(Sweep, NoiseSettingSetsTheNoiseAndScalesTheConvergenceTolerance) {
-  const Sweep sw(spec(shortI4r(), 2, {}, {"noise_deg"}, {{0.0, 1.0}}));
+  const Sweep sw = makeSweep(spec(shortI4r(), 2, {}, {"noise_deg"}, {{0.0, 1.0}}));
   const PerturbedRun r0 = sw.perturb(0), r1 = sw.perturb(3);
   const I4rTask& t0 = std::get<I4rTask>(r0.scenario.task);
   const I4rTask& t1 = std::get<I4rTask>(r1.scenario.task);
@@ -216,7 +217,7 @@ TEST(Sweep, MotorAxisRotationTurnsBothLegsOfItsPairOnly) {
 }
 
 TEST(Sweep, ArmStartPerturbationMovesTheStartCameraByTheDrawnOffsetInItsFrame) {
-  const Sweep sw(spec(shortArm(), 20, {{"start_mm", 20.0}, {"start_deg", 5.0}}));
+  const Sweep sw = makeSweep(spec(shortArm(), 20, {{"start_mm", 20.0}, {"start_deg", 5.0}}));
   const Scenario sc = parseScenario(shortArm(), "x.yaml");
   const ArmIbvsTask& nominal = std::get<ArmIbvsTask>(sc.task);
   const Pose bMc0 = nominal.setup.bMc0();
@@ -241,8 +242,8 @@ TEST(Sweep, ArmStartPerturbationMovesTheStartCameraByTheDrawnOffsetInItsFrame) {
 TEST(Sweep, ArmIntrinsicsAndPixelNoiseReachTheControllersModelAndStartPosesStayAsDrawnBefore) {
   const Scenario sc = parseScenario(shortArm(), "x.yaml");
   const ArmSetup& nominal = std::get<ArmIbvsTask>(sc.task).setup;
-  const Sweep both(spec(shortArm(), 10, {{"start_mm", 20.0}, {"intrinsics_pct", 5.0}, {"pixel_noise_px", 0.5}}));
-  const Sweep start_only(spec(shortArm(), 10, {{"start_mm", 20.0}}));
+  const Sweep both = makeSweep(spec(shortArm(), 10, {{"start_mm", 20.0}, {"intrinsics_pct", 5.0}, {"pixel_noise_px", 0.5}}));
+  const Sweep start_only = makeSweep(spec(shortArm(), 10, {{"start_mm", 20.0}}));
   std::set<std::uint64_t> seeds;
   for (long i = 0; i < 10; ++i) {
     const PerturbedRun pr = both.perturb(i), ps = start_only.perturb(i);
@@ -268,7 +269,7 @@ TEST(Sweep, ArmIntrinsicsAndPixelNoiseReachTheControllersModelAndStartPosesStayA
 
 TEST(Sweep, APerturbedTaskThatNoLongerValidatesIsAnInvalidRunNotACrash) {
   // 0.3 m off: the square leaves the image (or the arm its reach) in most runs.
-  const Sweep arm(spec(shortArm(), 10, {{"start_mm", 300.0}}));
+  const Sweep arm = makeSweep(spec(shortArm(), 10, {{"start_mm", 300.0}}));
   int invalid = 0;
   for (long i = 0; i < 10; ++i) {
     const PerturbedRun pr = arm.perturb(i);
@@ -282,7 +283,7 @@ TEST(Sweep, APerturbedTaskThatNoLongerValidatesIsAnInvalidRunNotACrash) {
   }
   EXPECT_GE(invalid, 5);
   // The I4R 2 m off: out of reach.
-  const Sweep i4r(spec(shortI4r(), 3, {{"start_mm", 2000.0}}));
+  const Sweep i4r = makeSweep(spec(shortI4r(), 3, {{"start_mm", 2000.0}}));
   int i4r_invalid = 0;
   for (long i = 0; i < 3; ++i) {
     const RunRecord r = i4r.run(i);
@@ -293,7 +294,7 @@ TEST(Sweep, APerturbedTaskThatNoLongerValidatesIsAnInvalidRunNotACrash) {
 }
 
 TEST(Sweep, SameOutputsWithOneAndTwoThreads) {
-  const Sweep sw(spec(shortI4r(), 5, {{"kin_mm", 2.0}, {"intrinsics_pct", 2.0}}, {"noise_deg"}, {{0.0, 0.4}}));
+  const Sweep sw = makeSweep(spec(shortI4r(), 5, {{"kin_mm", 2.0}, {"intrinsics_pct", 2.0}}, {"noise_deg"}, {{0.0, 0.4}}));
   ExecuteOptions one, two;
   one.threads = 1;
   two.threads = 2;
@@ -309,13 +310,13 @@ TEST(Sweep, SameOutputsWithOneAndTwoThreads) {
   for (const RunRecord& r : a.records) converged += r.converged;
   EXPECT_GT(converged, 0);  // the comparison is about real runs
   // The arm kind too (2 s of classic IBVS per run).
-  const Sweep arm(spec(shortArm(), 3, {{"start_mm", 10.0}, {"start_deg", 2.0}}));
+  const Sweep arm = makeSweep(spec(shortArm(), 3, {{"start_mm", 10.0}, {"start_deg", 2.0}}));
   const ExecuteResult c = execute(arm, one), d = execute(arm, two);
   EXPECT_EQ(withoutWallTime(runsCsv(arm, c.records)), withoutWallTime(runsCsv(arm, d.records)));
 }
 
 TEST(Sweep, MergedShardsEqualTheUnshardedSweep) {
-  const Sweep sw(spec(shortI4r(), 4, {{"kin_deg", 1.0}, {"cam_mm", 2.0}}, {"noise_deg"}, {{0.1, 0.3}}));
+  const Sweep sw = makeSweep(spec(shortI4r(), 4, {{"kin_deg", 1.0}, {"cam_mm", 2.0}}, {"noise_deg"}, {{0.1, 0.3}}));
   const fs::path root = scratch("merge");
   ExecuteOptions o;
   o.threads = 2;
@@ -344,8 +345,8 @@ TEST(Sweep, MergedShardsEqualTheUnshardedSweep) {
 
 TEST(Sweep, MergeRejectsMissingOverlappingForeignAndUnfinishedShards) {
   const fs::path root = scratch("merge_bad");
-  const Sweep sw(spec(shortI4r(), 2, {{"kin_mm", 1.0}}));
-  const Sweep other(spec(shortI4r(), 2, {{"kin_mm", 1.5}}));
+  const Sweep sw = makeSweep(spec(shortI4r(), 2, {{"kin_mm", 1.0}}));
+  const Sweep other = makeSweep(spec(shortI4r(), 2, {{"kin_mm", 1.5}}));
   auto shard = [&](const Sweep& s, long k, long n, const std::string& name) {
     ExecuteOptions o;
     o.shard = {k, n};
@@ -407,7 +408,7 @@ TEST(Sweep, PercentilesAreNearestRankOverFiniteValues) {
 }
 
 TEST(Sweep, AggregateCountsStatusesAndTakesPercentilesOverConvergedRuns) {
-  const Sweep sw(spec(shortI4r(), 4));
+  const Sweep sw = makeSweep(spec(shortI4r(), 4));
   std::vector<RunRecord> recs(4);
   const std::size_t m = sw.metricColumns().size();
   const char* statuses[] = {"converged", "joint_limit", "invalid", "converged"};
@@ -433,31 +434,31 @@ TEST(Sweep, AggregateCountsStatusesAndTakesPercentilesOverConvergedRuns) {
 
 TEST(Sweep, SpecHashChangesWithWhatTheResultsDependOn) {
   const SweepSpec base = spec(shortI4r(), 4, {{"kin_mm", 1.0}}, {"noise_deg"}, {{0.0, 0.2}});
-  const std::string h = base.hash();
+  const std::string h = specHash(base);
   EXPECT_EQ(h.size(), 16u);
-  EXPECT_EQ(spec(shortI4r(), 4, {{"kin_mm", 1.0}}, {"noise_deg"}, {{0.0, 0.2}}).hash(), h);
+  EXPECT_EQ(specHash(spec(shortI4r(), 4, {{"kin_mm", 1.0}}, {"noise_deg"}, {{0.0, 0.2}})), h);
   SweepSpec s = base;
   s.runs = 5;
-  EXPECT_NE(s.hash(), h);
+  EXPECT_NE(specHash(s), h);
   s = base;
   s.seed = 8;
-  EXPECT_NE(s.hash(), h);
+  EXPECT_NE(specHash(s), h);
   s = base;
   s.params["kin_mm"] = 1.1;
-  EXPECT_NE(s.hash(), h);
+  EXPECT_NE(specHash(s), h);
   s = base;
   s.grid_values[0][1] = 0.3;
-  EXPECT_NE(s.hash(), h);
+  EXPECT_NE(specHash(s), h);
   s = base;
   s.scenario_text += "\n# a comment\n";
-  EXPECT_NE(s.hash(), h);
-  EXPECT_EQ(SweepSpec::fromJson(base.toJson()).hash(), h);
+  EXPECT_NE(specHash(s), h);
+  EXPECT_EQ(specHash(specFromJson(specJson(base))), h);
 }
 
 TEST(Sweep, BadSpecsAreRejectedNamingTheParameter) {
   auto message = [](const SweepSpec& s) {
     try {
-      Sweep sw(s);
+      const Sweep sw = makeSweep(s);
     } catch (const InvalidArgument& e) {
       return std::string(e.what());
     }
@@ -476,7 +477,7 @@ TEST(Sweep, BadSpecsAreRejectedNamingTheParameter) {
   EXPECT_NE(message(spec(shortI4r(), 2, {{"kin_mm", 1.0}}, {"kin_mm"}, {{1, 2}})).find("both as a fixed value"),
             std::string::npos);
   EXPECT_EQ(message(spec(shortI4r(), 2, {}, {"start_mm", "start_deg"}, {{1, 2}, {1, 2}})), "no error");
-  EXPECT_THROW(Sweep(spec("kind: i4r\nfoo: 1\n", 2)), ScenarioError);
+  EXPECT_THROW(makeSweep(spec("kind: i4r\nfoo: 1\n", 2)), ScenarioError);
 }
 
 TEST(Sweep, ShardsAreParsedAsKOverNFromOne) {
@@ -490,7 +491,7 @@ TEST(Sweep, ShardsAreParsedAsKOverNFromOne) {
 }
 
 TEST(Sweep, AnInterruptedSweepSaysSo) {
-  const Sweep sw(spec(shortI4r(), 3));
+  const Sweep sw = makeSweep(spec(shortI4r(), 3));
   std::atomic<bool> stop{true};
   ExecuteOptions o;
   o.interrupt = &stop;

@@ -4,9 +4,9 @@
 
 #include "test_helpers.hpp"
 #include "vservo/features/cylinder_edge.hpp"
-#include "vservo/io/scenario.hpp"
-#include "vservo/simulation/i4r_sim.hpp"
-#include "vservo/simulation/i4r_vision.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
@@ -289,9 +289,9 @@ TEST(I4rImageLoop, PaperScenarioInImageModeConverges) {
   t.stop.max_time_s = 5.0;
   t.stop.run_full_time = true;
   const RunResult r = runI4r(t);
-  EXPECT_EQ(r.summary["last_step_status"], "ok");
-  EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-3);
-  EXPECT_LT(r.summary["final_rotation_error_deg"].get<double>(), 0.5);
+  EXPECT_EQ(r.summary.last_step, StepStatus::Ok);
+  EXPECT_LT(r.summary.final_position_error_m, 1e-3);
+  EXPECT_LT(r.summary.final_rotation_error_deg, 0.5);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -302,11 +302,11 @@ TEST(PlanningImageLoop, FourPlanningTestsInImageModeConvergeWithTheTrueErrorNear
     const std::string file = std::string(VSERVO_SOURCE_DIR) + "/scenarios/planning_test" + std::to_string(n) + "_images.yaml";
     const Scenario sc = loadScenario(file);
     const RunResult r = runScenario(sc);
-    EXPECT_EQ(r.summary["status"], "converged") << file << ": " << r.summary.value("message", "");
-    EXPECT_EQ(r.summary["vision"], "images");
+    EXPECT_EQ(r.summary.status, RunStatus::Converged) << file << ": " << r.summary.message;
+    EXPECT_TRUE(r.summary.arm->images);
     // Convergence is decided on the extracted corners (< 1 px); the true error adds the
     // extraction error (docs/vision.md).
-    for (const auto& e : r.summary["final_pixel_error_px"]) EXPECT_LT(e.get<double>(), 1.5) << file;
-    EXPECT_LT(r.summary["max_corner_extraction_error_px"].get<double>(), 1.5) << file;
+    for (double e : r.summary.arm->final_pixel_error_px) EXPECT_LT(e, 1.5) << file;
+    EXPECT_LT(r.summary.arm->max_corner_extraction_error_px, 1.5) << file;
   }
 }

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "vservo/core/error.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/scenario_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
