@@ -1,15 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# vservo_add_test(<name> <sources...>): one GoogleTest executable, its tests registered in CTest.
+# vservo_add_test(<name> <sources...> [LABEL <label>]): one GoogleTest executable, its tests
+# registered in CTest with the label (default unit).
 function(vservo_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE vservo::vservo GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VSERVO_CLI="$<TARGET_FILE:vservo_cli>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()
 
 vservo_add_test(test_geometry test_geometry.cpp)
@@ -29,8 +34,15 @@ vservo_add_test(test_vision test_vision.cpp)
 vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp)
 # Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
 vservo_add_test(test_sweep test_sweep.cpp)
+# Every shipped scenario against its recorded result (tests/data/shipped_results.json). Not run
+# under the sanitizers (label shipped): the same code paths run there in the other tests.
+vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
+
+# No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
+add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS unit)
 
 # A separate project finds the installed package and links vservo::vservo.
 add_test(NAME consumer_find_package
