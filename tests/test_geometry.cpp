@@ -139,3 +139,49 @@ TEST(Pnp, RecoversThePoseOfASquare) {
   EXPECT_LT((res->cMo.matrix() - cMo.matrix()).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_LT(res->rms_reprojection_px, 1e-6);
 }
+
+TEST(Se3Jacobians, LeftJacobianOfSo3MatchesFiniteDifferencesOfExpIncludingTheSeriesBranch) {
+  // d/dh log(expSO3(phi + h e_j) expSO3(phi)^T) at h = 0 is column j of J_l(phi).
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (double scale : {1e-4, 0.03, 0.5, 2.0, 3.0}) {
+    for (int k = 0; k < 5; ++k) {
+      Vector3d phi(u(rng), u(rng), u(rng));
+      phi *= scale / phi.norm();
+      const Matrix3d R0t = expSO3(phi).transpose();
+      Matrix3d Jfd;
+      const double h = 1e-6;
+      for (int j = 0; j < 3; ++j) {
+        const Vector3d d = Vector3d::Unit(j) * h;
+        Jfd.col(j) = (logSO3(expSO3(phi + d) * R0t) - logSO3(expSO3(phi - d) * R0t)) / (2.0 * h);
+      }
+      EXPECT_LT((leftJacobianSO3(phi) - Jfd).cwiseAbs().maxCoeff(), 1e-8) << "|phi| = " << scale;
+    }
+  }
+}
+
+TEST(Se3Jacobians, RightJacobianOfSe3MatchesFiniteDifferencesOfExpInTheSeriesAndClosedFormBranches) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Vector6d> xis;
+  for (int k = 0; k < 30; ++k) {
+    Vector6d xi;
+    for (int j = 0; j < 6; ++j) xi(j) = u(rng);
+    xi.tail<3>() *= (k % 3 == 0) ? 1e-3 : (k % 3 == 1 ? 0.03 : 2.0);  // small, series edge, large
+    xis.push_back(xi);
+  }
+  xis.push_back((Vector6d() << 0.3, -0.2, 0.1, 0, 0, 0).finished());  // pure translation
+  for (const Vector6d& xi : xis) {
+    const Matrix6d Jr = rightJacobianSE3(xi);
+    Matrix6d Jn;
+    const Pose Minv = expSE3(xi).inverse();
+    const double h = 1e-6;
+    for (int j = 0; j < 6; ++j) {
+      Vector6d d = Vector6d::Zero();
+      d(j) = h;
+      Jn.col(j) = (logSE3(Minv * expSE3(xi + d)) - logSE3(Minv * expSE3(xi - d))) / (2 * h);
+    }
+    EXPECT_LT(vservo::testing::relativeError(Jr, Jn), 1e-6) << xi.transpose();
+  }
+}
+

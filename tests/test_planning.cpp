@@ -299,31 +299,6 @@ TEST(VelocityProfile, BadParametersAreNamed) {
 
 // ---- SE(3) right Jacobian and objective gradient ------------------------------------------
 
-TEST(PlannerMath, RightJacobianMatchesFiniteDifferencesOfExp) {
-  std::mt19937_64 rng(21);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<Vector6d> xis;
-  for (int k = 0; k < 30; ++k) {
-    Vector6d xi;
-    for (int j = 0; j < 6; ++j) xi(j) = u(rng);
-    xi.tail<3>() *= (k % 3 == 0) ? 1e-3 : (k % 3 == 1 ? 0.03 : 2.0);  // small, series edge, large
-    xis.push_back(xi);
-  }
-  xis.push_back((Vector6d() << 0.3, -0.2, 0.1, 0, 0, 0).finished());  // pure translation
-  for (const Vector6d& xi : xis) {
-    const Matrix6d Jr = rightJacobianSE3(xi);
-    Matrix6d Jn;
-    const Pose Minv = expSE3(xi).inverse();
-    const double h = 1e-6;
-    for (int j = 0; j < 6; ++j) {
-      Vector6d d = Vector6d::Zero();
-      d(j) = h;
-      Jn.col(j) = (logSE3(Minv * expSE3(xi + d)) - logSE3(Minv * expSE3(xi - d))) / (2 * h);
-    }
-    EXPECT_LT(relativeError(Jr, Jn), 1e-6) << xi.transpose();
-  }
-}
-
 TEST(PlannerMath, ExactObjectiveGradientMatchesFiniteDifferences) {
   const Task t = test1Like();
   const Vector6d sn_star = sixFeatures(t.problem.s_star);

@@ -14,8 +14,8 @@ class ArmIbvsObserver final : public LoopObserver {
  public:
   ArmIbvsObserver(const ArmSetup& setup, EyeInHandArm& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
                   const PointIbvsController& ibvs, const Frame& frame)
-      : setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), frame_(frame),
-        frame_period_(1.0 / setup.sim.camera_fps), last_obs_(4, 0) {}
+      : last_obs_(4, 0), setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), frame_(frame),
+        frame_period_(1.0 / setup.sim.camera_fps) {}
 
   void onCycle(const CycleInfo& c) override {
     if (!c.new_frame && !c.stop) return;

@@ -19,8 +19,8 @@ class PlanningObserver final : public LoopObserver {
  public:
   PlanningObserver(const ArmSetup& setup, EyeInHandArm& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
                    const Frame& frame)
-      : sim_(sim), rec_(rec), parts_(parts), frame_(frame), frame_period_(1.0 / setup.sim.camera_fps),
-        obs(4, 0), mean(4, 0) {}
+      : obs(4, 0), mean(4, 0), sim_(sim), rec_(rec), parts_(parts), frame_(frame),
+        frame_period_(1.0 / setup.sim.camera_fps) {}
 
   void onCycle(const CycleInfo& c) override {
     if (!c.new_frame) return;

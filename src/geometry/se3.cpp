@@ -114,4 +114,51 @@ Pose poseFromTranslationRotationVector(const Vector3d& t, const Vector3d& thetau
   return M;
 }
 
+// SO(3) left Jacobian J(phi) = I + (1 - cos t)/t^2 W + (t - sin t)/t^3 W^2.
+Matrix3d leftJacobianSO3(const Vector3d& phi) {
+  const double t2 = phi.squaredNorm(), t = std::sqrt(t2);
+  double a, b;
+  if (t < 0.05) {
+    a = 0.5 - t2 / 24.0 + t2 * t2 / 720.0;
+    b = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
+  } else {
+    a = (1.0 - std::cos(t)) / t2;
+    b = (t - std::sin(t)) / (t2 * t);
+  }
+  const Matrix3d W = skew(phi);
+  return Matrix3d::Identity() + a * W + b * W * W;
+}
+
+// Barfoot's Q(rho, phi): the upper-right block of the SE(3) left Jacobian.
+Matrix3d se3LeftJacobianQ(const Vector3d& rho, const Vector3d& phi) {
+  const double t2 = phi.squaredNorm(), t = std::sqrt(t2);
+  double c2, c3, c4;
+  if (t < 0.05) {
+    c2 = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
+    c3 = 1.0 / 24.0 - t2 / 720.0 + t2 * t2 / 40320.0;
+    c4 = 1.0 / 120.0 - t2 / 2520.0 + t2 * t2 / 120960.0;
+  } else {
+    const double s = std::sin(t), c = std::cos(t);
+    c2 = (t - s) / (t2 * t);
+    c3 = (t2 + 2.0 * c - 2.0) / (2.0 * t2 * t2);
+    c4 = (2.0 * t - 3.0 * s + t * c) / (2.0 * t2 * t2 * t);
+  }
+  const Matrix3d P = skew(rho), W = skew(phi);
+  const Matrix3d WP = W * P, PW = P * W, WPW = WP * W;
+  return 0.5 * P + c2 * (WP + PW + WPW) + c3 * (W * WP + PW * W - 3.0 * WPW) +
+         c4 * (WPW * W + W * WPW);
+}
+
+Matrix6d rightJacobianSE3(const Vector6d& xi) {
+  // J_r(xi) = J_l(-xi), J_l = [J(phi) Q(rho, phi); 0 J(phi)] (Barfoot, ordering (rho, phi)).
+  const Vector3d rho = -xi.head<3>(), phi = -xi.tail<3>();
+  const Matrix3d J = leftJacobianSO3(phi);
+  Matrix6d Jr;
+  Jr.topLeftCorner<3, 3>() = J;
+  Jr.topRightCorner<3, 3>() = se3LeftJacobianQ(rho, phi);
+  Jr.bottomLeftCorner<3, 3>().setZero();
+  Jr.bottomRightCorner<3, 3>() = J;
+  return Jr;
+}
+
 }  // namespace vservo

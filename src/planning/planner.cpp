@@ -51,41 +51,6 @@ const char* ipoptStatusName(Ipopt::ApplicationReturnStatus s) {
   return "Unknown_Ipopt_Status";
 }
 
-// SO(3) left Jacobian J(phi) = I + (1 - cos t)/t^2 W + (t - sin t)/t^3 W^2.
-Matrix3d so3LeftJacobian(const Vector3d& phi) {
-  const double t2 = phi.squaredNorm(), t = std::sqrt(t2);
-  double a, b;
-  if (t < 0.05) {
-    a = 0.5 - t2 / 24.0 + t2 * t2 / 720.0;
-    b = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
-  } else {
-    a = (1.0 - std::cos(t)) / t2;
-    b = (t - std::sin(t)) / (t2 * t);
-  }
-  const Matrix3d W = skew(phi);
-  return Matrix3d::Identity() + a * W + b * W * W;
-}
-
-// Barfoot's Q(rho, phi): the upper-right block of the SE(3) left Jacobian.
-Matrix3d se3Q(const Vector3d& rho, const Vector3d& phi) {
-  const double t2 = phi.squaredNorm(), t = std::sqrt(t2);
-  double c2, c3, c4;
-  if (t < 0.05) {
-    c2 = 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0;
-    c3 = 1.0 / 24.0 - t2 / 720.0 + t2 * t2 / 40320.0;
-    c4 = 1.0 / 120.0 - t2 / 2520.0 + t2 * t2 / 120960.0;
-  } else {
-    const double s = std::sin(t), c = std::cos(t);
-    c2 = (t - s) / (t2 * t);
-    c3 = (t2 + 2.0 * c - 2.0) / (2.0 * t2 * t2);
-    c4 = (2.0 * t - 3.0 * s + t * c) / (2.0 * t2 * t2 * t);
-  }
-  const Matrix3d P = skew(rho), W = skew(phi);
-  const Matrix3d WP = W * P, PW = P * W, WPW = WP * W;
-  return 0.5 * P + c2 * (WP + PW + WPW) + c3 * (W * WP + PW * W - 3.0 * WPW) +
-         c4 * (WPW * W + W * WPW);
-}
-
 Points4 imageAfter(const Points3x4& c0P, const Pose& c0Mc, Points3x4* cP_out = nullptr) {
   const Pose cMc0 = c0Mc.inverse();
   Points3x4 cP;
@@ -639,24 +604,6 @@ void checkProblem(const PlanningProblem& p) {
 
 // ---------------------------------------------------------------------------------------------
 
-std::string_view toString(PredictionModel model) {
-  return model == PredictionModel::Exact ? "exact" : "fixed_interaction";
-}
-
-std::string_view toString(PlanMode mode) {
-  return mode == PlanMode::Decoupled ? "decoupled" : "coupled";
-}
-
-std::string_view toString(PlanStatus status) {
-  switch (status) {
-    case PlanStatus::Reached: return "reached";
-    case PlanStatus::NotReached: return "not_reached";
-    case PlanStatus::Infeasible: return "infeasible";
-    case PlanStatus::SolverFailed: return "solver_failed";
-  }
-  return "solver_failed";
-}
-
 std::string PlannerSettings::validate() const {
   if (std::string why = camera.validate(); !why.empty()) return "camera." + why;
   if (std::string why = profile.validate(); !why.empty()) return "profile." + why;
@@ -952,18 +899,6 @@ Points4 integratePointVelocities(const Points4& s0, const Vector4d& Z0, const Tw
     X += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   }
   return X.topRows<2>();
-}
-
-Matrix6d rightJacobianSE3(const Vector6d& xi) {
-  // J_r(xi) = J_l(-xi), J_l = [J(phi) Q(rho, phi); 0 J(phi)] (Barfoot, ordering (rho, phi)).
-  const Vector3d rho = -xi.head<3>(), phi = -xi.tail<3>();
-  const Matrix3d J = so3LeftJacobian(phi);
-  Matrix6d Jr;
-  Jr.topLeftCorner<3, 3>() = J;
-  Jr.topRightCorner<3, 3>() = se3Q(rho, phi);
-  Jr.bottomLeftCorner<3, 3>().setZero();
-  Jr.bottomRightCorner<3, 3>() = J;
-  return Jr;
 }
 
 bool exactStageErrorJacobian(const Points3x4& csP, const Twist& v_m, double F, Matrix6d& G) {

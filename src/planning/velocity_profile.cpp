@@ -11,15 +11,6 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 }
 
-std::string_view toString(ProfileShape shape) {
-  switch (shape) {
-    case ProfileShape::HalfSine: return "half_sine";
-    case ProfileShape::Trapezoid: return "trapezoid";
-    case ProfileShape::MinimumJerk: return "minimum_jerk";
-  }
-  return "half_sine";
-}
-
 ProfileShape profileShapeFromString(std::string_view name) {
   if (name == "half_sine") return ProfileShape::HalfSine;
   if (name == "trapezoid") return ProfileShape::Trapezoid;

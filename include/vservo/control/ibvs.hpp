@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/status.hpp"
@@ -19,6 +20,15 @@
 namespace vservo {
 
 enum class InteractionAt { Current, Desired, Mean };
+
+constexpr std::string_view toString(InteractionAt v) {
+  switch (v) {
+    case InteractionAt::Current: return "current";
+    case InteractionAt::Desired: return "desired";
+    case InteractionAt::Mean: return "mean";
+  }
+  return "current";
+}
 
 struct PointIbvsSettings {
   double lambda = 0.5;  ///< gain, 1/s

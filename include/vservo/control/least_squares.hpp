@@ -18,6 +18,7 @@
 
 #include <limits>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
@@ -27,6 +28,15 @@
 namespace vservo {
 
 enum class InverseMethod { Svd, DampedLeastSquares, NormalEquations };
+
+constexpr std::string_view toString(InverseMethod v) {
+  switch (v) {
+    case InverseMethod::Svd: return "svd";
+    case InverseMethod::DampedLeastSquares: return "dls";
+    case InverseMethod::NormalEquations: return "normal_equations";
+  }
+  return "normal_equations";
+}
 
 struct InverseSettings {
   InverseMethod method = InverseMethod::NormalEquations;

@@ -21,6 +21,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/status.hpp"
@@ -31,6 +32,22 @@ namespace vservo {
 
 enum class EdgeErrorFrame { Pixel, Camera };
 enum class RodsUsed { One, Both };
+
+constexpr std::string_view toString(EdgeErrorFrame v) {
+  switch (v) {
+    case EdgeErrorFrame::Pixel: return "pixel";
+    case EdgeErrorFrame::Camera: return "camera";
+  }
+  return "camera";
+}
+
+constexpr std::string_view toString(RodsUsed v) {
+  switch (v) {
+    case RodsUsed::One: return "one";
+    case RodsUsed::Both: return "both";
+  }
+  return "both";
+}
 
 /// What the camera gives: the pixel-frame line of every rod edge (unit 3-vectors, oriented and
 /// labelled by the convention), and whether it was measured.

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 
 #include "vservo/core/types.hpp"
 
@@ -47,6 +48,15 @@ struct CameraIntrinsics {
 };
 
 enum class Visibility { InView, OutsideImage, BehindCamera };
+
+constexpr std::string_view toString(Visibility v) {
+  switch (v) {
+    case Visibility::InView: return "in_view";
+    case Visibility::OutsideImage: return "outside_image";
+    case Visibility::BehindCamera: return "behind_camera";
+  }
+  return "behind_camera";
+}
 
 /// Projection of one 3D point.
 struct Projection {

@@ -45,4 +45,18 @@ Matrix3d rotationFromRpy(double roll, double pitch, double yaw);
 /// Pose from a translation (m) and a rotation vector theta*u (rad).
 Pose poseFromTranslationRotationVector(const Vector3d& t, const Vector3d& thetau);
 
+// ---- Jacobians of the exponential (Barfoot, State Estimation for Robotics, 2017, Sec. 7.1.5) ----
+
+/// SO(3) left Jacobian J_l(phi): expSO3(phi + d) = expSO3(J_l(phi) d) expSO3(phi) + O(|d|^2);
+/// J_l = I + (1 - cos t)/t^2 [phi]x + (t - sin t)/t^3 [phi]x^2, t = |phi| (series below 0.05 rad).
+Matrix3d leftJacobianSO3(const Vector3d& phi);
+
+/// Barfoot's Q(rho, phi): the upper-right block of the SE(3) left Jacobian
+/// J_l(rho, phi) = [J_l(phi) Q(rho, phi); 0 J_l(phi)] (twist order (rho, phi): translation first).
+Matrix3d se3LeftJacobianQ(const Vector3d& rho, const Vector3d& phi);
+
+/// SE(3) right Jacobian: expSE3(xi + d) = expSE3(xi) expSE3(J_r(xi) d + O(|d|^2)),
+/// xi = (rho, phi); J_r(xi) = J_l(-xi). Closed form, series near phi = 0.
+Matrix6d rightJacobianSE3(const Vector6d& xi);
+
 }  // namespace vservo

@@ -13,6 +13,8 @@
 // (backProject) exactly.
 #pragma once
 
+#include <string_view>
+
 #include <cstdint>
 #include <string>
 
@@ -27,7 +29,7 @@ enum class DepthEstimateStatus {
 };
 
 /// "ok", "not_finite", "depth_out_of_range".
-constexpr const char* toString(DepthEstimateStatus s) {
+constexpr std::string_view toString(DepthEstimateStatus s) {
   switch (s) {
     case DepthEstimateStatus::Ok: return "ok";
     case DepthEstimateStatus::NotFinite: return "not_finite";

@@ -43,7 +43,7 @@ class LateralMotion final : public Controller {
   LateralMotion(double baseline_m, double duration_s, double period_s);
   std::string_view name() const override { return "lateral_motion"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
-  void start(const ControlInput& in) override { k_ = 0; }
+  void start(const ControlInput&) override { k_ = 0; }
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
   bool finished() const override { return k_ >= n_; }

@@ -73,8 +73,22 @@ namespace vservo {
 
 enum class PredictionModel { Exact, FixedInteraction };
 enum class PlanMode { Decoupled, Coupled };
-std::string_view toString(PredictionModel model);  ///< "exact", "fixed_interaction"
-std::string_view toString(PlanMode mode);          ///< "decoupled", "coupled"
+
+constexpr std::string_view toString(PredictionModel v) {
+  switch (v) {
+    case PredictionModel::Exact: return "exact";
+    case PredictionModel::FixedInteraction: return "fixed_interaction";
+  }
+  return "exact";
+}
+
+constexpr std::string_view toString(PlanMode v) {
+  switch (v) {
+    case PlanMode::Decoupled: return "decoupled";
+    case PlanMode::Coupled: return "coupled";
+  }
+  return "decoupled";
+}
 
 /// Immutable planner description; validated once by the TrajectoryPlanner constructor.
 /// How the sampled trajectory constraints reach IPOPT.
@@ -92,6 +106,22 @@ enum class PlannerHessian {
   GaussNewton,    ///< 2 G^T W G of the weighted feature error (G = d e / d v_m); constraints' curvature left out
   LimitedMemory,  ///< IPOPT's L-BFGS approximation
 };
+
+constexpr std::string_view toString(ConstraintAggregation v) {
+  switch (v) {
+    case ConstraintAggregation::PerSample: return "per_sample";
+    case ConstraintAggregation::SmoothMax: return "smooth_max";
+  }
+  return "smooth_max";
+}
+
+constexpr std::string_view toString(PlannerHessian v) {
+  switch (v) {
+    case PlannerHessian::GaussNewton: return "gauss_newton";
+    case PlannerHessian::LimitedMemory: return "limited_memory";
+  }
+  return "gauss_newton";
+}
 
 struct PlannerSettings {
   CameraIntrinsics camera;  ///< used for pixel errors; must validate
@@ -169,7 +199,16 @@ enum class PlanStatus {
                  ///< at the solution, or an initial pose that already violates a constraint)
   SolverFailed,  ///< IPOPT error, iteration limit or non-finite numbers, and not reached
 };
-std::string_view toString(PlanStatus status);
+
+constexpr std::string_view toString(PlanStatus v) {
+  switch (v) {
+    case PlanStatus::Reached: return "reached";
+    case PlanStatus::NotReached: return "not_reached";
+    case PlanStatus::Infeasible: return "infeasible";
+    case PlanStatus::SolverFailed: return "solver_failed";
+  }
+  return "solver_failed";
+}
 
 struct StageReport {
   std::string name;
@@ -235,9 +274,6 @@ Vector6d predictSixFeaturesLinear(const Points4& s_start, const Vector4d& Z_star
 Points4 integratePointVelocities(const Points4& s0, const Vector4d& Z0, const Twist& v_m,
                                  const VelocityProfile& profile, double t, int steps);
 
-/// SE(3) right Jacobian: expSE3(xi + d) = expSE3(xi) expSE3(J_r(xi) d + O(|d|^2)),
-/// xi = (rho, phi). Closed form (Barfoot's Q matrix), series near phi = 0.
-Matrix6d rightJacobianSE3(const Vector6d& xi);
 
 /// d e / d v_m of the Exact model at the end of a stage (6x6); false when a point is behind the
 /// camera or the image is degenerate.

@@ -27,7 +27,14 @@ namespace vservo {
 enum class ProfileShape { HalfSine, Trapezoid, MinimumJerk };
 
 /// "half_sine", "trapezoid", "minimum_jerk".
-std::string_view toString(ProfileShape shape);
+constexpr std::string_view toString(ProfileShape v) {
+  switch (v) {
+    case ProfileShape::HalfSine: return "half_sine";
+    case ProfileShape::Trapezoid: return "trapezoid";
+    case ProfileShape::MinimumJerk: return "minimum_jerk";
+  }
+  return "half_sine";
+}
 /// Inverse of toString; throws InvalidArgument naming the accepted values.
 ProfileShape profileShapeFromString(std::string_view name);
 

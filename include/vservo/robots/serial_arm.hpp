@@ -75,6 +75,14 @@ enum class IkLimits : std::uint8_t {
             ///< the reference (the continuation of a trajectory), whether or not inside limits
 };
 
+constexpr std::string_view toString(IkLimits v) {
+  switch (v) {
+    case IkLimits::Enforce: return "enforce";
+    case IkLimits::Ignore: return "ignore";
+  }
+  return "enforce";
+}
+
 struct IkSolution {
   JointVector q;
   IkBranch branch;

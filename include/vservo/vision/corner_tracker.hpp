@@ -14,6 +14,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -56,6 +57,15 @@ struct CornerTrackerSettings {
 };
 
 enum class CornerStatus { Ok, OutOfView, NotFound };
+
+constexpr std::string_view toString(CornerStatus v) {
+  switch (v) {
+    case CornerStatus::Ok: return "ok";
+    case CornerStatus::OutOfView: return "out_of_view";
+    case CornerStatus::NotFound: return "not_found";
+  }
+  return "not_found";
+}
 
 struct CornerMeasurement {
   std::array<Vector2d, 4> uv;          ///< sub-pixel corner positions (px)

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -41,6 +42,14 @@ struct MovingEdgeSettings {
 };
 
 enum class EdgeStatus { Ok, Lost };
+
+constexpr std::string_view toString(EdgeStatus v) {
+  switch (v) {
+    case EdgeStatus::Ok: return "ok";
+    case EdgeStatus::Lost: return "lost";
+  }
+  return "lost";
+}
 
 struct TrackedEdge {
   Vector3d line = Vector3d::Zero();  ///< (a, b, c), (a, b) unit, object on the negative side
