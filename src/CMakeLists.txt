@@ -33,6 +33,7 @@ add_library(vservo SHARED
   vision/corner_tracker.cpp
   vision/rod_edge_extractor.cpp
   vision/corner_extractor.cpp
+  vision/threaded_camera.cpp
   loop/servo_loop.cpp
   simulation/free_camera.cpp
   simulation/arm_sim.cpp

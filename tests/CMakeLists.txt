@@ -20,6 +20,8 @@ endfunction()
 vservo_add_test(test_geometry test_geometry.cpp)
 vservo_add_test(test_features test_point_feature.cpp)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
+# The servo loop: simulated time, the wall clock and its watchdog.
+vservo_add_test(test_servo_loop test_servo_loop.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
@@ -39,6 +41,13 @@ vservo_add_test(test_sweep test_sweep.cpp)
 vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
+
+# The example of a user-written Robot and CameraSource in the servo loop (examples/own_robot.cpp)
+# compiles and converges.
+add_executable(example_own_robot ${PROJECT_SOURCE_DIR}/examples/own_robot.cpp)
+target_link_libraries(example_own_robot PRIVATE vservo::vservo)
+add_test(NAME example_own_robot COMMAND example_own_robot)
+set_tests_properties(example_own_robot PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "^converged after")
 
 # No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})

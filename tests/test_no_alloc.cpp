@@ -2,6 +2,7 @@
 // every call into the malloc family (operator new and Eigen's allocator included).
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <vector>
 
 #include "alloc_counter.hpp"
@@ -306,4 +307,92 @@ TEST_F(NoAllocation, PlannerTrajectoryEvaluationBetweenSamples) {
   EXPECT_NE(r.status, PlanStatus::SolverFailed) << r.message;
   EXPECT_GT(probe.pairs(), 1000);
   EXPECT_EQ(probe.between(), 0u);
+}
+
+// ------------------------------------------------------------------ the servo loop
+
+#include "vservo/control/point_controllers.hpp"
+#include "vservo/loop/servo_loop.hpp"
+#include "vservo/simulation/free_camera.hpp"
+#include "vservo/simulation/point_camera.hpp"
+
+namespace {
+/// Counts the allocations between the observer's calls after a warm-up of `skip` cycles.
+class LoopAllocationProbe final : public LoopObserver {
+ public:
+  explicit LoopAllocationProbe(long skip) : skip_(skip) {}
+  void onCycle(const CycleInfo& c) override {
+    if (c.stage_cycle == skip_) guard_.emplace();
+    if (c.stage_cycle > skip_) allocations = guard_->count();
+    ++cycles;
+  }
+  std::optional<AllocationGuard> guard_;
+  std::size_t allocations = 0;
+  long cycles = 0;
+
+ private:
+  long skip_;
+};
+}  // namespace
+
+TEST_F(NoAllocation, ServoLoopCyclesWithPointIbvsOnTheFreeCameraAndTheArmDoNotAllocate) {
+  const CameraIntrinsics cam{800, 800, 320, 240, 640, 480};
+  Eigen::Matrix3Xd P(3, 4);
+  P << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1, 0, 0, 0, 0;
+  Eigen::Matrix2Xd xy_star(2, 4);
+  Eigen::VectorXd Z_star(4);
+  for (int i = 0; i < 4; ++i) {
+    const Projection p = project(cam, Pose(Eigen::Translation3d(0, 0, 0.6)) * Vector3d(P.col(i)));
+    xy_star.col(i) = p.xy;
+    Z_star(i) = p.Z;
+  }
+  PointIbvsSettings law;
+  VelocityLimits sat;
+  sat.linear = 0.05;
+  sat.angular = 0.2;
+  PointIbvsController ibvs(law, 4, {}, sat);
+  ibvs.setDesired(xy_star, Z_star);
+  {  // free camera, a frame at every cycle (saturation on)
+    const Pose cMo = poseFromTranslationRotationVector({0.03, -0.02, 0.9}, {0.1, -0.05, 0.4});
+    FreeCameraRobot robot(cMo.inverse(), 0.01);
+    PointCameraSettings cs;
+    cs.camera = cam;
+    cs.pixel_noise_px = 0.2;
+    PointCamera camera(cs, P, [&] { return robot.wMc(); });
+    PassThroughExtractor ex(4, 0);
+    ServoLoop loop(robot, camera, ex);
+    LoopAllocationProbe probe(5);
+    LoopRun run;
+    run.controller = &ibvs;
+    run.stop.max_time_s = 2.0;
+    run.observer = &probe;
+    loop.run(run);
+    EXPECT_EQ(probe.cycles, 201);
+    EXPECT_EQ(probe.allocations, 0u) << "allocations in 195 loop cycles";
+  }
+  {  // the eye-in-hand arm at 1 kHz, frames at 30 fps (the twist held in between)
+    const SerialArm arm = densoVs6556g();
+    const JointVector q0 = jointsFromDegrees({0, -20, 90, 0, 40, 0});
+    Pose eMc = Pose::Identity();
+    eMc.translation() << 0, 0, 0.06;
+    EyeInHandArm sim(arm, eMc, q0, ArmSimSettings{});
+    const Pose bMc0 = sim.bMc();
+    Eigen::Matrix3Xd bP = bMc0 * (Pose(Eigen::Translation3d(0.01, 0.0, 0.65)) * P);
+    PointCameraSettings cs;
+    cs.camera = cam;
+    cs.fps = 30.0;
+    cs.rate_hz = 1000.0;
+    cs.exact_normalised = true;
+    PointCamera camera(cs, bP, [&] { return sim.bMc(); });
+    PassThroughExtractor ex(4, 0);
+    ServoLoop loop(sim, camera, ex);
+    LoopAllocationProbe probe(50);
+    LoopRun run;
+    run.controller = &ibvs;
+    run.stop.max_time_s = 1.0;
+    run.observer = &probe;
+    loop.run(run);
+    EXPECT_EQ(probe.cycles, 1001);
+    EXPECT_EQ(probe.allocations, 0u) << "allocations in 950 loop cycles";
+  }
 }

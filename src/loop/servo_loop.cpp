@@ -8,23 +8,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "vservo/core/clock.hpp"
 #include "vservo/core/error.hpp"
 
 namespace vservo {
 
 namespace {
-std::int64_t monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
-void sleepUntilNs(std::int64_t t_ns) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);
-  ts.tv_nsec = static_cast<long>(t_ns % 1000000000LL);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
+std::int64_t monotonicNs() { return monotonicNanoseconds(); }
+void sleepUntilNs(std::int64_t t_ns) { sleepUntilNanoseconds(t_ns); }
 }  // namespace
 
 std::string LoopSettings::validate() const {
@@ -69,7 +60,7 @@ ServoLoop::ServoLoop(Robot& robot, CameraSource& camera, FeatureExtractor& extra
 
 double ServoLoop::now() const {
   if (settings_.timing == LoopTiming::Simulated) return static_cast<double>(cycle_) * period_;
-  return static_cast<double>(monotonicNs() - t0_ns_) * 1e-9;
+  return static_cast<double>(monotonicNs()) * 1e-9;
 }
 
 LoopResult ServoLoop::run(const LoopRun& r) {
@@ -88,10 +79,6 @@ LoopResult ServoLoop::run(const LoopRun& r) {
   if (wall && settings_.realtime) {
     bool ok = false;
     res.realtime = enableRealtime(settings_.realtime_priority, ok);
-  }
-  if (wall && !clock_started_) {
-    t0_ns_ = monotonicNs();
-    clock_started_ = true;
   }
   StopMonitor monitor(r.stop, period_);
   monitor.setDesiredPixels(r.desired_uv);
@@ -209,7 +196,7 @@ LoopResult ServoLoop::run(const LoopRun& r) {
     if (wall) {
       const std::int64_t done_ns = monotonicNs();
       h_compute.add(static_cast<double>(done_ns - wake_ns) * 1e-9);
-      if (c.new_frame) h_latency.add(static_cast<double>(done_ns - t0_ns_) * 1e-9 - frame_.capture_time_s);
+      if (c.new_frame) h_latency.add(static_cast<double>(done_ns) * 1e-9 - frame_.capture_time_s);
       // Deadline: the next slot. Late cycles skip the slots they overran.
       const std::int64_t next = t_start_ns + (slot + 1) * period_ns;
       if (done_ns > next) {

@@ -27,7 +27,9 @@
 // Timing (LoopSettings::timing)
 //   Simulated   as fast as possible and deterministic: cycle k is at time k * period_s; simulated
 //               parts advance their own clocks in send() and decide when a frame is due.
-//   WallClock   a fixed-rate cycle on the monotonic clock (clock_nanosleep, absolute deadlines):
+//   WallClock   a fixed-rate cycle on the monotonic clock (core/clock.hpp: the loop's time is
+//               monotonicSeconds(), and live sources stamp their frames on the same clock;
+//               clock_nanosleep with absolute deadlines):
 //               commands at the robot's rate, images used when they arrive, each with its age.
 //               Per cycle: the wake-up jitter, the compute time (from wake-up to the return of
 //               send()) and, at each new frame, the image age and the image-to-command latency
@@ -171,8 +173,6 @@ class ServoLoop {
   LoopSettings settings_;
   double period_;
   long cycle_ = 0;
-  bool clock_started_ = false;
-  std::int64_t t0_ns_ = 0;
   Frame frame_;
   Measurements meas_;
   RobotState state_;

@@ -9,8 +9,8 @@
 // not be read (a corrupt file, a dropped frame: the loop counts it and goes on), or Ended when the
 // source has no more frames (the end of a video or file sequence).
 //
-// Time. `request.time_s` is the loop's clock (simulated seconds, or seconds on the monotonic wall
-// clock since the loop started) and `request.cycle` the loop's cycle counter. A simulated source
+// Time. `request.time_s` is the loop's clock (simulated seconds, or monotonicSeconds() of
+// core/clock.hpp on the wall clock) and `request.cycle` the loop's cycle counter. A simulated source
 // decides from them whether a frame is due (a camera at 30 fps beside a 1 kHz robot); a live
 // source stamps each frame with its capture time on the same clock, so that the loop can compute
 // the image's age.
