@@ -9,6 +9,8 @@ endfunction()
 vservo_add_bench(bench_planning bench_planning.cpp)
 vservo_add_bench(bench_vision bench_vision.cpp)
 vservo_add_bench(bench_control bench_control.cpp)
+vservo_add_bench(bench_loop bench_loop.cpp)
+target_compile_definitions(bench_loop PRIVATE VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Side by side with ViSP (optional, see the root CMakeLists.txt and docs/performance.md).
 if(TARGET vservo_visp_bridge)
