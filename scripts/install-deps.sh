@@ -25,6 +25,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libopencv-dev coinor-libipopt-dev libyaml-cpp-dev nlohmann-json3-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libmujoco-dev
   clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib
   chromium

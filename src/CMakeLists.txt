@@ -41,6 +41,7 @@ add_library(vservo SHARED
   simulation/point_camera.cpp
   simulation/rod_cameras.cpp
   simulation/target_camera.cpp
+  simulation/mujoco_model.cpp
   experiments/trajectory_log.cpp
   experiments/fault_seam.cpp
   experiments/point_ibvs.cpp
@@ -62,6 +63,12 @@ add_library(vservo SHARED
   io/sweep_files.cpp
 )
 add_library(vservo::vservo ALIAS vservo)
+# The MuJoCo physics plant of the arm (simulation/mujoco_arm.hpp), when libmujoco-dev is there.
+if(VSERVO_WITH_MUJOCO AND mujoco_FOUND)
+  target_sources(vservo PRIVATE simulation/mujoco_arm.cpp)
+  target_link_libraries(vservo PRIVATE $<BUILD_INTERFACE:vservo_mujoco>)
+  target_compile_definitions(vservo PRIVATE VSERVO_HAVE_MUJOCO=1)
+endif()
 find_package(Threads REQUIRED)
 target_link_libraries(vservo PRIVATE Threads::Threads)
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}

@@ -34,6 +34,10 @@ std::string ArmSetup::validate() const {
   if (!cdMo.matrix().allFinite()) return "desired: must be finite";
   if (std::string why = workspace.validate(); !why.empty()) return "workspace." + why;
   if (std::string why = sim.validate(); !why.empty()) return "simulation." + why;
+  if (plant == ArmPlantKind::Mujoco) {
+    if (std::string why = mujoco.validate(); !why.empty()) return "simulation.mujoco." + why;
+    if (!mujocoAvailable()) return "simulation.plant: mujoco: this vservo was built without MuJoCo (libmujoco-dev)";
+  }
   if (q0.size() != 6 || !q0.allFinite()) return "initial: expected 6 finite joint angles";
   if (!model->withinLimits(q0)) {
     const JointVector m = model->limitMargins(q0);
@@ -79,6 +83,20 @@ Points4 ArmSetup::desiredPixels() const {
   return observePoints(camera, bMcd(), target.pointsInBase()).uv;
 }
 
+std::unique_ptr<ArmPlant> makeArmPlant(const ArmSetup& setup) {
+  std::unique_ptr<ArmPlant> plant;
+  if (setup.plant == ArmPlantKind::Mujoco) {
+    if (!mujocoAvailable())
+      throw InvalidArgument("simulation.plant: mujoco: this vservo was built without MuJoCo (install libmujoco-dev, "
+                            "scripts/install-deps.sh, and build again)");
+    plant = std::make_unique<MujocoArm>(SerialArm(setup.arm), setup.eMc, setup.q0, setup.sim, setup.mujoco);
+  } else {
+    plant = std::make_unique<EyeInHandArm>(SerialArm(setup.arm), setup.eMc, setup.q0, setup.sim);
+  }
+  plant->setWorkspace(setup.workspace);
+  return plant;
+}
+
 StopRule defaultArmStopRule() {
   StopRule r;
   r.pixel_error_px = 1.0;
@@ -100,7 +118,7 @@ bool allInFront(const Measurements& m) {
 
 // ------------------------------------------------------------------ the camera
 
-ArmCameraParts::ArmCameraParts(const ArmSetup& setup, const EyeInHandArm& sim, FrameSink* sink)
+ArmCameraParts::ArmCameraParts(const ArmSetup& setup, const ArmPlant& sim, FrameSink* sink)
     : setup_(setup), sim_(sim), sink_(sink), bP_(setup.target.pointsInBase()) {
   extra_.features.resize(4, 0);
   const PointObservation od = observePoints(setup.camera, setup.bMcd(), bP_);
@@ -269,7 +287,7 @@ double ArmRecorder::featureError(const Measurements& obs) const {
   return std::sqrt(sq);
 }
 
-void ArmRecorder::track(const EyeInHandArm& sim) {
+void ArmRecorder::track(const ArmPlant& sim) {
   const JointVector m = arm_.limitMargins(sim.q());
   min_margin_ = min_margin_.cwiseMin(m);
   const Vector3d p = sim.bMc().translation();
@@ -301,7 +319,7 @@ void ArmRecorder::trackFrame(double time, const Measurements& obs, double frame_
   }
 }
 
-void ArmRecorder::stateRow(std::string_view status, const EyeInHandArm& sim, int stage, long frame,
+void ArmRecorder::stateRow(std::string_view status, const ArmPlant& sim, int stage, long frame,
                            const Measurements* obs, const Twist& cV, const Twist* cA, double interaction_condition) {
   const JointVector q = sim.q(), qd = sim.qDot();
   ArmRowData r;
@@ -363,7 +381,7 @@ void ArmRecorder::row(std::string_view status, const ArmRowData& r) {
   }
 }
 
-void ArmRecorder::summarize(RunSummary& s, ArmRunDetails& d, const EyeInHandArm& sim, const Measurements& final_obs) const {
+void ArmRecorder::summarize(RunSummary& s, ArmRunDetails& d, const ArmPlant& sim, const Measurements& final_obs) const {
   const Pose bMc = sim.bMc();
   const Pose bMcd = setup_.bMcd();
   const Vector4d e = pixelErrors(final_obs);

@@ -19,7 +19,7 @@ namespace vservo::detail {
 /// pose in images mode: teach by showing), and the extraction's error against the truth.
 class ArmCameraParts {
  public:
-  ArmCameraParts(const ArmSetup& setup, const EyeInHandArm& sim, FrameSink* sink);
+  ArmCameraParts(const ArmSetup& setup, const ArmPlant& sim, FrameSink* sink);
   CameraSource& camera();
   FeatureExtractor& extractor() { return checked_; }
   bool images() const { return setup_.vision == VisionMode::Images; }
@@ -53,7 +53,7 @@ class ArmCameraParts {
     ArmCameraParts& parts_;
   };
   const ArmSetup& setup_;
-  const EyeInHandArm& sim_;
+  const ArmPlant& sim_;
   FrameSink* sink_;
   Points3x4 bP_;
   std::optional<PointCamera> points_;
@@ -90,13 +90,13 @@ class ArmRecorder {
   ArmRecorder(const ArmSetup& setup, const SerialArm& arm);
 
   /// Call after every joint step (and once at the start) with the current state.
-  void track(const EyeInHandArm& sim);
+  void track(const ArmPlant& sim);
   /// Call at every camera frame with its observation (updates errors and visibility).
   void trackFrame(double time, const Measurements& obs, double frame_period);
   /// Appends a row.
   void row(std::string_view status, const ArmRowData& r);
   /// A row of the arm's current state, with observation `obs` (or none).
-  void stateRow(std::string_view status, const EyeInHandArm& sim, int stage, long frame, const Measurements* obs,
+  void stateRow(std::string_view status, const ArmPlant& sim, int stage, long frame, const Measurements* obs,
                 const Twist& cV, const Twist* cA, double interaction_condition);
 
   /// Per-point pixel distances to the desired pixels (NaN for a point behind the camera).
@@ -105,7 +105,7 @@ class ArmRecorder {
   double featureError(const Measurements& obs) const;
 
   /// The fields every arm run shares.
-  void summarize(RunSummary& s, ArmRunDetails& d, const EyeInHandArm& sim, const Measurements& final_obs) const;
+  void summarize(RunSummary& s, ArmRunDetails& d, const ArmPlant& sim, const Measurements& final_obs) const;
 
   TrajectoryLog& log() { return log_; }
   const Points4& desiredPixels() const { return uv_star_; }

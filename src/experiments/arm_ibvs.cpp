@@ -12,7 +12,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 class ArmIbvsObserver final : public LoopObserver {
  public:
-  ArmIbvsObserver(const ArmSetup& setup, EyeInHandArm& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
+  ArmIbvsObserver(const ArmSetup& setup, ArmPlant& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
                   const PointIbvsController& ibvs, const Frame& frame)
       : last_obs_(4, 0), setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), frame_(frame),
         frame_period_(1.0 / setup.sim.camera_fps) {}
@@ -66,7 +66,7 @@ class ArmIbvsObserver final : public LoopObserver {
 
  private:
   const ArmSetup& setup_;
-  EyeInHandArm& sim_;
+  ArmPlant& sim_;
   detail::ArmRecorder& rec_;
   detail::ArmCameraParts& parts_;
   const PointIbvsController& ibvs_;
@@ -91,8 +91,8 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const ArmSetup& setup = task.setup;
   const SerialArm arm(setup.arm);
-  EyeInHandArm sim(arm, setup.eMc, setup.q0, setup.sim);
-  sim.setWorkspace(setup.workspace);
+  const std::unique_ptr<ArmPlant> plant = makeArmPlant(setup);
+  ArmPlant& sim = *plant;
   detail::ArmRecorder rec(setup, arm);
   rec.log().reserve(static_cast<std::size_t>(task.stop.max_time_s * setup.sim.camera_fps) + 16);
   detail::ArmCameraParts parts(setup, sim, control.frames);

@@ -17,7 +17,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// Logs the frames of every stage and keeps the statistics; the stage tells what a frame row holds.
 class PlanningObserver final : public LoopObserver {
  public:
-  PlanningObserver(const ArmSetup& setup, EyeInHandArm& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
+  PlanningObserver(const ArmSetup& setup, ArmPlant& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
                    const Frame& frame)
       : obs(4, 0), mean(4, 0), sim_(sim), rec_(rec), parts_(parts), frame_(frame),
         frame_period_(1.0 / setup.sim.camera_fps) {}
@@ -97,7 +97,7 @@ class PlanningObserver final : public LoopObserver {
   double aibvs_cond = 0.0;
 
  private:
-  EyeInHandArm& sim_;
+  ArmPlant& sim_;
   detail::ArmRecorder& rec_;
   detail::ArmCameraParts& parts_;
   const Frame& frame_;
@@ -149,8 +149,8 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const ArmSetup& setup = task.setup;
   const SerialArm arm(setup.arm);
-  EyeInHandArm sim(arm, setup.eMc, setup.q0, setup.sim);
-  sim.setWorkspace(setup.workspace);
+  const std::unique_ptr<ArmPlant> plant = makeArmPlant(setup);
+  ArmPlant& sim = *plant;
   detail::ArmRecorder rec(setup, arm);
   detail::ArmCameraParts parts(setup, sim, control.frames);
   rec.setDesiredPixels(parts.desiredPixels());

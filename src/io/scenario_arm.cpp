@@ -82,7 +82,27 @@ ArmSetup parseArmSetup(const Field& root) {
   s.target.bMo = parsePose(tg.at("pose_in_base"));
 
   if (const auto sim = root.find("simulation")) {
-    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit", "pixel_noise_px"});
+    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit", "pixel_noise_px", "plant", "mujoco"});
+    if (const auto p = sim->find("plant"))
+      s.plant = p->oneOf({"kinematic", "mujoco"}) == "mujoco" ? ArmPlantKind::Mujoco : ArmPlantKind::Kinematic;
+    if (const auto mj = sim->find("mujoco")) {
+      if (s.plant != ArmPlantKind::Mujoco) mj->fail("only with simulation.plant: mujoco");
+      mj->expectKeys({"timestep_s", "servo_bandwidth_hz", "torque_limits_nm", "gravity_compensation"});
+      s.mujoco.timestep_s = positiveOr(*mj, "timestep_s", s.mujoco.timestep_s);
+      s.mujoco.servo_bandwidth_hz = positiveOr(*mj, "servo_bandwidth_hz", s.mujoco.servo_bandwidth_hz);
+      if (const auto t = mj->find("torque_limits_nm")) {
+        const std::vector<double> v = t->numbers(6);
+        for (int i = 0; i < 6; ++i) {
+          if (!(v[static_cast<std::size_t>(i)] > 0.0)) t->fail("joint " + std::to_string(i + 1) + ": must be > 0 (N m)");
+          s.mujoco.torque_limit_nm(i) = v[static_cast<std::size_t>(i)];
+        }
+      }
+      s.mujoco.gravity_compensation = booleanOr(*mj, "gravity_compensation", s.mujoco.gravity_compensation);
+      if (const std::string why = s.mujoco.validate(); !why.empty()) failAtPath(*mj, why);
+    }
+    if (s.plant == ArmPlantKind::Mujoco && !mujocoAvailable())
+      sim->at("plant").fail("mujoco: this vservo was built without MuJoCo (install libmujoco-dev with "
+                            "scripts/install-deps.sh and build again)");
     s.pixel_noise_px = nonNegativeOr(*sim, "pixel_noise_px", 0.0);
     if (const auto sl = sim->find("speed_limit"))
       s.sim.speed_limit = sl->oneOf({"scale", "stop"}) == "stop" ? SpeedLimitAction::Stop : SpeedLimitAction::Scale;

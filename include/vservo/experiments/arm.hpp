@@ -57,6 +57,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "vservo/control/aibvs.hpp"
@@ -70,6 +71,7 @@
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/robots/workspace.hpp"
 #include "vservo/simulation/arm_sim.hpp"
+#include "vservo/simulation/mujoco_arm.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/render.hpp"
 
@@ -92,6 +94,18 @@ struct ArmIntrinsicsError {
   bool isZero() const { return fx == 0.0 && fy == 0.0 && u0 == 0.0 && v0 == 0.0; }
 };
 
+/// Which simulator moves the arm: the kinematic plant (simulation/arm_sim.hpp, the default) or the
+/// MuJoCo physics plant (simulation/mujoco_arm.hpp: masses, gravity, velocity servos).
+enum class ArmPlantKind { Kinematic, Mujoco };
+
+constexpr std::string_view toString(ArmPlantKind k) {
+  switch (k) {
+    case ArmPlantKind::Kinematic: return "kinematic";
+    case ArmPlantKind::Mujoco: return "mujoco";
+  }
+  return "kinematic";
+}
+
 /// The eye-in-hand setup shared by the arm experiments. Immutable description.
 struct ArmSetup {
   SerialArmParameters arm = densoVs6556gParameters();
@@ -102,6 +116,8 @@ struct ArmSetup {
   Pose cdMo = Pose::Identity();    ///< desired target pose in the camera frame
   WorkspaceBounds workspace;       ///< eq 18
   ArmSimSettings sim;
+  ArmPlantKind plant = ArmPlantKind::Kinematic;
+  MujocoArmSettings mujoco;        ///< plant: mujoco
   ArmSetupProvenance provenance;
   /// vision: images renders the target at every camera frame (a light face with dark corner
   /// marks) and extracts its corners (Harris, edge-intersection refinement, frame-to-frame
@@ -128,6 +144,10 @@ struct ArmSetup {
   /// The controller's camera: the true intrinsics plus intrinsics_error (same image size).
   CameraIntrinsics modelCamera() const;
 };
+
+/// The plant of a setup, at q0, with the workspace set. Throws InvalidArgument (the MuJoCo plant
+/// without MuJoCo, bad plant settings).
+std::unique_ptr<ArmPlant> makeArmPlant(const ArmSetup& setup);
 
 /// The arm kinds' stop rule: pixel_error_px 1, max_time_s 60, max_depth_m 100.
 StopRule defaultArmStopRule();

@@ -83,12 +83,18 @@ struct RebuiltTest {
   /// docs/vision.md): planning_testN_images.yaml, arm_ibvs_testN_images.yaml.
   std::string planning_images_file, planning_images_yaml;
   std::string ibvs_images_file, ibvs_images_yaml;
+  /// The same two tasks on the MuJoCo plant (`simulation.plant: mujoco`, docs/mujoco.md):
+  /// planning_testN_mujoco.yaml, arm_ibvs_testN_mujoco.yaml.
+  std::string planning_mujoco_file, planning_mujoco_yaml;
+  std::string ibvs_mujoco_file, ibvs_mujoco_yaml;
   /// Every (file name, content) pair of this test.
   std::vector<std::pair<std::string, std::string>> files() const {
     return {{planning_file, planning_yaml},
             {ibvs_file, ibvs_yaml},
             {planning_images_file, planning_images_yaml},
-            {ibvs_images_file, ibvs_images_yaml}};
+            {ibvs_images_file, ibvs_images_yaml},
+            {planning_mujoco_file, planning_mujoco_yaml},
+            {ibvs_mujoco_file, ibvs_mujoco_yaml}};
   }
 };
 

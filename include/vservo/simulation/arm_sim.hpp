@@ -43,6 +43,7 @@
 #include "vservo/geometry/camera.hpp"
 #include "vservo/robots/workspace.hpp"
 #include "vservo/robots/robot.hpp"
+#include "vservo/simulation/arm_plant.hpp"
 #include "vservo/robots/serial_arm.hpp"
 
 namespace vservo {
@@ -57,7 +58,7 @@ struct ArmSimSettings {
 };
 
 /// The simulated robot with its camera. Construct at setup; the step functions never allocate.
-class EyeInHandArm final : public Robot {
+class EyeInHandArm final : public ArmPlant {
  public:
   /// arm must have 6 joints; q0 inside the joint limits. Throws InvalidArgument otherwise.
   EyeInHandArm(SerialArm arm, const Pose& eMc, const JointVector& q0, const ArmSimSettings& settings);
@@ -83,26 +84,24 @@ class EyeInHandArm final : public Robot {
   StepStatus state(RobotState& state) override;
   RobotLimits limits() const override;
   /// The camera must stay inside these bounds (eq 18; validated: throws InvalidArgument).
-  void setWorkspace(const WorkspaceBounds& bounds);
+  void setWorkspace(const WorkspaceBounds& bounds) override;
 
-  const JointVector& q() const { return q_; }
-  const JointVector& qDot() const { return q_dot_; }
-  double time() const { return time_; }
-  long steps() const { return steps_; }
-  double dt() const { return dt_; }
+  const JointVector& q() const override { return q_; }
+  const JointVector& qDot() const override { return q_dot_; }
+  double time() const override { return time_; }
+  long steps() const override { return steps_; }
+  double dt() const override { return dt_; }
   Pose bMe() const { return arm_.fk(q_); }
-  Pose bMc() const { return arm_.fk(q_) * eMc_; }
+  Pose bMc() const override { return arm_.fk(q_) * eMc_; }
   /// The camera's current twist in the camera frame, cVe eJe(q) q_dot.
-  Twist cameraTwist() const;
+  Twist cameraTwist() const override;
   /// Scale applied by the speed limits at the last step (1 = not limited).
-  double lastSpeedScale() const { return speed_scale_; }
+  double lastSpeedScale() const override { return speed_scale_; }
   /// Condition number of eJe at the last step.
-  double lastCondition() const { return solver_.report().condition; }
-  /// min_i of the signed distance to the nearest joint limit, radians, and the per-joint values.
-  JointVector limitMargins() const { return arm_.limitMargins(q_); }
+  double lastCondition() const override { return solver_.report().condition; }
 
-  const SerialArm& arm() const { return arm_; }
-  const Pose& eMc() const { return eMc_; }
+  const SerialArm& arm() const override { return arm_; }
+  const Pose& eMc() const override { return eMc_; }
   const ArmSimSettings& settings() const { return settings_; }
 
  private:
