@@ -1,6 +1,6 @@
 # The I4R servoed from its leg edges without joint sensors (Dallej, Andreff, Martinet 2007,
 # Section VI-B): start E = (0, 0, -950) mm, theta = 0; goal E = (150, 50, -1000) mm,
-# theta = 20 deg. Geometry of ../shared/notes/i4r-leg-edges.md (the prototype's is unpublished).
+# theta = 20 deg. The simulated geometry of docs/i4r.md (the prototype's is unpublished).
 # Edge noise up to 0.2 deg; both rods per leg; camera-frame error.
 kind: i4r
 name: i4r_paper_noise02

@@ -1,5 +1,5 @@
 // vservo/control/leg_edge_ibvs.hpp - IBVS of the I4R from its leg edges, without joint sensors
-// (Dallej, Andreff, Martinet 2007, eq 19-39, repaired as in ../shared/notes/i4r-leg-edges.md).
+// (Dallej, Andreff, Martinet 2007, eqs 19-39, the garbled ones re-derived: docs/i4r.md).
 //
 // Inputs: the image edges of the forearm rods (pixel-frame lines, LegEdgeMeasurement) and the
 // controller's model (kinematic parameters, camera intrinsics, camera pose cMb). No joint value

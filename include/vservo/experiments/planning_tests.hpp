@@ -31,7 +31,7 @@
 //              inside the image after the motion, with the margin it had before (at most 8 px).
 // Everything is deterministic: the same build writes byte-identical files.
 //
-// Frames and units as arm_tasks.hpp; scenario files use the units of docs/scenarios.md.
+// Frames and units as experiments/arm.hpp; scenario files use the units of docs/scenarios.md.
 #pragma once
 
 #include <array>

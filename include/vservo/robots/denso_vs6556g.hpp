@@ -2,7 +2,7 @@
 //
 // Frames and units as in serial_arm.hpp: base frame b at the mounting face (z_b up), standard DH,
 // flange frame e; metres, radians, seconds. The table is built from the public data sheet and
-// drawing (../shared/notes/trajectory-planning.md), not from the paper:
+// drawing (the paper gives none; docs/planning.md):
 //
 //   i | theta offset | d (m) | a (m) | alpha
 //   1 |      0       | 0.335 | 0.075 | -pi/2

@@ -45,7 +45,7 @@ struct I4rModel {
   double q_min = -0.5235987755982988;  ///< joint range (rad), default [-30, 90] deg
   double q_max = 1.5707963267948966;
 
-  /// The geometry of ../shared/notes/i4r-leg-edges.md (the prototype's numbers are unpublished).
+  /// The simulated geometry of docs/i4r.md ("The model"; the prototype's numbers are unpublished).
   static I4rModel notesGeometry();
 
   /// Empty when valid, otherwise "field: reason" (lengths > 0, unit orthogonal axes, gamma
