@@ -1,20 +1,27 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# vservo_add_test(<name> <sources...>): one GoogleTest executable, its tests registered in CTest.
+# vservo_add_test(<name> <sources...> [LABEL <label>]): one GoogleTest executable, its tests
+# registered in CTest with the label (default unit).
 function(vservo_add_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE vservo::vservo GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VSERVO_CLI="$<TARGET_FILE:vservo_cli>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()
 
 vservo_add_test(test_geometry test_geometry.cpp)
 vservo_add_test(test_features test_point_feature.cpp)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
+# The servo loop: simulated time, the wall clock and its watchdog.
+vservo_add_test(test_servo_loop test_servo_loop.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
@@ -24,13 +31,29 @@ vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_
 add_subdirectory(fuzz)
 vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
 vservo_add_test(test_planning_arm test_planning_arm.cpp)
+# The MuJoCo plant (skipped when vservo is built without MuJoCo).
+vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)
 vservo_add_test(test_vision test_vision.cpp)
 vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp)
 # Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
 vservo_add_test(test_sweep test_sweep.cpp)
+# Every shipped scenario against its recorded result (tests/data/shipped_results.json). Not run
+# under the sanitizers (label shipped): the same code paths run there in the other tests.
+vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
+
+# The example of a user-written Robot and CameraSource in the servo loop (examples/own_robot.cpp)
+# compiles and converges.
+add_executable(example_own_robot ${PROJECT_SOURCE_DIR}/examples/own_robot.cpp)
+target_link_libraries(example_own_robot PRIVATE vservo::vservo)
+add_test(NAME example_own_robot COMMAND example_own_robot)
+set_tests_properties(example_own_robot PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "^converged after")
+
+# No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
+add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(layering PROPERTIES LABELS unit)
 
 # A separate project finds the installed package and links vservo::vservo.
 add_test(NAME consumer_find_package

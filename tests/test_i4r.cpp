@@ -9,9 +9,12 @@
 #include "vservo/control/leg_edge_ibvs.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/features/cylinder_edge.hpp"
-#include "vservo/io/scenario.hpp"
+#include "vservo/io/results.hpp"
+#include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/i4r.hpp"
-#include "vservo/simulation/i4r_sim.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
 
 using namespace vservo;
 using vservo::testing::numericJacobian;
@@ -196,7 +199,7 @@ TEST(I4rKinematics, UnreachablePoseReportsOutOfReach) {
   JointVector4 q;
   EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -2.0), 0.0}, q), IkStatus::OutOfReach);
   // Reachable, but leg 1's arm would have to rise to -34 deg (range starts at -30 deg).
-  EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.6), 0.0}, q), IkStatus::JointLimit);
+  EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.6), 0.0}, q), IkStatus::OutsideJointLimits);
   EXPECT_LT(q(0), m.q_min);
 }
 
@@ -334,14 +337,14 @@ TEST(LegEdgeInteraction, CameraFrameEdgeInteractionMatchesFiniteDifferences) {
   ctl.setDesired(meas);
   Vector4d V;
   JointVector4 qd;
-  ASSERT_EQ(ctl.computeControl(meas, V, qd), StepStatus::Ok);
+  ASSERT_EQ(ctl.step(meas, V, qd), StepStatus::Ok);
   const Eigen::MatrixXd fd = numericJacobian([&](const Eigen::Vector4d& x) { return allEdges(m, cMb, x); }, x0);
   Eigen::Matrix4d Tcb = Eigen::Matrix4d::Identity();
   Tcb.topLeftCorner<3, 3>() = cMb.linear();
   for (int k = 0; k < 16; ++k) {
     const int idx = ctl.usedEdge(k);
     const Vector3d n = allEdges(m, cMb, x0).segment<3>(3 * idx);
-    const Eigen::Matrix<double, 3, 4> cL = skew(n) * ctl.interaction().middleRows<3>(3 * k);
+    const Eigen::Matrix<double, 3, 4> cL = skew(n) * ctl.interactionMatrix().middleRows<3>(3 * k);
     EXPECT_LT(relativeError(cL * Tcb, fd.middleRows(3 * idx, 3)), 1e-6) << "edge " << idx;
   }
 }
@@ -363,12 +366,12 @@ TEST(LegEdgeInteraction, ErrorInteractionNMatchesFiniteDifferencesInBothFrames) 
       auto error = [&](const Eigen::Vector4d& x) -> Eigen::VectorXd {
         Vector4d V;
         JointVector4 qd;
-        ctl.computeControl(measure(m, cam, cMb, poseOf(x)), V, qd);
+        ctl.step(measure(m, cam, cMb, poseOf(x)), V, qd);
         return ctl.error();
       };
       const Eigen::MatrixXd fd = numericJacobian(error, x0, 1e-7);
       error(x0);
-      EXPECT_LT(relativeError(ctl.interaction() * Tcb, fd), 1e-6)
+      EXPECT_LT(relativeError(ctl.interactionMatrix() * Tcb, fd), 1e-6)
           << (frame == EdgeErrorFrame::Pixel ? "pixel" : "camera") << " frame, "
           << (rods == RodsUsed::Both ? "both rods" : "one rod");
     }
@@ -385,7 +388,7 @@ TEST(LegEdgeIbvs, MissingEdgeGivesFeatureLostAndZeroCommand) {
   meas.valid[LegEdgeMeasurement::index(2, 1, 0)] = false;
   Vector4d V = Vector4d::Constant(1);
   JointVector4 qd = JointVector4::Constant(1);
-  EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::FeatureLost);
+  EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::FeatureLost);
   EXPECT_TRUE(V.isZero());
   EXPECT_TRUE(qd.isZero());
 }
@@ -400,7 +403,7 @@ TEST(LegEdgeIbvs, NanEdgeGivesNotFiniteAndZeroCommand) {
   meas.pixel_lines[5](1) = std::nan("");
   Vector4d V = Vector4d::Constant(1);
   JointVector4 qd = JointVector4::Constant(1);
-  EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::NotFinite);
+  EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::NotFinite);
   EXPECT_TRUE(V.isZero() && qd.isZero());
 }
 
@@ -423,7 +426,7 @@ TEST(LegEdgeIbvs, DegenerateAttachmentSystemGivesSingularAndZeroCommand) {
       }
     Vector4d V = Vector4d::Constant(1);
     JointVector4 qd = JointVector4::Constant(1);
-    EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::Singular);
+    EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::Singular);
     EXPECT_TRUE(V.isZero() && qd.isZero() && V.allFinite());
   }
 }
@@ -448,7 +451,7 @@ TEST(LegEdgeIbvs, RodThroughTheOpticalCentreHasNoEdgesAndIsReportedLost) {
   const LegEdgeMeasurement meas = measure(m, cam, cMb, p);
   Vector4d V;
   JointVector4 qd;
-  EXPECT_EQ(ctl.computeControl(meas, V, qd), StepStatus::FeatureLost);
+  EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::FeatureLost);
   EXPECT_TRUE(V.isZero() && qd.isZero());
 }
 
@@ -474,12 +477,12 @@ TEST(I4rClosedLoop, NoiseFreePaperTaskReachesTheGoalWithEdgeErrorsDecayingAtTwic
     I4rTask t = paperTask();
     t.controller.rods = rods;
     const RunResult r = runI4r(t);
-    ASSERT_EQ(r.summary["status"], "converged");
-    EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-4);
-    EXPECT_LT(r.summary["final_rotation_error_deg"].get<double>(), 0.01);
+    ASSERT_EQ(r.summary.status, RunStatus::Converged);
+    EXPECT_LT(r.summary.final_position_error_m, 1e-4);
+    EXPECT_LT(r.summary.final_rotation_error_deg, 0.01);
     // Every e^T e decays at 2 lambda once the error is in the linear regime (t >= 4/lambda).
     const double lambda = t.controller.lambda;
-    const double t_end = r.summary["sim_time_s"].get<double>();
+    const double t_end = r.summary.sim_time_s;
     for (int k = 0; k < t.controller.edgesUsed(); ++k) {
       const int idx = LegEdgeIbvs({t.calibration_error.apply(t.robot, t.camera, t.cMb)}, t.controller).usedEdge(k);
       const std::string col = "eTe_leg" + std::to_string(idx / 4 + 1) + "_rod" + std::to_string((idx / 2) % 2 + 1) +
@@ -498,8 +501,8 @@ TEST(I4rClosedLoop, SameSeedSameNoisyRunDifferentSeedDifferentRun) {
   const RunResult a = runI4r(t), b = runI4r(t);
   t.seed += 1;
   const RunResult c = runI4r(t);
-  EXPECT_EQ(a.trajectory.toCsv(), b.trajectory.toCsv());
-  EXPECT_NE(a.trajectory.toCsv(), c.trajectory.toCsv());
+  EXPECT_EQ(trajectoryCsv(a.trajectory), trajectoryCsv(b.trajectory));
+  EXPECT_NE(trajectoryCsv(a.trajectory), trajectoryCsv(c.trajectory));
 }
 
 TEST(I4rClosedLoop, SmallCalibrationErrorsStillConvergeToTheTaughtImage) {
@@ -512,9 +515,9 @@ TEST(I4rClosedLoop, SmallCalibrationErrorsStillConvergeToTheTaughtImage) {
   t.calibration_error.camera_pose = poseFromTranslationRotationVector(Vector3d(0.002, 0, 0), Vector3d(0, 0, 0.3 * kDeg));
   t.stop.feature_error = 1e-8;
   const RunResult r = runI4r(t);
-  EXPECT_EQ(r.summary["status"], "converged");
+  EXPECT_EQ(r.summary.status, RunStatus::Converged);
   // The image error vanishes, so the robot reaches the goal it was shown.
-  EXPECT_LT(r.summary["final_position_error_m"].get<double>(), 1e-4);
+  EXPECT_LT(r.summary.final_position_error_m, 1e-4);
 }
 
 TEST(I4rScenario, UnreachableGoalIsReportedAtLoad) {
@@ -545,7 +548,7 @@ TEST(I4rScenario, MotorAxisCalibrationErrorsAreReadAndTheLoopStillConverges) {
   const I4rTask& t = std::get<I4rTask>(sc.task);
   EXPECT_NEAR(t.calibration_error.motor_axis_rotation[0].x(), 0.5 * kDeg, 1e-15);
   EXPECT_NEAR(t.calibration_error.motor_axis_rotation[1].y(), 0.5 * kDeg, 1e-15);
-  EXPECT_EQ(runI4r(t).summary["status"], "converged");
+  EXPECT_EQ(runI4r(t).summary.status, RunStatus::Converged);
   const std::string three = std::regex_replace(
       text, std::regex("\nstop:"), "\ncalibration_error:\n  motor_axes_deg: [[0.5, 0, 0], [0, 0.5, 0], [0, 0, 1]]\nstop:");
   try {

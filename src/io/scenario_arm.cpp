@@ -8,7 +8,7 @@
 #include "scenario_parsers.hpp"
 #include "vservo/geometry/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/simulation/planning_task.hpp"
+#include "vservo/experiments/arm.hpp"
 
 namespace vservo::yaml {
 
@@ -82,7 +82,27 @@ ArmSetup parseArmSetup(const Field& root) {
   s.target.bMo = parsePose(tg.at("pose_in_base"));
 
   if (const auto sim = root.find("simulation")) {
-    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit", "pixel_noise_px"});
+    sim->expectKeys({"joint_rate_hz", "camera_fps", "inverse", "speed_limit", "pixel_noise_px", "plant", "mujoco"});
+    if (const auto p = sim->find("plant"))
+      s.plant = p->oneOf({"kinematic", "mujoco"}) == "mujoco" ? ArmPlantKind::Mujoco : ArmPlantKind::Kinematic;
+    if (const auto mj = sim->find("mujoco")) {
+      if (s.plant != ArmPlantKind::Mujoco) mj->fail("only with simulation.plant: mujoco");
+      mj->expectKeys({"timestep_s", "servo_bandwidth_hz", "torque_limits_nm", "gravity_compensation"});
+      s.mujoco.timestep_s = positiveOr(*mj, "timestep_s", s.mujoco.timestep_s);
+      s.mujoco.servo_bandwidth_hz = positiveOr(*mj, "servo_bandwidth_hz", s.mujoco.servo_bandwidth_hz);
+      if (const auto t = mj->find("torque_limits_nm")) {
+        const std::vector<double> v = t->numbers(6);
+        for (int i = 0; i < 6; ++i) {
+          if (!(v[static_cast<std::size_t>(i)] > 0.0)) t->fail("joint " + std::to_string(i + 1) + ": must be > 0 (N m)");
+          s.mujoco.torque_limit_nm(i) = v[static_cast<std::size_t>(i)];
+        }
+      }
+      s.mujoco.gravity_compensation = booleanOr(*mj, "gravity_compensation", s.mujoco.gravity_compensation);
+      if (const std::string why = s.mujoco.validate(); !why.empty()) failAtPath(*mj, why);
+    }
+    if (s.plant == ArmPlantKind::Mujoco && !mujocoAvailable())
+      sim->at("plant").fail("mujoco: this vservo was built without MuJoCo (install libmujoco-dev with "
+                            "scripts/install-deps.sh and build again)");
     s.pixel_noise_px = nonNegativeOr(*sim, "pixel_noise_px", 0.0);
     if (const auto sl = sim->find("speed_limit"))
       s.sim.speed_limit = sl->oneOf({"scale", "stop"}) == "stop" ? SpeedLimitAction::Stop : SpeedLimitAction::Scale;
@@ -114,8 +134,8 @@ ArmSetup parseArmSetup(const Field& root) {
     const JointVector ref = jointsDeg(ini.at("ik_reference_deg"));
     const Pose bMe = s.target.bMo * cMo.inverse() * s.eMc.inverse();
     JointVector q;
-    const ArmIkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
-    if (st != ArmIkStatus::Ok)
+    const IkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
+    if (st != IkStatus::Ok)
       px.fail("the arm cannot reach the camera pose of these pixels (inverse kinematics: " +
               std::string(toString(st)) + "; the camera would be " +
               formatNumber(bMe.translation().norm()) + " m from the base origin, the target " +
@@ -140,8 +160,8 @@ ArmSetup parseArmSetup(const Field& root) {
   {  // A goal the arm cannot reach within its joint limits can only end in a joint limit.
     const Pose bMed = s.target.bMo * s.cdMo.inverse() * s.eMc.inverse();
     JointVector qd;
-    const ArmIkStatus st = arm.ikNearest(bMed, s.q0, qd, IkLimits::Enforce);
-    if (st != ArmIkStatus::Ok)
+    const IkStatus st = arm.ikNearest(bMed, s.q0, qd, IkLimits::Enforce);
+    if (st != IkStatus::Ok)
       des.fail("the arm cannot reach the desired camera pose (inverse kinematics: " + std::string(toString(st)) +
                "; the camera would be " + formatNumber((s.target.bMo * s.cdMo.inverse()).translation().norm()) +
                " m from the base origin)");
@@ -176,14 +196,8 @@ ArmSetup parseArmSetup(const Field& root) {
   return s;
 }
 
-ArmStopRule parseArmStop(const Field& root, const ArmStopRule& defaults) {
-  ArmStopRule r = defaults;
-  if (const auto f = root.find("stop")) {
-    f->expectKeys({"pixel_error_px", "max_time_s", "max_depth_m"});
-    r.pixel_tolerance_px = positiveOr(*f, "pixel_error_px", r.pixel_tolerance_px);
-    r.max_time_s = positiveOr(*f, "max_time_s", r.max_time_s);
-    r.max_depth_m = positiveOr(*f, "max_depth_m", r.max_depth_m);
-  }
+StopRule parseArmStop(const Field& root, const StopRule& defaults) {
+  const StopRule r = parseStopRule(root, "stop", defaults);
   // The run logs a row per camera frame: a longer run is a typo in a time or a rate.
   const double fps = root.has("simulation") ? numberOr(root.at("simulation"), "camera_fps", ArmSimSettings{}.camera_fps)
                                             : ArmSimSettings{}.camera_fps;
@@ -203,7 +217,7 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   t.setup = parseArmSetup(root);
 
   parsePointIbvsController(root.at("controller"), t.controller, t.depth, t.constant_depth_m, t.saturation);
-  t.stop = parseArmStop(root, ArmStopRule{});
+  t.stop = parseArmStop(root, defaultArmStopRule());
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
   return t;
 }
@@ -285,11 +299,11 @@ PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name
     t.aibvs.kp = positiveOr(*a, "kp", t.aibvs.kp);
     if (const auto kv = a->find("kv")) t.aibvs.kv = kv->nonNegative();
     if (const auto d = a->find("depth"))
-      t.aibvs_depth = d->oneOf({"estimated", "true"}) == "true" ? AibvsDepth::True : AibvsDepth::Estimated;
+      t.aibvs_depth = d->oneOf({"estimated", "true"}) == "true" ? DepthSource::Measured : DepthSource::BasePoints;
     t.aibvs_max_time_s = positiveOr(*a, "max_time_s", t.aibvs_max_time_s);
     if (const auto inv = a->find("inverse")) t.aibvs.inverse = parseInverse(*inv);
   }
-  ArmStopRule defaults;
+  StopRule defaults = defaultArmStopRule();
   defaults.max_time_s = 120.0;
   t.stop = parseArmStop(root, defaults);
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);

@@ -1,5 +1,5 @@
 // vservo/control/leg_edge_ibvs.hpp - IBVS of the I4R from its leg edges, without joint sensors
-// (Dallej, Andreff, Martinet 2007, eq 19-39, repaired as in ../shared/notes/i4r-leg-edges.md).
+// (Dallej, Andreff, Martinet 2007, eqs 19-39, the garbled ones re-derived: docs/i4r.md).
 //
 // Inputs: the image edges of the forearm rods (pixel-frame lines, LegEdgeMeasurement) and the
 // controller's model (kinematic parameters, camera intrinsics, camera pose cMb). No joint value
@@ -21,6 +21,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/status.hpp"
@@ -31,6 +32,22 @@ namespace vservo {
 
 enum class EdgeErrorFrame { Pixel, Camera };
 enum class RodsUsed { One, Both };
+
+constexpr std::string_view toString(EdgeErrorFrame v) {
+  switch (v) {
+    case EdgeErrorFrame::Pixel: return "pixel";
+    case EdgeErrorFrame::Camera: return "camera";
+  }
+  return "camera";
+}
+
+constexpr std::string_view toString(RodsUsed v) {
+  switch (v) {
+    case RodsUsed::One: return "one";
+    case RodsUsed::Both: return "both";
+  }
+  return "both";
+}
 
 /// What the camera gives: the pixel-frame line of every rod edge (unit 3-vectors, oriented and
 /// labelled by the convention), and whether it was measured.
@@ -88,13 +105,21 @@ class LegEdgeIbvs {
   StepStatus reconstruct(const LegEdgeMeasurement& m);
 
   /// One control step: reconstruction, interaction matrices, V = -lambda N^+ e and
-  /// q_dot = D_inv V. On any failure V and q_dot are zero and the status says why.
-  StepStatus computeControl(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot);
+  /// q_dot = D_inv V. Returns
+  ///   Ok
+  ///   FeatureLost   an edge the controller uses is not valid in `m`
+  ///   NotFinite     a NaN or Inf in a used edge, in N or e, or in the result
+  ///   Singular      degenerate edges (reconstruct()), a leg at a serial singularity
+  ///                 (y_p . u = 0), or N of rank < 4 / condition above inverse.max_condition
+  ///   InvalidInput  setDesired() was never called (a programming error)
+  /// and zero V and q_dot whenever it is not Ok.
+  StepStatus step(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot);
 
   const LegEdgeSettings& settings() const { return settings_; }
   const LegReconstruction& reconstruction() const { return rec_; }
   const Eigen::VectorXd& error() const { return e_; }   ///< stacked e_ijk (3 per used edge)
-  const MatrixN& interaction() const { return N_; }     ///< stacked N_ijk
+  const MatrixN& interactionMatrix() const { return N_; }  ///< stacked N_ijk
+  StepStatus lastStatus() const { return status_; }        ///< of the last step()
   const Eigen::Matrix4d& inverseDifferential() const { return Dinv_; }
   const InverseReport& inverseReport() const { return solver_.report(); }
   /// e^T e of used edge number k (0 .. edgesUsed()-1), in the order of usedEdge(k).
@@ -112,8 +137,10 @@ class LegEdgeIbvs {
                          std::array<Vector3d, 16>& p_n) const;
   StepStatus solveAttachment(int leg_a, int leg_b);  // B of leg_b from legs (leg_a, leg_b)
 
+  StepStatus stepImpl(const LegEdgeMeasurement& m, Vector4d& V, JointVector4& q_dot);
   LegEdgeModel model_;
   LegEdgeSettings settings_;
+  StepStatus status_ = StepStatus::Ok;
   Matrix3d K_;
   std::array<Vector3d, 4> P_, z_p_;
   Vector3d x_b_;
