@@ -86,7 +86,7 @@ BENCHMARK(BM_Ibvs_WholeStep_NormalEquations)->Arg(4);
 
 /// The I4R leg-edge step: reconstruction from the edges, interaction matrices, control law.
 void legEdgeStep(benchmark::State& state, RodsUsed rods, EdgeErrorFrame frame, InverseMethod method) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   Pose cMb = Pose::Identity();
   cMb.linear() = Vector3d(1, -1, -1).asDiagonal();
   const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};

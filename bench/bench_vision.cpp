@@ -15,7 +15,7 @@ using namespace vservo;
 
 namespace {
 struct I4rFrame {
-  I4rModel m = I4rModel::notesGeometry();
+  I4rModel m = I4rModel::defaultGeometry();
   CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
   Pose cMb;
   I4rPose pose{Vector3d(0.05, 0.02, -0.97), 0.1};

@@ -18,6 +18,8 @@ function(vservo_add_test name)
 endfunction()
 
 vservo_add_test(test_geometry test_geometry.cpp)
+# No silent wrong answers at the API boundary (sizes, models, cameras).
+vservo_add_test(test_api_boundary test_api_boundary.cpp)
 vservo_add_test(test_features test_point_feature.cpp)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
 # The servo loop: simulated time, the wall clock and its watchdog.

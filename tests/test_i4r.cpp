@@ -170,10 +170,10 @@ TEST(CylinderEdge, PixelLineJacobianMatchesFiniteDifferences) {
 // ---------------------------------------------------------------------------------------------
 // Kinematics (eq 2-20).
 
-TEST(I4rKinematics, DefaultGeometryIsValid) { EXPECT_EQ(I4rModel::notesGeometry().validate(), ""); }
+TEST(I4rKinematics, DefaultGeometryIsValid) { EXPECT_EQ(I4rModel::defaultGeometry().validate(), ""); }
 
 TEST(I4rKinematics, InverseThenForwardKinematicsReturnsThePose) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   std::mt19937_64 rng(4);
   for (int k = 0; k < 200; ++k) {
     const I4rPose p = randomPose(rng);
@@ -188,14 +188,14 @@ TEST(I4rKinematics, InverseThenForwardKinematicsReturnsThePose) {
 }
 
 TEST(I4rKinematics, InverseKinematicsOfTheStartPoseIsInsideTheJointRange) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   JointVector4 q;
   ASSERT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.95), 0.0}, q), IkStatus::Ok);
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(q(i) / kDeg, 22.46, 0.01);  // symmetric start
 }
 
 TEST(I4rKinematics, UnreachablePoseReportsOutOfReach) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   JointVector4 q;
   EXPECT_EQ(inverseKinematics(m, {Vector3d(0, 0, -2.0), 0.0}, q), IkStatus::OutOfReach);
   // Reachable, but leg 1's arm would have to rise to -34 deg (range starts at -30 deg).
@@ -205,7 +205,7 @@ TEST(I4rKinematics, UnreachablePoseReportsOutOfReach) {
 
 TEST(I4rKinematics, ForwardKinematicsReportsFailureForImpossibleJoints) {
   // Rods of 5 cm cannot join arm tips 1.4 m apart: no pose closes the four chains.
-  I4rModel m = I4rModel::notesGeometry();
+  I4rModel m = I4rModel::defaultGeometry();
   m.L = 0.05;
   const FkResult fk = forwardKinematics(m, JointVector4::Zero(), {Vector3d(0, 0, -0.05), 0.0}, 1e-12, 30);
   EXPECT_FALSE(fk.converged);
@@ -213,7 +213,7 @@ TEST(I4rKinematics, ForwardKinematicsReportsFailureForImpossibleJoints) {
 }
 
 TEST(I4rKinematics, PlateInteractionGMatchesFiniteDifferences) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Eigen::Vector4d p0(0.05, -0.03, -0.97, 0.2);
   for (int i = 0; i < 4; ++i) {
     const Eigen::MatrixXd fd = numericJacobian(
@@ -223,7 +223,7 @@ TEST(I4rKinematics, PlateInteractionGMatchesFiniteDifferences) {
 }
 
 TEST(I4rKinematics, InverseDifferentialModelMatchesFiniteDifferencesOfInverseKinematics) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   std::mt19937_64 rng(5);
   for (int k = 0; k < 10; ++k) {
@@ -254,7 +254,7 @@ TEST(I4rKinematics, InverseDifferentialModelMatchesFiniteDifferencesOfInverseKin
 }
 
 TEST(I4rKinematics, LegDirectionInteractionMMatchesFiniteDifferences) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const Eigen::Vector4d p0(-0.08, 0.04, -1.02, -0.3);
   for (int i = 0; i < 4; ++i) {
@@ -281,7 +281,7 @@ TEST(I4rKinematics, LegDirectionInteractionMMatchesFiniteDifferences) {
 // Vision replaces joint sensors (eq 19-26) and the edge interaction (eq 27-37).
 
 TEST(LegEdgeReconstruction, NoiseFreeReconstructionIsExact) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const CameraIntrinsics cam = notesCamera();
   std::mt19937_64 rng(6);
@@ -323,7 +323,7 @@ Eigen::VectorXd allEdges(const I4rModel& m, const Pose& cMb, const Eigen::Vector
 
 TEST(LegEdgeInteraction, CameraFrameEdgeInteractionMatchesFiniteDifferences) {
   // c_L = Q G + R M, built by the controller from the reconstruction, against d n / d(pose).
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const CameraIntrinsics cam = notesCamera();
   const Eigen::Vector4d x0(0.1, 0.03, -1.0, 0.25);
@@ -350,7 +350,7 @@ TEST(LegEdgeInteraction, CameraFrameEdgeInteractionMatchesFiniteDifferences) {
 }
 
 TEST(LegEdgeInteraction, ErrorInteractionNMatchesFiniteDifferencesInBothFrames) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const CameraIntrinsics cam = notesCamera();
   const Eigen::Vector4d x0(-0.05, 0.06, -0.93, -0.15), xs(0.1, 0.0, -1.0, 0.2);
@@ -379,7 +379,7 @@ TEST(LegEdgeInteraction, ErrorInteractionNMatchesFiniteDifferencesInBothFrames) 
 }
 
 TEST(LegEdgeIbvs, MissingEdgeGivesFeatureLostAndZeroCommand) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const CameraIntrinsics cam = notesCamera();
   LegEdgeIbvs ctl({m, cam, cMb}, {});
@@ -394,7 +394,7 @@ TEST(LegEdgeIbvs, MissingEdgeGivesFeatureLostAndZeroCommand) {
 }
 
 TEST(LegEdgeIbvs, NanEdgeGivesNotFiniteAndZeroCommand) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const CameraIntrinsics cam = notesCamera();
   LegEdgeIbvs ctl({m, cam, cMb}, {});
@@ -409,7 +409,7 @@ TEST(LegEdgeIbvs, NanEdgeGivesNotFiniteAndZeroCommand) {
 
 TEST(LegEdgeIbvs, DegenerateAttachmentSystemGivesSingularAndZeroCommand) {
   // Every edge of legs 1 and 2 made parallel: the 4x3 (8x3) least-squares system has rank 1.
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const Pose cMb = lookingDown();
   const CameraIntrinsics cam = notesCamera();
   for (RodsUsed rods : {RodsUsed::One, RodsUsed::Both}) {
@@ -433,7 +433,7 @@ TEST(LegEdgeIbvs, DegenerateAttachmentSystemGivesSingularAndZeroCommand) {
 
 TEST(LegEdgeIbvs, RodThroughTheOpticalCentreHasNoEdgesAndIsReportedLost) {
   // Camera placed on the axis of rod 1 of leg 1: that rod has no edges.
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const CameraIntrinsics cam = notesCamera();
   const I4rPose p{Vector3d(0, 0, -0.95), 0.0};
   JointVector4 q;

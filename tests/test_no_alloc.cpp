@@ -123,7 +123,7 @@ TEST_F(NoAllocation, SerialArmFkJacobianAndIk) {
 }
 
 TEST_F(NoAllocation, LegEdgeIbvsControlStepBothFramesAndRodCounts) {
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   Pose cMb = Pose::Identity();
   cMb.linear() = Vector3d(1, -1, -1).asDiagonal();
   const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};

@@ -19,7 +19,7 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 double angleBetween(const Vector3d& a, const Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
 struct I4rView {
-  I4rModel m = I4rModel::notesGeometry();
+  I4rModel m = I4rModel::defaultGeometry();
   CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
   Pose cMb = [] {
     Pose p = Pose::Identity();

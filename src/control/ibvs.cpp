@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "vservo/core/error.hpp"
 #include "vservo/features/point.hpp"
@@ -16,6 +17,10 @@ std::string PointIbvsSettings::validate() const {
 
 void stackPointInteraction(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                            Eigen::Matrix<double, Eigen::Dynamic, 6>& L) {
+  if (Z.size() != xy.cols() || L.rows() != 2 * xy.cols()) {  // a programming error
+    L.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   for (Eigen::Index i = 0; i < xy.cols(); ++i)
     pointInteraction(xy(0, i), xy(1, i), Z(i), L.middleRows<2>(2 * i));
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "vservo/core/error.hpp"
 
@@ -93,6 +94,11 @@ void LeastSquares<Cols>::solveSvd(const MatrixA& A, const Eigen::VectorXd& b, Ve
 template <int Cols>
 const InverseReport& LeastSquares<Cols>::solve(const MatrixA& A, const Eigen::VectorXd& b,
                                                VectorX& x) {
+  if (A.rows() != rows_ || b.size() != rows_) {  // a programming error: nothing is solved
+    x.setConstant(std::numeric_limits<double>::quiet_NaN());
+    report_ = InverseReport{};
+    return report_;
+  }
   switch (settings_.method) {
     case InverseMethod::Svd:
       solveSvd(A, b, x, 0.0);

@@ -1,6 +1,7 @@
 #include "vservo/geometry/camera.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace vservo {
 
@@ -42,6 +43,13 @@ Matrix3d CameraIntrinsics::Kinv() const {
 Projection project(const CameraIntrinsics& cam, const Vector3d& cP, double min_depth) {
   Projection p;
   p.Z = cP.z();
+  if (!(cam.fx > 0.0) || !(cam.fy > 0.0) || !std::isfinite(cam.fx) || !std::isfinite(cam.fy) ||
+      !std::isfinite(cam.u0) || !std::isfinite(cam.v0) || cam.width <= 0 || cam.height <= 0) {
+    p.xy.setConstant(std::numeric_limits<double>::quiet_NaN());
+    p.uv.setConstant(std::numeric_limits<double>::quiet_NaN());
+    p.visibility = Visibility::InvalidCamera;
+    return p;
+  }
   if (!(cP.z() > min_depth)) {
     p.visibility = Visibility::BehindCamera;
     return p;

@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
 
 namespace vservo {
@@ -13,7 +14,11 @@ namespace vservo {
 std::optional<PnpResult> solvePnp(const CameraIntrinsics& cam, const Eigen::Matrix3Xd& oP,
                                   const Eigen::Matrix2Xd& uv) {
   const Eigen::Index n = oP.cols();
-  if (n < 4 || uv.cols() != n || !oP.allFinite() || !uv.allFinite()) return std::nullopt;
+  if (const std::string why = cam.validate(); !why.empty()) throw InvalidArgument("solvePnp: camera." + why);
+  if (n < 4) throw InvalidArgument("solvePnp: oP: at least 4 points are needed (got " + std::to_string(n) + ")");
+  if (uv.cols() != n)
+    throw InvalidArgument("solvePnp: uv: " + std::to_string(uv.cols()) + " pixels for " + std::to_string(n) + " points");
+  if (!oP.allFinite() || !uv.allFinite()) throw InvalidArgument("solvePnp: oP and uv must be finite");
   std::vector<cv::Point3d> obj(n);
   std::vector<cv::Point2d> img(n);
   for (Eigen::Index i = 0; i < n; ++i) {

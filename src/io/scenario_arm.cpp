@@ -6,6 +6,7 @@
 #include "scenario_arm.hpp"
 #include "scenario_common.hpp"
 #include "scenario_parsers.hpp"
+#include "vservo/core/error.hpp"
 #include "vservo/geometry/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/experiments/arm.hpp"
@@ -32,7 +33,12 @@ Points4 pixels4(const Field& f) {
 Pose poseFromPixels(const Field& f, const CameraIntrinsics& cam, const PlanarSquareTarget& target,
                     const Points4& uv, double max_rms, double* rms_out) {
   const Eigen::Matrix3Xd oP = target.pointsInObject();
-  const auto pnp = solvePnp(cam, oP, Eigen::Matrix2Xd(uv));
+  std::optional<PnpResult> pnp;
+  try {
+    pnp = solvePnp(cam, oP, Eigen::Matrix2Xd(uv));
+  } catch (const InvalidArgument& e) {
+    f.fail(e.what());
+  }
   if (!pnp) f.fail("no pose of the square target reproduces these pixels (PnP failed)");
   if (pnp->rms_reprojection_px > max_rms)
     f.fail("these pixels are not an image of the square target within max_pnp_rms_px = " +

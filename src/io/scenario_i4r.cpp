@@ -28,7 +28,7 @@ Vector3d unitVector(const Field& f) {
 
 I4rModel parseRobot(const Field& f) {
   f.expectKeys({"legs", "l_mm", "L_mm", "H_mm", "R_mm", "K_mm_per_rad", "gamma_mm", "joint_range_deg"});
-  I4rModel m = I4rModel::notesGeometry();
+  I4rModel m = I4rModel::defaultGeometry();
   if (const auto legs = f.find("legs")) {
     if (legs->size() != 4) legs->fail("the I4R has exactly 4 legs, got " + std::to_string(legs->size()));
     for (std::size_t i = 0; i < 4; ++i) {
@@ -108,7 +108,7 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
   I4rTask t;
   t.name = name;
   t.seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
-  t.robot = root.has("robot") ? parseRobot(root.at("robot")) : I4rModel::notesGeometry();
+  t.robot = root.has("robot") ? parseRobot(root.at("robot")) : I4rModel::defaultGeometry();
   if (const std::string why = t.robot.validate(); !why.empty())
     failAtPath(root, "robot." + why);
   t.camera = parseCamera(root.at("camera"));

@@ -2,6 +2,7 @@
 
 #include "scenario_common.hpp"
 #include "scenario_parsers.hpp"
+#include "vservo/core/error.hpp"
 #include "vservo/geometry/pnp.hpp"
 
 namespace vservo::yaml {
@@ -31,7 +32,12 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
     if (uv.cols() != t.oP.cols())
       dp.fail("expected one pixel pair per target point (" + std::to_string(t.oP.cols()) +
               "), got " + std::to_string(uv.cols()));
-    const auto pnp = solvePnp(t.camera, t.oP, uv);
+    std::optional<PnpResult> pnp;
+    try {
+      pnp = solvePnp(t.camera, t.oP, uv);
+    } catch (const InvalidArgument& e) {
+      dp.fail(e.what());
+    }
     if (!pnp) dp.fail("no pose of the target reproduces these pixels (PnP failed)");
     if (pnp->rms_reprojection_px > 1.0)
       dp.fail("these pixels are not an image of the target (best pose leaves an RMS error of " +

@@ -1,26 +1,21 @@
 #include "vservo/robots/i4r.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/LU>
 
 namespace vservo {
 
-I4rModel I4rModel::notesGeometry() {
-  I4rModel m;
+std::array<I4rLeg, 4> defaultI4rLegs() {
   const double mm = 1e-3;
   const Vector3d x = Vector3d::UnitX(), y = Vector3d::UnitY();
-  m.legs[0] = {Vector3d(300, 300, 0) * mm, y, x, Vector3d(100, 100, 0) * mm, 1.0};
-  m.legs[1] = {Vector3d(-300, 300, 0) * mm, -y, -x, Vector3d(-100, 100, 0) * mm, 1.0};
-  m.legs[2] = {Vector3d(300, -300, 0) * mm, y, x, Vector3d(100, -100, 0) * mm, 0.0};
-  m.legs[3] = {Vector3d(-300, -300, 0) * mm, -y, -x, Vector3d(-100, -100, 0) * mm, 0.0};
-  m.l = 400 * mm;
-  m.L = 1000 * mm;
-  m.H = 100 * mm;
-  m.R = 10 * mm;
-  m.K = 20 * mm;
-  m.gamma = 200 * mm;
-  return m;
+  std::array<I4rLeg, 4> legs;
+  legs[0] = {Vector3d(300, 300, 0) * mm, y, x, Vector3d(100, 100, 0) * mm, 1.0};
+  legs[1] = {Vector3d(-300, 300, 0) * mm, -y, -x, Vector3d(-100, 100, 0) * mm, 1.0};
+  legs[2] = {Vector3d(300, -300, 0) * mm, y, x, Vector3d(100, -100, 0) * mm, 0.0};
+  legs[3] = {Vector3d(-300, -300, 0) * mm, -y, -x, Vector3d(-100, -100, 0) * mm, 0.0};
+  return legs;
 }
 
 std::string I4rModel::validate() const {
@@ -55,25 +50,37 @@ std::string I4rModel::validate() const {
   return {};
 }
 
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+bool validLeg(int i) { return i >= 0 && i < 4; }
+}  // namespace
+
 Vector3d armDirection(const I4rModel& m, int i, double q) {
+  if (!validLeg(i)) return Vector3d::Constant(kNaN);
   const I4rLeg& g = m.legs[i];
   return std::cos(q) * g.e1 + std::sin(q) * g.z_p.cross(g.e1);
 }
 
-Vector3d armTip(const I4rModel& m, int i, double q) { return m.legs[i].P + m.l * armDirection(m, i, q); }
+Vector3d armTip(const I4rModel& m, int i, double q) {
+  if (!validLeg(i)) return Vector3d::Constant(kNaN);
+  return m.legs[i].P + m.l * armDirection(m, i, q);
+}
 
 Vector3d plateAttachment(const I4rModel& m, int i, const I4rPose& pose) {
+  if (!validLeg(i)) return Vector3d::Constant(kNaN);
   const I4rLeg& g = m.legs[i];
   return pose.E + g.EB - g.eps * m.K * pose.theta * Vector3d::UnitX();
 }
 
 Rod rod(const I4rModel& m, int i, int j, double q, const I4rPose& pose) {
+  if (!validLeg(i) || (j != 0 && j != 1)) return {Vector3d::Constant(kNaN), Vector3d::Constant(kNaN)};
   const double s = j == 0 ? -0.5 : 0.5;
   const Vector3d off = s * m.H * m.legs[i].z_p;
   return {armTip(m, i, q) + off, plateAttachment(m, i, pose) + off};
 }
 
 IkStatus inverseKinematics(const I4rModel& m, const I4rPose& pose, JointVector4& q) {
+  if (!pose.E.allFinite() || !std::isfinite(pose.theta) || !m.validate().empty()) return IkStatus::InvalidInput;
   bool limit = false;
   for (int i = 0; i < 4; ++i) {
     const I4rLeg& g = m.legs[i];
@@ -115,6 +122,9 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
     if (!std::isfinite(worst)) return res;
     if (worst < tolerance) {
       res.converged = true;
+      double up = 0.0;
+      for (int i = 0; i < 4; ++i) up += (plateAttachment(m, i, res.pose) - A[i]).z();
+      res.assembly = up < 0.0 ? I4rAssembly::Below : I4rAssembly::Above;
       return res;
     }
     if (it == max_iter) break;
@@ -125,6 +135,19 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
     res.pose.theta -= step(3);
   }
   return res;
+}
+
+I4rPose workingModeGuess(const I4rModel& m, const JointVector4& q) {
+  I4rPose g;
+  Vector3d mean = Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) mean += armTip(m, i, q(i)) - m.legs[i].EB;
+  g.E = mean / 4.0 - m.L * Vector3d::UnitZ();
+  g.theta = 0.0;
+  return g;
+}
+
+FkResult forwardKinematics(const I4rModel& m, const JointVector4& q) {
+  return forwardKinematics(m, q, workingModeGuess(m, q));
 }
 
 Eigen::Matrix<double, 3, 4> plateInteraction(double eps, double K, const Vector3d& x_b) {

@@ -33,6 +33,7 @@ bool clipToImage(Vector2d& a, Vector2d& b, double w, double h) {
 RodImage imageRod(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb, int leg,
                   int rodj, double q, const I4rPose& pose) {
   RodImage img;
+  if (leg < 0 || leg > 3 || (rodj != 0 && rodj != 1) || !camera.validate().empty()) return img;  // exists = false
   const Rod r = rod(robot, leg, rodj, q, pose);
   Vector3d A = cMb * r.A, B = cMb * r.B;
   const Vector3d u = (B - A).normalized();

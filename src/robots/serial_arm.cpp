@@ -158,8 +158,20 @@ bool SerialArm::withinLimits(const JointVector& q, double tol) const {
   return true;
 }
 
+namespace {
+Pose nanPose() {
+  Pose T;
+  T.matrix().setConstant(std::numeric_limits<double>::quiet_NaN());
+  return T;
+}
+}  // namespace
+
 JointVector SerialArm::limitMargins(const JointVector& q) const {
   JointVector m(n_);
+  if (q.size() != n_) {
+    m.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return m;
+  }
   for (int i = 0; i < n_; ++i) m(i) = std::min(q(i) - q_min_(i), q_max_(i) - q(i));
   return m;
 }
@@ -167,6 +179,7 @@ JointVector SerialArm::limitMargins(const JointVector& q) const {
 Pose SerialArm::fk(const JointVector& q) const { return linkPose(q, n_); }
 
 Pose SerialArm::linkPose(const JointVector& q, int k) const {
+  if (q.size() != n_ || k < 0 || k > n_) return nanPose();
   Pose T = Pose::Identity();
   for (int i = 0; i < k && i < n_; ++i) {
     const DhJoint& j = p_.joints[static_cast<std::size_t>(i)];
@@ -176,9 +189,13 @@ Pose SerialArm::linkPose(const JointVector& q, int k) const {
 }
 
 void SerialArm::jacobian(const JointVector& q, ArmJacobian& bJ) const {
+  bJ.resize(6, n_);
+  if (q.size() != n_) {
+    bJ.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   std::array<Pose, kMaxArmJoints + 1> T;
   linkFrames(p_, q, T);
-  bJ.resize(6, n_);
   const Vector3d pe = T[static_cast<std::size_t>(n_)].translation();
   for (int i = 0; i < n_; ++i) {
     const Vector3d z = T[static_cast<std::size_t>(i)].linear().col(2);
@@ -199,9 +216,13 @@ void SerialArm::jacobianFlange(const JointVector& q, ArmJacobian& eJe) const {
 
 void SerialArm::jacobianDerivative(const JointVector& q, const JointVector& q_dot,
                                    ArmJacobian& bJ_dot) const {
+  bJ_dot.resize(6, n_);
+  if (q.size() != n_ || q_dot.size() != n_) {
+    bJ_dot.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   std::array<Pose, kMaxArmJoints + 1> T;
   linkFrames(p_, q, T);
-  bJ_dot.resize(6, n_);
   const Vector3d pe = T[static_cast<std::size_t>(n_)].translation();
   // Flange origin velocity.
   Vector3d pe_dot = Vector3d::Zero();
@@ -225,6 +246,11 @@ void SerialArm::jacobianDerivative(const JointVector& q, const JointVector& q_do
 
 void SerialArm::jacobianFlangeDerivative(const JointVector& q, const JointVector& q_dot,
                                          ArmJacobian& eJe_dot) const {
+  if (q.size() != n_ || q_dot.size() != n_) {
+    eJe_dot.resize(6, n_);
+    eJe_dot.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
   ArmJacobian bJ;
   jacobian(q, bJ);
   jacobianDerivative(q, q_dot, eJe_dot);
@@ -338,6 +364,13 @@ IkSolutions SerialArm::ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits
       }
     }
   }
+  // Branches that meet at a singularity give the same angles: mark the repeats.
+  for (int a = 1; a < out.count; ++a)
+    for (int b = 0; b < a; ++b)
+      if ((out.solution[static_cast<std::size_t>(a)].q - out.solution[static_cast<std::size_t>(b)].q).cwiseAbs().maxCoeff() < 1e-9) {
+        out.solution[static_cast<std::size_t>(a)].coincident = true;
+        break;
+      }
   out.status = out.count > 0 ? IkStatus::Ok
                : reached     ? IkStatus::OutsideJointLimits
                              : IkStatus::OutOfReach;

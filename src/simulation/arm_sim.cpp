@@ -179,6 +179,12 @@ RobotLimits EyeInHandArm::limits() const {
   return {arm_.lowerLimits(), arm_.upperLimits(), arm_.speedLimits()};
 }
 
+FrameClock::FrameClock(double joint_rate_hz, double camera_fps) : rate_(joint_rate_hz), fps_(camera_fps) {
+  if (!(joint_rate_hz > 0.0) || !std::isfinite(joint_rate_hz) || !(camera_fps > 0.0) || !std::isfinite(camera_fps) ||
+      camera_fps > joint_rate_hz)
+    throw InvalidArgument("FrameClock: need 0 < camera_fps <= joint_rate_hz (finite)");
+}
+
 Points3x4 PlanarSquareTarget::pointsInObject() const {
   const double h = 0.5 * side_m;
   Points3x4 P;

@@ -29,7 +29,7 @@ StepStatus KinematicI4r::send(const Command& command) {
     return StepStatus::JointLimit;
   }
   const FkResult fk = forwardKinematics(robot_, q_next, pose_);
-  if (!fk.converged || !fk.pose.E.allFinite() || !std::isfinite(fk.pose.theta)) {
+  if (!fk.working() || !fk.pose.E.allFinite() || !std::isfinite(fk.pose.theta)) {
     q_dot_.setZero();
     return StepStatus::KinematicsFailed;
   }

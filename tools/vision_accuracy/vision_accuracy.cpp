@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
     }
   }
   constexpr double kDeg = 180.0 / std::numbers::pi;
-  const I4rModel m = I4rModel::notesGeometry();
+  const I4rModel m = I4rModel::defaultGeometry();
   const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
   Pose cMb = Pose::Identity();
   cMb.linear() = Vector3d(1, -1, -1).asDiagonal();

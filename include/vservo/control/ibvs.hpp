@@ -83,7 +83,8 @@ class PointIbvs {
   Vector6d x_;
 };
 
-/// Stacks the point interaction matrices of the n points (xy 2 x n, Z n) into L (2n x 6).
+/// Stacks the point interaction matrices of the n points (xy 2 x n, Z n) into L (2n x 6,
+/// preallocated). Other sizes are a programming error: L is set to NaN.
 void stackPointInteraction(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                            Eigen::Matrix<double, Eigen::Dynamic, 6>& L);
 

@@ -70,7 +70,8 @@ class LeastSquares {
   /// Preallocates for A of size rows x Cols.
   LeastSquares(Eigen::Index rows, const InverseSettings& settings);
 
-  /// Solves x = A^+ b (A must be rows x Cols, b of length rows). Returns the report.
+  /// Solves x = A^+ b (A must be rows x Cols, b of length rows). Returns the report. Other sizes
+  /// are a programming error: x is NaN and the report says rank 0 (callers see Singular).
   const InverseReport& solve(const MatrixA& A, const Eigen::VectorXd& b, VectorX& x);
 
   const InverseReport& report() const { return report_; }

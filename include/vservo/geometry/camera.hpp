@@ -47,13 +47,16 @@ struct CameraIntrinsics {
   }
 };
 
-enum class Visibility { InView, OutsideImage, BehindCamera };
+/// InvalidCamera: the intrinsics do not validate (fx or fy not > 0, a size not > 0, a NaN): no
+/// projection is computed (xy and uv are NaN).
+enum class Visibility { InView, OutsideImage, BehindCamera, InvalidCamera };
 
 constexpr std::string_view toString(Visibility v) {
   switch (v) {
     case Visibility::InView: return "in_view";
     case Visibility::OutsideImage: return "outside_image";
     case Visibility::BehindCamera: return "behind_camera";
+    case Visibility::InvalidCamera: return "invalid_camera";
   }
   return "behind_camera";
 }
@@ -66,7 +69,8 @@ struct Projection {
   Visibility visibility = Visibility::BehindCamera;
 };
 
-/// Projects cP (metres, camera frame). A point with Z <= min_depth is BehindCamera.
+/// Projects cP (metres, camera frame). A point with Z <= min_depth is BehindCamera; a camera whose
+/// intrinsics do not validate gives InvalidCamera (checked at every call: a few comparisons).
 Projection project(const CameraIntrinsics& cam, const Vector3d& cP, double min_depth = 1e-6);
 
 }  // namespace vservo

@@ -16,9 +16,10 @@ struct PnpResult {
   double rms_reprojection_px = 0.0;  ///< RMS reprojection error of the solution, pixels
 };
 
-/// Solves the perspective-n-point problem (OpenCV: IPPE for coplanar targets, then iterative
-/// Levenberg-Marquardt refinement). Returns nullopt when no solution puts every point in front
-/// of the camera.
+/// Solves the perspective-n-point problem (OpenCV: IPPE for coplanar targets, SQPnP otherwise,
+/// then Levenberg-Marquardt refinement). Returns nullopt when no solution puts every point in
+/// front of the camera. Throws InvalidArgument naming the argument for a camera that does not
+/// validate, fewer than 4 points, a pixel count that differs from the point count, or a NaN.
 std::optional<PnpResult> solvePnp(const CameraIntrinsics& cam, const Eigen::Matrix3Xd& oP,
                                   const Eigen::Matrix2Xd& uv);
 

@@ -12,7 +12,10 @@
 //   5 |      0       | 0     | 0     | -pi/2
 //   6 |      0       | 0.080 | 0     |  0
 //
-// FK at q = 0 puts the flange at (0.450, 0, 0.695) m with the tool z axis along +x_b.
+// FK at q = 0 puts the flange at (0.450, 0, 0.695) m with the tool z axis along +x_b. The home
+// pose q = 0 is a wrist singularity (theta_5 = 0: joints 4 and 6 turn about the same axis): the
+// Jacobian has rank 5 there and SerialArm::ikAll returns pairs of coincident branches (marked
+// IkSolution::coincident); start tasks away from it (the shipped tests keep |q_5| > 15 deg).
 // Joint limits (deg): J1 +-170, J2 -100..+135, J3 -119..+166, J4 +-190, J5 +-120, J6 +-360.
 // Maximum joint speeds (deg/s): 262.5, 240, 300, 300, 300, 480.
 #pragma once

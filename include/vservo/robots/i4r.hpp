@@ -19,6 +19,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
@@ -33,9 +34,14 @@ struct I4rLeg {
   double eps = 0.0;                  ///< 1 if B_i moves with the rack (legs 1, 2), else 0
 };
 
-/// Immutable geometric description of an I4R. Validate once with validate().
+/// The four legs of the simulated geometry of docs/i4r.md (base frame, metres).
+std::array<I4rLeg, 4> defaultI4rLegs();
+
+/// Immutable geometric description of an I4R. Validate once with validate(). A default-
+/// constructed model is the simulated geometry of docs/i4r.md ("The model": the prototype's
+/// numbers are unpublished): it validates.
 struct I4rModel {
-  std::array<I4rLeg, 4> legs;
+  std::array<I4rLeg, 4> legs = defaultI4rLegs();
   double l = 0.4;       ///< arm length (m)
   double L = 1.0;       ///< forearm rod length (m)
   double H = 0.1;       ///< parallelogram width: distance between the two rods (m)
@@ -45,8 +51,8 @@ struct I4rModel {
   double q_min = -0.5235987755982988;  ///< joint range (rad), default [-30, 90] deg
   double q_max = 1.5707963267948966;
 
-  /// The simulated geometry of docs/i4r.md ("The model"; the prototype's numbers are unpublished).
-  static I4rModel notesGeometry();
+  /// The default geometry (the same as I4rModel{}).
+  static I4rModel defaultGeometry() { return I4rModel{}; }
 
   /// Empty when valid, otherwise "field: reason" (lengths > 0, unit orthogonal axes, gamma
   /// consistent with the plate offsets, q_min < q_max, ...).
@@ -60,6 +66,9 @@ struct I4rPose {
 };
 
 using JointVector4 = Eigen::Vector4d;
+
+// Legs are indexed i = 0..3 and rods j = 0..1: another index (a programming error) gives NaN
+// vectors, never another leg's values.
 
 /// Arm direction x_pi(q) (base frame).
 Vector3d armDirection(const I4rModel& m, int i, double q);
@@ -79,21 +88,51 @@ Rod rod(const I4rModel& m, int i, int j, double q, const I4rPose& pose);
 /// q_i = phi_i - acos(c_i / r_i) (the one inside the joint range for the default geometry).
 /// Returns OutOfReach when a leg cannot close, OutsideJointLimits when the solution leaves
 /// [q_min, q_max] (q is still written).
+/// Returns InvalidInput (q untouched) for a model that does not validate or a non-finite pose.
 IkStatus inverseKinematics(const I4rModel& m, const I4rPose& pose, JointVector4& q);
+
+/// The two assembly modes of the closed chains: for joint angles q, the plate solves
+/// |B_i - A_i| = L either below the arm tips (the working mode of the geometry, z_b up: the
+/// forearms hang down) or mirrored above them (the plate above the motors). Which one: the sign of
+/// the mean over the legs of (B_i - A_i) . z_b.
+enum class I4rAssembly { Below, Above };
+
+constexpr std::string_view toString(I4rAssembly a) {
+  switch (a) {
+    case I4rAssembly::Below: return "below";
+    case I4rAssembly::Above: return "above";
+  }
+  return "below";
+}
 
 struct FkResult {
   bool converged = false;
   int iterations = 0;
   double residual = 0.0;  ///< max_i | |B_i - A_i| - L | (m)
   I4rPose pose;
+  I4rAssembly assembly = I4rAssembly::Below;  ///< the mode the solution is in (when converged)
+  /// Converged in the working mode (Below). A solution Above is the mirrored assembly: a real I4R
+  /// cannot reach it from its working mode; treat it as a failure.
+  bool working() const { return converged && assembly == I4rAssembly::Below; }
 };
 
 /// Forward kinematics q -> (E, theta) by Newton's method on the four closure equations
 /// |B_i(E, theta) - A_i(q_i)|^2 = L^2, started from `guess`. Fails (converged = false) when the
 /// closure Jacobian is singular or the residual does not drop below `tolerance` in max_iter
-/// steps.
+/// steps. Newton converges to the assembly mode nearest to the guess: give the last known pose
+/// (warm start, as the simulation does at every joint step) or workingModeGuess(); a guess above
+/// the arm tips (I4rPose{}: E at the motor plane's centre is between the two modes) may converge
+/// to the mirrored assembly, which FkResult::assembly reports. The model must validate (not
+/// checked here: this runs at every joint step).
 FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPose& guess,
                            double tolerance = 1e-12, int max_iter = 50);
+
+/// A guess in the working mode for joint angles q: E one forearm length below the mean of the
+/// arm tips (less the plate offsets), theta = 0.
+I4rPose workingModeGuess(const I4rModel& m, const JointVector4& q);
+
+/// Forward kinematics from workingModeGuess(m, q).
+FkResult forwardKinematics(const I4rModel& m, const JointVector4& q);
 
 /// G_i = [I_3, -eps_i K x] (3x4): d/dt B_i = G_i V, with x the x_b axis in the frame of V.
 Eigen::Matrix<double, 3, 4> plateInteraction(double eps, double K, const Vector3d& x_b);

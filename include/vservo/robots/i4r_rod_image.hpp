@@ -23,7 +23,8 @@ struct RodImage {
   double visible_fraction = 0.0;  ///< visible length / projected length
 };
 
-/// Closed-form image of rod j of leg i of the robot at (q, pose) seen with (camera, cMb).
+/// Closed-form image of rod j of leg i of the robot at (q, pose) seen with (camera, cMb). A leg or
+/// rod index out of range, or a camera that does not validate, gives exists = false.
 RodImage imageRod(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb, int leg,
                   int rodj, double q, const I4rPose& pose);
 

@@ -17,7 +17,10 @@
 // Model/data split: SerialArmParameters is the plain description; SerialArm validates it once
 // (throws InvalidArgument naming the bad parameter) and is immutable afterwards. Every kinematic
 // call below works on fixed-capacity Eigen types (at most kMaxArmJoints joints, no heap), never
-// allocates, never throws and reports failures as an IkStatus.
+// allocates, never throws and reports failures as an IkStatus. A joint vector of the wrong size
+// (not dof() entries: a programming error) gives NaN results (an all-NaN pose, Jacobian or margin
+// vector), never a number computed from stale or missing entries; the inverse kinematics returns
+// InvalidInput. vservo's consumers (the plants, the controllers) turn a NaN into NotFinite.
 #pragma once
 
 #include <array>
@@ -87,6 +90,10 @@ struct IkSolution {
   JointVector q;
   IkBranch branch;
   bool within_limits = false;  ///< q_min <= q <= q_max for every joint
+  /// Another listed solution has the same joint angles (within 1e-9 rad): at a singularity two
+  /// branches meet (the wrist at theta_5 = 0 or pi, e.g. the DENSO's home q = 0; the wrist
+  /// centre on the z_0 axis). The first of a coincident set is not marked.
+  bool coincident = false;
 };
 
 /// All closed-form solutions of one pose (fixed capacity, no heap).

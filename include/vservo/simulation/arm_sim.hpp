@@ -131,7 +131,8 @@ class EyeInHandArm final : public ArmPlant {
 /// is >= that (joint step i at time i / joint_rate_hz).
 class FrameClock {
  public:
-  FrameClock(double joint_rate_hz, double camera_fps) : rate_(joint_rate_hz), fps_(camera_fps) {}
+  /// Both rates finite and > 0, camera_fps <= joint_rate_hz (else InvalidArgument).
+  FrameClock(double joint_rate_hz, double camera_fps);
   /// True when a frame is due at joint step `step` (call once per step, in order).
   bool due(long step) {
     if (static_cast<double>(step) * fps_ + 1e-9 * rate_ < static_cast<double>(next_) * rate_) return false;

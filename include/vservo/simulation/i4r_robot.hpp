@@ -6,7 +6,7 @@
 // period dt = 1 / joint_rate_hz with q_dot held: q' = q + q_dot dt (explicit Euler, exact for a
 // constant q_dot), then the forward kinematics (Newton, warm started at the current pose). A step
 // that would leave [q_min, q_max] is refused (JointLimit), as is one whose forward kinematics fails
-// (KinematicsFailed): the robot stays where it is, at rest. state() reports q and the last q_dot
+// or lands in the mirrored assembly mode (KinematicsFailed): the robot stays where it is, at rest. state() reports q and the last q_dot
 // (the leg-edge controller never reads them: it sees only the camera).
 #pragma once
 

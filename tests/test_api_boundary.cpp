@@ -1,0 +1,199 @@
+// No silent wrong answers at the API boundary: every public function that takes a size, a model
+// or a camera checks it (setup functions throw InvalidArgument naming the argument; loop-time
+// functions return a status or NaN), one test per case found. The first four are the cases a new
+// user met (SerialArm sizes, the I4R's mirrored assembly, the default I4R model, a zero camera).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "vservo/control/ibvs.hpp"
+#include "vservo/control/least_squares.hpp"
+#include "vservo/core/error.hpp"
+#include "vservo/geometry/camera.hpp"
+#include "vservo/geometry/pnp.hpp"
+#include "vservo/robots/denso_vs6556g.hpp"
+#include "vservo/robots/i4r.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/simulation/arm_sim.hpp"
+
+using namespace vservo;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+bool allNaN(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.array().isNaN().all(); }
+}  // namespace
+
+// ------------------------------------------------------------------ 1. SerialArm sizes
+
+TEST(ApiBoundary, SerialArmFkJacobianAndMarginsOfAWrongSizedJointVectorAreNaNNotAStaleSlot) {
+  const SerialArm arm = densoVs6556g();
+  const JointVector q5 = jointsFromDegrees({10, -20, 90, 0, 40});
+  EXPECT_TRUE(allNaN(arm.fk(q5).matrix()));
+  ArmJacobian J;
+  arm.jacobian(q5, J);
+  EXPECT_EQ(J.cols(), 6);
+  EXPECT_TRUE(allNaN(J));
+  arm.jacobianFlange(q5, J);
+  EXPECT_TRUE(allNaN(J));
+  const JointVector q6 = jointsFromDegrees({10, -20, 90, 0, 40, 0});
+  arm.jacobianDerivative(q6, q5, J);  // q_dot of the wrong size
+  EXPECT_TRUE(allNaN(J));
+  arm.jacobianFlangeDerivative(q5, q6, J);
+  EXPECT_TRUE(allNaN(J));
+  EXPECT_TRUE(allNaN(arm.limitMargins(q5)));
+  EXPECT_FALSE(arm.withinLimits(q5));
+  EXPECT_TRUE(allNaN(arm.linkPose(q6, 7).matrix()));
+  EXPECT_TRUE(allNaN(arm.linkPose(q6, -1).matrix()));
+  // The right size gives finite values, and the IK refuses the wrong one.
+  EXPECT_TRUE(arm.fk(q6).matrix().allFinite());
+  arm.jacobian(q6, J);
+  EXPECT_TRUE(J.allFinite());
+  JointVector out;
+  EXPECT_EQ(arm.ikNearest(arm.fk(q6), q5, out), IkStatus::InvalidInput);
+}
+
+TEST(ApiBoundary, TheArmPlantTurnsAWrongSizedJointCommandIntoInvalidInputWithoutMoving) {
+  Pose eMc = Pose::Identity();
+  EyeInHandArm sim(densoVs6556g(), eMc, jointsFromDegrees({10, -20, 90, 0, 40, 0}), ArmSimSettings{});
+  Command c = Command::zero(CommandKind::JointVelocity, 5);
+  EXPECT_EQ(sim.send(c), StepStatus::InvalidInput);
+  EXPECT_EQ(sim.steps(), 0);
+}
+
+TEST(ApiBoundary, TheDensoHomePoseIsWristSingularAndItsCoincidentIkBranchesAreMarked) {
+  const SerialArm arm = densoVs6556g();
+  const JointVector home = JointVector::Zero(6);
+  const IkSolutions all = arm.ikAll(arm.fk(home), home, IkLimits::Ignore);
+  ASSERT_EQ(all.status, IkStatus::Ok);
+  int coincident = 0;
+  for (int i = 0; i < all.count; ++i) coincident += all.solution[static_cast<std::size_t>(i)].coincident ? 1 : 0;
+  EXPECT_GT(coincident, 0) << all.count << " solutions, none marked";
+  // Away from the singularity no branch coincides.
+  const JointVector q = jointsFromDegrees({10, -20, 90, 30, 40, -15});
+  const IkSolutions regular = arm.ikAll(arm.fk(q), q, IkLimits::Ignore);
+  for (int i = 0; i < regular.count; ++i) EXPECT_FALSE(regular.solution[static_cast<std::size_t>(i)].coincident);
+}
+
+// ------------------------------------------------------------------ 2. the I4R's assembly modes
+
+TEST(ApiBoundary, I4rForwardKinematicsFromTheDefaultGuessReportsTheMirroredAssembly) {
+  const I4rModel m;
+  const I4rPose goal{Vector3d(0.150, 0.050, -1.000), 20.0 * kDeg};
+  JointVector4 q;
+  ASSERT_EQ(inverseKinematics(m, goal, q), IkStatus::Ok);
+  // What the user met: from I4rPose{} Newton converges, to the plate above the motors.
+  const FkResult mirrored = forwardKinematics(m, q, I4rPose{});
+  ASSERT_TRUE(mirrored.converged);
+  EXPECT_EQ(mirrored.assembly, I4rAssembly::Above);
+  EXPECT_FALSE(mirrored.working());
+  EXPECT_GT(mirrored.pose.E.z(), 0.5);
+  // From the working-mode guess (or the default overload) it is the goal.
+  const FkResult fk = forwardKinematics(m, q);
+  ASSERT_TRUE(fk.working());
+  EXPECT_EQ(fk.assembly, I4rAssembly::Below);
+  EXPECT_LT((fk.pose.E - goal.E).norm(), 1e-9);
+  EXPECT_NEAR(fk.pose.theta, goal.theta, 1e-9);
+}
+
+// ------------------------------------------------------------------ 3. the default I4R model
+
+TEST(ApiBoundary, DefaultI4rModelIsTheDocumentedGeometryAndValidates) {
+  const I4rModel m;
+  EXPECT_EQ(m.validate(), "");
+  EXPECT_NEAR(m.legs[0].P.x(), 0.300, 1e-15);
+  EXPECT_NEAR(m.legs[3].EB.y(), -0.100, 1e-15);
+  EXPECT_EQ(m.legs[1].eps, 1.0);
+  EXPECT_EQ(I4rModel::defaultGeometry().validate(), "");
+}
+
+TEST(ApiBoundary, I4rInverseKinematicsRefusesAnInvalidModelAndANonFinitePose) {
+  I4rModel bad;
+  bad.gamma = 0.3;  // no longer EB_1 - EB_2
+  ASSERT_NE(bad.validate(), "");
+  JointVector4 q = JointVector4::Constant(7.0);
+  EXPECT_EQ(inverseKinematics(bad, {Vector3d(0, 0, -0.95), 0.0}, q), IkStatus::InvalidInput);
+  EXPECT_EQ(q, JointVector4::Constant(7.0));  // untouched
+  EXPECT_EQ(inverseKinematics(I4rModel{}, {Vector3d(0, std::nan(""), -0.95), 0.0}, q), IkStatus::InvalidInput);
+}
+
+TEST(ApiBoundary, I4rLegAndRodIndicesOutOfRangeGiveNaNNotAnotherLeg) {
+  const I4rModel m;
+  EXPECT_TRUE(armDirection(m, 4, 0.1).array().isNaN().all());
+  EXPECT_TRUE(armTip(m, -1, 0.1).array().isNaN().all());
+  EXPECT_TRUE(plateAttachment(m, 7, I4rPose{}).array().isNaN().all());
+  const Rod r = rod(m, 0, 2, 0.1, I4rPose{});
+  EXPECT_TRUE(r.A.array().isNaN().all() && r.B.array().isNaN().all());
+  const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  EXPECT_FALSE(imageRod(m, cam, Pose::Identity(), 4, 0, 0.1, I4rPose{}).exists);
+}
+
+// ------------------------------------------------------------------ 4. cameras
+
+TEST(ApiBoundary, ProjectWithAnInvalidCameraSaysSoInsteadOfInViewAtTheOrigin) {
+  const CameraIntrinsics zero{};
+  const Projection p = project(zero, Vector3d(0.0, 0.0, 1.0));
+  EXPECT_EQ(p.visibility, Visibility::InvalidCamera);
+  EXPECT_TRUE(p.uv.array().isNaN().all());
+  EXPECT_EQ(toString(p.visibility), "invalid_camera");
+  CameraIntrinsics nan{800, 800, 320, 240, 640, 480};
+  nan.u0 = std::nan("");
+  EXPECT_EQ(project(nan, Vector3d(0.0, 0.0, 1.0)).visibility, Visibility::InvalidCamera);
+  const I4rModel m;
+  JointVector4 q;
+  ASSERT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.95), 0.0}, q), IkStatus::Ok);
+  EXPECT_FALSE(imageRod(m, zero, Pose::Identity(), 0, 0, q(0), {Vector3d(0, 0, -0.95), 0.0}).exists);
+}
+
+TEST(ApiBoundary, SolvePnpNamesTheBadArgumentInsteadOfReturningNoSolution) {
+  const CameraIntrinsics cam{800, 800, 320, 240, 640, 480};
+  Eigen::Matrix3Xd oP(3, 4);
+  oP << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1, 0, 0, 0, 0;
+  Eigen::Matrix2Xd uv(2, 4);
+  uv << 200, 400, 400, 200, 150, 150, 350, 350;
+  auto message = [&](const CameraIntrinsics& c, const Eigen::Matrix3Xd& P, const Eigen::Matrix2Xd& p) {
+    try {
+      solvePnp(c, P, p);
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  EXPECT_NE(message(CameraIntrinsics{}, oP, uv).find("camera.fx"), std::string::npos);
+  EXPECT_NE(message(cam, oP.leftCols(3), uv.leftCols(3)).find("at least 4 points"), std::string::npos);
+  EXPECT_NE(message(cam, oP, uv.leftCols(3)).find("uv: 3 pixels for 4 points"), std::string::npos);
+  EXPECT_TRUE(solvePnp(cam, oP, uv).has_value());
+}
+
+// ------------------------------------------------------------------ sizes in the control laws
+
+TEST(ApiBoundary, PseudoInverseOfAWrongSizedSystemIsNaNWithRankZero) {
+  LeastSquares<6> ls(8, InverseSettings{});
+  LeastSquares<6>::MatrixA A = LeastSquares<6>::MatrixA::Identity(6, 6);
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(6);
+  Vector6d x;
+  const InverseReport& r = ls.solve(A, b, x);
+  EXPECT_EQ(r.rank, 0);
+  EXPECT_TRUE(x.array().isNaN().all());
+}
+
+TEST(ApiBoundary, PointIbvsWithTheWrongPointCountIsInvalidInputNotALostFeature) {
+  PointIbvs ibvs(PointIbvsSettings{}, 4);
+  Eigen::Matrix2Xd star = Eigen::Matrix2Xd::Random(2, 4) * 0.1;
+  ibvs.setDesired(star, Eigen::VectorXd::Ones(4));
+  Twist v = Twist::Ones();
+  EXPECT_EQ(ibvs.step(Eigen::Matrix2Xd::Zero(2, 3), Eigen::VectorXd::Ones(3), v), StepStatus::InvalidInput);
+  EXPECT_EQ(v, Twist::Zero());
+  EXPECT_EQ(ibvs.lastStatus(), StepStatus::InvalidInput);
+  Eigen::Matrix<double, Eigen::Dynamic, 6> L(8, 6);
+  stackPointInteraction(Eigen::Matrix2Xd::Zero(2, 4), Eigen::VectorXd::Ones(3), L);
+  EXPECT_TRUE(L.array().isNaN().all());
+}
+
+TEST(ApiBoundary, FrameClockRefusesRatesThatCannotBeScheduled) {
+  EXPECT_THROW(FrameClock(1000.0, 0.0), InvalidArgument);
+  EXPECT_THROW(FrameClock(30.0, 60.0), InvalidArgument);
+  EXPECT_THROW(FrameClock(std::nan(""), 30.0), InvalidArgument);
+  FrameClock ok(1000.0, 30.0);
+  EXPECT_TRUE(ok.due(0));
+}
