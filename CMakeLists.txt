@@ -57,7 +57,7 @@ endif()
 add_subdirectory(src)
 if(VSERVO_SANITIZE)
   # A program linking a sanitized libvservo needs the sanitizer runtime (also once installed).
-  target_link_options(vservo INTERFACE -fsanitize=address,undefined)
+  target_link_options(vservo_core INTERFACE -fsanitize=address,undefined)
 endif()
 if(VSERVO_FUZZ)
   # libFuzzer's coverage instrumentation where the fuzz target spends its time, the scenario
@@ -96,7 +96,6 @@ endif()
 
 # Installation: headers, library, CMake package config (find_package(vservo) -> vservo::vservo).
 install(DIRECTORY include/vservo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT vservoTargets NAMESPACE vservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vservo)
 configure_package_config_file(cmake/vservoConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/vservoConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vservo)

@@ -5,7 +5,7 @@
 
 #include "vservo/control/aibvs.hpp"
 #include "vservo/features/six_features.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/planning/planner.hpp"
 
 using namespace vservo;

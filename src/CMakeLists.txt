@@ -1,12 +1,30 @@
 configure_file(${PROJECT_SOURCE_DIR}/cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/vservo/version.hpp @ONLY)
 
-# One library, its sources by folder in the order of the data flow (docs/architecture.md): no
-# folder includes one below it in this list.
-add_library(vservo SHARED
+# Four libraries, one per group of layers (docs/architecture.md, docs/tutorial.md):
+#   vservo::core      core, geometry, features, robots, control, the loop: Eigen only (no OpenCV,
+#                     no JSON, no YAML): enough for a user's own loop, camera and robot
+#   vservo::planning  the IPOPT trajectory planner and its players (+ core)
+#   vservo::vision    rendering, trackers, extractors, PnP: OpenCV (+ core)
+#   vservo::vservo    simulation, experiments, io: everything the command line uses
+# No folder includes one to its right in the list of layers (tests/check_layers.py).
+set(vservo_public_includes
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+function(vservo_library name alias)
+  add_library(${name} SHARED ${ARGN})
+  add_library(vservo::${alias} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${alias})
+  target_compile_features(${name} PUBLIC cxx_std_20)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
+  target_include_directories(${name} PUBLIC ${vservo_public_includes})
+endfunction()
+
+vservo_library(vservo_core core
   core/error.cpp
   geometry/se3.cpp
   geometry/camera.cpp
-  geometry/pnp.cpp
   features/cylinder_edge.cpp
   features/six_features.cpp
   robots/i4r.cpp
@@ -22,19 +40,33 @@ add_library(vservo SHARED
   control/leg_edge_ibvs.cpp
   control/point_controllers.cpp
   control/leg_edge_controller.cpp
+  vision/threaded_camera.cpp
+  loop/servo_loop.cpp
+)
+find_package(Threads REQUIRED)
+target_link_libraries(vservo_core PUBLIC Eigen3::Eigen Threads::Threads)
+
+vservo_library(vservo_planning planning
   planning/velocity_profile.cpp
   planning/depth_estimation.cpp
   planning/planner.cpp
   planning/arm_constraints.cpp
   planning/plan_player.cpp
+)
+target_link_libraries(vservo_planning PUBLIC vservo_core PRIVATE PkgConfig::IPOPT)
+
+vservo_library(vservo_vision vision
   vision/opencv_image.cpp
+  vision/pnp.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
   vision/corner_tracker.cpp
   vision/rod_edge_extractor.cpp
   vision/corner_extractor.cpp
-  vision/threaded_camera.cpp
-  loop/servo_loop.cpp
+)
+target_link_libraries(vservo_vision PUBLIC vservo_core opencv_core opencv_imgproc PRIVATE opencv_calib3d)
+
+vservo_library(vservo vservo
   simulation/free_camera.cpp
   simulation/arm_sim.cpp
   simulation/i4r_robot.cpp
@@ -62,29 +94,26 @@ add_library(vservo SHARED
   io/results.cpp
   io/sweep_files.cpp
 )
-add_library(vservo::vservo ALIAS vservo)
+target_link_libraries(vservo
+  PUBLIC vservo_core vservo_planning vservo_vision nlohmann_json::nlohmann_json
+  PRIVATE yaml-cpp opencv_imgcodecs)
 # The MuJoCo physics plant of the arm (simulation/mujoco_arm.hpp), when libmujoco-dev is there.
 if(VSERVO_WITH_MUJOCO AND mujoco_FOUND)
   target_sources(vservo PRIVATE simulation/mujoco_arm.cpp)
   target_link_libraries(vservo PRIVATE $<BUILD_INTERFACE:vservo_mujoco>)
   target_compile_definitions(vservo PRIVATE VSERVO_HAVE_MUJOCO=1)
 endif()
-find_package(Threads REQUIRED)
-target_link_libraries(vservo PRIVATE Threads::Threads)
-set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  POSITION_INDEPENDENT_CODE ON)
-target_compile_features(vservo PUBLIC cxx_std_20)
-target_compile_options(vservo PRIVATE -Wall -Wextra -Wpedantic)
-target_include_directories(vservo PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vservo
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-  PRIVATE yaml-cpp opencv_calib3d opencv_imgcodecs PkgConfig::IPOPT)
 
-install(TARGETS vservo EXPORT vservoTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(t IN ITEMS core planning vision vservo)
+  if(t STREQUAL "vservo")
+    set(target vservo)
+  else()
+    set(target vservo_${t})
+  endif()
+  install(TARGETS ${target} EXPORT vservo_${t}_targets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(EXPORT vservo_${t}_targets NAMESPACE vservo:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vservo)
+endforeach()
 install(FILES ${PROJECT_BINARY_DIR}/include/vservo/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vservo)

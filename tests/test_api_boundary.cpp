@@ -11,7 +11,7 @@
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/camera.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/robots/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"

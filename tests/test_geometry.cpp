@@ -3,7 +3,7 @@
 
 #include "test_helpers.hpp"
 #include "vservo/geometry/camera.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 
 using namespace vservo;

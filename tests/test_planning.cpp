@@ -10,7 +10,7 @@
 #include "test_helpers.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/features/six_features.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/planner.hpp"
 #include "vservo/planning/velocity_profile.hpp"

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 
 namespace vservo {

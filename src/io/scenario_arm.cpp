@@ -7,7 +7,7 @@
 #include "scenario_common.hpp"
 #include "scenario_parsers.hpp"
 #include "vservo/core/error.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/experiments/arm.hpp"
 

@@ -1,4 +1,4 @@
-// vservo/geometry/pnp.hpp - pose of a known planar or 3D target from its image points.
+// vservo/vision/pnp.hpp - pose of a known planar or 3D target from its image points.
 //
 // oP: target points in the object frame o (metres, 3 x n, n >= 4). uv: their pixel coordinates
 // (2 x n, same order). Returns cMo, the object pose in the camera frame.

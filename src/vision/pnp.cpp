@@ -1,4 +1,4 @@
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 
 #include <cmath>
 #include <vector>
