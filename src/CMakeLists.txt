@@ -15,7 +15,9 @@ function(vservo_library name alias)
   add_library(${name} SHARED ${ARGN})
   add_library(vservo::${alias} ALIAS ${name})
   set_target_properties(${name} PROPERTIES VERSION ${PROJECT_VERSION}
-    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${alias})
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} POSITION_INDEPENDENT_CODE ON EXPORT_NAME ${alias}
+    # Installed, each library finds its siblings next to itself (relocatable prefix).
+    INSTALL_RPATH "$ORIGIN")
   target_compile_features(${name} PUBLIC cxx_std_20)
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
   target_include_directories(${name} PUBLIC ${vservo_public_includes})

@@ -46,22 +46,23 @@ vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
 
-# The example of a user-written Robot and CameraSource in the servo loop (examples/own_robot.cpp)
-# compiles and converges.
-add_executable(example_own_robot ${PROJECT_SOURCE_DIR}/examples/own_robot.cpp)
-target_link_libraries(example_own_robot PRIVATE vservo::vservo)
-add_test(NAME example_own_robot COMMAND example_own_robot)
-set_tests_properties(example_own_robot PROPERTIES LABELS unit PASS_REGULAR_EXPRESSION "^converged after")
-
 # No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS unit)
 
-# A separate project finds the installed package and links vservo::vservo.
+# Downstream projects against the installed package (tests/consumer/run_consumer_test.cmake): one
+# linking everything (vservo::vservo), one asking for the core component only (no OpenCV, JSON or
+# IPOPT header reachable, no such library loaded), and the examples of docs/tutorial.md
+# (examples/CMakeLists.txt), each of which must run to success.
+set(consumer_projects
+  "full=${CMAKE_CURRENT_SOURCE_DIR}/consumer=consumer"
+  "core=${CMAKE_CURRENT_SOURCE_DIR}/consumer_core=check_no_heavy_deps.sh"
+  "examples=${PROJECT_SOURCE_DIR}/examples=point_ibvs_free_camera:denso_arm:i4r_model:own_robot:planner")
+string(REPLACE ";" "," consumer_projects "${consumer_projects}")
 add_test(NAME consumer_find_package
   COMMAND ${CMAKE_COMMAND}
     -DVSERVO_BUILD_DIR=${PROJECT_BINARY_DIR}
-    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    "-DPROJECTS=${consumer_projects}"
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
     -DGENERATOR=${CMAKE_GENERATOR}
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}

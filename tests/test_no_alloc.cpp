@@ -358,7 +358,7 @@ TEST_F(NoAllocation, ServoLoopCyclesWithPointIbvsOnTheFreeCameraAndTheArmDoNotAl
     PointCameraSettings cs;
     cs.camera = cam;
     cs.pixel_noise_px = 0.2;
-    PointCamera camera(cs, P, [&] { return robot.wMc(); });
+    PointCamera camera(cs, P, [&] { return robot.bMc(); });
     PassThroughExtractor ex(4, 0);
     ServoLoop loop(robot, camera, ex);
     LoopAllocationProbe probe(5);

@@ -123,7 +123,7 @@ TEST(ServoLoop, SimulatedPointIbvsConvergesAndRunsOneCyclePerRobotPeriod) {
   FreeCameraRobot robot(cMo.inverse(), 0.01);
   PointCameraSettings cs;
   cs.camera = kCam;
-  PointCamera camera(cs, square(), [&] { return robot.wMc(); });
+  PointCamera camera(cs, square(), [&] { return robot.bMc(); });
   PassThroughExtractor ex(4, 0);
   Eigen::Matrix2Xd xy_star(2, 4);
   Eigen::VectorXd Z_star(4);

@@ -72,8 +72,8 @@ class IbvsRecorder final : public LoopObserver {
     for (Eigen::Index i = 0; i < n_; ++i) row[col++] = m.depth_m(i);
     row[col++] = error_norm_;
     row[col++] = error_px_max_;
-    const Vector3d t = robot_.wMc().translation();
-    const Vector3d r = logSO3(robot_.wMc().linear());
+    const Vector3d t = robot_.bMc().translation();
+    const Vector3d r = logSO3(robot_.bMc().linear());
     for (int j = 0; j < 3; ++j) row[col++] = t(j);
     for (int j = 0; j < 3; ++j) row[col++] = r(j);
     for (int j = 0; j < 6; ++j) row[col++] = c.command->value(j);
@@ -153,7 +153,7 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   cs.camera = task.camera;
   cs.pixel_noise_px = task.pixel_noise_px;
   cs.seed = task.seed;
-  PointCamera camera(cs, task.oP, [&robot] { return robot.wMc(); });
+  PointCamera camera(cs, task.oP, [&robot] { return robot.bMc(); });
   PassThroughExtractor extractor(static_cast<int>(n), 0);
 
   // The test seam (src/experiments/fault_seam.hpp): decorated parts when a fault is set.
@@ -176,7 +176,7 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   const LoopResult lr = loop.run(run);
 
   const Pose oMcd = task.cdMo.inverse();
-  const Pose& oMc = robot.wMc();
+  const Pose& oMc = robot.bMc();
   RunResult res;
   res.trajectory = std::move(rec.log_);
   RunSummary& s = res.summary;

@@ -6,9 +6,9 @@
 
 namespace vservo {
 
-FreeCameraRobot::FreeCameraRobot(const Pose& wMc, double dt_s) : camera_(wMc), dt_(dt_s) {
+FreeCameraRobot::FreeCameraRobot(const Pose& bMc, double dt_s) : camera_(bMc), dt_(dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) throw InvalidArgument("FreeCameraRobot: dt_s must be a finite number > 0");
-  if (!wMc.matrix().allFinite()) throw InvalidArgument("FreeCameraRobot: wMc must be finite");
+  if (!bMc.matrix().allFinite()) throw InvalidArgument("FreeCameraRobot: bMc must be finite");
 }
 
 StepStatus FreeCameraRobot::send(const Command& command) {
@@ -26,7 +26,7 @@ StepStatus FreeCameraRobot::send(const Command& command) {
 StepStatus FreeCameraRobot::state(RobotState& s) {
   s.time_s = static_cast<double>(steps_) * dt_;
   s.has_camera_pose = true;
-  s.bMc = camera_.wMc();
+  s.bMc = camera_.bMc();
   s.has_camera_twist = true;
   s.cV = cV_;
   return StepStatus::Ok;

@@ -1,4 +1,7 @@
-# Installs the build tree into a scratch prefix, then configures, builds and runs the consumer.
+# Installs the build tree into a scratch prefix, then, for each downstream project in PROJECTS
+# (name=source_dir), configures it against that prefix, builds it and runs every program named in
+# RUN_<name> (a comma-separated list); each must exit 0. Programs whose name ends in .sh are run
+# with /bin/sh from the project's build directory.
 file(REMOVE_RECURSE ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 execute_process(COMMAND ${CMAKE_COMMAND} --install ${VSERVO_BUILD_DIR} --prefix ${prefix}
@@ -6,17 +9,33 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${VSERVO_BUILD_DIR} --prefix 
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "cmake --install failed (${rc})")
 endif()
-execute_process(COMMAND ${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERATOR}
-  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
-  RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "configuring the consumer failed (${rc})")
-endif()
-execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK_DIR}/build RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "building the consumer failed (${rc})")
-endif()
-execute_process(COMMAND ${WORK_DIR}/build/consumer RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "the consumer ran but failed (${rc})")
-endif()
+string(REPLACE "," ";" projects "${PROJECTS}")
+foreach(entry IN LISTS projects)
+  string(REPLACE "=" ";" parts "${entry}")
+  list(GET parts 0 name)
+  list(GET parts 1 source)
+  list(GET parts 2 programs)
+  string(REPLACE ":" ";" programs "${programs}")
+  set(build ${WORK_DIR}/${name})
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${source} -B ${build} -G ${GENERATOR}
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX_COMPILER}
+    RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${name}: configuring against the installed package failed (${rc})")
+  endif()
+  execute_process(COMMAND ${CMAKE_COMMAND} --build ${build} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${name}: building failed (${rc})")
+  endif()
+  foreach(program IN LISTS programs)
+    if(program MATCHES "\\.sh$")
+      execute_process(COMMAND /bin/sh ${source}/${program} ${build} WORKING_DIRECTORY ${build} RESULT_VARIABLE rc)
+    else()
+      execute_process(COMMAND ${build}/${program} WORKING_DIRECTORY ${build} RESULT_VARIABLE rc)
+    endif()
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "${name}: ${program} ran but failed (${rc})")
+    endif()
+    message(STATUS "${name}: ${program} ok")
+  endforeach()
+endforeach()

@@ -4,7 +4,7 @@
 // measured depths).
 //
 // Frames: the target points are fixed in a world / base frame b (3 x n, metres); the camera pose
-// bMc comes from the simulated robot (a callable: the free camera's wMc, the arm's fk(q) eMc).
+// bMc comes from the simulated robot (a callable: the free camera's bMc, the arm's fk(q) eMc).
 // Pixel frame and normalised coordinates as geometry/camera.hpp.
 //
 // Per point and frame: behind the camera (Z <= 1e-6 m) BehindCamera with NaN pixels; else the
