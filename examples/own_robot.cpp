@@ -1,10 +1,12 @@
-// Plugging your own robot and camera into vservo's servo loop (docs/architecture.md).
+// Plugging your own robot and camera into vservo's servo loop (docs/tutorial.md, step 3;
+// docs/architecture.md).
 //
 // MyRobot stands in for a driver (ur_rtde, franky, an rclpy node...): it takes camera twists and
 // here just integrates them. MyCamera stands in for a camera whose features you measure yourself:
 // it sees four target points. The control law is vservo's point IBVS; the loop and the stop rule
-// are vservo's. Frames: the target points are in the world frame w; bMc is the camera pose in w;
-// twists are in the camera frame (m/s, rad/s). Build: see examples/CMakeLists.txt.
+// are vservo's. Frames: the robot's base b is the world here and the target points wP are in it;
+// bMc is the camera pose in the base (what every Robot reports); twists are in the camera frame
+// (m/s, rad/s). Build: see examples/CMakeLists.txt.
 #include <cstdio>
 
 #include <vservo/control/point_controllers.hpp>
@@ -17,22 +19,22 @@ using namespace vservo;
 // ---- your robot: accept a camera twist per period, report the camera pose, stop on request ----
 class MyRobot final : public Robot {
  public:
-  explicit MyRobot(const Pose& wMc) : wMc_(wMc) {}
+  explicit MyRobot(const Pose& bMc) : bMc_(bMc) {}
   std::string_view name() const override { return "my_robot"; }
   CommandKinds accepts() const override { return {CommandKind::CameraTwist}; }
   double period_s() const override { return 0.01; }  // 100 Hz
   StepStatus send(const Command& c) override {
     if (!c.allFinite()) return StepStatus::NotFinite;
-    wMc_ = integrateBodyTwist(wMc_, c.twist(), period_s());  // a driver would transmit c.twist()
+    bMc_ = integrateBodyTwist(bMc_, c.twist(), period_s());  // a driver would transmit c.twist()
     return StepStatus::Ok;
   }
   StepStatus state(RobotState& s) override {
     s.has_camera_pose = true;
-    s.bMc = wMc_;
+    s.bMc = bMc_;
     return StepStatus::Ok;
   }
   void stop() override {}  // a driver would send a zero twist
-  Pose wMc_;
+  Pose bMc_;
 };
 
 // ---- your camera: a frame per cycle with the four points' pixels and normalised coordinates ----
@@ -45,7 +47,7 @@ class MyCamera final : public CameraSource {
     f.features.resize(4, 0);  // (a real source would size once; fine for an example)
     f.capture_time_s = req.time_s;
     for (int i = 0; i < 4; ++i) {
-      const Projection p = project(k_, r_.wMc_.inverse() * Vector3d(wP_.col(i)));
+      const Projection p = project(k_, r_.bMc_.inverse() * Vector3d(wP_.col(i)));
       f.features.uv.col(i) = p.uv;
       f.features.xy.col(i) = p.xy;
       f.features.depth_m(i) = p.Z;

@@ -5,7 +5,7 @@
 // The paper gives only pixels. The rebuild:
 //   1 target   a square whose side makes the mean depth of Test 1's initial image equal to
 //              reference_depth_m (the paper's depth estimate, 0.4 m), by a PnP solve of that
-//              image (geometry/pnp.hpp; depth scales linearly with the side), rounded to 0.1 mm.
+//              image (vision/pnp.hpp; depth scales linearly with the side), rounded to 0.1 mm.
 //   2 poses    cMo_initial and cMo_desired of every test by PnP of its Table II pixels with that
 //              square (the residuals are written into the files: the printed pixels are not
 //              exactly images of a square).
