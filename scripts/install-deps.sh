@@ -2,7 +2,8 @@
 # Installs every Debian 12 package vservo needs, non-interactively. Safe to run twice:
 # packages already present are skipped, and apt-get is only called when something is missing.
 #
-#   scripts/install-deps.sh            build, test, plotting and report dependencies: the report's
+#   scripts/install-deps.sh            build, test, plotting and report dependencies (GNU parallel,
+#                                      Slurm and munge for the sweep tests of tests/cluster/): the report's
 #                                      browser test (part of the test suite) needs Chromium, and
 #                                      the report's bundle Node.js and npm (installed only when no
 #                                      `node` is on PATH)
@@ -29,6 +30,7 @@ packages=(
   clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib
   chromium
+  parallel slurm-wlm munge
 )
 # Node.js and npm build the report's bundle (npm ci in report/); a node already on PATH (e.g.
 # a newer one from another source) is used as it is.

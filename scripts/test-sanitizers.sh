@@ -19,6 +19,7 @@ export ASAN_OPTIONS="abort_on_error=1:halt_on_error=1:detect_stack_use_after_ret
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/tests/sanitizers/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 # The shipped-results regression (label shipped) runs in the Release suite only: the scenarios
-# it runs are run under the sanitizers by the other tests too.
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1500 -LE shipped
+# it runs are run under the sanitizers by the other tests too. So does the GNU parallel sweep
+# (label cluster): the sharding and merging it runs are tested under the sanitizers by test_sweep.
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1500 -LE 'shipped|cluster'
 echo "test-sanitizers: the whole suite passed under ASan + UBSan ($build_dir)"

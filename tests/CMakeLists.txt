@@ -88,6 +88,23 @@ add_test(NAME report_browser
 set_tests_properties(plots_module report_js_geometry report_browser PROPERTIES
   LABELS integration TIMEOUT 300 ENVIRONMENT "VSERVO_CLI=$<TARGET_FILE:vservo_cli>")
 
+# Sweeps on cluster engines for real (tests/cluster/, docs/robustness.md): the GNU parallel
+# recipe on this machine (seconds: in CI, not under the sanitizers, label cluster); the Slurm
+# recipe on a one-node cluster the script starts as root (about 30 s, daemons and ports: only
+# with -DVSERVO_TEST_SLURM=ON or scripts/test-cluster.sh).
+find_program(VSERVO_GNU_PARALLEL parallel)
+if(VSERVO_GNU_PARALLEL)
+  add_test(NAME cluster_parallel_sweep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/parallel_sweep.sh $<TARGET_FILE:vservo_cli> 2)
+  set_tests_properties(cluster_parallel_sweep PROPERTIES LABELS cluster TIMEOUT 300 RUN_SERIAL TRUE)
+endif()
+option(VSERVO_TEST_SLURM "Also run the Slurm sweep test (starts munged, slurmctld and slurmd as root)" OFF)
+if(VSERVO_TEST_SLURM)
+  add_test(NAME cluster_slurm_sweep
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_sweep.sh $<TARGET_FILE:vservo_cli>)
+  set_tests_properties(cluster_slurm_sweep PROPERTIES LABELS cluster TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
+
 # Only with ViSP (scripts/install-deps.sh --visp): the same twist as ViSP, allocation counts.
 if(TARGET vservo_visp_bridge)
   vservo_add_test(test_visp test_visp.cpp alloc_counter.cpp)
