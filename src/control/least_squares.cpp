@@ -33,6 +33,8 @@ LeastSquares<Cols>::LeastSquares(Eigen::Index rows, const InverseSettings& setti
   Atb_.setZero();
   tmp_.setZero();
   c_.setZero();
+  C_.setZero();
+  Cinv_.setZero();
 }
 
 template <int Cols>
@@ -92,6 +94,81 @@ void LeastSquares<Cols>::solveSvd(const MatrixA& A, const Eigen::VectorXd& b, Ve
 }
 
 template <int Cols>
+bool LeastSquares<Cols>::solveNormal(const MatrixA& A, const Eigen::VectorXd& b, VectorX& x,
+                                     double& cond_estimate) {
+  // A^T A (upper triangle, mirrored) and A^T b, one pass over the rows of A. Written out rather
+  // than as Eigen products: for a few rows Eigen's general matrix product spends more time
+  // packing and blocking than multiplying.
+  AtA_.setZero();
+  Atb_.setZero();
+  const Eigen::Index rows = A.rows();
+  for (Eigen::Index r = 0; r < rows; ++r) {
+    const double br = b(r);
+    for (int i = 0; i < Cols; ++i) {
+      const double ai = A(r, i);
+      Atb_(i) += ai * br;
+      for (int j = i; j < Cols; ++j) AtA_(i, j) += ai * A(r, j);
+    }
+  }
+  for (int i = 0; i < Cols; ++i)
+    for (int j = 0; j < i; ++j) AtA_(i, j) = AtA_(j, i);
+  // Cholesky A^T A = C C^T (C lower triangular), then C^-1 column by column.
+  VectorX inv_diag;
+  for (int j = 0; j < Cols; ++j) {
+    double d = AtA_(j, j);
+    for (int k = 0; k < j; ++k) d -= C_(j, k) * C_(j, k);
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    const double cjj = std::sqrt(d);
+    C_(j, j) = cjj;
+    inv_diag(j) = 1.0 / cjj;
+    for (int i = j + 1; i < Cols; ++i) {
+      double v = AtA_(i, j);
+      for (int k = 0; k < j; ++k) v -= C_(i, k) * C_(j, k);
+      C_(i, j) = v * inv_diag(j);
+    }
+  }
+  Cinv_.setZero();
+  for (int j = 0; j < Cols; ++j) {
+    Cinv_(j, j) = inv_diag(j);
+    for (int i = j + 1; i < Cols; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v += C_(i, k) * Cinv_(k, j);
+      Cinv_(i, j) = -v * inv_diag(i);
+    }
+  }
+  // x = C^-T (C^-1 A^T b).
+  VectorX y;
+  for (int i = 0; i < Cols; ++i) {
+    double v = 0.0;
+    for (int k = 0; k <= i; ++k) v += Cinv_(i, k) * Atb_(k);
+    y(i) = v;
+  }
+  for (int i = 0; i < Cols; ++i) {
+    double v = 0.0;
+    for (int k = i; k < Cols; ++k) v += Cinv_(k, i) * y(k);
+    x(i) = v;
+  }
+  // Exact 1-norm condition of A^T A: ||A^T A||_1 ||(A^T A)^-1||_1 with (A^T A)^-1 = C^-T C^-1,
+  // whose entry (i, j) is sum over k >= max(i, j) of C^-1(k, i) C^-1(k, j).
+  double norm_a = 0.0, norm_inv = 0.0;
+  for (int j = 0; j < Cols; ++j) {
+    double col_a = 0.0, col_inv = 0.0;
+    for (int i = 0; i < Cols; ++i) {
+      col_a += std::abs(AtA_(i, j));
+      double v = 0.0;
+      for (int k = std::max(i, j); k < Cols; ++k) v += Cinv_(k, i) * Cinv_(k, j);
+      col_inv += std::abs(v);
+    }
+    norm_a = std::max(norm_a, col_a);
+    norm_inv = std::max(norm_inv, col_inv);
+  }
+  const double cond = norm_a * norm_inv;  // the 1-norm condition of A^T A
+  if (!std::isfinite(cond) || !x.allFinite()) return false;
+  cond_estimate = std::sqrt(cond);
+  return true;
+}
+
+template <int Cols>
 const InverseReport& LeastSquares<Cols>::solve(const MatrixA& A, const Eigen::VectorXd& b,
                                                VectorX& x) {
   if (A.rows() != rows_ || b.size() != rows_) {  // a programming error: nothing is solved
@@ -107,16 +184,12 @@ const InverseReport& LeastSquares<Cols>::solve(const MatrixA& A, const Eigen::Ve
       solveSvd(A, b, x, settings_.damping);
       break;
     case InverseMethod::NormalEquations: {
-      AtA_.noalias() = A.transpose() * A;
-      Atb_.noalias() = A.transpose() * b;
-      llt_.compute(AtA_);
-      const double rcond = llt_.info() == Eigen::Success ? llt_.rcond() : 0.0;
+      double cond_estimate = std::numeric_limits<double>::infinity();
       // cond(A)^2 = cond(A^T A). Trust the normal equations only far from singularity; they
       // lose half the digits, so the threshold is the square root of the user's bound.
-      const double cond_estimate = rcond > 0.0 ? std::sqrt(1.0 / rcond) : std::numeric_limits<double>::infinity();
-      if (rcond > 0.0 && cond_estimate < std::sqrt(settings_.max_condition) &&
+      if (solveNormal(A, b, tmp_, cond_estimate) && cond_estimate < std::sqrt(settings_.max_condition) &&
           cond_estimate * settings_.rank_tolerance < 1.0) {
-        x = llt_.solve(Atb_);
+        x = tmp_;
         report_.rank = Cols;
         report_.condition = cond_estimate;
         const double trace = AtA_.trace();

@@ -18,8 +18,13 @@ bool cylinderEdges(const Vector3d& B, const Vector3d& u, double R, Vector3d& n1,
 }
 
 Vector3d pixelLine(const Matrix3d& K, const Vector3d& c_n) {
-  const Vector3d p = K.transpose().triangularView<Eigen::Lower>().solve(c_n);  // K^-T n
-  return p / p.norm();
+  // K^-T n by forward substitution on the lower-triangular K^T = [fx 0 0; s fy 0; u0 v0 1],
+  // written out (the simulated cameras call this for every edge of every image).
+  const double p0 = c_n(0) / K(0, 0);
+  const double p1 = (c_n(1) - K(0, 1) * p0) / K(1, 1);
+  const double p2 = (c_n(2) - (K(0, 2) * p0 + K(1, 2) * p1)) / K(2, 2);
+  const double inv_norm = 1.0 / std::sqrt(p0 * p0 + p1 * p1 + p2 * p2);
+  return Vector3d(p0 * inv_norm, p1 * inv_norm, p2 * inv_norm);
 }
 
 Vector3d cameraNormal(const Matrix3d& K, const Vector3d& p_n) {
@@ -41,7 +46,21 @@ void edgeVelocityMatrices(const Vector3d& n, const Vector3d& u, const Vector3d& 
 }
 
 Vector3d rotateUnit(const Vector3d& n, const Vector3d& rotation_vector) {
-  return expSO3(rotation_vector) * n;
+  // expSO3(phi) n = n + a (phi x n) + b phi x (phi x n) (Rodrigues, the coefficients of
+  // geometry/se3's expSO3) without forming the matrix.
+  const Vector3d& phi = rotation_vector;
+  const double theta2 = phi.squaredNorm();
+  const double theta = std::sqrt(theta2);
+  double a, b;
+  if (theta < 1e-4) {
+    a = 1.0 - theta2 / 6.0 + theta2 * theta2 / 120.0;
+    b = 0.5 - theta2 / 24.0 + theta2 * theta2 / 720.0;
+  } else {
+    a = std::sin(theta) / theta;
+    b = (1.0 - std::cos(theta)) / theta2;
+  }
+  const Vector3d w = phi.cross(n);
+  return n + a * w + b * phi.cross(w);
 }
 
 void orientEdgePair(Vector3d& n1, Vector3d& n2, const Vector3d& inside, const Vector3d& along) {

@@ -26,15 +26,27 @@ StepStatus KinematicI4r::send(const Command& command) {
   const JointVector4 q_next = q_ + q_dot * dt_;
   if ((q_next.array() < robot_.q_min).any() || (q_next.array() > robot_.q_max).any()) {
     q_dot_.setZero();
+    has_prev_ = false;
     return StepStatus::JointLimit;
   }
-  const FkResult fk = forwardKinematics(robot_, q_next, pose_);
+  // Newton from the extrapolated pose: the residual starts at the second order of the step (the
+  // command is held between frames), so one Newton step usually meets the tolerance instead of
+  // two (the result is the same closure solution, to the 1e-12 m tolerance).
+  I4rPose guess = pose_;
+  if (has_prev_) {
+    guess.E = 2.0 * pose_.E - prev_pose_.E;
+    guess.theta = 2.0 * pose_.theta - prev_pose_.theta;
+  }
+  const FkResult fk = forwardKinematics(robot_, q_next, guess);
   if (!fk.working() || !fk.pose.E.allFinite() || !std::isfinite(fk.pose.theta)) {
     q_dot_.setZero();
+    has_prev_ = false;
     return StepStatus::KinematicsFailed;
   }
   q_ = q_next;
   q_dot_ = q_dot;
+  prev_pose_ = pose_;
+  has_prev_ = true;
   pose_ = fk.pose;
   ++steps_;
   return StepStatus::Ok;

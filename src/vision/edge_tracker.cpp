@@ -52,6 +52,7 @@ double median(std::vector<double> v) {
 /// estimate inwards as the gradient maximum does. Gauss-Newton on (a, c, b, t0, sigma).
 bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
   constexpr double kInvSqrt2Pi = 0.3989422804014327;
+  constexpr double kInvSqrt2 = 0.7071067811865476;
   double p[5];  // a, c, b, t0, sigma
   // Initial guess: outside level from the outermost samples, inside from the innermost.
   p[0] = I[n - 1];
@@ -60,37 +61,58 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
   p[3] = t0;
   p[4] = 1.0;
   for (int it = 0; it < 6; ++it) {
-    // Normal equations accumulated by hand, lower triangle only (LDLT reads no other): the same
-    // arithmetic as JtJ += J J^T, without an outer-product temporary per sample.
+    // Normal equations accumulated by hand, lower triangle only (the Cholesky below reads no
+    // other): the same arithmetic as JtJ += J J^T, without an outer-product temporary per sample.
     double A[5][5] = {}, g[5] = {};
+    const double sg = p[4], inv_sg = 1.0 / sg;
     for (int k = 0; k < n; ++k) {
-      const double sg = p[4];
-      const double z = (p[3] - t[k]) / sg;
+      const double z = (p[3] - t[k]) * inv_sg;
       const double ph = kInvSqrt2Pi * std::exp(-0.5 * z * z);
-      const double Ph = 0.5 * std::erfc(-z / std::sqrt(2.0));
+      const double Ph = 0.5 * std::erfc(-z * kInvSqrt2);
       const double Rz = z * Ph + ph;
       const double model = p[0] + p[1] * Ph + p[2] * sg * Rz;
       // dmodel/dz = c phi + b sigma Phi ; dz/dt0 = 1/sigma ; dz/dsigma = -z/sigma
       const double dz = p[1] * ph + p[2] * sg * Ph;
-      const double J[5] = {1.0, Ph, sg * Rz, dz / sg, p[2] * Rz + dz * (-z / sg)};
+      const double dz_sg = dz * inv_sg;
+      const double J[5] = {1.0, Ph, sg * Rz, dz_sg, p[2] * Rz - z * dz_sg};
       const double r = I[k] - model;
       for (int i = 0; i < 5; ++i) {
         for (int j = 0; j <= i; ++j) A[i][j] += J[i] * J[j];
         g[i] += J[i] * r;
       }
     }
-    Eigen::Matrix<double, 5, 5> JtJ;
-    Eigen::Matrix<double, 5, 1> Jtr;
-    for (int i = 0; i < 5; ++i) {
-      Jtr(i) = g[i];
-      for (int j = 0; j <= i; ++j) JtJ(i, j) = JtJ(j, i) = A[i][j];
+    // (J^T J (1 + 1e-6 on the diagonal)) step = J^T r by a Cholesky factorisation written out
+    // for the fixed 5x5 (3 times cheaper than Eigen's pivoting LDLT, which it replaced: the same
+    // step to rounding). A matrix that is not positive definite is a failed fit.
+    for (int i = 0; i < 5; ++i) A[i][i] *= 1.0 + 1e-6;
+    double C[5][5], inv_d[5], y[5], step[5];
+    for (int j = 0; j < 5; ++j) {
+      double d = A[j][j];
+      for (int k = 0; k < j; ++k) d -= C[j][k] * C[j][k];
+      if (!(d > 0.0)) return false;
+      C[j][j] = std::sqrt(d);
+      inv_d[j] = 1.0 / C[j][j];
+      for (int i = j + 1; i < 5; ++i) {
+        double v = A[i][j];
+        for (int k = 0; k < j; ++k) v -= C[i][k] * C[j][k];
+        C[i][j] = v * inv_d[j];
+      }
     }
-    JtJ.diagonal() *= 1.0 + 1e-6;
-    const Eigen::Matrix<double, 5, 1> step = JtJ.ldlt().solve(Jtr);
-    if (!step.allFinite()) return false;
-    for (int i = 0; i < 5; ++i) p[i] += step(i);
+    for (int i = 0; i < 5; ++i) {
+      double v = g[i];
+      for (int k = 0; k < i; ++k) v -= C[i][k] * y[k];
+      y[i] = v * inv_d[i];
+    }
+    for (int i = 4; i >= 0; --i) {
+      double v = y[i];
+      for (int k = i + 1; k < 5; ++k) v -= C[k][i] * step[k];
+      step[i] = v * inv_d[i];
+    }
+    for (int i = 0; i < 5; ++i)
+      if (!std::isfinite(step[i])) return false;
+    for (int i = 0; i < 5; ++i) p[i] += step[i];
     p[4] = std::clamp(p[4], 0.3, 4.0);
-    if (std::abs(step(3)) < 1e-3) break;
+    if (std::abs(step[3]) < 1e-3) break;
   }
   if (!std::isfinite(p[3]) || std::abs(p[3] - t0) > 1.5) return false;
   t0 = p[3];

@@ -9,18 +9,18 @@
 // Methods
 //   Svd                 x = V S^+ U^T b, singular values below rank_tolerance * sigma_max dropped.
 //   DampedLeastSquares  x = V diag(s / (s^2 + mu^2)) U^T b  (Levenberg-Marquardt / DLS).
-//   NormalEquations     (the default) x = (A^T A)^-1 A^T b by a fixed-size Cholesky factorisation, with the
-//                       condition number estimated from the Cholesky factor's reciprocal
-//                       condition (LAPACK-style 1-norm estimate); the fast path for full-rank,
-//                       well-conditioned problems. When the estimate says the problem is
-//                       ill-conditioned it falls back to the SVD, so the answer is never worse.
+//   NormalEquations     (the default) x = (A^T A)^-1 A^T b by a fixed-size Cholesky factorisation
+//                       A^T A = C C^T and the explicit inverse of the triangular factor C, with
+//                       the exact 1-norm condition number of A^T A (||A^T A||_1 ||(A^T A)^-1||_1,
+//                       from C^-1); the fast path for full-rank, well-conditioned problems. When
+//                       that condition says the problem is ill-conditioned it falls back to the
+//                       SVD, so the answer is never worse.
 #pragma once
 
 #include <limits>
 #include <string>
 #include <string_view>
 
-#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
 #include "vservo/core/types.hpp"
@@ -89,10 +89,14 @@ class LeastSquares {
   Eigen::VectorXd qtb_;
   VectorX c_;
   Eigen::JacobiSVD<Eigen::Matrix<double, Cols, Cols>> svd_;
+  /// Normal-equations path: A^T A, A^T b, the Cholesky factor C (lower) and C^-1 (lower).
+  /// Returns false when A^T A is not numerically positive definite.
+  bool solveNormal(const MatrixA& A, const Eigen::VectorXd& b, VectorX& x, double& cond_estimate);
   Eigen::Matrix<double, Cols, Cols> AtA_;
   VectorX Atb_;
   VectorX tmp_;
-  Eigen::LLT<Eigen::Matrix<double, Cols, Cols>> llt_;
+  Eigen::Matrix<double, Cols, Cols> C_;
+  Eigen::Matrix<double, Cols, Cols> Cinv_;
   InverseReport report_;
 };
 

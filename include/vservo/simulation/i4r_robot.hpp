@@ -41,6 +41,10 @@ class KinematicI4r final : public Robot {
   JointVector4 q_;
   JointVector4 q_dot_ = JointVector4::Zero();
   I4rPose pose_;
+  // The pose before pose_ (valid when has_prev_): the forward kinematics of the next step start
+  // from the linear extrapolation of the last two poses, one Newton step closer than pose_.
+  I4rPose prev_pose_;
+  bool has_prev_ = false;
   long steps_ = 0;
 };
 
