@@ -128,13 +128,17 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
       return res;
     }
     if (it == max_iter) break;
-    // LU with partial pivoting of the 4x4 closure Jacobian (fixed size, fully unrolled); a pivot
-    // below 4 eps of the largest one is a singular Jacobian (the rank rule of a full-pivoting
-    // LU, which this replaced: 5 times slower at the 1 kHz of the simulation).
-    const Eigen::PartialPivLU<Eigen::Matrix4d> lu(J);
-    const Eigen::Vector4d piv = lu.matrixLU().diagonal().cwiseAbs();
-    if (!(piv.minCoeff() > 4.0 * std::numeric_limits<double>::epsilon() * piv.maxCoeff())) return res;
-    const Eigen::Vector4d step = lu.solve(f);
+    // The 4x4 closure Jacobian's inverse in closed form (Eigen's cofactor formula), singular when
+    // |det J| is below 1e-13 of Hadamard's bound (the product of its row norms), i.e. when its
+    // rows are that close to linearly dependent. This replaced a full-pivoting LU, several times
+    // slower at the 1 kHz of the simulation.
+    Eigen::Matrix4d Jinv;
+    double det = 0.0;
+    bool invertible = false;
+    J.computeInverseAndDetWithCheck(Jinv, det, invertible, 0.0);
+    const double hadamard = J.rowwise().norm().prod();
+    if (!invertible || !(std::abs(det) > 1e-13 * hadamard)) return res;
+    const Eigen::Vector4d step = Jinv * f;
     res.pose.E -= step.head<3>();
     res.pose.theta -= step(3);
   }
