@@ -127,6 +127,9 @@ void BM_LegEdge_Step_BothRods(benchmark::State& s) {
 void BM_LegEdge_Step_BothRods_NormalEquations(benchmark::State& s) {
   legEdgeStep(s, RodsUsed::Both, EdgeErrorFrame::Camera, InverseMethod::NormalEquations);
 }
+void BM_LegEdge_Step_OneRod_NormalEquations(benchmark::State& s) {
+  legEdgeStep(s, RodsUsed::One, EdgeErrorFrame::Camera, InverseMethod::NormalEquations);
+}
 void BM_LegEdge_Step_OneRod_PixelFrame(benchmark::State& s) {
   legEdgeStep(s, RodsUsed::One, EdgeErrorFrame::Pixel, InverseMethod::Svd);
 }
@@ -134,6 +137,7 @@ BENCHMARK(BM_LegEdge_Step_OneRod);
 BENCHMARK(BM_LegEdge_Step_BothRods);
 BENCHMARK(BM_LegEdge_Step_BothRods_NormalEquations);
 BENCHMARK(BM_LegEdge_Step_OneRod_PixelFrame);
+BENCHMARK(BM_LegEdge_Step_OneRod_NormalEquations);
 
 #ifdef VSERVO_HAVE_VISP
 /// ViSP's objects for a task, fed from Eigen storage.

@@ -128,19 +128,28 @@ StepStatus LegEdgeIbvs::reconstruct(const LegEdgeMeasurement& m) {
     } else {
       // Every edge plane of both rods contains u: u is the normal of their best common
       // direction (smallest right singular vector), signed like rod 0's n1 x n2.
-      // The right singular vectors of the 4 stacked normals are the eigenvectors of the 3x3
-      // sum of n n^T (closed form, eigenvalues sigma^2 ascending).
-      Matrix3d S = Matrix3d::Zero();
+      // The right singular vectors of the 4 stacked normals N are the eigenvectors of the 3x3
+      // N^T N (closed form, eigenvalues sigma^2 ascending). Through N^T N the smallest one is
+      // only accurate to about eps sigma_max^2 / sigma_1^2 (1e-12 here: the two edges of a rod
+      // are 1-2 degrees apart), so it gets one first-order correction computed from N itself,
+      // u -= sum_k ((N v_k) . (N u)) / (sigma_k^2 - sigma_0^2) v_k, which brings it to the
+      // eps sigma_max / sigma_1 of an SVD of N.
+      Eigen::Matrix<double, 4, 3> Nm;
       for (int j = 0; j < 2; ++j)
-        for (int e = 0; e < 2; ++e) {
-          const Vector3d& n = c_n_[LegEdgeMeasurement::index(i, j, e)];
-          S.noalias() += n * n.transpose();
-        }
+        for (int e = 0; e < 2; ++e) Nm.row(2 * j + e) = c_n_[LegEdgeMeasurement::index(i, j, e)].transpose();
+      const Matrix3d S = Nm.transpose() * Nm;
       Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
       eig.computeDirect(S, Eigen::ComputeEigenvectors);
-      if (!(std::sqrt(std::max(eig.eigenvalues()(1), 0.0)) > settings_.min_edge_separation))
-        return StepStatus::Singular;
-      Vector3d u = eig.eigenvectors().col(0).normalized();
+      const Vector3d& lam = eig.eigenvalues();
+      if (!(std::sqrt(std::max(lam(1), 0.0)) > settings_.min_edge_separation)) return StepStatus::Singular;
+      const Matrix3d& V = eig.eigenvectors();
+      Vector3d u = V.col(0);
+      const Eigen::Vector4d r = Nm * u;
+      for (int k = 1; k < 3; ++k) {
+        const double gap = lam(k) - lam(0);
+        if (gap > 0.0) u -= ((Nm * V.col(k)).dot(r) / gap) * V.col(k);
+      }
+      u.normalize();
       if (u.dot(c) < 0.0) u = -u;
       rec_.u[i] = u;
     }

@@ -23,8 +23,8 @@ Vector3d pixelLine(const Matrix3d& K, const Vector3d& c_n) {
   const double p0 = c_n(0) / K(0, 0);
   const double p1 = (c_n(1) - K(0, 1) * p0) / K(1, 1);
   const double p2 = (c_n(2) - (K(0, 2) * p0 + K(1, 2) * p1)) / K(2, 2);
-  const double inv_norm = 1.0 / std::sqrt(p0 * p0 + p1 * p1 + p2 * p2);
-  return Vector3d(p0 * inv_norm, p1 * inv_norm, p2 * inv_norm);
+  const double norm = std::sqrt(p0 * p0 + p1 * p1 + p2 * p2);
+  return Vector3d(p0 / norm, p1 / norm, p2 / norm);
 }
 
 Vector3d cameraNormal(const Matrix3d& K, const Vector3d& p_n) {
