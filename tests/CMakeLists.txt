@@ -45,6 +45,8 @@ vservo_add_test(test_sweep test_sweep.cpp)
 vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped)
 # The allocation guard replaces global operator new: keep it in its own executable.
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
+# The numerics written out for speed against their Eigen references (docs/performance.md).
+vservo_add_test(test_fast_numerics test_fast_numerics.cpp)
 
 # No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
