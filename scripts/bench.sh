@@ -20,7 +20,7 @@ build_dir="${VSERVO_BUILD_DIR:-build}"
 out="$root/results/bench"
 mkdir -p "$out"
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs), load $(cut -d' ' -f1-3 /proc/loadavg)"
-for b in bench_control bench_planning bench_vision; do
+for b in bench_control bench_planning bench_vision bench_sweep; do
   [ -x "$build_dir/bench/$b" ] || continue
   echo "== $b"
   "$build_dir/bench/$b" --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true \
