@@ -81,6 +81,7 @@ vservo_library(vservo vservo
   experiments/point_ibvs.cpp
   experiments/i4r.cpp
   experiments/arm_common.cpp
+  experiments/arm_check.cpp
   experiments/arm_ibvs.cpp
   experiments/planning.cpp
   experiments/scenario.cpp

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "test_helpers.hpp"
@@ -10,6 +11,7 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/experiments/arm.hpp"
+#include "vservo/experiments/arm_check.hpp"
 
 using namespace vservo;
 
@@ -100,15 +102,31 @@ TEST(ArmIbvs, StopsAtAJointLimitWithoutCrossingIt) {
   EXPECT_LT(m, 0.1);  // it got to within one joint step of the limit
 }
 
-TEST(ArmIbvs, StopsWhenTheCameraLeavesTheWorkspace) {
+TEST(ArmIbvs, StopsWhenTheCameraLeavesTheWorkspaceAndNamesTheBound) {
+  // A 100 deg turn about the optical axis, goal at the start's position: classic IBVS retreats
+  // along the optical axis on the way (the camera-retreat problem), which moves the camera away
+  // from the base here, through a radius bound just beyond the start and the goal.
+  ArmIbvsTask t = simpleTask(kQ0, motion(0.0, 0.0, 0.0, 100.0));
+  const Vector3d p0 = (SerialArm(t.setup.arm).fk(kQ0) * t.setup.eMc).translation();
+  t.setup.workspace.radius_max = p0.norm() + 0.01;
+  ASSERT_EQ(t.validate(), "");
+  const RunResult r = runArmIbvs(t);
+  EXPECT_EQ(r.summary.status, RunStatus::WorkspaceLimit);
+  EXPECT_NEAR(r.summary.arm->camera.min_workspace_margin, 0.0, 1e-3);
+  EXPECT_NE(r.summary.message.find("the camera left the workspace at t = "), std::string::npos) << r.summary.message;
+  EXPECT_NE(r.summary.message.find("beyond the maximum"), std::string::npos) << r.summary.message;
+  EXPECT_NE(r.summary.message.find("(workspace.radius_max_m)"), std::string::npos) << r.summary.message;
+}
+
+TEST(ArmIbvs, ADesiredCameraOutsideTheWorkspaceIsRefusedBeforeTheRunNamingTheBound) {
   ArmIbvsTask t = simpleTask(kQ0, motion(0.0, 0.0, -0.15, 0.0));  // retreat 15 cm
   const Vector3d p0 = (SerialArm(t.setup.arm).fk(kQ0) * t.setup.eMc).translation();
   t.setup.workspace.radius_max = p0.norm() + 0.03;
-  ASSERT_EQ(t.validate(), "");
-  const RunResult r = runArmIbvs(t);
-  // Retreating along the optical axis moves the camera away from the base here.
-  EXPECT_EQ(r.summary.status, RunStatus::WorkspaceLimit);
-  EXPECT_NEAR(r.summary.arm->camera.min_workspace_margin, 0.0, 1e-3);
+  EXPECT_NE(t.validate().find("desired: the desired camera is outside the workspace: distance from the centre"),
+            std::string::npos)
+      << t.validate();
+  EXPECT_NE(t.validate().find("(workspace.radius_max_m)"), std::string::npos) << t.validate();
+  EXPECT_THROW(runArmIbvs(t), InvalidArgument);
 }
 
 TEST(ArmIbvs, TaskValidationNamesTheProblem) {
@@ -194,10 +212,20 @@ TEST(ArmScenario, ErrorsNameTheFieldAndItsLine) {
                          "[[248, 163], [283, 185], [262, 219], [227, 175]]"));
   EXPECT_NE(e.find("initial.pixels: these pixels are not an image of the square target"), std::string::npos) << e;
   e = loadError(replaced(kArmYaml, "translation_m: [0.400, 0.112, 0.000]", "translation_m: [1.400, 0.112, 0.000]"));
-  EXPECT_NE(e.find("initial.pixels: the arm cannot reach the camera pose of these pixels"), std::string::npos) << e;
+  EXPECT_NE(e.find("arm.yaml:17:11: initial.pixels: the camera is outside the workspace: distance from the centre "
+                   "1.31 m, 0.252 m beyond the maximum 1.06 m (workspace.radius_max_m)"),
+            std::string::npos)
+      << e;
+  // Inside a workspace grown past the arm's reach, the reach is what the file is told.
+  e = loadError(replaced(replaced(kArmYaml, "translation_m: [0.400, 0.112, 0.000]", "translation_m: [1.400, 0.112, 0.000]"),
+                         "stop:\n", "workspace:\n  radius_max_m: 10\nstop:\n"));
+  EXPECT_NE(e.find("initial.pixels: the arm cannot reach this camera pose (inverse kinematics: out_of_reach; the "
+                   "camera would be "),
+            std::string::npos)
+      << e;
   e = loadError(replaced(kArmYaml, "  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]\n",
                          "  joints_deg: [0, 0, 0, 0, 0, 0]\n  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]\n"));
-  EXPECT_NE(e.find("initial: give joints_deg or pixels, not both"), std::string::npos) << e;
+  EXPECT_NE(e.find("initial: give one of joints_deg, pose or pixels, not several"), std::string::npos) << e;
   e = loadError(replaced(kArmYaml, "controller:\n  lambda: 0.5\n", "controller:\n  lambda: -1\n"));
   EXPECT_NE(e.find("controller.lambda"), std::string::npos) << e;
   e = loadError(replaced(kArmYaml, "hand_eye:\n", "arm:\n  model: puma\nhand_eye:\n"));
@@ -218,6 +246,110 @@ TEST(ArmScenario, JointFormAndDesiredPose) {
   EXPECT_LT((t.setup.q0 - jointsFromDegrees({8.9, -29.8, 54.8, 12.6, 59.6, 17.9})).norm(), 1e-12);
   EXPECT_LT((t.setup.cdMo.translation() - Vector3d(0.01, 0.0, 0.4)).norm(), 1e-15);
   EXPECT_FALSE(t.setup.provenance.initial_from_pixels);
+}
+
+namespace {
+/// `initial:` block giving the start as the camera pose cMo (full precision).
+std::string initialPoseBlock(const Pose& cMo, const std::string& extra = "") {
+  const Vector3d t = cMo.translation();
+  const Vector3d tu = logSO3(cMo.linear()) * (180.0 / std::numbers::pi);
+  char buf[400];
+  std::snprintf(buf, sizeof buf, "initial:\n  pose:\n    translation_m: [%.17g, %.17g, %.17g]\n    thetau_deg: [%.17g, %.17g, %.17g]\n",
+                t.x(), t.y(), t.z(), tu.x(), tu.y(), tu.z());
+  return buf + extra;
+}
+const char* kInitialPixels =
+    "initial:\n  pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]\n  max_pnp_rms_px: 1\n"
+    "  ik_reference_deg: [8.9, -29.8, 54.8, 12.6, 59.6, 17.9]\n";
+}  // namespace
+
+TEST(ArmScenario, AStartGivenAsACameraPoseGivesTheConfigurationItsPixelsGive) {
+  const auto pixels = std::get<ArmIbvsTask>(parseScenario(kArmYaml, "arm.yaml").task);
+  const Pose cMo = pixels.setup.bMc0().inverse() * pixels.setup.target.bMo;
+  const std::string y = replaced(kArmYaml, kInitialPixels,
+                                 initialPoseBlock(cMo, "  ik_reference_deg: [8.9, -29.8, 54.8, 12.6, 59.6, 17.9]\n"));
+  const auto pose = std::get<ArmIbvsTask>(parseScenario(y, "arm.yaml").task);
+  EXPECT_LT((pose.setup.q0 - pixels.setup.q0).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_FALSE(pose.setup.provenance.initial_from_pixels);
+}
+
+TEST(ArmScenario, WithoutAnIkReferenceTheStartTakesTheBranchWithTheLargestClearanceThatReachesTheGoal) {
+  const auto ref = std::get<ArmIbvsTask>(parseScenario(kArmYaml, "arm.yaml").task);
+  const Pose cMo = ref.setup.bMc0().inverse() * ref.setup.target.bMo;
+  const auto t = std::get<ArmIbvsTask>(parseScenario(replaced(kArmYaml, kInitialPixels, initialPoseBlock(cMo)), "arm.yaml").task);
+  const SerialArm arm(t.setup.arm);
+  // The chosen start reproduces the pose, is inside the limits, and reaches the goal on its branch.
+  EXPECT_LT(((arm.fk(t.setup.q0) * t.setup.eMc).matrix() - ref.setup.bMc0().matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  const ArmSetupCheck chk = checkArmSetup(t.setup);
+  ASSERT_EQ(chk.initial.ik, IkStatus::Ok);
+  ASSERT_TRUE(chk.desired_on_initial_branch);
+  // No other branch of the start that reaches the goal has a larger smallest clearance.
+  auto clearance = [&](const JointVector& q) {
+    return std::min(arm.limitMargins(q).minCoeff(), arm.wristSingularityDistance(q));
+  };
+  const double chosen = std::min(clearance(chk.initial.q), clearance(chk.desired.q));
+  const Pose bMe0 = t.setup.bMc0() * t.setup.eMc.inverse();
+  const Pose bMed = t.setup.bMcd() * t.setup.eMc.inverse();
+  const IkSolutions all = arm.ikAll(bMe0, JointVector::Zero(6), IkLimits::Enforce);
+  int others = 0;
+  for (int i = 0; i < all.count; ++i) {
+    const IkSolution& s = all.solution[static_cast<std::size_t>(i)];
+    if (!s.within_limits || s.branch == chk.initial.branch) continue;
+    const IkSolutions goal = arm.ikAll(bMed, s.q, IkLimits::Enforce);
+    for (int k = 0; k < goal.count; ++k) {
+      const IkSolution& g = goal.solution[static_cast<std::size_t>(k)];
+      if (!(g.branch == s.branch) || !g.within_limits) continue;
+      ++others;
+      EXPECT_LE(std::min(clearance(s.q), clearance(g.q)), chosen + 1e-12);
+    }
+  }
+  std::printf("[ info ] start branch (%d, %d, %d), clearance %.1f deg, %d other branches reach the goal\n",
+              chk.initial.branch.shoulder, chk.initial.branch.elbow, chk.initial.branch.wrist, chosen / kDeg, others);
+  // And the run from it converges.
+  EXPECT_EQ(runArmIbvs(t).summary.status, RunStatus::Converged);
+}
+
+TEST(ArmCheck, ReportsMarginsBranchesWristAndTheNearestBorderOfEveryPoint) {
+  const auto t = std::get<ArmIbvsTask>(parseScenario(kArmYaml, "arm.yaml").task);
+  const ArmSetupCheck c = checkArmSetup(t.setup);
+  const SerialArm arm(t.setup.arm);
+  for (const ArmPoseCheck* p : {&c.initial, &c.desired}) {
+    ASSERT_EQ(p->ik, IkStatus::Ok);
+    EXPECT_GE(p->branches_within_limits, 1);
+    // Joint margins, tightest joint and the wrist distance are those of the configuration.
+    EXPECT_LT((p->joint_margin_rad - arm.limitMargins(p->q)).norm(), 1e-15);
+    EXPECT_DOUBLE_EQ(p->joint_margin_rad(p->tightest_joint), p->joint_margin_rad.minCoeff());
+    EXPECT_NEAR(p->wrist_singularity_rad, std::abs(p->q(4)), 1e-12);  // DENSO: theta_5 = q_5, |q_5| < 90 deg
+    EXPECT_TRUE(p->workspace.inside());
+    for (const TargetPointView& v : p->view) {
+      ASSERT_TRUE(v.inImage());
+      const double nearest = std::min({v.uv.x(), 320.0 - v.uv.x(), v.uv.y(), 240.0 - v.uv.y()});
+      EXPECT_DOUBLE_EQ(v.border_margin_px, nearest);
+    }
+  }
+  // The start's pixels are the file's (PnP residual 0.34 px RMS): the nearest border of point 3
+  // (262, 219) is the bottom, about 21 px away.
+  EXPECT_STREQ(c.initial.view[2].border, "bottom");
+  EXPECT_NEAR(c.initial.view[2].border_margin_px, 240.0 - 219.0, 1.0);
+  EXPECT_NE(describeJointMargin(arm, c.initial).find("joint "), std::string::npos);
+}
+
+TEST(ArmCheck, DescribesTheWorkspaceBoundNearestToAPointInsideAndOutside) {
+  WorkspaceBounds w;
+  w.radius_max = 1.0;
+  EXPECT_EQ(describeWorkspacePosition(w, Vector3d(0.5, 0.0, -0.1)),
+            "elevation -11.3 deg, 11.3 deg below the minimum 0 deg (workspace.elevation_deg)");
+  EXPECT_EQ(describeWorkspacePosition(w, Vector3d(1.2, 0.0, 0.1)),
+            "distance from the centre 1.2 m, 0.204 m beyond the maximum 1 m (workspace.radius_max_m)");
+  // Inside, the nearest bound by margin (metres for the radius, radians for the angles, as
+  // workspaceMargin compares them).
+  EXPECT_EQ(describeWorkspacePosition(w, Vector3d(0.5, 0.0, 0.6)),
+            "nearest bound: distance from the centre 0.781 m, 0.219 m inside the maximum 1 m (workspace.radius_max_m)");
+  w.azimuth_max = 0.5;
+  const WorkspacePosition p = workspacePosition(w, Vector3d(0.0, 0.5, 0.2));
+  EXPECT_EQ(p.nearest, WorkspaceBound::AzimuthMax);
+  EXPECT_NEAR(p.nearestMargin(), 0.5 - std::numbers::pi / 2, 1e-15);
+  EXPECT_FALSE(p.inside());
 }
 
 // ------------------------------------------------------------------ measurement noise and model

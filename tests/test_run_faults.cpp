@@ -336,7 +336,9 @@ TEST(RunFaults, ArmIllConditionedInteractionMatrixStopsWithSingularAndLogsItsCon
 }
 
 TEST(RunFaults, ArmDesiredPoseOutOfReachIsRefusedByTheFileAndStopsSafelyWhenBuiltInCode) {
-  // The desired view from 1.6 m: the arm (reach about 1 m) has no inverse-kinematics solution.
+  // The desired view from 1.6 m: the arm (reach about 1 m) has no inverse-kinematics solution,
+  // and the desired camera is outside the default workspace (radius = the arm's reach), which is
+  // what the file is told first.
   std::string yaml;
   {
     std::ifstream in(scenarioPath("arm_ibvs_test2.yaml"));
@@ -351,15 +353,31 @@ TEST(RunFaults, ArmDesiredPoseOutOfReachIsRefusedByTheFileAndStopsSafelyWhenBuil
     parseScenario(yaml, "far.yaml");
     ADD_FAILURE() << "an unreachable desired pose was accepted";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("desired: the arm cannot reach the desired camera pose (inverse kinematics: "
-                                         "out_of_reach"),
+    EXPECT_NE(std::string(e.what()).find("desired.pose: the desired camera is outside the workspace: distance from "
+                                         "the centre 1.74 m, 0.68 m beyond the maximum 1.06 m "
+                                         "(workspace.radius_max_m)"),
               std::string::npos)
         << e.what();
   }
-  // Built in code (no parser), the run meets the joint limits and stops there, inside them.
+  // With a workspace large enough, the file is told the reach.
+  const std::size_t w = yaml.find("radius_max_m:");
+  ASSERT_NE(w, std::string::npos);
+  yaml.replace(w, yaml.find('\n', w) - w, "radius_max_m: 10");
+  try {
+    parseScenario(yaml, "far.yaml");
+    ADD_FAILURE() << "an unreachable desired pose was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("desired.pose: the arm cannot reach the desired camera pose (inverse "
+                                         "kinematics: out_of_reach"),
+              std::string::npos)
+        << e.what();
+  }
+  // Built in code (no parser, validate() passes with the larger workspace), the run meets the
+  // joint limits and stops there, inside them.
   auto task = load<ArmIbvsTask>("arm_ibvs_test2.yaml");
   task.setup.cdMo = Pose::Identity();
   task.setup.cdMo.translation() = Vector3d(0.0, 0.0, 1.6);
+  task.setup.workspace.radius_max = 10.0;
   ASSERT_EQ(task.validate(), "");
   const RunResult res = runArmIbvs(task);
   EXPECT_EQ(toString(res.summary.arm->desired_ik_status), "out_of_reach");

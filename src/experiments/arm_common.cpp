@@ -6,6 +6,8 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
+#include "vservo/experiments/arm_check.hpp"
 #include "vservo/features/six_features.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/vision/opencv_image.hpp"
@@ -43,18 +45,21 @@ std::string ArmSetup::validate() const {
     const JointVector m = model->limitMargins(q0);
     int j = 0;
     m.minCoeff(&j);
-    return "initial: joint " + std::to_string(j + 1) + " is outside its limits (" +
-           std::to_string(q0(j) * kRadToDeg) + " deg)";
+    return "initial: joint " + std::to_string(j + 1) + " is outside its limits (q = " +
+           formatNumber(q0(j) * kRadToDeg, "deg") + ", limits [" + formatNumber(model->lowerLimits()(j) * kRadToDeg) +
+           ", " + formatNumber(model->upperLimits()(j) * kRadToDeg) + "] deg)";
   }
   const Pose bMc = model->fk(q0) * eMc;
-  const PointObservation o0 = observePoints(camera, bMc, target.pointsInBase());
-  if (!o0.all_in_front) return "initial: a target point is behind the camera";
-  if (!o0.all_in_image) return "initial: a target point projects outside the image";
-  const PointObservation od = observePoints(camera, bMcd(), target.pointsInBase());
-  if (!od.all_in_front) return "desired: a target point is behind the camera";
-  if (!od.all_in_image) return "desired: a target point projects outside the image";
+  const Points3x4 bP = target.pointsInBase();
+  if (std::string why = describeViewProblem(camera, viewTarget(camera, bMc, bP)); !why.empty())
+    return "initial: " + why;
+  if (std::string why = describeViewProblem(camera, viewTarget(camera, bMcd(), bP)); !why.empty())
+    return "desired: " + why;
   if (workspaceMargin(workspace, bMc.translation()) < 0.0)
-    return "initial: the camera is outside the workspace";
+    return "initial: the camera is outside the workspace: " + describeWorkspacePosition(workspace, bMc.translation());
+  if (workspaceMargin(workspace, bMcd().translation()) < 0.0)
+    return "desired: the desired camera is outside the workspace: " +
+           describeWorkspacePosition(workspace, bMcd().translation());
   if (!(pixel_noise_px >= 0.0) || !std::isfinite(pixel_noise_px))
     return "simulation.pixel_noise_px: must be a finite number >= 0";
   if (pixel_noise_px > 0.0 && vision == VisionMode::Images)

@@ -4,6 +4,7 @@
 #include "fault_seam.hpp"
 #include "vservo/control/point_controllers.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/experiments/arm_check.hpp"
 
 namespace vservo {
 
@@ -133,6 +134,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   s.last_step = obs.last_;
   s.iterations = obs.frames_;
   s.max_condition = obs.cond_max_;
+  s.message = describeArmStop(lr.status, setup, sim.q(), sim.bMc(), sim.time());
   ArmRunDetails d;
   rec.summarize(s, d, sim, obs.last_obs_);
   d.images = parts.images();

@@ -5,6 +5,7 @@
 #include "fault_seam.hpp"
 #include "vservo/control/point_controllers.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/experiments/arm_check.hpp"
 #include "vservo/planning/arm_constraints.hpp"
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/plan_player.hpp"
@@ -188,6 +189,8 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     if (!lr.finished) {
       stop = lr.status;
       if (lr.last_step != StepStatus::Ok) ob.last = lr.last_step;
+      if (const std::string why = describeArmStop(lr.status, setup, sim.q(), sim.bMc(), sim.time()); !why.empty())
+        message = "stage " + std::to_string(ob.stage) + ": " + why;
     }
   };
 

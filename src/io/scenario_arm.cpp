@@ -10,6 +10,7 @@
 #include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/experiments/arm.hpp"
+#include "vservo/experiments/arm_check.hpp"
 
 namespace vservo::yaml {
 
@@ -42,8 +43,8 @@ Pose poseFromPixels(const Field& f, const CameraIntrinsics& cam, const PlanarSqu
   if (!pnp) f.fail("no pose of the square target reproduces these pixels (PnP failed)");
   if (pnp->rms_reprojection_px > max_rms)
     f.fail("these pixels are not an image of the square target within max_pnp_rms_px = " +
-           std::to_string(max_rms) + " (best pose leaves an RMS error of " +
-           std::to_string(pnp->rms_reprojection_px) + " px)");
+           formatNumber(max_rms) + " (best pose leaves an RMS error of " +
+           formatNumber(pnp->rms_reprojection_px, "px") + ")");
   if (rms_out) *rms_out = pnp->rms_reprojection_px;
   return pnp->cMo;
 }
@@ -120,57 +121,96 @@ ArmSetup parseArmSetup(const Field& root) {
   const WorkspaceBounds defaults = defaultWorkspace(arm, s.eMc);
   s.workspace = root.has("workspace") ? parseWorkspace(root.at("workspace"), defaults) : defaults;
 
-  // Initial configuration: joint angles, or pixels of the square solved by PnP and the IK
-  // branch nearest to a reference configuration.
-  const Field ini = root.at("initial");
-  ini.expectKeys({"joints_deg", "pixels", "ik_reference_deg", "max_pnp_rms_px"});
-  if (ini.has("joints_deg") == ini.has("pixels"))
-    ini.fail(ini.has("pixels") ? "give joints_deg or pixels, not both"
-                               : "missing required field 'joints_deg' (or 'pixels' with 'ik_reference_deg')");
-  if (ini.has("joints_deg")) {
-    for (const char* k : {"ik_reference_deg", "max_pnp_rms_px"})
-      if (ini.has(k)) ini.at(k).fail(std::string(k) + " is only used with pixels");
-    s.q0 = jointsDeg(ini.at("joints_deg"));
-  } else {
-    const Field px = ini.at("pixels");
-    inf.initial_pixels = pixels4(px);
-    inf.initial_from_pixels = true;
-    const double max_rms = positiveOr(ini, "max_pnp_rms_px", 1.0);
-    const Pose cMo = poseFromPixels(px, s.camera, s.target, inf.initial_pixels, max_rms, &inf.initial_pnp_rms_px);
-    const JointVector ref = jointsDeg(ini.at("ik_reference_deg"));
-    const Pose bMe = s.target.bMo * cMo.inverse() * s.eMc.inverse();
-    JointVector q;
-    const IkStatus st = arm.ikNearest(bMe, ref, q, IkLimits::Enforce);
-    if (st != IkStatus::Ok)
-      px.fail("the arm cannot reach the camera pose of these pixels (inverse kinematics: " +
-              std::string(toString(st)) + "; the camera would be " +
-              formatNumber(bMe.translation().norm()) + " m from the base origin, the target " +
-              formatNumber(cMo.translation().norm()) + " m from the camera)");
-    s.q0 = q;
-  }
-
+  // The goal's pose first (the start's IK branch is chosen with it; the goal is checked after the
+  // start): a pose cdMo, or pixels of the square solved by PnP.
   const Field des = root.at("desired");
   des.expectKeys({"pose", "pixels", "max_pnp_rms_px"});
   if (des.has("pose") == des.has("pixels"))
     des.fail(des.has("pose") ? "give pose or pixels, not both" : "missing required field 'pixels' (or 'pose')");
+  const Field des_src = des.at(des.has("pose") ? "pose" : "pixels");
   if (des.has("pose")) {
     if (des.has("max_pnp_rms_px")) des.at("max_pnp_rms_px").fail("max_pnp_rms_px is only used with pixels");
-    s.cdMo = parsePose(des.at("pose"));
+    s.cdMo = parsePose(des_src);
   } else {
-    const Field px = des.at("pixels");
-    inf.desired_pixels = pixels4(px);
+    inf.desired_pixels = pixels4(des_src);
     inf.desired_from_pixels = true;
     const double max_rms = positiveOr(des, "max_pnp_rms_px", 1.0);
-    s.cdMo = poseFromPixels(px, s.camera, s.target, inf.desired_pixels, max_rms, &inf.desired_pnp_rms_px);
+    s.cdMo = poseFromPixels(des_src, s.camera, s.target, inf.desired_pixels, max_rms, &inf.desired_pnp_rms_px);
   }
+  const Points3x4 bP = s.target.pointsInBase();
+  const Pose bMcd = s.target.bMo * s.cdMo.inverse();
+  const Pose bMed = bMcd * s.eMc.inverse();
+
+  // The start: joint angles, or a camera pose (initial.pose: cMo, the target seen from the
+  // camera) or pixels of the square (PnP), turned into joint angles by the IK: the branch nearest
+  // ik_reference_deg when given, else the one chooseStartConfiguration picks
+  // (experiments/arm_check.hpp: the largest clearance to the joint limits and the wrist
+  // singularity, at the start and at the goal on the same branch).
+  const Field ini = root.at("initial");
+  ini.expectKeys({"joints_deg", "pose", "pixels", "ik_reference_deg", "max_pnp_rms_px"});
+  const int given = static_cast<int>(ini.has("joints_deg")) + static_cast<int>(ini.has("pose")) +
+                    static_cast<int>(ini.has("pixels"));
+  if (given != 1)
+    ini.fail(given == 0 ? "missing required field: one of 'joints_deg', 'pose' (cMo) or 'pixels'"
+                        : "give one of joints_deg, pose or pixels, not several");
+  if (ini.has("joints_deg")) {
+    for (const char* k : {"ik_reference_deg", "max_pnp_rms_px"})
+      if (ini.has(k)) ini.at(k).fail(std::string(k) + " is only used with pose or pixels");
+    const Field jf = ini.at("joints_deg");
+    s.q0 = jointsDeg(jf);
+    if (arm.withinLimits(s.q0)) {  // outside: ArmSetup::validate names the joint and its limits
+      const Pose bMc0 = arm.fk(s.q0) * s.eMc;
+      if (const std::string why = describeViewProblem(s.camera, viewTarget(s.camera, bMc0, bP)); !why.empty())
+        jf.fail(why);
+      if (workspaceMargin(s.workspace, bMc0.translation()) < 0.0)
+        jf.fail("the camera is outside the workspace: " + describeWorkspacePosition(s.workspace, bMc0.translation()));
+    }
+  } else {
+    const Field src = ini.at(ini.has("pose") ? "pose" : "pixels");
+    Pose cMo;
+    if (ini.has("pose")) {
+      if (ini.has("max_pnp_rms_px")) ini.at("max_pnp_rms_px").fail("max_pnp_rms_px is only used with pixels");
+      cMo = parsePose(src);
+    } else {
+      inf.initial_pixels = pixels4(src);
+      inf.initial_from_pixels = true;
+      const double max_rms = positiveOr(ini, "max_pnp_rms_px", 1.0);
+      cMo = poseFromPixels(src, s.camera, s.target, inf.initial_pixels, max_rms, &inf.initial_pnp_rms_px);
+    }
+    const Pose bMc0 = s.target.bMo * cMo.inverse();
+    if (const std::string why = describeViewProblem(s.camera, viewTarget(s.camera, bMc0, bP)); !why.empty())
+      src.fail(why);
+    if (workspaceMargin(s.workspace, bMc0.translation()) < 0.0)
+      src.fail("the camera is outside the workspace: " + describeWorkspacePosition(s.workspace, bMc0.translation()));
+    const Pose bMe = bMc0 * s.eMc.inverse();
+    JointVector q;
+    IkStatus st;
+    if (const auto ref = ini.find("ik_reference_deg"))
+      st = arm.ikNearest(bMe, jointsDeg(*ref), q, IkLimits::Enforce);
+    else
+      st = chooseStartConfiguration(arm, bMe, bMed, q);
+    if (st != IkStatus::Ok)
+      src.fail("the arm cannot reach this camera pose (inverse kinematics: " + std::string(toString(st)) +
+               "; the camera would be " + formatNumber(bMc0.translation().norm(), "m", 4) +
+               " from the base origin, the target " + formatNumber(cMo.translation().norm(), "m", 4) +
+               " from the camera)");
+    s.q0 = q;
+  }
+  // What the desired camera sees, then where it is, then whether the arm gets there: each failure
+  // with its own cause (a target behind the camera is not "out of reach").
+  if (const std::string why = describeViewProblem(s.camera, viewTarget(s.camera, bMcd, bP)); !why.empty())
+    des_src.fail(why);
+  if (workspaceMargin(s.workspace, bMcd.translation()) < 0.0)
+    des_src.fail("the desired camera is outside the workspace: " +
+                 describeWorkspacePosition(s.workspace, bMcd.translation()));
   {  // A goal the arm cannot reach within its joint limits can only end in a joint limit.
-    const Pose bMed = s.target.bMo * s.cdMo.inverse() * s.eMc.inverse();
     JointVector qd;
     const IkStatus st = arm.ikNearest(bMed, s.q0, qd, IkLimits::Enforce);
     if (st != IkStatus::Ok)
-      des.fail("the arm cannot reach the desired camera pose (inverse kinematics: " + std::string(toString(st)) +
-               "; the camera would be " + formatNumber((s.target.bMo * s.cdMo.inverse()).translation().norm()) +
-               " m from the base origin)");
+      des_src.fail("the arm cannot reach the desired camera pose (inverse kinematics: " + std::string(toString(st)) +
+                   "; the camera would be " + formatNumber(bMcd.translation().norm(), "m", 4) +
+                   " from the base origin, the target " + formatNumber(s.cdMo.translation().norm(), "m", 4) +
+                   " from the camera)");
   }
   // vision: images (rendered target, extracted corners; docs/vision.md)
   if (const auto v = root.find("vision"))

@@ -162,12 +162,6 @@ double Field::positiveAtMost(double hi) const {
   return v;
 }
 
-std::string formatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 long Field::integer() const {
   if (!node_.IsScalar()) fail("expected an integer, got " + describe(node_));
   long v;

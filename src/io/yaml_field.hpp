@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "vservo/core/format.hpp"
 #include "vservo/core/types.hpp"
 
 namespace vservo::yaml {
@@ -72,8 +73,7 @@ class Field {
   std::string path_;
 };
 
-/// A number for a message: 6 significant digits (1e-09, 0.1, 418.349).
-std::string formatNumber(double v);
+using ::vservo::formatNumber;  // core/format.hpp: %g, no trailing zeros
 
 /// Parses YAML text; syntax errors become ScenarioError with the line of the problem.
 Field parseDocument(const std::string* file, const std::string& text);

@@ -145,6 +145,12 @@ double SerialArm::wristCentreReach() const {
   return best;
 }
 
+double SerialArm::wristSingularityDistance(const JointVector& q) const {
+  if (!ikSupported() || q.size() != n_ || !q.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const double theta5 = q(4) + p_.joints[4].theta_offset;
+  return std::asin(std::min(1.0, std::abs(std::sin(theta5))));
+}
+
 Vector3d SerialArm::wristCentreInFlange() const {
   if (!ikSupported()) return Vector3d::Zero();
   const DhJoint& j6 = p_.joints[5];

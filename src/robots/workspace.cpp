@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 
 namespace vservo {
 
@@ -47,6 +48,58 @@ double workspaceMargin(const WorkspaceBounds& w, const Vector3d& p) {
   const Vector3d g = polarCoordinates(p, w.centre);
   return std::min({w.radius_max - g(0), g(1) - w.elevation_min, w.elevation_max - g(1),
                    g(2) - w.azimuth_min, w.azimuth_max - g(2)});
+}
+
+WorkspacePosition workspacePosition(const WorkspaceBounds& w, const Vector3d& p) {
+  WorkspacePosition r;
+  r.polar = polarCoordinates(p, w.centre);
+  const Vector3d& g = r.polar;
+  r.margin = {w.radius_max - g(0), g(1) - w.elevation_min, w.elevation_max - g(1), g(2) - w.azimuth_min,
+              w.azimuth_max - g(2)};
+  std::size_t k = 0;
+  for (std::size_t i = 1; i < r.margin.size(); ++i)
+    if (r.margin[i] < r.margin[k]) k = i;
+  r.nearest = static_cast<WorkspaceBound>(k);
+  return r;
+}
+
+std::string describeWorkspacePosition(const WorkspaceBounds& w, const Vector3d& p) {
+  const WorkspacePosition r = workspacePosition(w, p);
+  constexpr double deg = 180.0 / kPi;
+  const double m = r.nearestMargin();
+  const bool out = m < 0.0;
+  auto f = [](double v, const char* unit) { return formatNumber(v, unit, 3); };
+  std::string quantity, value, bound, field, side;
+  switch (r.nearest) {
+    case WorkspaceBound::RadiusMax:
+      quantity = "distance from the centre";
+      value = f(r.polar(0), "m");
+      bound = "the maximum " + f(w.radius_max, "m");
+      field = "workspace.radius_max_m";
+      side = out ? f(-m, "m") + " beyond" : f(m, "m") + " inside";
+      break;
+    case WorkspaceBound::ElevationMin:
+    case WorkspaceBound::ElevationMax: {
+      const bool lo = r.nearest == WorkspaceBound::ElevationMin;
+      quantity = "elevation";
+      value = f(r.polar(1) * deg, "deg");
+      bound = std::string(lo ? "the minimum " : "the maximum ") + f((lo ? w.elevation_min : w.elevation_max) * deg, "deg");
+      field = "workspace.elevation_deg";
+      side = f(std::abs(m) * deg, "deg") + (out ? (lo ? " below" : " above") : (lo ? " above" : " below"));
+      break;
+    }
+    case WorkspaceBound::AzimuthMin:
+    case WorkspaceBound::AzimuthMax: {
+      const bool lo = r.nearest == WorkspaceBound::AzimuthMin;
+      quantity = "azimuth";
+      value = f(r.polar(2) * deg, "deg");
+      bound = std::string(lo ? "the minimum " : "the maximum ") + f((lo ? w.azimuth_min : w.azimuth_max) * deg, "deg");
+      field = "workspace.azimuth_deg";
+      side = f(std::abs(m) * deg, "deg") + (out ? (lo ? " below" : " above") : (lo ? " above" : " below"));
+      break;
+    }
+  }
+  return (out ? "" : "nearest bound: ") + quantity + " " + value + ", " + side + " " + bound + " (" + field + ")";
 }
 
 }  // namespace vservo

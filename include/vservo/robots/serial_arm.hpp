@@ -157,6 +157,11 @@ class SerialArm {
   IkStatus ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
                         IkLimits limits = IkLimits::Enforce, IkBranch* branch = nullptr) const;
 
+  /// How far the spherical wrist is from its singularity: the angle from theta_5 = q_5 +
+  /// theta_offset_5 to the nearest of 0 and pi (rad, in [0, pi/2]; at 0 joints 4 and 6 turn about
+  /// one axis). NaN for an arm without ikSupported() or a q of the wrong size.
+  double wristSingularityDistance(const JointVector& q) const;
+
   /// Largest distance from the base origin to the wrist centre over the (q_2, q_3) joint ranges
   /// (it does not depend on q_1; a 1 deg scan refined by a shrinking pattern search). Only
   /// for arms with ikSupported(); 0 otherwise. A point p fixed in the flange frame is never

@@ -7,7 +7,9 @@
 //   alpha (azimuth about z_b from x_b, atan2, in (-pi, pi]) in [alpha_min, alpha_max].
 #pragma once
 
+#include <array>
 #include <string>
+#include <string_view>
 
 #include "vservo/robots/serial_arm.hpp"
 
@@ -33,6 +35,39 @@ WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc);
 
 /// (R, theta, alpha) of point p about centre (eq 18). At R = 0 the angles are 0.
 Vector3d polarCoordinates(const Vector3d& p, const Vector3d& centre);
+
+/// The five bounds of eq 18, named as in scenario files (workspace.radius_max_m, elevation_deg
+/// [min, max], azimuth_deg [min, max]).
+enum class WorkspaceBound { RadiusMax, ElevationMin, ElevationMax, AzimuthMin, AzimuthMax };
+
+constexpr std::string_view toString(WorkspaceBound b) {
+  switch (b) {
+    case WorkspaceBound::RadiusMax: return "radius_max";
+    case WorkspaceBound::ElevationMin: return "elevation_min";
+    case WorkspaceBound::ElevationMax: return "elevation_max";
+    case WorkspaceBound::AzimuthMin: return "azimuth_min";
+    case WorkspaceBound::AzimuthMax: return "azimuth_max";
+  }
+  return "radius_max";
+}
+
+/// Where a point is in the workspace: its polar coordinates and its margin to each bound
+/// (metres for the radius, radians for the angles; negative outside that bound).
+struct WorkspacePosition {
+  Vector3d polar = Vector3d::Zero();  ///< R (m), elevation theta (rad), azimuth alpha (rad)
+  std::array<double, 5> margin{};     ///< indexed by WorkspaceBound
+  WorkspaceBound nearest = WorkspaceBound::RadiusMax;  ///< smallest margin (the violated one outside)
+  double nearestMargin() const { return margin[static_cast<std::size_t>(nearest)]; }
+  bool inside() const { return nearestMargin() >= 0.0; }
+};
+
+WorkspacePosition workspacePosition(const WorkspaceBounds& w, const Vector3d& p);
+
+/// For messages: the nearest bound of p (by margin: metres for the radius, radians for the
+/// angles, as workspaceMargin compares them), e.g. "elevation -5.2 deg, 5.2 deg below the minimum 0 deg
+/// (workspace.elevation_deg)" outside, or "nearest bound: radius 0.84 m, 0.22 m inside the
+/// maximum 1.06 m (workspace.radius_max_m)" inside. Degrees and metres, 3 significant digits.
+std::string describeWorkspacePosition(const WorkspaceBounds& w, const Vector3d& p);
 
 /// Signed distance of p to the nearest bound, in the units of each bound (the minimum of
 /// R_max - R, theta - theta_min, theta_max - theta, alpha - alpha_min, alpha_max - alpha);

@@ -1,4 +1,4 @@
-# expect: initial: give joints_deg or pixels, not both
+# expect: initial: give one of joints_deg, pose or pixels, not several
 # expect-line: 22
 kind: arm_ibvs
 name: bad_arm_ibvs

@@ -1,4 +1,4 @@
-# expect: initial: joint 3 is outside its limits (254.800000 deg)
+# expect: initial: joint 3 is outside its limits (q = 254.8 deg, limits [-119, 166] deg)
 # expect-line: 22
 kind: arm_ibvs
 name: bad_arm_ibvs

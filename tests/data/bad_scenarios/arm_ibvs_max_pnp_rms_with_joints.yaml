@@ -1,4 +1,4 @@
-# expect: initial.max_pnp_rms_px: max_pnp_rms_px is only used with pixels
+# expect: initial.max_pnp_rms_px: max_pnp_rms_px is only used with pose or pixels
 # expect-line: 23
 kind: arm_ibvs
 name: bad_arm_ibvs

@@ -1,4 +1,4 @@
-# expect: initial.pixels: the arm cannot reach the camera pose of these pixels (inverse kinematics: out_of_reach; the camera would be 418.
+# expect: initial.pixels: the camera is outside the workspace: distance from the centre 418 m, 417 m beyond the maximum 1.06 m (workspace.radius_max_m)
 # expect-line: 22
 kind: arm_ibvs
 name: bad_arm_ibvs

@@ -1,5 +1,5 @@
-# expect: initial: missing required field 'ik_reference_deg'
-# expect-line: 22
+# expect: desired.pose: target point 1 is behind the camera (Z = -0.3 m)
+# expect-line: 27
 kind: arm_ibvs
 name: bad_arm_ibvs
 camera:
@@ -21,9 +21,10 @@ target:
 initial:
   pixels: [[248, 163], [283, 185], [262, 219], [227, 195]]
   max_pnp_rms_px: 1
-desired:
-  pixels: [[138, 99], [179, 99], [179, 136], [138, 137]]
-  max_pnp_rms_px: 1
+  ik_reference_deg: [8.9, -29.8, 54.8, 12.6, 59.6, 17.9]
+desired:  # the target 0.3 m behind the camera
+  pose:
+    translation_m: [0, 0, -0.3]
 workspace:
   centre_m: [0, 0, 0]
   radius_max_m: 1.061
