@@ -26,6 +26,16 @@ struct RunArgs {
 
 int runCommand(const RunArgs& args);
 
+struct CheckArgs {
+  std::filesystem::path scenario;
+};
+
+/// vservo check FILE: loads the scenario and prints, for its start and goal, reachability, the
+/// IK branch, joint and workspace margins, the wrist's distance from its singularity and every
+/// point in view, each with the nearest bound (app/check_command.cpp). Exit 0 when it loads, 2
+/// when it does not (the load error is printed).
+int checkCommand(const CheckArgs& args);
+
 struct ReportArgs {
   std::filesystem::path dir;  ///< a results folder (e.g. results/) or one run folder
   std::filesystem::path out;  ///< default: dir/report.html

@@ -36,6 +36,11 @@ int main(int argc, char** argv) {
   report_cmd->add_option("--out,-o", report.out, "Output file (default DIR/report.html)");
   report_cmd->add_flag("--quiet,-q", report.quiet, "Print nothing but errors");
 
+  CheckArgs check;
+  CLI::App* check_cmd = app.add_subcommand(
+      "check", "Load a scenario and print its start and goal with their margins to every bound (docs/cli.md)");
+  check_cmd->add_option("scenario", check.scenario, "Scenario file (YAML)")->required();
+
   RebuildArgs rebuild;
   CLI::App* rebuild_cmd = app.add_subcommand(
       "rebuild-planning-tests",
@@ -61,6 +66,7 @@ int main(int argc, char** argv) {
   try {
     if (*run_cmd) return runCommand(run);
     if (*report_cmd) return reportCommand(report);
+    if (*check_cmd) return checkCommand(check);
     if (*rebuild_cmd) return rebuildPlanningTestsCommand(rebuild);
     if (*sweep_cmd) return sweepCommand(sweep);
     if (*merge_cmd) return mergeCommand(merge);

@@ -186,9 +186,7 @@ int runCommand(const RunArgs& args) {
   }
   const RunSummary& rs = res.summary;
   if (!args.quiet) {
-    std::cout << sc.name << ": " << toString(rs.status) << " after " << rs.iterations << " iterations ("
-              << rs.sim_time_s << " s simulated), final feature error " << rs.final_feature_error << " -> "
-              << (args.out / "summary.json").string() << "\n";
+    std::cout << sc.name << ": " << describeRun(rs) << " -> " << (args.out / "summary.json").string() << "\n";
   }
   return rs.converged() ? kConverged : kNotConverged;
 }

@@ -82,6 +82,7 @@ vservo_library(vservo vservo
   experiments/i4r.cpp
   experiments/arm_common.cpp
   experiments/arm_check.cpp
+  experiments/run_description.cpp
   experiments/arm_ibvs.cpp
   experiments/planning.cpp
   experiments/scenario.cpp

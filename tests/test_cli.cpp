@@ -105,3 +105,51 @@ TEST(Cli, OutputPathThatIsAFileIsBadInput) {
   EXPECT_NE(o.text.find("is not a folder"), std::string::npos) << o.text;
   fs::remove(f);
 }
+
+TEST(Cli, RunPrintsWhenItConvergedAndAfterHowManyFrames) {
+  const fs::path out = scratch("runline");
+  const Output o = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string());
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("ibvs_4pts: converged at t = "), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find(" frames), final error "), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find("iterations"), std::string::npos) << o.text;
+  fs::remove_all(out);
+}
+
+TEST(Cli, CheckPrintsTheArmsStartAndGoalWithTheNearestBounds) {
+  const Output o = runCli("check " + scenario("arm_ibvs_test1.yaml"));
+  EXPECT_EQ(o.status, 0) << o.text;
+  for (const char* line :
+       {"start (initial):", "reachable: yes, IK branch (shoulder +1, elbow +1, wrist +1)",
+        "joint margin: joint 5 has 60.4 deg to its maximum 120 deg (q = 59.6 deg)",
+        "wrist: 59.6 deg from its singularity", "workspace: nearest bound: distance from the centre 0.469 m",
+        "nearest the image border: point 3, 21.36 px from the bottom border", "goal (desired):",
+        "on the start's IK branch", "nothing near a bound"})
+    EXPECT_NE(o.text.find(line), std::string::npos) << line << "\n" << o.text;
+}
+
+TEST(Cli, CheckPrintsTheI4rRodsAndFlagsAJointNearItsLimit) {
+  const fs::path dir = scratch("check_i4r");
+  fs::create_directories(dir);
+  std::string text = slurp(scenario("i4r_paper.yaml"));
+  // The goal's joint 1 is at 16.66 deg: a range starting at 15 deg leaves it 1.66 deg.
+  text += "robot:\n  joint_range_deg: [15, 90]\n";
+  std::ofstream(dir / "near.yaml") << text;
+  const Output ok = runCli("check " + scenario("i4r_paper.yaml"));
+  EXPECT_EQ(ok.status, 0) << ok.text;
+  EXPECT_NE(ok.text.find("least visible: rod 2 of leg 3, 388.2 px"), std::string::npos) << ok.text;
+  EXPECT_NE(ok.text.find("nothing near a bound"), std::string::npos) << ok.text;
+  const Output near = runCli("check " + (dir / "near.yaml").string());
+  EXPECT_EQ(near.status, 0) << near.text;
+  EXPECT_NE(near.text.find("joint 1 has 1.66 deg to its minimum 15 deg  <- near"), std::string::npos) << near.text;
+  EXPECT_NE(near.text.find("1 quantity is near a bound"), std::string::npos) << near.text;
+  fs::remove_all(dir);
+}
+
+TEST(Cli, CheckOfAFileThatDoesNotLoadPrintsTheLoadErrorWithStatusTwo) {
+  const std::string bad = std::string(VSERVO_SOURCE_DIR) + "/tests/data/bad_scenarios/arm_ibvs_desired_below_mounting_plane.yaml";
+  const Output o = runCli("check " + bad);
+  EXPECT_EQ(o.status, 2) << o.text;
+  EXPECT_NE(o.text.find("desired"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("workspace.elevation_deg"), std::string::npos) << o.text;
+}

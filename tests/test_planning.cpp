@@ -2,6 +2,7 @@
 // the integrated point velocities (eq 3) and versus the paper's fixed-interaction eq 15, the
 // depth estimate (eqs 16-17), the SE(3) right Jacobian and objective gradient, and the IPOPT
 // planner (reaching, constraints, infeasibility, determinism, silence, bad input).
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <numbers>
@@ -697,6 +698,38 @@ TEST(Planner, Test3HalfTurnNeedsLongerThanThePapersTenSeconds) {
             << c20.max_pixel_error << " px; t_f = 20 s decoupled: " << toString(d20.status)
             << ", " << d20.max_pixel_error << " px (decoupling residual), w_z peak "
             << d20.plan.stages[0].v_m(5) << " rad/s\n";
+}
+
+TEST(Planner, ATurnBeyondTheBoundsIsDiagnosedBeforeSolvingWithTheTfThatFits) {
+  // 125 deg about the optical axis: |w_z| <= 0.3 rad/s over a 10 s half-sine turns at most
+  // 0.3 * 20 / pi rad = 109.4 deg; the turn needs |w_z| = 2.1817 / 6.3662 = 0.3427 rad/s, so
+  // t_f >= 10 * 0.3427 / 0.3 = 11.42 s.
+  const Pose cMo = frontoParallel(0.0, 0.0, 0.4);
+  const Pose c0Mcd = poseFromTranslationRotationVector(Vector3d::Zero(), Vector3d(0.0, 0.0, 125.0 * kPi / 180.0));
+  const Task t = makeTask(cMo, c0Mcd.inverse() * cMo);
+  PlannerSettings s = paperSettings();
+  const PlanResult r = TrajectoryPlanner(s).plan(t.problem, PlanMode::Decoupled);
+  ASSERT_EQ(r.stages.size(), 2u);
+  const StageReport& rot = r.stages[0];
+  EXPECT_NEAR(std::abs(rot.required_v_m(5)), 125.0 * kPi / 180.0 / (20.0 / kPi), 1e-6);
+  EXPECT_EQ(rot.bound_note,
+            "stage rotation at the w_z bound: the image asks for a turn of 125 deg about the camera's z axis, and "
+            "half_sine over t_f_s = 10 at |w_z| <= 0.3 rad/s turns at most 109.4 deg: t_f_s >= 11.5 needed (or "
+            "max_twist w_z >= 0.343 rad/s)");
+  // The solver saturates w_z (and may push the other turn components to their bounds while it
+  // trades the residual between the features): w_z is among the components at a bound.
+  EXPECT_NE(std::find(rot.at_bound.begin(), rot.at_bound.end(), "w_z"), rot.at_bound.end())
+      << ::testing::PrintToString(rot.at_bound) << " v_m " << rot.v_m.transpose();
+  EXPECT_NE(r.status, PlanStatus::Reached);
+  EXPECT_NE(r.message.find("; cause: stage rotation at the w_z bound"), std::string::npos) << r.message;
+  // The suggested t_f fits: reached, and nothing to say.
+  s.profile.t_f = 11.5;
+  const PlanResult ok = TrajectoryPlanner(s).plan(t.problem, PlanMode::Decoupled);
+  EXPECT_EQ(ok.status, PlanStatus::Reached) << ok.message;
+  EXPECT_EQ(ok.stages[0].bound_note, "");
+  EXPECT_TRUE(ok.stages[0].at_bound.empty());
+  // Within the bounds the unbounded peaks are the plan's own.
+  EXPECT_LT((ok.stages[0].required_v_m - ok.stages[0].v_m).cwiseAbs().maxCoeff(), 1e-5);
 }
 
 TEST(Planner, PaperTest1RebuiltByPnpOfBothImages) {

@@ -403,3 +403,77 @@ TEST(RunFaults, PlanningLostFeatureInAibvsStopsWithFeatureLost) {
   const auto task = load<PlanningArmTask>("planning_test2.yaml");
   expectSafeStop(withFault(Fault::LostFeature, 3, [&] { return runPlanningArm(task); }), "feature_lost", "feature_lost");
 }
+
+// The line the command line prints for a run (describeRun): what happened, not "converged after
+// 0 iterations".
+TEST(RunDescription, AnI4rRunThatRanOnSaysWhenItConverged) {
+  RunSummary s;
+  s.kind = "i4r";
+  s.status = RunStatus::Converged;
+  s.iterations = 1500;
+  s.sim_time_s = 15.0;
+  s.final_feature_error = 2.5e-10;
+  I4rRunDetails d;
+  d.first_converged_s = 4.86;
+  d.final_position_error_mm = Vector3d(0.0, 0.0, 0.002);
+  s.i4r = d;
+  EXPECT_EQ(describeRun(s),
+            "converged at t = 4.86 s (ran on to the end, 15 s, 1500 frames), final position error 0.002 mm, "
+            "|e| = 2.5e-10");
+  s.i4r->first_converged_s = 15.0;  // converged at the last frame: nothing more to say
+  EXPECT_EQ(describeRun(s).rfind("converged at t = 15 s (1500 frames)", 0), 0u) << describeRun(s);
+}
+
+TEST(RunDescription, APlanningRunNamesItsStagesAndTheirDurations) {
+  RunSummary s;
+  s.kind = "planning";
+  s.status = RunStatus::Converged;
+  s.sim_time_s = 22.2;
+  PlanningRunDetails p;
+  p.depth_estimate.attempted = p.depth_estimate.ok = true;
+  p.depth_estimate.duration_s = 1.0;
+  PlanningReport r;
+  r.status = "reached";
+  for (const char* name : {"rotation", "translation"}) {
+    PlanStageReport st;
+    st.name = name;
+    st.t_f_s = 10.0;
+    r.stages.push_back(st);
+  }
+  p.planning = r;
+  ExecutionReport e;
+  e.final_max_pixel_error_px = 0.523;
+  p.execution = e;
+  p.aibvs.frames = 35;
+  p.aibvs.time_s = 1.1667;
+  s.planning = p;
+  ArmRunDetails a;
+  a.final_feature_error_px_max = 0.0812;
+  s.arm = a;
+  EXPECT_EQ(describeRun(s),
+            "converged after 22.2 s: depth estimate 1 s, plan reached (2 stages: rotation 10 s, translation 10 s), "
+            "executed to 0.523 px, AIBVS 35 frames (1.167 s); final error 0.0812 px");
+  s.status = RunStatus::Failed;
+  s.planning->planning->status = "not_reached";
+  s.planning->execution.reset();
+  s.planning->aibvs.frames = 0;
+  s.message = "stage 2: the plan did not reach the features; cause: stage rotation at the w_z bound";
+  EXPECT_NE(describeRun(s).find("plan not_reached (2 stages: rotation 10 s, translation 10 s); final error 0.0812 px: "
+                                "stage 2: the plan did not reach"),
+            std::string::npos)
+      << describeRun(s);
+}
+
+TEST(RunDescription, AnArmRunThatStoppedSaysWhereAndWhy) {
+  RunSummary s;
+  s.kind = "arm_ibvs";
+  s.status = RunStatus::WorkspaceLimit;
+  s.iterations = 46;
+  s.sim_time_s = 1.52;
+  s.final_feature_error = 0.25;
+  ArmRunDetails a;
+  a.final_feature_error_px_max = 40.25;
+  s.arm = a;
+  s.message = "the camera left the workspace at t = 1.52 s: elevation -0.4 deg, 0.4 deg below the minimum 0 deg";
+  EXPECT_EQ(describeRun(s), "workspace_limit at t = 1.52 s (46 frames), final error 40.3 px, |e| = 0.25: " + s.message);
+}

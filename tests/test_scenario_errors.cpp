@@ -2,9 +2,13 @@
 // line, the field and the reason.
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <regex>
+#include <sstream>
+#include <variant>
 
 #include "vservo/core/error.hpp"
+#include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
 
 using namespace vservo;
@@ -155,7 +159,7 @@ TEST(ScenarioErrors, TopLevelNotAMapping) {
 TEST(ScenarioErrors, DesiredPixelsOfTheWrongCount) {
   const std::string text = replace(kValid, "desired_pose:\n  translation_m: [0.0, 0.0, 0.75]\n",
                                    "desired_pixels: [[100, 100], [200, 100], [200, 200], [100, 200], [150, 150]]\n");
-  EXPECT_TRUE(mentions(errorOf(text), "desired_pixels: expected one pixel pair per target point (4), got 5"));
+  EXPECT_TRUE(mentions(errorOf(text), "desired_pixels: expected 4 pixel pairs (one per point of target.points_m), got 5"));
 }
 
 TEST(ScenarioErrors, DesiredPoseAndPixelsTogether) {
@@ -181,7 +185,7 @@ TEST(ScenarioErrors, DesiredPixelsGiveTheDesiredPoseByPnp) {
 
 TEST(ScenarioErrors, TooFewTargetPoints) {
   const std::string text = replace(kValid, "    - [ 0.1,  0.1, 0.0]\n    - [-0.1,  0.1, 0.0]\n", "");
-  EXPECT_TRUE(mentions(errorOf(text), "target.points_m: expected at least 3 entries, got 2"));
+  EXPECT_TRUE(mentions(errorOf(text), "target.points_m: expected at least 3 points, got 2"));
 }
 
 TEST(ScenarioErrors, NegativeIntegerWhereACountIsExpected) {
@@ -195,5 +199,80 @@ TEST(ScenarioErrors, MissingFile) {
     FAIL();
   } catch (const ScenarioError& e) {
     EXPECT_TRUE(mentions(e.what(), "/nonexistent/scenario.yaml: no such file"));
+  }
+}
+
+namespace {
+const std::string kI4r = R"(kind: i4r
+name: t
+camera:
+  fx_px: 600
+  fy_px: 600
+  u0_px: 512
+  v0_px: 384
+  width_px: 1024
+  height_px: 768
+camera_pose:
+  translation_m: [0.01, -0.02, 0.03]
+  rpy_deg: [180, 0, 10]
+start:
+  E_mm: [0, 0, -950]
+  theta_deg: 0
+goal:
+  E_mm: [150, 50, -1000]
+  theta_deg: 20
+controller:
+  lambda: 1.0
+)";
+
+Pose i4rCameraPose(const std::string& text) {
+  const Scenario sc = parseScenario(text, "t.yaml");
+  return std::get<I4rTask>(sc.task).cMb;
+}
+}  // namespace
+
+TEST(ScenarioErrors, I4rCameraPoseInMillimetresIsTheSameAsInMetres) {
+  const Pose m = i4rCameraPose(kI4r);
+  const Pose mm = i4rCameraPose(replace(kI4r, "translation_m: [0.01, -0.02, 0.03]", "translation_mm: [10, -20, 30]"));
+  EXPECT_LT((m.matrix() - mm.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_NEAR(m.translation().z(), 0.03, 1e-15);
+}
+
+TEST(ScenarioErrors, I4rCameraPoseGivenAsBMcIsInvertedToCMb) {
+  const Pose cMb = i4rCameraPose(kI4r);
+  const Pose bMc = cMb.inverse();
+  // The same camera written as bMc (translation in mm, rotation as theta u).
+  const Vector3d t = bMc.translation() * 1e3, tu = logSO3(bMc.linear()) * (180.0 / std::numbers::pi);
+  std::ostringstream pose;
+  pose.precision(17);
+  pose << "camera_pose:\n  frame: bMc\n  translation_mm: [" << t.x() << ", " << t.y() << ", " << t.z()
+       << "]\n  thetau_deg: [" << tu.x() << ", " << tu.y() << ", " << tu.z() << "]\n";
+  const Pose back = i4rCameraPose(
+      replace(kI4r, "camera_pose:\n  translation_m: [0.01, -0.02, 0.03]\n  rpy_deg: [180, 0, 10]\n", pose.str()));
+  EXPECT_LT((back.matrix() - cMb.matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  // Written as bMc without saying so, it is taken as cMb: a different camera.
+  EXPECT_GT((bMc.matrix() - cMb.matrix()).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(ScenarioErrors, I4rCameraThatSeesNoRodIsBlamedNotTheStart) {
+  const std::string msg = errorOf(replace(kI4r, "rpy_deg: [180, 0, 10]", "rpy_deg: [0, 0, 10]"));
+  EXPECT_TRUE(mentions(msg, "bad.yaml:11:3: camera_pose: no rod is visible from this camera at the start")) << msg;
+  EXPECT_TRUE(mentions(msg, "camera_pose is cMb, the base in the camera frame, unless it says frame: bMc"));
+}
+
+TEST(ScenarioErrors, I4rCalibrationCameraPoseAcceptsMetresOrMillimetresNotBoth) {
+  const Scenario a = parseScenario(kI4r + "calibration_error:\n  camera_pose: {translation_mm: [1, 2, 3]}\n", "t.yaml");
+  const Scenario b = parseScenario(kI4r + "calibration_error:\n  camera_pose: {translation_m: [0.001, 0.002, 0.003]}\n", "t.yaml");
+  EXPECT_LT((std::get<I4rTask>(a.task).calibration_error.camera_pose.translation() -
+             std::get<I4rTask>(b.task).calibration_error.camera_pose.translation()).norm(), 1e-15);
+  EXPECT_TRUE(mentions(errorOf(kI4r + "calibration_error:\n  camera_pose: {translation_m: [0, 0, 0], translation_mm: [1, 2, 3]}\n"),
+                       "calibration_error.camera_pose.translation_mm: give the translation as translation_m or translation_mm, not both"));
+}
+
+TEST(ScenarioErrors, CountMessagesSayHowManyOfWhatWereExpected) {
+  // Too few and too many say the same thing.
+  for (const char* rows : {"[[1, 0, 0], [0, 1, 0], [0, 0, 1]]", "[[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 1], [0, 0, 0]]"}) {
+    const std::string msg = errorOf(kI4r + "calibration_error:\n  motor_points_mm: " + rows + "\n");
+    EXPECT_TRUE(mentions(msg, "calibration_error.motor_points_mm: expected 4 offsets (one per motor), got ")) << msg;
   }
 }

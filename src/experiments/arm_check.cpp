@@ -71,28 +71,31 @@ void fillPose(const SerialArm& arm, const ArmSetup& setup, const JointVector& q,
 }
 }  // namespace
 
+TargetPointView viewPoint(const CameraIntrinsics& camera, const Vector3d& cP) {
+  TargetPointView v;
+  const Projection p = project(camera, cP);
+  v.Z = p.Z;
+  if (p.visibility == Visibility::BehindCamera || !(p.Z > 0.0)) {
+    v.uv.setConstant(kNaN);
+    v.border_margin_px = -std::numeric_limits<double>::infinity();
+    v.border = "behind";
+    return v;
+  }
+  v.uv = p.uv;
+  const std::array<std::pair<double, const char*>, 4> d = {{{p.uv.x(), "left"},
+                                                            {camera.width - p.uv.x(), "right"},
+                                                            {p.uv.y(), "top"},
+                                                            {camera.height - p.uv.y(), "bottom"}}};
+  const auto m = std::min_element(d.begin(), d.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  v.border_margin_px = m->first;
+  v.border = m->second;
+  return v;
+}
+
 std::array<TargetPointView, 4> viewTarget(const CameraIntrinsics& camera, const Pose& bMc, const Points3x4& bP) {
   std::array<TargetPointView, 4> out;
   const Pose cMb = bMc.inverse();
-  for (int i = 0; i < 4; ++i) {
-    TargetPointView& v = out[static_cast<std::size_t>(i)];
-    const Projection p = project(camera, cMb * Vector3d(bP.col(i)));
-    v.Z = p.Z;
-    if (p.visibility == Visibility::BehindCamera || !(p.Z > 0.0)) {
-      v.uv.setConstant(kNaN);
-      v.border_margin_px = -std::numeric_limits<double>::infinity();
-      v.border = "behind";
-      continue;
-    }
-    v.uv = p.uv;
-    const std::array<std::pair<double, const char*>, 4> d = {{{p.uv.x(), "left"},
-                                                              {camera.width - p.uv.x(), "right"},
-                                                              {p.uv.y(), "top"},
-                                                              {camera.height - p.uv.y(), "bottom"}}};
-    const auto m = std::min_element(d.begin(), d.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    v.border_margin_px = m->first;
-    v.border = m->second;
-  }
+  for (int i = 0; i < 4; ++i) out[static_cast<std::size_t>(i)] = viewPoint(camera, cMb * Vector3d(bP.col(i)));
   return out;
 }
 

@@ -135,6 +135,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   s.iterations = obs.frames_;
   s.max_condition = obs.cond_max_;
   s.message = describeArmStop(lr.status, setup, sim.q(), sim.bMc(), sim.time());
+  if (s.message.empty()) s.message = describeFullTimeRun(task.stop, lr);
   ArmRunDetails d;
   rec.summarize(s, d, sim, obs.last_obs_);
   d.images = parts.images();

@@ -9,6 +9,7 @@
 #include "fault_seam.hpp"
 #include "vservo/control/leg_edge_controller.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
@@ -251,19 +252,37 @@ std::string I4rTask::validate() const {
     if (ik == IkStatus::OutsideJointLimits) {
       for (int i = 0; i < 4; ++i)
         if (q(i) < robot.q_min || q(i) > robot.q_max)
-          return field + ": joint " + std::to_string(i + 1) + " would be at " +
-                 std::to_string(q(i) * kDeg) + " deg, outside the joint range";
+          return field + ": joint " + std::to_string(i + 1) + " would be at " + formatNumber(q(i) * kDeg) +
+                 " deg, outside the joint range [" + formatNumber(robot.q_min * kDeg) + ", " +
+                 formatNumber(robot.q_max * kDeg) + "] deg";
     }
     const int rods = controller.rods == RodsUsed::Both ? 2 : 1;
+    // No rod in view at all is the camera's fault (its pose, its frame or its units), not the
+    // start's or the goal's.
+    int visible = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 2; ++j) {
+        const RodImage img = imageRod(robot, camera, cMb, i, j, q(i), *which);
+        visible += img.exists && img.visible_px >= min_visible_px;
+      }
+    if (visible == 0) {
+      const Pose bMc = cMb.inverse();
+      const Vector3d z_b = bMc.linear().col(2);
+      return "camera_pose: no rod is visible from this camera at the " + field + " (the camera is at (" +
+             formatNumber(bMc.translation().x() * 1e3) + ", " + formatNumber(bMc.translation().y() * 1e3) + ", " +
+             formatNumber(bMc.translation().z() * 1e3) + ") mm in the base frame, looking along (" +
+             formatNumber(z_b.x(), 3) + ", " + formatNumber(z_b.y(), 3) + ", " + formatNumber(z_b.z(), 3) +
+             "); camera_pose is cMb, the base in the camera frame, unless it says frame: bMc)";
+    }
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < rods; ++j) {
         const RodImage img = imageRod(robot, camera, cMb, i, j, q(i), *which);
         const std::string rodname = "rod " + std::to_string(j + 1) + " of leg " + std::to_string(i + 1);
         if (!img.exists) return field + ": the camera is inside " + rodname + " (no edges)";
         if (img.visible_px < min_visible_px)
-          return field + ": " + rodname + " is not visible (" + std::to_string(img.visible_px) +
-                 " px of it in the image, at least simulation.min_visible_px = " +
-                 std::to_string(min_visible_px) + " needed)";
+          return field + ": " + rodname + " is not visible (" + formatNumber(img.visible_px) +
+                 " px of it in the image, at least simulation.min_visible_px = " + formatNumber(min_visible_px) +
+                 " needed)";
       }
   }
   return {};

@@ -7,6 +7,7 @@
 #include "fault_seam.hpp"
 #include "vservo/control/point_controllers.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/simulation/free_camera.hpp"
 #include "vservo/simulation/point_camera.hpp"
@@ -118,14 +119,14 @@ std::string PointIbvsTask::validate() const {
     const Projection p0 = project(camera, cMo * Vector3d(oP.col(i)));
     if (p0.visibility == Visibility::BehindCamera)
       return "initial_pose: " + pointName(i) + " is behind the camera (Z = " +
-             std::to_string(p0.Z) + " m)";
+             formatNumber(p0.Z) + " m)";
     if (p0.visibility == Visibility::OutsideImage)
       return "initial_pose: " + pointName(i) + " projects outside the image at (" +
-             std::to_string(p0.uv.x()) + ", " + std::to_string(p0.uv.y()) + ") px";
+             formatNumber(p0.uv.x()) + ", " + formatNumber(p0.uv.y()) + ") px";
     const Projection pd = project(camera, cdMo * Vector3d(oP.col(i)));
     if (pd.visibility == Visibility::BehindCamera)
       return "desired: " + pointName(i) + " is behind the camera at the desired pose (Z = " +
-             std::to_string(pd.Z) + " m)";
+             formatNumber(pd.Z) + " m)";
   }
   return {};
 }
@@ -188,6 +189,7 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   s.sim_time_s = static_cast<double>(rec.iterations_) * task.dt_s;
   s.seed = task.seed;
   s.max_condition = rec.cond_max_;
+  s.message = describeFullTimeRun(task.stop, lr);
   s.initial_feature_error = rec.initial_error_;
   s.final_feature_error = rec.error_norm_;
   s.final_position_error_m = (oMc.translation() - oMcd.translation()).norm();

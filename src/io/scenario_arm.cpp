@@ -25,9 +25,7 @@ JointVector jointsDeg(const Field& f) {
 }
 
 Points4 pixels4(const Field& f) {
-  const Eigen::MatrixXd uv = f.matrixColumns(2, 4);
-  if (uv.cols() != 4) f.fail("expected 4 pixel pairs (points 1-4 of the square), got " + std::to_string(uv.cols()));
-  return uv;
+  return f.matrixColumnsExactly(2, 4, "pixel pairs (points 1-4 of the square)");
 }
 
 /// cMo of the square from four pixels (PnP); fails at `f` when the residual is above `max_rms`.

@@ -37,10 +37,15 @@ CameraIntrinsics parseCamera(const Field& f) {
   return c;
 }
 
-Pose parsePose(const Field& f) {
-  f.expectKeys({"translation_m", "rpy_deg", "thetau_deg"});
+Pose parsePose(const Field& f, const PoseFieldOptions& options) {
+  if (options.frame_field) f.expectKeys({"frame", "translation_m", "translation_mm", "rpy_deg", "thetau_deg"});
+  else f.expectKeys({"translation_m", "translation_mm", "rpy_deg", "thetau_deg"});
   Pose M = Pose::Identity();
-  M.translation() = f.at("translation_m").vec3();
+  const bool m = f.has("translation_m"), mm = f.has("translation_mm");
+  if (m && mm) f.at("translation_mm").fail("give the translation as translation_m or translation_mm, not both");
+  if (m) M.translation() = f.at("translation_m").vec3();
+  else if (mm) M.translation() = f.at("translation_mm").vec3() * 1e-3;
+  else if (options.translation_required) f.fail("missing required field 'translation_m' (or 'translation_mm')");
   const bool rpy = f.has("rpy_deg"), tu = f.has("thetau_deg");
   if (rpy && tu) f.fail("give the rotation as rpy_deg or thetau_deg, not both");
   if (rpy) {

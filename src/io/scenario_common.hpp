@@ -24,8 +24,14 @@ constexpr long kMaxLoggedSteps = 2000000;
 constexpr double kMaxRateHz = 100000.0;
 
 CameraIntrinsics parseCamera(const Field& f);
-/// {translation_m: [x,y,z], rpy_deg: [r,p,y]} or {translation_m, thetau_deg: [..]}.
-Pose parsePose(const Field& f);
+/// How a pose block may be written beyond its translation and rotation.
+struct PoseFieldOptions {
+  bool translation_required = true;  ///< false: an absent translation is zero (offsets)
+  bool frame_field = false;          ///< accept `frame: <one of frames>` (parsePose ignores it)
+};
+/// {translation_m: [x,y,z] or translation_mm: [..], rpy_deg: [r,p,y] or thetau_deg: [..]}:
+/// exactly one translation (metres or millimetres), at most one rotation.
+Pose parsePose(const Field& f, const PoseFieldOptions& options = {});
 /// The `stop` block (control/stop_rule.hpp), the same keys for every kind: feature_error,
 /// pixel_error_px, hold_s, run_full_time, max_time_s, max_iterations, divergence_error,
 /// max_depth_m. Absent keys keep the kind's defaults.

@@ -70,15 +70,12 @@ I4rCalibrationError parseCalibration(const Field& f) {
   c.K = numberOr(f, "K_mm_per_rad", 0.0) * kMm;
   c.gamma = numberOr(f, "gamma_mm", 0.0) * kMm;
   if (const auto mp = f.find("motor_points_mm")) {
-    const Eigen::MatrixXd P = mp->matrixColumns(3, 4);
-    if (P.cols() != 4) mp->fail("expected 4 offsets (one per motor), got " + std::to_string(P.cols()));
+    const Eigen::MatrixXd P = mp->matrixColumnsExactly(3, 4, "offsets (one per motor)");
     for (int i = 0; i < 4; ++i) c.motor_points[i] = P.col(i) * kMm;
   }
   if (const auto ma = f.find("motor_axes_deg")) {
-    const Eigen::MatrixXd A = ma->matrixColumns(3, 2);
-    if (A.cols() != 2)
-      ma->fail("expected 2 rotation vectors (legs 1-2, legs 3-4; their axes stay opposite), got " +
-               std::to_string(A.cols()));
+    const Eigen::MatrixXd A =
+        ma->matrixColumnsExactly(3, 2, "rotation vectors (legs 1-2, legs 3-4; their axes stay opposite)");
     for (int k = 0; k < 2; ++k) c.motor_axis_rotation[k] = A.col(k) * kDegToRad;
   }
   if (const auto cam = f.find("camera")) {
@@ -88,15 +85,7 @@ I4rCalibrationError parseCalibration(const Field& f) {
     c.u0 = numberOr(*cam, "u0_px", 0.0);
     c.v0 = numberOr(*cam, "v0_px", 0.0);
   }
-  if (const auto cp = f.find("camera_pose")) {
-    cp->expectKeys({"translation_mm", "rpy_deg"});
-    c.camera_pose = Pose::Identity();
-    if (const auto t = cp->find("translation_mm")) c.camera_pose.translation() = t->vec3() * kMm;
-    if (const auto r = cp->find("rpy_deg")) {
-      const Vector3d a = r->vec3() * kDegToRad;
-      c.camera_pose.linear() = rotationFromRpy(a.x(), a.y(), a.z());
-    }
-  }
+  if (const auto cp = f.find("camera_pose")) c.camera_pose = parsePose(*cp, {.translation_required = false});
   return c;
 }
 }  // namespace
@@ -113,7 +102,10 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
     failAtPath(root, "robot." + why);
   t.camera = parseCamera(root.at("camera"));
   if (const auto cp = root.find("camera_pose")) {
-    t.cMb = parsePose(*cp);
+    // cMb (the base in the camera frame, the default) or bMc (the camera in the base frame).
+    const bool bMc = cp->has("frame") && cp->at("frame").oneOf({"cMb", "bMc"}) == "bMc";
+    t.cMb = parsePose(*cp, {.frame_field = true});
+    if (bMc) t.cMb = t.cMb.inverse();
   } else {
     t.cMb = Pose::Identity();
     t.cMb.linear() = Vector3d(1.0, -1.0, -1.0).asDiagonal();  // at the base origin, looking down

@@ -3,6 +3,7 @@
 #include "scenario_common.hpp"
 #include "scenario_parsers.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/vision/pnp.hpp"
 
 namespace vservo::yaml {
@@ -18,7 +19,7 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
   const Field target = root.at("target");
   target.expectKeys({"points_m"});
   const Field pts = target.at("points_m");
-  t.oP = pts.matrixColumns(3, 3);
+  t.oP = pts.matrixColumns(3, 3, "points");
 
   t.cMo = parsePose(root.at("initial_pose"));
   const bool has_pose = root.has("desired_pose"), has_pixels = root.has("desired_pixels");
@@ -28,10 +29,8 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
     t.cdMo = parsePose(root.at("desired_pose"));
   } else {
     const Field dp = root.at("desired_pixels");
-    const Eigen::MatrixXd uv = dp.matrixColumns(2, 4);
-    if (uv.cols() != t.oP.cols())
-      dp.fail("expected one pixel pair per target point (" + std::to_string(t.oP.cols()) +
-              "), got " + std::to_string(uv.cols()));
+    const Eigen::MatrixXd uv = dp.matrixColumnsExactly(
+        2, static_cast<std::size_t>(t.oP.cols()), "pixel pairs (one per point of target.points_m)");
     std::optional<PnpResult> pnp;
     try {
       pnp = solvePnp(t.camera, t.oP, uv);
@@ -41,7 +40,7 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
     if (!pnp) dp.fail("no pose of the target reproduces these pixels (PnP failed)");
     if (pnp->rms_reprojection_px > 1.0)
       dp.fail("these pixels are not an image of the target (best pose leaves an RMS error of " +
-              std::to_string(pnp->rms_reprojection_px) + " px)");
+              formatNumber(pnp->rms_reprojection_px) + " px)");
     t.cdMo = pnp->cMo;
   }
 

@@ -228,16 +228,22 @@ Vector3d Field::vec3() const {
   return {v[0], v[1], v[2]};
 }
 
-Eigen::MatrixXd Field::matrixColumns(std::size_t cols, std::size_t min_rows) const {
+Eigen::MatrixXd Field::matrixColumns(std::size_t cols, std::size_t min_rows, const std::string& what) const {
   const std::size_t n = size();
   if (n < min_rows)
-    fail("expected at least " + std::to_string(min_rows) + " entries, got " + std::to_string(n));
+    fail("expected at least " + std::to_string(min_rows) + " " + what + ", got " + std::to_string(n));
   Eigen::MatrixXd M(cols, n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto row = (*this)[i].numbers(cols);
     for (std::size_t r = 0; r < cols; ++r) M(r, i) = row[r];
   }
   return M;
+}
+
+Eigen::MatrixXd Field::matrixColumnsExactly(std::size_t cols, std::size_t rows, const std::string& what) const {
+  const std::size_t n = size();
+  if (n != rows) fail("expected " + std::to_string(rows) + " " + what + ", got " + std::to_string(n));
+  return matrixColumns(cols, rows, what);
 }
 
 namespace {

@@ -64,8 +64,12 @@ class Field {
   std::vector<double> numbers(std::size_t expected_size) const;  ///< 0: any non-empty length
   Vector2d vec2() const;
   Vector3d vec3() const;
-  /// A sequence of rows of `cols` numbers each, as a cols x n matrix.
-  Eigen::MatrixXd matrixColumns(std::size_t cols, std::size_t min_rows) const;
+  /// A sequence of rows of `cols` numbers each, as a cols x n matrix, n >= min_rows; `what` names
+  /// the rows in the message ("expected at least 3 points, got 2").
+  Eigen::MatrixXd matrixColumns(std::size_t cols, std::size_t min_rows, const std::string& what) const;
+  /// The same with exactly `rows` rows ("expected 4 offsets (one per motor), got 3"), whether
+  /// there are too few or too many.
+  Eigen::MatrixXd matrixColumnsExactly(std::size_t cols, std::size_t rows, const std::string& what) const;
 
  private:
   const std::string* file_;

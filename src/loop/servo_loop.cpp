@@ -10,6 +10,7 @@
 
 #include "vservo/core/clock.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 
 namespace vservo {
 
@@ -152,9 +153,9 @@ LoopResult ServoLoop::run(const LoopRun& r) {
       if (c.image_age_s > settings_.max_image_age_s) {
         stop = StopDecision{RunStatus::StaleImage, StepStatus::StaleImage};
         res.message = std::isnan(last_capture_s_)
-                          ? "no image within max_image_age_s = " + std::to_string(settings_.max_image_age_s) + " s of the start"
-                          : "the newest image is " + std::to_string(c.image_age_s) + " s old (max_image_age_s = " +
-                                std::to_string(settings_.max_image_age_s) + " s)";
+                          ? "no image within max_image_age_s = " + formatNumber(settings_.max_image_age_s) + " s of the start"
+                          : "the newest image is " + formatNumber(c.image_age_s) + " s old (max_image_age_s = " +
+                                formatNumber(settings_.max_image_age_s) + " s)";
       }
     }
 
@@ -224,7 +225,7 @@ LoopResult ServoLoop::run(const LoopRun& r) {
       res.status = RunStatus::DeadlineMissed;
       res.last_step = StepStatus::DeadlineMissed;
       res.message = std::to_string(consecutive_misses) + " consecutive cycles finished after their deadline (period " +
-                    std::to_string(period_ * 1e3) + " ms; max_deadline_misses = " +
+                    formatNumber(period_ * 1e3) + " ms; max_deadline_misses = " +
                     std::to_string(settings_.max_deadline_misses) + ")";
       break;
     }

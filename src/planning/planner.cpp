@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 #include <Eigen/SVD>
@@ -15,6 +16,7 @@
 #include <IpTNLP.hpp>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/features/point.hpp"
 
 namespace vservo {
@@ -72,6 +74,91 @@ struct StageSpec {
   int nvar = 0;
   Vector6d weights = Vector6d::Zero();
 };
+
+constexpr std::array<const char*, 6> kTwistNames = {"v_x", "v_y", "v_z", "w_x", "w_y", "w_z"};
+
+/// The stage's peaks without velocity bounds or constraints (exact model): Gauss-Newton with
+/// step halving from the unclipped linearised guess. False when it does not bring the stage's
+/// weighted feature error below 1e-14 (then nothing is said about the bounds).
+bool unboundedStagePeaks(const StageSpec& spec, const Points3x4& csP, const Vector6d& sn_star, double F, Twist& v) {
+  const Points4 s0 = projectPoints(csP);
+  Matrix6d A;
+  sixFeatureInteraction(s0, csP.row(2).transpose(), A);
+  const Vector6d sw = spec.weights.cwiseSqrt();
+  auto solveStep = [&](const Matrix6d& G, const Vector6d& e) {
+    Matrix6d B = Matrix6d::Zero();
+    for (int i = 0; i < spec.nvar; ++i) B.col(spec.vars[i]) = sw.cwiseProduct(G.col(spec.vars[i]));
+    Eigen::JacobiSVD<Matrix6d> svd(B, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    svd.setThreshold(1e-10);
+    Vector6d dx = svd.solve(Vector6d(-sw.cwiseProduct(e)));
+    for (int j = 0; j < 6; ++j)
+      if (spec.weights(j) == 0.0 && std::find(spec.vars.begin(), spec.vars.begin() + spec.nvar, j) ==
+                                        spec.vars.begin() + spec.nvar)
+        dx(j) = 0.0;
+    return dx;
+  };
+  v = solveStep(A * F, sixFeatureError(sixFeatures(s0), sn_star));
+  Vector6d unused;
+  double f = exactStageObjective(csP, sn_star, spec.weights, v, F, &unused);
+  if (!std::isfinite(f)) return false;
+  for (int it = 0; it < 50 && f > 1e-14; ++it) {
+    Matrix6d G;
+    if (!exactStageErrorJacobian(csP, v, F, G)) return false;
+    const Vector6d xi = v * F;
+    const Pose M = expSE3(xi);
+    const Points4 s = projectPoints(M.inverse() * csP);
+    const Vector6d dx = solveStep(G, sixFeatureError(sixFeatures(s), sn_star));
+    double step = 1.0;
+    bool better = false;
+    for (int h = 0; h < 30; ++h, step *= 0.5) {
+      const Twist cand = v + step * dx;
+      const double fc = exactStageObjective(csP, sn_star, spec.weights, cand, F, nullptr);
+      if (std::isfinite(fc) && fc < f) {
+        v = cand;
+        f = fc;
+        better = true;
+        break;
+      }
+    }
+    if (!better) break;
+  }
+  return f <= 1e-14 && v.allFinite();
+}
+
+/// When the stage's unbounded peaks exceed max_twist: which components, and the t_f that would
+/// fit them (every profile's area is proportional to t_f). Empty when they fit.
+std::string boundNote(const StageSpec& spec, const PlannerSettings& st, const Twist& v_req, double F) {
+  double worst = 1.0;
+  int j_worst = -1;
+  for (int i = 0; i < spec.nvar; ++i) {
+    const int j = spec.vars[i];
+    const double ratio = std::abs(v_req(j)) / st.max_twist(j);
+    if (ratio > worst * (1.0 + 1e-3)) {
+      worst = ratio;
+      j_worst = j;
+    }
+  }
+  if (j_worst < 0) return {};
+  const bool angular = j_worst >= 3;
+  const double need = std::abs(v_req(j_worst)) * F, can = st.max_twist(j_worst) * F;
+  const char axis = "xyz"[j_worst % 3];
+  std::ostringstream m;
+  m << "stage " << spec.name << " at the " << kTwistNames[static_cast<std::size_t>(j_worst)] << " bound: the image asks for ";
+  if (angular)
+    m << "a turn of " << formatNumber(need * 180.0 / std::numbers::pi, 4) << " deg about the camera's " << axis
+      << " axis, and " << toString(st.profile.shape) << " over t_f_s = " << formatNumber(st.profile.t_f, 4) << " at |"
+      << kTwistNames[static_cast<std::size_t>(j_worst)] << "| <= " << formatNumber(st.max_twist(j_worst), 4)
+      << " rad/s turns at most " << formatNumber(can * 180.0 / std::numbers::pi, 4) << " deg";
+  else
+    m << "a move of " << formatNumber(need, 4) << " m along the camera's " << axis << " axis, and "
+      << toString(st.profile.shape) << " over t_f_s = " << formatNumber(st.profile.t_f, 4) << " at |"
+      << kTwistNames[static_cast<std::size_t>(j_worst)] << "| <= " << formatNumber(st.max_twist(j_worst), 4)
+      << " m/s moves at most " << formatNumber(can, 4) << " m";
+  m << ": t_f_s >= " << formatNumber(std::ceil(st.profile.t_f * worst * 10.0) / 10.0, 4) << " needed (or max_twist "
+    << kTwistNames[static_cast<std::size_t>(j_worst)] << " >= " << formatNumber(std::abs(v_req(j_worst)) * 1.0005, 3)
+    << (angular ? " rad/s)" : " m/s)");
+  return m.str();
+}
 
 // Everything one stage's optimisation evaluates, preallocated at construction.
 class StageEvaluator {
@@ -576,7 +663,7 @@ void checkProblem(const PlanningProblem& p) {
     if (p.c0P(2, i) <= 1e-6)
       throw InvalidArgument(pre + "c0P: point " + std::to_string(i + 1) +
                             " is not in front of the initial camera (Z = " +
-                            std::to_string(p.c0P(2, i)) + " m)");
+                            formatNumber(p.c0P(2, i)) + " m)");
   if (minEdgeLength(projectPoints(p.c0P)) <= 1e-9)
     throw InvalidArgument(pre + "c0P: the initial image is degenerate (an edge of zero length)");
   if (!p.s_star.allFinite()) throw InvalidArgument(pre + "s_star: must be finite");
@@ -709,7 +796,7 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
       if (mg < -st.constraint_tolerance) {
         res.status = PlanStatus::Infeasible;
         res.message = "the initial pose violates " + c->name(i) +
-                      (ok ? " (margin " + std::to_string(mg) + ")" : " (cannot be evaluated)");
+                      (ok ? " (margin " + formatNumber(mg) + ")" : " (cannot be evaluated)");
         res.s_final = projectPoints(problem.c0P);
         res.bMc_final = problem.bMc0;
         res.final_feature_error = sixFeatureError(sixFeatures(res.s_final), sn_star);
@@ -729,6 +816,7 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
   double t_start = 0.0;
   bool all_converged = true, infeasible = false, nonfinite = false;
   std::string failure;
+  std::string bound_cause;  // the first stage whose unbounded peaks exceed max_twist
 
   for (const StageSpec& spec : specs) {
     // Attempts, fastest first; the next runs only when the previous did not converge to a
@@ -737,6 +825,13 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
     // up to aggregation_slack of a bound's range, so a value sitting on its bound for a whole
     // stage (a distance that stays 0 while the camera only turns) looks violated (then one
     // constraint per sample). The settings outlive ev_holder's reference to them.
+    // Before solving: can the stage reach its features at all within the velocity bounds and
+    // t_f? (The unbounded, unconstrained peaks of the exact model.)
+    Twist v_req = Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+    std::string note;
+    if (unboundedStagePeaks(spec, csP, sn_star, st.profile.area(), v_req)) note = boundNote(spec, st, v_req, st.profile.area());
+    else v_req.setConstant(std::numeric_limits<double>::quiet_NaN());
+    if (!note.empty() && bound_cause.empty()) bound_cause = note;
     std::array<PlannerSettings, 3> attempts = {st, st, st};
     attempts[0].max_iterations = std::min(st.max_iterations, 60);
     attempts[1].hessian = PlannerHessian::LimitedMemory;
@@ -777,6 +872,12 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
     rep.wall_time_s = out.wall_time_s;
     rep.initial_guess = guess;
     rep.v_m = out.v;
+    rep.required_v_m = v_req;
+    rep.bound_note = note;
+    for (int i = 0; i < spec.nvar; ++i) {
+      const int j = spec.vars[i];
+      if (std::abs(out.v(j)) >= st.max_twist(j) * (1.0 - 1e-3)) rep.at_bound.push_back(kTwistNames[static_cast<std::size_t>(j)]);
+    }
     rep.objective_evaluations = ev.objectiveEvaluations();
 
     if (!out.finite) {
@@ -826,13 +927,17 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
     t_start += st.profile.t_f;
   }
 
+  // A stage that cannot reach its features within the bounds is the cause to name first: the
+  // next stage then starts from the wrong pose, and its failure (an IK branch, a constraint that
+  // cannot be evaluated) is a consequence.
+  const std::string cause = bound_cause.empty() ? std::string() : "; cause: " + bound_cause;
   std::ostringstream msg;
   if (nonfinite) {
     res.status = PlanStatus::SolverFailed;
-    msg << failure;
+    msg << failure << cause;
   } else if (infeasible) {
     res.status = PlanStatus::Infeasible;
-    msg << failure;
+    msg << failure << cause;
   } else if (res.max_pixel_error <= st.reach_tolerance_px) {
     res.status = PlanStatus::Reached;
     msg << "predicted final error " << res.max_pixel_error << " px <= " << st.reach_tolerance_px
@@ -840,12 +945,12 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
   } else if (all_converged) {
     res.status = PlanStatus::NotReached;
     msg << "solved, but the predicted final error is " << res.max_pixel_error << " px > "
-        << st.reach_tolerance_px << " px";
+        << st.reach_tolerance_px << " px" << cause;
   } else {
     res.status = PlanStatus::SolverFailed;
     msg << "the solver did not converge (";
     for (const StageReport& r : res.stages) msg << r.name << ": " << r.solver_status << "; ";
-    msg << "predicted final error " << res.max_pixel_error << " px)";
+    msg << "predicted final error " << res.max_pixel_error << " px)" << cause;
   }
   res.message = msg.str();
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -28,6 +28,9 @@ struct TargetPointView {
   bool inImage() const { return inFront() && border_margin_px >= 0.0; }
 };
 
+/// One point given in the camera frame (metres).
+TargetPointView viewPoint(const CameraIntrinsics& camera, const Vector3d& cP);
+
 /// The four target points seen from bMc.
 std::array<TargetPointView, 4> viewTarget(const CameraIntrinsics& camera, const Pose& bMc, const Points3x4& bP);
 

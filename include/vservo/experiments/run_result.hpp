@@ -221,6 +221,16 @@ struct RunSummary {
   bool converged() const { return status == RunStatus::Converged; }
 };
 
+/// One line saying what happened in a run, for people (the command line prints it): the status,
+/// when it was reached and after how many frames, the final error, and the kind's essentials
+/// (planning: the stages and their durations; i4r with run_full_time: the time of convergence,
+/// not the end of the run). E.g. "converged at t = 12.38 s (1238 frames), |e| = 9.96e-07".
+std::string describeRun(const RunSummary& summary);
+
+/// For a run that went on to max_time_s after converging (stop.run_full_time): "converged at
+/// t = 4.86 s and held to the end (15 s)"; "" for every other run.
+std::string describeFullTimeRun(const StopRule& stop, const LoopResult& result);
+
 /// What a run produces: summary.json's content and trajectory.csv's table.
 struct RunResult {
   RunSummary summary;

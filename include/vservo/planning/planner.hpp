@@ -58,6 +58,7 @@
 // Evaluation functions used inside the optimisation allocate nothing once a stage is set up.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -226,6 +227,18 @@ struct StageReport {
   Vector4d pixel_error = Vector4d::Zero();    ///< per-point distance to the desired point, px
   double min_constraint_margin = 0.0;  ///< min over samples of min(g - lo, up - g); +inf if none
   std::string tightest_constraint;     ///< "name at t = ... s" of that margin
+  /// The peaks the stage would need without velocity bounds or constraints (exact model, from
+  /// the stage's start), computed before solving; NaN when that solve did not reach the stage's
+  /// features.
+  Twist required_v_m = Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+  /// Non-empty when required_v_m exceeds max_twist: the component, the turn or move the image
+  /// asks for, what t_f allows, and the t_f_s (or max_twist) that would fit, e.g. "stage rotation
+  /// at the w_z bound: the image asks for a turn of 125 deg about the camera's z axis, and
+  /// half_sine over t_f_s = 10 at |w_z| <= 0.3 rad/s turns at most 109.4 deg: t_f_s >= 11.5
+  /// needed (or max_twist w_z >= 0.329 rad/s)". PlanResult::message then ends with
+  /// "; cause: " and the first such note.
+  std::string bound_note;
+  std::vector<std::string> at_bound;  ///< components of v_m at their bound ("w_z", ...)
 };
 
 struct PlanResult {

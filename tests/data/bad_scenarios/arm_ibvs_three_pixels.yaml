@@ -1,4 +1,4 @@
-# expect: desired.pixels: expected at least 4 entries, got 3
+# expect: desired.pixels: expected 4 pixel pairs (points 1-4 of the square), got 3
 # expect-line: 26
 kind: arm_ibvs
 name: bad_arm_ibvs

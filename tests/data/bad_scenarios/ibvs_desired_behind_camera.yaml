@@ -1,4 +1,4 @@
-# expect: desired_pose: target point 1 is behind the camera at the desired pose (Z = -0.750000 m)
+# expect: desired_pose: target point 1 is behind the camera at the desired pose (Z = -0.75 m)
 # expect-line: 22
 kind: ibvs
 name: bad_ibvs

@@ -1,4 +1,4 @@
-# expect: desired_pixels: expected one pixel pair per target point (4), got 5
+# expect: desired_pixels: expected 4 pixel pairs (one per point of target.points_m), got 5
 # expect-line: 21
 kind: ibvs
 name: bad_ibvs

@@ -1,4 +1,4 @@
-# expect: initial_pose: target point 1 is behind the camera (Z = -1.034466 m)
+# expect: initial_pose: target point 1 is behind the camera (Z = -1.03447 m)
 # expect-line: 19
 kind: ibvs
 name: bad_ibvs

@@ -1,4 +1,4 @@
-# expect: initial_pose: target point 1 projects outside the image at (1949.410928, 88.357884) px
+# expect: initial_pose: target point 1 projects outside the image at (1949.41, 88.3579) px
 # expect-line: 19
 kind: ibvs
 name: bad_ibvs

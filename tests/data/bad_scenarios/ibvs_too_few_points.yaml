@@ -1,4 +1,4 @@
-# expect: target.points_m: expected at least 3 entries, got 2
+# expect: target.points_m: expected at least 3 points, got 2
 # expect-line: 14
 kind: ibvs
 name: bad_ibvs

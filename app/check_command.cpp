@@ -1,0 +1,194 @@
+// vservo check FILE: a scenario examined before it is run (docs/cli.md). The file is loaded with
+// every load-time check (a setup that cannot run is refused there, naming the field); for one
+// that loads, the start and the goal are printed with their margins, each with the nearest bound
+// named, and anything close to a bound is flagged "near".
+#include <cmath>
+#include <iostream>
+#include <sstream>
+#include <variant>
+
+#include "commands.hpp"
+#include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
+#include "vservo/experiments/arm_check.hpp"
+#include "vservo/geometry/se3.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
+
+namespace vservo::app {
+
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+// What "near" means in the printout (a warning, never a refusal).
+constexpr double kNearJointDeg = 5.0;
+constexpr double kNearWristDeg = 5.0;
+constexpr double kNearBorderPx = 10.0;
+
+std::string num(double v, int sig = 4) { return formatNumber(v, sig); }
+
+std::string vec(const Eigen::VectorXd& v, double scale, int sig = 4) {
+  std::string s = "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v(i) * scale, sig);
+  return s + ")";
+}
+
+std::string poseLine(const Pose& aMb, const char* name) {
+  return std::string(name) + ": translation " + vec(aMb.translation(), 1.0) + " m, theta u " +
+         vec(logSO3(aMb.linear()), kDeg) + " deg";
+}
+
+std::string near(bool is_near) { return is_near ? "  <- near" : ""; }
+
+/// Every point's pixel and depth, and the one nearest a border.
+void printPoints(std::ostream& o, const std::vector<TargetPointView>& view, int& nears) {
+  int worst = 0;
+  for (std::size_t i = 0; i < view.size(); ++i) {
+    const TargetPointView& v = view[i];
+    o << "    point " << i + 1 << ": ";
+    if (!v.inFront())
+      o << "behind the camera (Z = " << num(v.Z) << " m)\n";
+    else
+      o << "(" << num(v.uv.x(), 5) << ", " << num(v.uv.y(), 5) << ") px, Z = " << num(v.Z) << " m, "
+        << (v.inImage() ? num(v.border_margin_px) + " px inside the " : num(-v.border_margin_px) + " px beyond the ")
+        << v.border << " border\n";
+    if (v.border_margin_px < view[static_cast<std::size_t>(worst)].border_margin_px) worst = static_cast<int>(i);
+  }
+  const TargetPointView& w = view[static_cast<std::size_t>(worst)];
+  const bool close = w.border_margin_px < kNearBorderPx;
+  nears += close;
+  o << "    nearest the image border: point " << worst + 1
+    << (w.inFront() ? ", " + num(w.border_margin_px) + " px from the " + w.border + " border" : ", behind the camera")
+    << near(close) << "\n";
+}
+
+void printArmPose(std::ostream& o, const SerialArm& arm, const WorkspaceBounds& ws, const ArmPoseCheck& c,
+                  int& nears) {
+  o << "  " << poseLine(c.bMc, "camera bMc") << "\n";
+  o << "  " << poseLine(c.cMo, "target cMo") << "\n";
+  o << "  reachable: " << (c.ik == IkStatus::Ok ? "yes" : std::string("no (") + std::string(toString(c.ik)) + ")");
+  if (c.ik == IkStatus::Ok)
+    o << ", IK branch (shoulder " << std::showpos << int(c.branch.shoulder) << ", elbow " << int(c.branch.elbow)
+      << ", wrist " << int(c.branch.wrist) << std::noshowpos << ")";
+  o << "; " << c.branches_within_limits << " of the pose's closed-form branches are inside the joint limits\n";
+  if (c.q.size() == arm.dof()) {
+    o << "  joints: " << vec(c.q, kDeg) << " deg\n";
+    const bool jn = c.joint_margin_rad(c.tightest_joint) * kDeg < kNearJointDeg;
+    o << "  joint margin: " << describeJointMargin(arm, c) << near(jn) << "\n";
+    const bool wn = c.wrist_singularity_rad * kDeg < kNearWristDeg;
+    o << "  wrist: " << num(c.wrist_singularity_rad * kDeg) << " deg from its singularity (theta_5 = 0 or 180 deg)"
+      << near(wn) << "\n";
+    nears += jn + wn;
+  }
+  // Margins are in metres (radius) or radians (angles): 0.01 is 1 cm or 0.57 deg.
+  const bool wsn = c.workspace.nearestMargin() < 0.01;
+  o << "  workspace: " << describeWorkspacePosition(ws, c.bMc.translation()) << near(wsn) << "\n";
+  nears += wsn;
+  o << "  target points:\n";
+  printPoints(o, std::vector<TargetPointView>(c.view.begin(), c.view.end()), nears);
+}
+
+void checkArm(std::ostream& o, const ArmSetup& setup, int& nears) {
+  const SerialArm arm(setup.arm);
+  const ArmSetupCheck c = checkArmSetup(setup);
+  o << "start (initial):\n";
+  printArmPose(o, arm, setup.workspace, c.initial, nears);
+  o << "goal (desired):\n";
+  printArmPose(o, arm, setup.workspace, c.desired, nears);
+  o << "  " << (c.desired_on_initial_branch
+                    ? "on the start's IK branch (IBVS can reach it without crossing a singularity)"
+                    : "NOT on the start's IK branch: the arm would have to cross a singularity to reach it")
+    << "\n";
+  nears += !c.desired_on_initial_branch;
+}
+
+void checkIbvs(std::ostream& o, const PointIbvsTask& t, int& nears) {
+  for (const auto* which : {&t.cMo, &t.cdMo}) {
+    const bool start = which == &t.cMo;
+    o << (start ? "start (initial_pose):\n" : "goal (desired_pose):\n");
+    o << "  " << poseLine(*which, "target cMo") << "\n";
+    std::vector<TargetPointView> view;
+    for (Eigen::Index i = 0; i < t.oP.cols(); ++i) view.push_back(viewPoint(t.camera, *which * Vector3d(t.oP.col(i))));
+    printPoints(o, view, nears);
+  }
+}
+
+void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
+  o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << " (camera_pose is cMb)\n";
+  for (const auto* which : {&t.start, &t.goal}) {
+    o << (which == &t.start ? "start:\n" : "goal:\n");
+    o << "  E = " << vec(which->E, 1e3) << " mm, theta = " << num(which->theta * kDeg) << " deg\n";
+    JointVector4 q;
+    const IkStatus ik = inverseKinematics(t.robot, *which, q);
+    o << "  reachable: " << (ik == IkStatus::Ok ? "yes" : std::string("no (") + std::string(toString(ik)) + ")") << "\n";
+    if (ik == IkStatus::InvalidInput || ik == IkStatus::OutOfReach) continue;
+    o << "  joints: " << vec(q, kDeg) << " deg\n";
+    int j = 0;
+    double m = INFINITY;
+    bool at_max = false;
+    for (int i = 0; i < 4; ++i) {
+      const double lo = q(i) - t.robot.q_min, hi = t.robot.q_max - q(i);
+      if (std::min(lo, hi) < m) {
+        m = std::min(lo, hi);
+        j = i;
+        at_max = hi < lo;
+      }
+    }
+    const bool jn = m * kDeg < kNearJointDeg;
+    nears += jn;
+    o << "  joint margin: joint " << j + 1 << " has " << num(m * kDeg, 3) << " deg to its "
+      << (at_max ? "maximum " + num(t.robot.q_max * kDeg) : "minimum " + num(t.robot.q_min * kDeg)) << " deg"
+      << near(jn) << "\n";
+    const int rods = t.controller.rods == RodsUsed::Both ? 2 : 1;
+    double least = INFINITY;
+    std::string least_name;
+    o << "  rods (visible length in the image, at least " << num(t.min_visible_px) << " px needed):\n";
+    for (int i = 0; i < 4; ++i) {
+      o << "    leg " << i + 1 << ":";
+      for (int r = 0; r < rods; ++r) {
+        const RodImage img = imageRod(t.robot, t.camera, t.cMb, i, r, q(i), *which);
+        o << " rod " << r + 1 << " " << (img.exists ? num(img.visible_px) + " px (" + num(100.0 * img.visible_fraction, 3) + " %)" : "camera inside the rod");
+        const double v = img.exists ? img.visible_px : -1.0;
+        if (v < least) {
+          least = v;
+          least_name = "rod " + std::to_string(r + 1) + " of leg " + std::to_string(i + 1);
+        }
+      }
+      o << "\n";
+    }
+    const bool rn = least < 2.0 * t.min_visible_px;
+    nears += rn;
+    o << "    least visible: " << least_name << ", " << num(least) << " px" << near(rn) << "\n";
+  }
+}
+
+}  // namespace
+
+int checkCommand(const CheckArgs& args) {
+  Scenario sc;
+  try {
+    sc = loadScenario(args.scenario);
+  } catch (const ScenarioError& e) {
+    std::cerr << "vservo: " << e.what() << "\n";
+    return kBadInput;
+  }
+  std::ostringstream o;
+  int nears = 0;
+  o << sc.file << ": " << sc.name << " (" << sc.kind << ") loads: every load-time check passed\n";
+  try {
+    if (const auto* t = std::get_if<PointIbvsTask>(&sc.task)) checkIbvs(o, *t, nears);
+    else if (const auto* t = std::get_if<I4rTask>(&sc.task)) checkI4r(o, *t, nears);
+    else if (const auto* t = std::get_if<ArmIbvsTask>(&sc.task)) checkArm(o, t->setup, nears);
+    else if (const auto* t = std::get_if<PlanningArmTask>(&sc.task)) checkArm(o, t->setup, nears);
+  } catch (const InvalidArgument& e) {
+    std::cerr << "vservo: " << sc.file << ": " << e.what() << "\n";
+    return kBadInput;
+  }
+  o << (nears == 0 ? "nothing near a bound\n"
+                   : std::to_string(nears) + (nears == 1 ? " quantity is" : " quantities are") +
+                         " near a bound (marked '<- near'): the run may stop there\n");
+  std::cout << o.str();
+  return kConverged;
+}
+
+}  // namespace vservo::app
