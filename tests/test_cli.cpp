@@ -153,3 +153,17 @@ TEST(Cli, CheckOfAFileThatDoesNotLoadPrintsTheLoadErrorWithStatusTwo) {
   EXPECT_NE(o.text.find("desired"), std::string::npos) << o.text;
   EXPECT_NE(o.text.find("workspace.elevation_deg"), std::string::npos) << o.text;
 }
+
+TEST(Cli, TheWorkedArmExampleOfTheDocsChecksAndConverges) {
+  // docs/scenarios.md, "Worked example: your own arm task from a camera pose": the two commands.
+  const std::string file = std::string(VSERVO_SOURCE_DIR) + "/examples/scenarios/my_arm_task.yaml";
+  const Output c = runCli("check " + file);
+  EXPECT_EQ(c.status, 0) << c.text;
+  EXPECT_NE(c.text.find("reachable: yes, IK branch"), std::string::npos) << c.text;
+  EXPECT_NE(c.text.find("on the start's IK branch"), std::string::npos) << c.text;
+  const fs::path out = scratch("my_arm_task");
+  const Output r = runCli("run " + file + " --out " + out.string());
+  EXPECT_EQ(r.status, 0) << r.text;
+  EXPECT_NE(r.text.find("my_arm_task: converged at t = "), std::string::npos) << r.text;
+  fs::remove_all(out);
+}

@@ -254,7 +254,7 @@ TEST_P(CliInterrupt, SignalDuringTheRunWritesACompleteResultMarkedInterrupted) {
   const std::string text = slurp(log);
   ASSERT_TRUE(WIFEXITED(status)) << "ended by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << "\n" << text;
   EXPECT_EQ(WEXITSTATUS(status), 1) << text;  // not converged
-  EXPECT_TRUE(contains(text, ": interrupted after ")) << text;
+  EXPECT_TRUE(contains(text, ": interrupted at t = ")) << text;
 
   // Exactly the two result files, no temporary left, both complete.
   EXPECT_EQ(entries(out), (std::vector<std::string>{"summary.json", "trajectory.csv"}));

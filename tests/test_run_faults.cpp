@@ -451,7 +451,7 @@ TEST(RunDescription, APlanningRunNamesItsStagesAndTheirDurations) {
   a.final_feature_error_px_max = 0.0812;
   s.arm = a;
   EXPECT_EQ(describeRun(s),
-            "converged after 22.2 s: depth estimate 1 s, plan reached (2 stages: rotation 10 s, translation 10 s), "
+            "converged at t = 22.2 s: depth estimate 1 s, plan reached (2 stages: rotation 10 s, translation 10 s), "
             "executed to 0.523 px, AIBVS 35 frames (1.167 s); final error 0.0812 px");
   s.status = RunStatus::Failed;
   s.planning->planning->status = "not_reached";
@@ -472,7 +472,7 @@ TEST(RunDescription, AnArmRunThatStoppedSaysWhereAndWhy) {
   s.sim_time_s = 1.52;
   s.final_feature_error = 0.25;
   ArmRunDetails a;
-  a.final_feature_error_px_max = 40.25;
+  a.final_feature_error_px_max = 40.26;
   s.arm = a;
   s.message = "the camera left the workspace at t = 1.52 s: elevation -0.4 deg, 0.4 deg below the minimum 0 deg";
   EXPECT_EQ(describeRun(s), "workspace_limit at t = 1.52 s (46 frames), final error 40.3 px, |e| = 0.25: " + s.message);

@@ -28,7 +28,7 @@ std::string whenLine(const RunSummary& s, double first_converged_s) {
 std::string planningLine(const RunSummary& s) {
   const PlanningRunDetails& p = *s.planning;
   std::ostringstream m;
-  m << toString(s.status) << " after " << seconds(s.sim_time_s) << ": ";
+  m << toString(s.status) << " at t = " << seconds(s.sim_time_s) << ": ";
   if (!p.depth_estimate.attempted) {
     m << "stopped before the depth estimate";
   } else {
@@ -45,7 +45,7 @@ std::string planningLine(const RunSummary& s) {
         first = false;
       }
       m << ")";
-      if (p.execution)
+      if (p.execution && std::isfinite(p.execution->final_max_pixel_error_px))
         m << ", executed to " << formatNumber(p.execution->final_max_pixel_error_px, 3) << " px";
       if (p.aibvs.frames > 0)
         m << ", AIBVS " << frames(p.aibvs.frames) << " (" << seconds(p.aibvs.time_s) << ")";

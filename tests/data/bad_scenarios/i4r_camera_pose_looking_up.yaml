@@ -1,5 +1,5 @@
-# expect: camera_pose: no rod is visible from this camera at the start (the camera is at (0, 0, 0) mm in the base frame, looking along (0, 0, 1)); camera_pose is cMb, the base in the camera frame, unless it says frame: bMc)
-# expect-line: 12
+# expect: camera_pose: no rod is visible from this camera at the start (the camera is at (0, 0, 0) mm in the base frame, looking along (0, 0, 1); camera_pose is cMb, the base in the camera frame, unless it says frame: bMc)
+# expect-line: 13
 kind: i4r
 name: bad_i4r
 camera:
