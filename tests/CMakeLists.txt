@@ -49,6 +49,9 @@ vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
 # No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS unit)
+# Every status a function can return is listed at its declaration (tests/check_status_docs.py).
+add_test(NAME status_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_docs.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(status_docs PROPERTIES LABELS unit)
 
 # Downstream projects against the installed package (tests/consumer/run_consumer_test.cmake): one
 # linking everything (vservo::vservo), one asking for the core component only (no OpenCV, JSON or

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/leg_edge_controller.hpp"
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/camera.hpp"
@@ -16,6 +17,9 @@
 #include "vservo/robots/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/arm_sim.hpp"
+#include "vservo/simulation/free_camera.hpp"
+#include "vservo/simulation/i4r_robot.hpp"
+#include "vservo/simulation/rod_cameras.hpp"
 
 using namespace vservo;
 
@@ -196,4 +200,126 @@ TEST(ApiBoundary, FrameClockRefusesRatesThatCannotBeScheduled) {
   EXPECT_THROW(FrameClock(std::nan(""), 30.0), InvalidArgument);
   FrameClock ok(1000.0, 30.0);
   EXPECT_TRUE(ok.due(0));
+}
+
+// ------------------------------------------------------------------ 5. statuses (issue 17)
+// Found while listing every status at its declaration (tests/check_status_docs.py).
+
+namespace {
+Pose i4rCameraLookingDown() {
+  Pose cMb = Pose::Identity();
+  cMb.linear() = Vector3d(1, -1, -1).asDiagonal();
+  return cMb;
+}
+}  // namespace
+
+TEST(ApiBoundary, LegEdgeControllerGivenMeasurementsWithoutSixteenLinesIsInvalidInputNotALostEdge) {
+  const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  const KinematicI4r robot(I4rModel{}, {Vector3d(0, 0, -0.95), 0.0}, 1000.0);
+  RodCameraSettings cs;
+  cs.camera = cam;
+  cs.cMb = i4rCameraLookingDown();
+  RodEdgeCamera camera(cs, robot);
+  Measurements desired(0, 16), now(0, 16);
+  camera.observe(robot.q(), {Vector3d(0.05, 0.0, -1.0), 0.1}, 0.0, desired);
+  camera.observe(robot.q(), robot.pose(), 0.0, now);
+  LegEdgeController ctl({I4rModel{}, cam, cs.cMb}, LegEdgeSettings{});
+  ctl.setDesired(desired);
+  Command c = Command::zero(CommandKind::JointVelocity, 4);
+  ControlInput in;
+  in.measurements = &now;
+  ASSERT_EQ(ctl.update(in, c), StepStatus::Ok);  // the same law with the 16 lines works
+  ASSERT_FALSE(c.value.isZero());
+  // Eight lines (the wrong extractor): a programming error, not FeatureLost; a zero command.
+  const Measurements eight(0, 8);
+  in.measurements = &eight;
+  EXPECT_EQ(ctl.update(in, c), StepStatus::InvalidInput);
+  EXPECT_TRUE(c.value.isZero());
+  EXPECT_FALSE(ctl.lawOk());
+  // A lost edge among the 16 is still FeatureLost.
+  Measurements lost = now;
+  lost.line_status[3] = FeatureStatus::NotFound;
+  in.measurements = &lost;
+  EXPECT_EQ(ctl.update(in, c), StepStatus::FeatureLost);
+  // Setup: desired edges of the wrong size are named as such.
+  try {
+    ctl.setDesired(eight);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("16"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ApiBoundary, RodEdgeCameraReportsRodsOutsideTheImageAsOutOfViewNotAsNotFound) {
+  const KinematicI4r robot(I4rModel{}, {Vector3d(0, 0, -0.95), 0.0}, 1000.0);
+  RodCameraSettings cs;
+  cs.camera = CameraIntrinsics{600, 600, 512, 384, 1024, 768};
+  cs.cMb = i4rCameraLookingDown();
+  RodEdgeCamera seen(cs, robot);
+  Measurements m(0, 16);
+  seen.observe(robot.q(), robot.pose(), 0.0, m);
+  for (int k = 0; k < 16; ++k) EXPECT_EQ(m.line_status[static_cast<std::size_t>(k)], FeatureStatus::Ok) << k;
+  // The camera at the base origin looking up (z_c = z_b): the rods hang behind it. They are out
+  // of view, not "in view but not found".
+  cs.cMb = Pose::Identity();
+  RodEdgeCamera away(cs, robot);
+  away.observe(robot.q(), robot.pose(), 0.0, m);
+  for (int k = 0; k < 16; ++k) {
+    ASSERT_TRUE(away.rodImages()[static_cast<std::size_t>(k / 2)].exists);
+    EXPECT_EQ(m.line_status[static_cast<std::size_t>(k)], FeatureStatus::OutOfView) << k;
+  }
+}
+
+TEST(ApiBoundary, ARefusedWrongSizedCommandLeavesEveryKinematicRobotAtRest) {
+  // The arm: moving, then a 5-value joint velocity.
+  EyeInHandArm arm(densoVs6556g(), Pose::Identity(), jointsFromDegrees({10, -20, 90, 0, 40, 0}), ArmSimSettings{});
+  Command qd = Command::zero(CommandKind::JointVelocity, 6);
+  qd.value.setConstant(0.1);
+  ASSERT_EQ(arm.send(qd), StepStatus::Ok);
+  RobotState s;
+  arm.state(s);
+  ASSERT_FALSE(s.q_dot.isZero());
+  EXPECT_EQ(arm.send(Command::zero(CommandKind::JointVelocity, 5)), StepStatus::InvalidInput);
+  arm.state(s);
+  EXPECT_TRUE(s.q_dot.isZero());
+  EXPECT_TRUE(s.cV.isZero());
+  EXPECT_EQ(arm.send(Command::zero(CommandKind::CameraTwist, 5)), StepStatus::InvalidInput);
+  EXPECT_EQ(arm.stepJointVelocity(JointVector::Zero(3)), StepStatus::InvalidInput);
+  EXPECT_TRUE(arm.qDot().isZero());
+  EXPECT_EQ(arm.steps(), 1);
+
+  // The free camera: a twist, then a joint velocity it does not take.
+  FreeCameraRobot cam(Pose::Identity(), 0.01);
+  ASSERT_EQ(cam.send(Command::cameraTwist(Twist::Constant(0.1))), StepStatus::Ok);
+  cam.state(s);
+  ASSERT_FALSE(s.cV.isZero());
+  const Pose before = cam.bMc();
+  EXPECT_EQ(cam.send(Command::zero(CommandKind::JointVelocity, 6)), StepStatus::InvalidInput);
+  cam.state(s);
+  EXPECT_TRUE(s.cV.isZero());
+  EXPECT_TRUE(cam.bMc().isApprox(before));
+
+  // The I4R: a joint velocity, then one of 3 values.
+  KinematicI4r i4r(I4rModel{}, {Vector3d(0, 0, -0.95), 0.0}, 1000.0);
+  Command q4 = Command::zero(CommandKind::JointVelocity, 4);
+  q4.value.setConstant(0.05);
+  ASSERT_EQ(i4r.send(q4), StepStatus::Ok);
+  i4r.state(s);
+  ASSERT_FALSE(s.q_dot.isZero());
+  EXPECT_EQ(i4r.send(Command::zero(CommandKind::JointVelocity, 3)), StepStatus::InvalidInput);
+  i4r.state(s);
+  EXPECT_TRUE(s.q_dot.isZero());
+  EXPECT_EQ(i4r.steps(), 1);
+}
+
+TEST(ApiBoundary, ObservePointsWithAnInvalidCameraSeesNoPointInsteadOfAllInTheImage) {
+  PlanarSquareTarget target;
+  target.bMo.translation() = Vector3d(0, 0, 0.5);
+  const CameraIntrinsics good{800, 800, 320, 240, 640, 480};
+  const PointObservation seen = observePoints(good, Pose::Identity(), target.pointsInBase());
+  ASSERT_TRUE(seen.all_in_front && seen.all_in_image);
+  const PointObservation none = observePoints(CameraIntrinsics{}, Pose::Identity(), target.pointsInBase());
+  EXPECT_FALSE(none.all_in_image);
+  EXPECT_FALSE(none.all_in_front);
+  EXPECT_TRUE(none.uv.array().isNaN().all());
 }

@@ -22,6 +22,10 @@ void LegEdgeController::toLegEdgeMeasurement(const Measurements& m, LegEdgeMeasu
 }
 
 void LegEdgeController::setDesired(const Measurements& desired) {
+  if (desired.lineCount() != LegEdgeMeasurement::kEdges ||
+      desired.line_status.size() != static_cast<std::size_t>(LegEdgeMeasurement::kEdges))
+    throw InvalidArgument("LegEdgeController::setDesired: expected the 16 rod-edge lines, got " +
+                          std::to_string(desired.lineCount()));
   LegEdgeMeasurement d;
   toLegEdgeMeasurement(desired, d);
   law_.setDesired(d);
@@ -41,8 +45,15 @@ StepStatus LegEdgeController::update(const ControlInput& in, Command& command) {
     command.value = q_dot_;
     return held_;
   }
-  toLegEdgeMeasurement(*in.measurements, meas_);
-  StepStatus st = law_.step(meas_, V_, q_dot_);
+  const Measurements& m = *in.measurements;
+  // Not the 16 lines of LegEdgeMeasurement: a programming error (the wrong extractor), not a
+  // lost edge.
+  StepStatus st = StepStatus::InvalidInput;
+  if (m.lineCount() == LegEdgeMeasurement::kEdges &&
+      m.line_status.size() == static_cast<std::size_t>(LegEdgeMeasurement::kEdges)) {
+    toLegEdgeMeasurement(m, meas_);
+    st = law_.step(meas_, V_, q_dot_);
+  }
   law_ok_ = st == StepStatus::Ok;
   error_norm_ = law_ok_ ? law_.error().norm() : std::numeric_limits<double>::quiet_NaN();
   if (law_ok_ && max_joint_speed_ > 0.0) {

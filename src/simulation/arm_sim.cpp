@@ -125,7 +125,10 @@ StepStatus EyeInHandArm::stepAcceleration(const Twist& cA) {
 
 StepStatus EyeInHandArm::stepJointVelocity(const JointVector& q_dot) {
   speed_scale_ = 1.0;
-  if (q_dot.size() != 6) return StepStatus::InvalidInput;
+  if (q_dot.size() != 6) {
+    q_dot_.setZero();  // refused: at rest
+    return StepStatus::InvalidInput;
+  }
   if (!q_dot.allFinite()) {
     q_dot_.setZero();
     return StepStatus::NotFinite;
@@ -157,6 +160,7 @@ StepStatus EyeInHandArm::send(const Command& command) {
     case CommandKind::JointAcceleration:
       break;
   }
+  if (st == StepStatus::InvalidInput) q_dot_.setZero();  // refused: at rest (the steps zero it otherwise)
   if (st == StepStatus::Ok && has_workspace_ && workspaceMargin(workspace_, bMc().translation()) < 0.0) {
     q_dot_.setZero();
     return StepStatus::WorkspaceLimit;
@@ -208,7 +212,7 @@ PointObservation observePoints(const CameraIntrinsics& camera, const Pose& bMc, 
   for (int i = 0; i < 4; ++i) {
     const Projection p = project(camera, cMb * Vector3d(bP.col(i)));
     o.Z(i) = p.Z;
-    if (p.visibility == Visibility::BehindCamera) {
+    if (p.visibility == Visibility::BehindCamera || p.visibility == Visibility::InvalidCamera) {
       o.all_in_front = false;
       o.all_in_image = false;
       o.xy.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());

@@ -12,7 +12,10 @@ FreeCameraRobot::FreeCameraRobot(const Pose& bMc, double dt_s) : camera_(bMc), d
 }
 
 StepStatus FreeCameraRobot::send(const Command& command) {
-  if (command.kind != CommandKind::CameraTwist || command.value.size() != 6) return StepStatus::InvalidInput;
+  if (command.kind != CommandKind::CameraTwist || command.value.size() != 6) {
+    cV_.setZero();  // refused: at rest
+    return StepStatus::InvalidInput;
+  }
   if (!command.allFinite()) {
     cV_.setZero();
     return StepStatus::NotFinite;

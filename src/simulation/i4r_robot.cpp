@@ -17,7 +17,10 @@ KinematicI4r::KinematicI4r(const I4rModel& robot, const I4rPose& start, double j
 }
 
 StepStatus KinematicI4r::send(const Command& command) {
-  if (command.kind != CommandKind::JointVelocity || command.value.size() != 4) return StepStatus::InvalidInput;
+  if (command.kind != CommandKind::JointVelocity || command.value.size() != 4) {
+    q_dot_.setZero();  // refused: at rest
+    return StepStatus::InvalidInput;
+  }
   if (!command.allFinite()) {
     q_dot_.setZero();
     return StepStatus::NotFinite;

@@ -68,8 +68,9 @@ void RodEdgeCamera::observe(const JointVector4& q, const I4rPose& pose, double n
       img = imageRod(robot_.model(), s_.camera, s_.cMb, i, j, q(i), pose);
       for (int e = 0; e < 2; ++e) {
         const int idx = (i * 2 + j) * 2 + e;
-        m.line_status[static_cast<std::size_t>(idx)] =
-            img.exists && img.visible_px >= s_.min_visible_px ? FeatureStatus::Ok : FeatureStatus::NotFound;
+        m.line_status[static_cast<std::size_t>(idx)] = !img.exists                          ? FeatureStatus::NotFound
+                                                       : img.visible_px >= s_.min_visible_px ? FeatureStatus::Ok
+                                                                                             : FeatureStatus::OutOfView;
         if (!img.exists) continue;
         const Vector3d n = j < s_.rods_with_noise ? perturbEdgeNormal(img.n[e], noise, rng_) : img.n[e];
         m.lines.col(idx) = pixelLine(K, n);

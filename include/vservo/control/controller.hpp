@@ -8,10 +8,8 @@
 // `input.robot` is the robot's state when it has one (joint values, camera twist), else null.
 //
 // Statuses (one type for every law, core/status.hpp): update() returns Ok, or why it could not
-// compute a command: FeatureLost (a feature it uses is not Ok), NotFinite (a NaN or Inf in its
-// input or output), Singular (an ill-conditioned interaction matrix), JointSpeedLimit (a command
-// above a speed limit it was told to refuse) or KinematicsFailed; the command is then zero. It
-// never throws and never allocates.
+// compute a command (the list is at update() below); the command is then zero. It never throws
+// and never allocates.
 //
 // The error: errorNorm() is |e| of the law's task error at its last update with measurements
 // (NaN before the first, or when the last could not be computed), the quantity the stop rule's
@@ -44,7 +42,21 @@ class Controller {
   virtual CommandKinds produces() const = 0;
   /// Called by the loop before the first update() of a run (or of a stage of a run).
   virtual void start(const ControlInput& /*input*/) {}
-  /// One cycle (see the header comment). Writes `command` (its kind one of produces()).
+  /// One cycle (see the header comment). Writes `command` (its kind one of produces()). Returns
+  ///   Ok                a command to send
+  ///   FeatureLost       a feature the law uses is not Ok in the measurements, or lies behind the
+  ///                     camera (a depth <= 0)
+  ///   NotFinite         a NaN or Inf in its input (features, depths, the robot's camera twist) or
+  ///                     in its output, or an input it needs is missing (no depth, no camera twist)
+  ///   Singular          its interaction matrix is rank deficient or too ill-conditioned
+  ///   JointSpeedLimit   a joint velocity above a limit it was told to refuse (SpeedLimitAction::Stop)
+  ///   KinematicsFailed  a kinematic model the law uses failed (none of the shipped laws)
+  ///   InvalidInput      measurements of the wrong size for the law, or a law used before its
+  ///                     setup (a programming error)
+  /// and a zero command whenever it is not Ok. What the servo loop does with them: Ok is sent
+  /// (an Ok command that is not finite becomes NotFinite and is not); any other status ends the
+  /// run with runStatusFor(status) (core/status.hpp) and last_step = status, after a zero command
+  /// and the robot's stop().
   virtual StepStatus update(const ControlInput& input, Command& command) = 0;
   /// |e| at the last update with measurements (NaN when none).
   virtual double errorNorm() const = 0;
@@ -63,6 +75,7 @@ class HoldStill final : public Controller {
   explicit HoldStill(CommandKind kind = CommandKind::CameraTwist, int size = 6) : kind_(kind), size_(size) {}
   std::string_view name() const override { return "hold_still"; }
   CommandKinds produces() const override { return {kind_}; }
+  /// Returns Ok (never fails) with a zero command.
   StepStatus update(const ControlInput&, Command& command) override {
     command.kind = kind_;
     command.value.setZero(size_);

@@ -25,12 +25,23 @@ class LegEdgeController final : public Controller {
                     SpeedLimitAction speed_limit = SpeedLimitAction::Scale);
   /// Desired edges (pixel lines, e.g. of an image at the goal). Throws InvalidArgument.
   void setDesired(const LegEdgeMeasurement& desired) { law_.setDesired(desired); }
-  /// Desired edges from measurements (16 lines with statuses). Throws InvalidArgument.
+  /// Desired edges from measurements (16 lines with statuses). Throws InvalidArgument (another
+  /// number of lines, a used edge not Ok or not finite).
   void setDesired(const Measurements& desired);
 
   std::string_view name() const override { return "leg_edge_ibvs"; }
   CommandKinds produces() const override { return {CommandKind::JointVelocity}; }
   void start(const ControlInput& in) override;
+  /// At a frame, the joint velocity q_dot. Returns
+  ///   Ok
+  ///   InvalidInput     measurements without exactly 16 lines, or setDesired() never called
+  ///                    (a programming error)
+  ///   FeatureLost      a used edge is not Ok (or is a zero line)
+  ///   NotFinite        a NaN or Inf in a used edge, in the interaction matrix or in the result
+  ///   Singular         degenerate edges, a leg at a serial singularity, or N rank deficient or
+  ///                    too ill-conditioned (LegEdgeIbvs::step)
+  ///   JointSpeedLimit  q_dot above max_joint_speed with SpeedLimitAction::Stop
+  /// and a zero q_dot whenever it is not Ok. Between frames: the last frame's q_dot and status.
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return error_norm_; }
   const InverseReport* inverseReport() const override { return &law_.inverseReport(); }

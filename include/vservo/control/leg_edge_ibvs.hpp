@@ -99,15 +99,18 @@ class LegEdgeIbvs {
   /// if an edge the controller uses is missing or not finite.
   void setDesired(const LegEdgeMeasurement& desired);
 
-  /// Rebuilds u_i, B_i1, x_pi, y_pi from the measured edges alone. Returns FeatureLost when a
-  /// used edge is missing, NotFinite on a NaN, Singular when the edges are degenerate (the two
-  /// planes of a rod coincide, or an attachment-point system is ill-conditioned).
+  /// Rebuilds u_i, B_i1, x_pi, y_pi from the measured edges alone. Returns
+  ///   Ok
+  ///   FeatureLost  a used edge is not valid in `m`, or is a zero line
+  ///   NotFinite    a NaN or Inf in a used edge or in the rebuilt u_i, B_i1
+  ///   Singular     degenerate edges: the planes of a rod coincide, an attachment-point system is
+  ///                ill-conditioned, or an arm direction cannot be rebuilt
   StepStatus reconstruct(const LegEdgeMeasurement& m);
 
   /// One control step: reconstruction, interaction matrices, V = -lambda N^+ e and
   /// q_dot = D_inv V. Returns
   ///   Ok
-  ///   FeatureLost   an edge the controller uses is not valid in `m`
+  ///   FeatureLost   an edge the controller uses is not valid in `m`, or is a zero line
   ///   NotFinite     a NaN or Inf in a used edge, in N or e, or in the result
   ///   Singular      degenerate edges (reconstruct()), a leg at a serial singularity
   ///                 (y_p . u = 0), or N of rank < 4 / condition above inverse.max_condition

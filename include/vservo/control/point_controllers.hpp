@@ -36,6 +36,14 @@ class PointIbvsController final : public Controller {
   std::string_view name() const override { return "point_ibvs"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
   void start(const ControlInput& in) override;
+  /// At a frame, the camera twist cV. Returns
+  ///   Ok
+  ///   InvalidInput  measurements without n points (a programming error)
+  ///   FeatureLost   a point is not Ok, or its depth is <= 0 (behind the camera)
+  ///   NotFinite     a NaN or Inf in the points, the depths or the result, or no depth (the
+  ///                 BasePoints rule without the robot's camera pose)
+  ///   Singular      L rank deficient or too ill-conditioned (PointIbvs::step)
+  /// and a zero twist whenever it is not Ok. Between frames: the last frame's twist and status.
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return error_norm_; }
   const InverseReport* inverseReport() const override { return &law_.inverseReport(); }
@@ -72,7 +80,15 @@ class AibvsController final : public Controller {
   std::string_view name() const override { return "aibvs"; }
   CommandKinds produces() const override { return {CommandKind::CameraAcceleration}; }
   void start(const ControlInput& in) override;
-  /// Needs the robot's camera twist (RobotState::has_camera_twist): without it, NotFinite.
+  /// At a frame, the camera acceleration cA; needs the robot's camera twist
+  /// (RobotState::has_camera_twist). Returns
+  ///   Ok
+  ///   InvalidInput  measurements without n points (a programming error)
+  ///   FeatureLost   a point is not Ok, or its depth is <= 0 (behind the camera)
+  ///   NotFinite     no camera twist from the robot, no depth (the BasePoints rule without the
+  ///                 robot's camera pose), or a NaN or Inf in the points, depths, twist or result
+  ///   Singular      L rank deficient or too ill-conditioned (PointAibvs::step)
+  /// and a zero acceleration whenever it is not Ok. Between frames: Ok and the last frame's cA.
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return error_norm_; }
   const InverseReport* inverseReport() const override { return &law_.inverseReport(); }

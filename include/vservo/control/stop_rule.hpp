@@ -65,12 +65,22 @@ class StopMonitor {
   /// A new run (or stage) starting at loop cycle `start_cycle`.
   void reset(long start_cycle);
 
-  /// Step 1 at a frame: the pixel tolerance.
+  /// Step 1 at a frame: the pixel tolerance (used alone, without feature_error). Returns
+  /// {Converged, Ok} when it holds (for hold_s; not with run_full_time), else no decision.
   std::optional<StopDecision> beforeControl(const Measurements& m);
   /// Steps 2-3 at a frame: the law's status, the feature-error tolerance, divergence, the frame
-  /// budget. `error_norm`: the controller's |e| (ignored unless law == Ok).
+  /// budget. `error_norm`: the controller's |e| (ignored unless law == Ok). Returns, in this order
+  ///   {runStatusFor(law), law}  law is not Ok: FeatureLost, JointLimit, WorkspaceLimit, Failed,
+  ///                             StaleImage, DeadlineMissed or RobotSilent (core/status.hpp)
+  ///   {Failed, NotFinite}       feature_error is set and error_norm is not finite
+  ///   {Converged, Ok}           the tolerances hold (for hold_s; not with run_full_time)
+  ///   {Diverged, Ok}            |e| above divergence_error, or a depth beyond max_depth_m
+  ///   {MaxIterations, Ok}       the frame budget max_iterations is used up
+  /// or no decision.
   std::optional<StopDecision> afterControl(const Measurements& m, StepStatus law, double error_norm);
-  /// At every cycle (after the frame's checks): the time budget.
+  /// At every cycle (after the frame's checks): the time budget. Returns {MaxIterations, Ok} when
+  /// max_time_s is used up ({Converged, Ok} instead with run_full_time when converged then), else
+  /// no decision.
   std::optional<StopDecision> atCycle(long cycle);
 
   /// Largest pixel distance of a measured point to its desired pixel (NaN if a point is missing

@@ -76,7 +76,13 @@ constexpr std::string_view toString(StepStatus s) {
   return "not_finite";
 }
 
-/// The run status a failed step ends the run with.
+/// The run status a failed step ends the run with:
+///   FeatureLost     for FeatureLost
+///   JointLimit      for JointLimit and JointSpeedLimit
+///   WorkspaceLimit  for WorkspaceLimit
+///   Failed          for Singular, NotFinite, KinematicsFailed and InvalidInput
+///   StaleImage, DeadlineMissed, RobotSilent  for the step statuses of the same names
+///   Converged       for Ok (not a failure: the loop never asks for it)
 constexpr RunStatus runStatusFor(StepStatus s) {
   switch (s) {
     case StepStatus::Ok: return RunStatus::Converged;  // not used for Ok

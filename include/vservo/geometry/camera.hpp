@@ -69,8 +69,13 @@ struct Projection {
   Visibility visibility = Visibility::BehindCamera;
 };
 
-/// Projects cP (metres, camera frame). A point with Z <= min_depth is BehindCamera; a camera whose
-/// intrinsics do not validate gives InvalidCamera (checked at every call: a few comparisons).
+/// Projects cP (metres, camera frame). Projection::visibility:
+///   InView         in front of the camera (Z > min_depth), its pixel inside the image
+///   OutsideImage   in front of the camera, its pixel outside the image (also a NaN X or Y: the
+///                  pixel is then NaN)
+///   BehindCamera   Z <= min_depth, or a NaN Z (xy and uv are not computed)
+///   InvalidCamera  the intrinsics do not validate (checked at every call: a few comparisons);
+///                  xy and uv are NaN
 Projection project(const CameraIntrinsics& cam, const Vector3d& cP, double min_depth = 1e-6);
 
 }  // namespace vservo

@@ -155,7 +155,24 @@ class ServoLoop {
 
   /// Runs one controller to its stop rule (or its end). Throws InvalidArgument, before anything
   /// moves, when the controller is null, produces a command kind the robot does not accept, or
-  /// the stop rule does not validate; every in-loop fault is a status.
+  /// the stop rule does not validate; every in-loop fault is a status. LoopResult::status, with
+  /// LoopResult::last_step in brackets:
+  ///   Converged       [Ok] the stop rule's tolerances held, or the controller finished (an
+  ///                   open-loop stage played to its end: LoopResult::finished)
+  ///   MaxIterations   [Ok] max_iterations frames or max_time_s used up
+  ///   Diverged        [Ok] |e| above divergence_error, or a measured depth beyond max_depth_m
+  ///   Interrupted     [Ok] the caller's interrupt flag was set
+  ///   FeatureLost, JointLimit, WorkspaceLimit, Failed  [the step status that ended it], as
+  ///                   runStatusFor() maps it (core/status.hpp): the controller's refusal
+  ///                   (Controller::update: FeatureLost, NotFinite, Singular, JointSpeedLimit,
+  ///                   KinematicsFailed, InvalidInput), an Ok command that is not finite
+  ///                   (NotFinite), an |e| that is not finite with feature_error set (NotFinite), or
+  ///                   the robot's refusal (Robot::send: JointLimit, JointSpeedLimit,
+  ///                   WorkspaceLimit, NotFinite, Singular, KinematicsFailed, InvalidInput)
+  ///   Failed          [FeatureLost] the camera has no more frames (grab() returned Ended; message)
+  ///   RobotSilent     [RobotSilent] state() or send() reported RobotSilent (message)
+  ///   StaleImage      [StaleImage] wall clock: the newest image older than max_image_age_s
+  ///   DeadlineMissed  [DeadlineMissed] wall clock: more than max_deadline_misses late cycles
   LoopResult run(const LoopRun& run);
 
   long cycle() const { return cycle_; }

@@ -48,7 +48,11 @@ struct DepthEstimate {
 
 /// Z_i = b / (x_before_i - x_after_i) for the four points (normalised coordinates), b in metres.
 /// Throws InvalidArgument if b is zero or not finite or max_depth is not > 0 (setup input);
-/// image problems are a status, never an exception.
+/// image problems are a status, never an exception. DepthEstimate::status:
+///   Ok               every Z_i in (0, max_depth]
+///   NotFinite        a NaN or Inf in `before` or `after`
+///   DepthOutOfRange  a disparity of the wrong sign, zero or too small: some Z_i <= 0, > max_depth
+///                    or not finite (Z and mean_Z are then zero)
 DepthEstimate estimateDepthFromLateralMotion(const Points4& before, const Points4& after,
                                              double b, double max_depth = 100.0);
 

@@ -21,6 +21,8 @@ class PlanPlayer final : public Controller {
   std::string_view name() const override { return "plan_player"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
   void start(const ControlInput& in) override;
+  /// The plan's twist at the middle of this cycle's period. Returns Ok (an open-loop player
+  /// never fails; the robot refuses what it cannot execute).
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
   bool finished() const override { return k_ >= n_; }
@@ -44,6 +46,7 @@ class LateralMotion final : public Controller {
   std::string_view name() const override { return "lateral_motion"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
   void start(const ControlInput&) override { k_ = 0; }
+  /// The half-sine twist of this cycle. Returns Ok (never fails).
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
   bool finished() const override { return k_ >= n_; }

@@ -249,7 +249,15 @@ class TrajectoryPlanner {
 
   /// Plans the task. Throws InvalidArgument for bad problem input (non-finite values, a point
   /// behind the initial camera, a degenerate image, a null or ill-sized constraint); every
-  /// numerical outcome is a status in the result.
+  /// numerical outcome is a status in the result (PlanResult::status, PlanStatus above):
+  ///   Reached       every predicted final point within reach_tolerance_px
+  ///   NotReached    every stage converged and the plan is feasible, but the predicted final image
+  ///                 is farther than reach_tolerance_px
+  ///   Infeasible    the initial pose already violates a constraint, or a stage is infeasible
+  ///                 (IPOPT's verdict, or a margin below -constraint_tolerance at its solution)
+  ///   SolverFailed  non-finite numbers in a stage, or a stage did not converge (IPOPT error,
+  ///                 iteration limit) and the plan is not reached
+  /// PlanResult::message says which stage and why.
   PlanResult plan(const PlanningProblem& problem, PlanMode mode = PlanMode::Decoupled) const;
 
   const PlannerSettings& settings() const { return settings_; }

@@ -86,9 +86,12 @@ Rod rod(const I4rModel& m, int i, int j, double q, const I4rPose& pose);
 
 /// Inverse kinematics (E, theta) -> q with the consistent "elbow out" branch
 /// q_i = phi_i - acos(c_i / r_i) (the one inside the joint range for the default geometry).
-/// Returns OutOfReach when a leg cannot close, OutsideJointLimits when the solution leaves
-/// [q_min, q_max] (q is still written).
-/// Returns InvalidInput (q untouched) for a model that does not validate or a non-finite pose.
+/// Returns
+///   Ok                  q written, inside [q_min, q_max]
+///   OutOfReach          a leg cannot close (|B_i - P_i| out of the arm + forearm range); the
+///                       legs before it are written
+///   OutsideJointLimits  a solution that leaves [q_min, q_max] (q is still written)
+///   InvalidInput        a model that does not validate or a non-finite pose (q untouched)
 IkStatus inverseKinematics(const I4rModel& m, const I4rPose& pose, JointVector4& q);
 
 /// The two assembly modes of the closed chains: for joint angles q, the plate solves
@@ -122,8 +125,9 @@ struct FkResult {
 /// steps. Newton converges to the assembly mode nearest to the guess: give the last known pose
 /// (warm start, as the simulation does at every joint step) or workingModeGuess(); a guess above
 /// the arm tips (I4rPose{}: E at the motor plane's centre is between the two modes) may converge
-/// to the mirrored assembly, which FkResult::assembly reports. The model must validate (not
-/// checked here: this runs at every joint step).
+/// to the mirrored assembly, which FkResult::assembly reports: Below (the working mode) or Above
+/// (mirrored: treat it as a failure, FkResult::working()); not meaningful unless converged. The
+/// model must validate (not checked here: this runs at every joint step).
 FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPose& guess,
                            double tolerance = 1e-12, int max_iter = 50);
 
@@ -131,7 +135,8 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
 /// arm tips (less the plate offsets), theta = 0.
 I4rPose workingModeGuess(const I4rModel& m, const JointVector4& q);
 
-/// Forward kinematics from workingModeGuess(m, q).
+/// Forward kinematics from workingModeGuess(m, q): converged solutions are normally Below;
+/// FkResult::assembly still says Above if Newton lands in the mirrored mode.
 FkResult forwardKinematics(const I4rModel& m, const JointVector4& q);
 
 /// G_i = [I_3, -eps_i K x] (3x4): d/dt B_i = G_i V, with x the x_b axis in the frame of V.

@@ -14,9 +14,9 @@
 // command and returns at once, and the loop keeps the rate.
 //
 // Safety. send() refuses a command it cannot execute safely and stops: it returns the reason
-// (JointLimit, JointSpeedLimit, WorkspaceLimit, NotFinite, Singular, KinematicsFailed, RobotSilent)
-// and the robot is left at rest. The servo loop then ends the run with that status after calling
-// stop(). stop() must always be safe to call, also twice and from a signal-driven shutdown path.
+// (listed at send() below) and the robot is left at rest. The servo loop then ends the run with
+// that status after calling stop(). stop() must always be safe to call, also twice and from a
+// signal-driven shutdown path.
 //
 // Writing your own (docs/architecture.md): accept the kinds your hardware takes, forward send()
 // to the driver, fill state() from its feedback, and map a missing acknowledgement to RobotSilent.
@@ -58,10 +58,23 @@ class Robot {
   /// Control period in seconds (> 0).
   virtual double period_s() const = 0;
   /// Applies `command` for one period (see the header comment). Returns Ok or why it refused (the
-  /// robot is then at rest). Never throws.
+  /// robot is then at rest). Never throws. What an implementation may return:
+  ///   Ok                the command is being executed
+  ///   InvalidInput      a kind it does not accept or a value of the wrong size (a programming
+  ///                     error: the loop checks the kinds at setup)
+  ///   NotFinite         a NaN or Inf in the command (or in what the robot computed from it)
+  ///   Singular          its Jacobian is singular or too ill-conditioned for a Cartesian command
+  ///   JointSpeedLimit   a joint speed above its limit, refused rather than scaled
+  ///   JointLimit        a joint would leave its position limits
+  ///   WorkspaceLimit    the camera / end effector would leave, or has left, its workspace
+  ///   KinematicsFailed  its kinematic model failed (no forward or inverse solution)
+  ///   RobotSilent       hardware: no acknowledgement in time
+  /// The servo loop ends the run at any status but Ok (with runStatusFor(status) of
+  /// core/status.hpp and last_step = status) and calls stop().
   virtual StepStatus send(const Command& command) = 0;
   /// Fills `state` with what the robot knows. Returns Ok, or RobotSilent when its feedback is
-  /// missing or late (hardware). Never throws.
+  /// missing or late (hardware); the servo loop ends the run with RobotSilent then (any other
+  /// status: it goes on without a robot state for that cycle). Never throws.
   virtual StepStatus state(RobotState& state) = 0;
   /// Joint limits, when the robot has them.
   virtual RobotLimits limits() const { return {}; }

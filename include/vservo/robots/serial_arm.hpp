@@ -148,7 +148,13 @@ class SerialArm {
   /// Every closed-form solution of bMe (up to 2 shoulder x 2 elbow x 2 wrist). Joint angles are
   /// chosen among their 2 pi multiples as `limits` says, nearest to q_ref (size dof()). At a
   /// singularity (wrist centre on the z_0 axis, theta_5 = 0 or pi) the free angle is taken from
-  /// q_ref. status: Ok when at least one solution is listed.
+  /// q_ref. IkSolutions::status:
+  ///   Ok                  at least one solution is listed
+  ///   OutOfReach          no branch reaches the wrist centre (too far, too close, or behind the
+  ///                       shoulder offset)
+  ///   OutsideJointLimits  reachable, but with Enforce no branch has all its angles in the limits
+  ///   NotSupported        the arm has no closed-form IK (ikSupportReason())
+  ///   InvalidInput        q_ref not of size dof() or not finite, or a non-finite pose
   IkSolutions ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits limits = IkLimits::Enforce) const;
 
   /// The solution nearest to q_ref (Euclidean distance in joint space), written to q.

@@ -63,12 +63,27 @@ class EyeInHandArm final : public ArmPlant {
   /// arm must have 6 joints; q0 inside the joint limits. Throws InvalidArgument otherwise.
   EyeInHandArm(SerialArm arm, const Pose& eMc, const JointVector& q0, const ArmSimSettings& settings);
 
-  /// One joint period with the camera twist cV (camera frame) held.
+  /// One joint period with the camera twist cV (camera frame) held. Returns
+  ///   Ok
+  ///   NotFinite        a NaN or Inf in cV, or in the joint velocity solved from it
+  ///   Singular         eJe of rank < 6 or a condition number above inverse.max_condition
+  ///                    (not with DampedLeastSquares)
+  ///   JointSpeedLimit  a joint speed above its limit with SpeedLimitAction::Stop
+  ///   JointLimit       the step would leave [q_min, q_max]
+  /// and, whenever it is not Ok, q_dot = 0 and q unchanged (the arm at rest).
   StepStatus stepVelocity(const Twist& cV);
-  /// One joint period with the camera acceleration cA (camera frame) held.
+  /// One joint period with the camera acceleration cA (camera frame) held. Returns the statuses
+  /// of stepVelocity (Ok, NotFinite, Singular, JointSpeedLimit, JointLimit) for the same causes,
+  /// with cA in place of cV; q_dot = 0 and q unchanged whenever it is not Ok.
   StepStatus stepAcceleration(const Twist& cA);
   /// One joint period with the joint velocity q_dot (rad/s, 6 values) held (speed and position
-  /// limits as above).
+  /// limits as above). Returns
+  ///   Ok
+  ///   InvalidInput     q_dot does not have 6 values (a programming error)
+  ///   NotFinite        a NaN or Inf in q_dot
+  ///   JointSpeedLimit  a joint speed above its limit with SpeedLimitAction::Stop
+  ///   JointLimit       the step would leave [q_min, q_max]
+  /// and, whenever it is not Ok, q_dot = 0 and q unchanged.
   StepStatus stepJointVelocity(const JointVector& q_dot);
   /// Stops the arm (q_dot = 0) without moving it.
   void stop() override { q_dot_.setZero(); }
@@ -79,8 +94,16 @@ class EyeInHandArm final : public ArmPlant {
     return {CommandKind::CameraTwist, CommandKind::CameraAcceleration, CommandKind::JointVelocity};
   }
   double period_s() const override { return dt_; }
-  /// The step of the command's kind, then the workspace check (when set).
+  /// The step of the command's kind, then the workspace check (when set). Returns the step's
+  /// status (Ok, NotFinite, Singular, JointSpeedLimit, JointLimit; stepVelocity,
+  /// stepAcceleration, stepJointVelocity), or
+  ///   InvalidInput    a kind it does not accept (JointAcceleration) or a value of the wrong size
+  ///                   (a programming error)
+  ///   WorkspaceLimit  the step took the camera outside the workspace (the arm has moved, then
+  ///                   stopped)
+  /// The arm is at rest (q_dot = 0) whenever it is not Ok.
   StepStatus send(const Command& command) override;
+  /// Returns Ok (a simulation always knows its state).
   StepStatus state(RobotState& state) override;
   RobotLimits limits() const override;
   /// The camera must stay inside these bounds (eq 18; validated: throws InvalidArgument).
@@ -159,7 +182,8 @@ struct PlanarSquareTarget {
 };
 
 /// What the camera sees of the four points at bMc: pixels, normalised points, depths, and
-/// whether every point is in front of the camera and inside the image.
+/// whether every point is in front of the camera and inside the image. A point behind the camera,
+/// or any point of a camera whose intrinsics do not validate, has NaN pixels and makes both false.
 struct PointObservation {
   Points4 uv = Points4::Zero();
   Points4 xy = Points4::Zero();

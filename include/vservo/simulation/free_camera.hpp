@@ -33,7 +33,13 @@ class FreeCameraRobot final : public Robot {
   std::string_view name() const override { return "free_camera"; }
   CommandKinds accepts() const override { return {CommandKind::CameraTwist}; }
   double period_s() const override { return dt_; }
+  /// One step of dt_s with the twist. Returns
+  ///   Ok
+  ///   InvalidInput  not a camera twist of 6 values (a programming error)
+  ///   NotFinite     a NaN or Inf in the twist
+  /// and, whenever it is not Ok, the camera does not move and its twist is zero.
   StepStatus send(const Command& command) override;
+  /// Returns Ok (a simulation always knows its state).
   StepStatus state(RobotState& state) override;
   void stop() override { cV_.setZero(); }
 

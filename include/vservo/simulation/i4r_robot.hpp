@@ -24,7 +24,16 @@ class KinematicI4r final : public Robot {
   std::string_view name() const override { return "kinematic_i4r"; }
   CommandKinds accepts() const override { return {CommandKind::JointVelocity}; }
   double period_s() const override { return dt_; }
+  /// One joint period with the joint velocity. Returns
+  ///   Ok
+  ///   InvalidInput      not a joint velocity of 4 values (a programming error)
+  ///   NotFinite         a NaN or Inf in the command
+  ///   JointLimit        the step would leave [q_min, q_max]
+  ///   KinematicsFailed  the forward kinematics at the new q fails, is not finite or lands in the
+  ///                     mirrored assembly mode
+  /// and, whenever it is not Ok, the robot stays where it is with q_dot = 0.
   StepStatus send(const Command& command) override;
+  /// Returns Ok (a simulation always knows its state).
   StepStatus state(RobotState& state) override;
   RobotLimits limits() const override;
   void stop() override { q_dot_.setZero(); }

@@ -85,7 +85,19 @@ class MujocoArm final : public ArmPlant {
     return {CommandKind::CameraTwist, CommandKind::CameraAcceleration, CommandKind::JointVelocity};
   }
   double period_s() const override { return dt_; }
+  /// One joint period (see the header comment). Returns
+  ///   Ok
+  ///   InvalidInput     a kind it does not accept (JointAcceleration) or a value of the wrong size
+  ///                    (a programming error)
+  ///   NotFinite        a NaN or Inf in the command, in the solved reference, or in the state
+  ///                    after the physics step
+  ///   Singular         eJe of rank < 6 or too ill-conditioned (not with DampedLeastSquares)
+  ///   JointSpeedLimit  a reference above a joint's speed limit with SpeedLimitAction::Stop
+  ///   JointLimit       the reference would take a joint outside [q_min, q_max] within the period
+  ///   WorkspaceLimit   the period ended with the camera outside the workspace
+  /// and, whenever it is not Ok, q_dot_ref = 0 (the servo brakes the arm: it has inertia).
   StepStatus send(const Command& command) override;
+  /// Returns Ok (a simulation always knows its state).
   StepStatus state(RobotState& state) override;
   RobotLimits limits() const override;
   void stop() override;

@@ -48,12 +48,15 @@ class PointCamera final : public CameraSource {
   PointCamera(const PointCameraSettings& settings, const Eigen::Matrix3Xd& bP, std::function<Pose()> camera_pose);
 
   std::string_view name() const override { return "point_camera"; }
+  /// Returns New when a frame is due (the features in frame.features, statuses as in the header
+  /// comment), None between frames; never Failed or Ended.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
 
   /// Observes now, outside the frame clock (an extra frame at `time_s`; index -1). Draws noise
   /// like any frame.
   void capture(double time_s, Frame& frame);
-  /// The exact projection at a camera pose (no noise; statuses by the image bounds).
+  /// The exact projection at a camera pose (no noise). Per point: Ok inside the image, OutOfView
+  /// outside it, BehindCamera (NaN pixels) at Z <= 1e-6 m.
   void observeExact(const Pose& bMc, Measurements& m) const;
   const PointCameraSettings& settings() const { return s_; }
   int points() const { return static_cast<int>(bP_.cols()); }

@@ -8,8 +8,8 @@
 // cycles (frame k at cycle k * cycles_per_frame, capture time k * cycles_per_frame * dt).
 //
 // RodEdgeCamera: for every rod, its two edges from the true geometry (robots/i4r_rod_image.hpp); an
-// edge is NotFound when the camera is inside the rod or less than min_visible_px of the rod lies in
-// the image. The edges of the rods the controller uses (the first `rods_with_noise` of each leg)
+// edge is NotFound when the camera is inside the rod, OutOfView when less than min_visible_px of
+// the rod lies in the image (or none of it is in front of the camera). The edges of the rods the controller uses (the first `rods_with_noise` of each leg)
 // are perturbed by the paper's noise: each camera-frame normal turned about a uniformly random axis
 // by an angle uniform in [0, noise_max_rad] (std::mt19937_64 seeded by `seed`); then the pixel
 // lines through the true intrinsics.
@@ -51,9 +51,12 @@ class RodEdgeCamera final : public CameraSource {
   /// Throws InvalidArgument on bad settings.
   RodEdgeCamera(const RodCameraSettings& settings, const KinematicI4r& robot);
   std::string_view name() const override { return "rod_edges"; }
+  /// Returns New every cycles_per_frame cycles (the 16 edges in frame.features, as observe()),
+  /// None in between; never Failed or Ended.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
   /// The edges of the robot at (q, pose) with the given noise (e.g. 0 for the desired edges at
-  /// the goal), into m (16 lines).
+  /// the goal), into m (16 lines). Per edge: Ok, OutOfView (less than min_visible_px of the rod
+  /// in the image) or NotFound (the camera inside the rod).
   void observe(const JointVector4& q, const I4rPose& pose, double noise_max_rad, Measurements& m);
   /// The rods' images at the last frame (index 2 leg + rod).
   const std::array<RodImage, 8>& rodImages() const { return imgs_; }
@@ -71,6 +74,8 @@ class RenderedRodCamera final : public CameraSource {
   /// Throws InvalidArgument on bad settings (the renderer's resolution is the camera's).
   RenderedRodCamera(const RodCameraSettings& settings, const RenderSettings& render, const KinematicI4r& robot);
   std::string_view name() const override { return "rendered_rods"; }
+  /// Returns New every cycles_per_frame cycles (the rendered image in frame.image), None in
+  /// between; never Failed or Ended.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
   /// Renders the robot at (q, pose) into `frame` (index -1, outside the clock: e.g. the goal image).
   void renderAt(const JointVector4& q, const I4rPose& pose, double time_s, Frame& frame);

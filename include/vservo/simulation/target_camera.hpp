@@ -23,6 +23,8 @@ class RenderedTargetCamera final : public CameraSource {
   RenderedTargetCamera(const CameraIntrinsics& camera, const PlanarSquareTarget& target, const RenderSettings& render,
                        double fps, double rate_hz, std::function<Pose()> camera_pose);
   std::string_view name() const override { return "rendered_target"; }
+  /// Returns New when a frame is due (the image and the true depths), None between frames;
+  /// never Failed or Ended.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
   /// Renders at camera pose bMc now (index -1, outside the clock), with the same renderer (its
   /// noise sequence goes on).

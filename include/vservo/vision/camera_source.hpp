@@ -5,9 +5,7 @@
 // projection of a simulated scene, a motion-capture system), the measured features themselves.
 //
 // CameraSource::grab() is polled by the loop once per cycle and never blocks: it returns New with
-// a frame the loop has not seen yet, None when nothing new is available, Failed when a frame could
-// not be read (a corrupt file, a dropped frame: the loop counts it and goes on), or Ended when the
-// source has no more frames (the end of a video or file sequence).
+// a frame the loop has not seen yet, or why there is none (the list is at grab() below).
 //
 // Time. `request.time_s` is the loop's clock (simulated seconds, or monotonicSeconds() of
 // core/clock.hpp on the wall clock) and `request.cycle` the loop's cycle counter. A simulated source
@@ -54,7 +52,13 @@ class CameraSource {
  public:
   virtual ~CameraSource() = default;
   virtual std::string_view name() const = 0;
-  /// Polls for a new frame (never blocks, never throws); see the header comment.
+  /// Polls for a new frame (never blocks, never throws); see the header comment. Returns
+  ///   New     a frame the loop has not seen yet, in `frame`: the loop extracts its features
+  ///   None    nothing new is available: the loop goes on (the controller holds its command)
+  ///   Failed  a frame could not be read (a corrupt file, a dropped frame): the loop counts it
+  ///           (LoopTimingReport::failed_frames) and goes on
+  ///   Ended   the source has no more frames (the end of a video or file sequence): the loop
+  ///           ends the run (RunStatus::Failed, loop/servo_loop.hpp)
   virtual FrameStatus grab(const FrameRequest& request, Frame& frame) = 0;
 };
 

@@ -25,6 +25,9 @@ class CornerExtractor final : public FeatureExtractor {
   std::string_view name() const override { return "corners"; }
   int pointCount() const override { return 4; }
   int lineCount() const override { return 0; }
+  /// Per corner (see the header comment): Ok, OutOfView or NotFound as the tracker reports it, or
+  /// BehindCamera when the frame's depth of that corner is <= 0; a frame without a grey image
+  /// gives NotFound for all four.
   void extract(const Frame& frame, Measurements& out) override;
   /// The next extract() initialises around these pixels (2 x 4).
   void reinitialise(const Eigen::Matrix2Xd& predicted_uv) override;

@@ -80,10 +80,17 @@ class CornerTracker {
  public:
   explicit CornerTracker(const CornerTrackerSettings& settings);
 
-  /// First frame (or after a loss): search around predicted pixel positions.
+  /// First frame (or after a loss): search around predicted pixel positions. Per corner:
+  ///   Ok         found (Harris maximum, sub-pixel refinement; near the border: the intersection
+  ///              of its two fitted face edges)
+  ///   OutOfView  the prediction is not finite, outside the image or within edge_border_margin_px
+  ///              of its border
+  ///   NotFound   no corner near the prediction, a response below min_response_ratio, two
+  ///              corners on one spot, or near the border without the other three to fit edges
   const CornerMeasurement& initialise(const cv::Mat& image, const std::array<Vector2d, 4>& predicted);
   /// Next frame: search around the constant-velocity prediction of each corner found in the
-  /// previous frame; a lost corner stays lost (OutOfView / NotFound) until initialise().
+  /// previous frame, with the statuses of initialise() (Ok, OutOfView, NotFound); a lost corner
+  /// stays lost (OutOfView / NotFound) until initialise().
   const CornerMeasurement& track(const cv::Mat& image);
 
   const CornerMeasurement& last() const { return last_; }

@@ -74,7 +74,9 @@ struct EdgeImage {
 bool fitLineRobust(const std::vector<Vector2d>& points, const MovingEdgeSettings& s, Vector3d& line,
                    std::vector<double>& weights, double& rms, double& angle_std, double& offset_std);
 
-/// Tracks one edge from its prediction (line, extent, polarity) into `out`.
+/// Tracks one edge from its prediction (line, extent, polarity) into `out`. Returns Ok (and
+/// out.status Ok), or Lost: a degenerate or non-finite prediction, a predicted extent outside the
+/// image, or fewer than min_points edge points left by the robust fit.
 EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const MovingEdgeSettings& s,
                      TrackedEdge& out);
 
@@ -82,8 +84,9 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
 std::vector<cv::Vec4f> detectSegments(const cv::Mat& image);
 
 /// Initialises an edge near a coarse prediction: the LSD segments parallel to and near the
-/// predicted line, then moving-edge refinement (polarity measured from the image). Lost when no
-/// segment or too few edge points agree.
+/// predicted line, then moving-edge refinement (polarity measured from the image). Returns Ok (and
+/// out.status Ok), or Lost when the prediction is degenerate, no segment agrees, or too few edge
+/// points do (trackEdge).
 EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& segments,
                           const TrackedEdge& coarse, const MovingEdgeSettings& s, TrackedEdge& out);
 

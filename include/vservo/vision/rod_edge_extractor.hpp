@@ -32,6 +32,10 @@ class RodEdgeExtractor final : public FeatureExtractor {
   std::string_view name() const override { return "rod_edges"; }
   int pointCount() const override { return 0; }
   int lineCount() const override { return LegEdgeMeasurement::kEdges; }
+  /// Per edge: Ok (tracked, with its 1-sigma direction), or NotFound (not found near its
+  /// prediction or its last position, one of two trackers of a rod on the same image edge, a rod
+  /// that is not tracked (rods = 1), or a frame without a grey image). Never OutOfView: the
+  /// extractor does not know where the image bounds cut a rod.
   void extract(const Frame& frame, Measurements& out) override;
 
   /// The next extract() re-initialises every edge from the model's prediction at `coarse_pose`.

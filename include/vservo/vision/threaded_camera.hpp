@@ -44,6 +44,8 @@ class ThreadedCamera final : public CameraSource {
   void stop();
 
   std::string_view name() const override { return name_; }
+  /// Returns New with the newest published frame the loop has not taken, None when nothing new
+  /// was published since, Failed once after a capture returned false; never Ended.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
 
   long captured() const { return captured_.load(); }
