@@ -158,12 +158,11 @@ class Func:
     def __init__(self, **kw):
         self.__dict__.update(kw)
         self.relevant = set()
-        self.outs = set()
 
 
 class Scope:
-    def __init__(self, kind, name, start, end, access, bases=()):
-        self.kind, self.name, self.start, self.end, self.access, self.bases = kind, name, start, end, access, bases
+    def __init__(self, kind, name, access, bases=()):
+        self.kind, self.name, self.access, self.bases = kind, name, access, bases
         self.labels = []  # (position, access)
 
 
@@ -178,8 +177,8 @@ def parse_file(path):
         """The // lines directly above line `lineno` (1-based), as text."""
         out = []
         k = lineno - 2
-        while k >= 0 and lines[k].strip().startswith("//"):
-            out.insert(0, lines[k].strip().lstrip("/").lstrip("<"))
+        while k >= 0 and lines[k].strip().startswith("//") and not lines[k].strip().startswith("///<"):
+            out.insert(0, lines[k].strip().lstrip("/"))
             k -= 1
         return "\n".join(out)
 
@@ -211,20 +210,19 @@ def parse_file(path):
                 if re.match(r"^(inline\s+)?namespace\b", h):
                     end = match_close(s, i, "{", "}")
                     nm = re.match(r"^(?:inline\s+)?namespace\s*([\w:]*)", h).group(1)
-                    walk(i + 1, end, scope_stack + [Scope("namespace", nm, i, end, "public")])
+                    walk(i + 1, end, scope_stack + [Scope("namespace", nm, "public")])
                     i, stmt = end + 1, end + 1
                     continue
                 m = re.search(r"(?:^|\s)(class|struct|union)\s+(?:\w+::)*(\w+)\s*(?:final\s*)?(?::(?!:)\s*([^{]*))?$", h, re.S)
-                if m and not re.search(r"\benum\s+(class|struct)\s+\w+", h) and "(" not in h.split(m.group(0))[0][-1:]:
+                if m and not re.search(r"\benum\s+(class|struct)\s+\w+", h):
                     end = match_close(s, i, "{", "}")
                     bases = tuple(base_type(b.replace("public", "").replace("private", "").replace("protected", ""))
                                   for b in split_top(m.group(3) or ""))
-                    sc = Scope("class", m.group(2), i, end, "public" if m.group(1) != "class" else "private",
+                    sc = Scope("class", m.group(2), "public" if m.group(1) != "class" else "private",
                                tuple(b for b in bases if b))
                     head_line = line_of(s, stmt + len(head) - len(head.lstrip()))
-                    classes.append(dict(name=m.group(2), kind=m.group(1), scope=sc, file=rel, line=head_line,
-                                        comment=comment_above(head_line), file_comment=file_comment,
-                                        body=s[i:end], outer=[x.name for x in scope_stack if x.kind == "class"]))
+                    classes.append(dict(name=m.group(2), kind=m.group(1), scope=sc, file=rel,
+                                        comment=comment_above(head_line), body=s[i:end]))
                     walk(i + 1, end, scope_stack + [sc])
                     i = end + 1
                     stmt = i
@@ -237,7 +235,7 @@ def parse_file(path):
                 if f is not None:
                     f.update(body=s[i:end + 1], body_pos=i, definition=True)
                     if not f["ctor"]:
-                        record(f, scope_stack, end)
+                        record(f, scope_stack)
                     i, stmt = end + 1, end + 1
                     continue
                 i = end + 1  # an initialiser: part of the statement
@@ -252,7 +250,7 @@ def parse_file(path):
                     f = function_head(head, stmt)
                     if f is not None and not f["ctor"]:
                         f.update(body="", body_pos=i, definition=False)
-                        record(f, scope_stack, i)
+                        record(f, scope_stack)
                 i += 1
                 stmt = i
                 continue
@@ -300,11 +298,12 @@ def parse_file(path):
         if tail.startswith(":") and not re.search(r"[)}]\s*$", tail):
             return None  # a brace initialiser inside a constructor's initialiser list
         first = start + len(head) - len(head.lstrip())
-        return dict(name=name, ret=ret, params=params, quals=rest[:q.end()], pos=first,
-                    line=line_of(s, first), line_end=line_of(s, start + len(head)), is_override="override" in rest[:q.end()],
+        return dict(name=name, ret=ret, params=params, pos=first, line=line_of(s, first),
+                    line_end=line_of(s, start + len(head)), is_override="override" in rest[:q.end()],
+                    bodiless=bool(re.fullmatch(r"=\s*(0|default|delete)", tail)),
                     ctor=not ret or not re.search(r"[A-Za-z_]", ret))
 
-    def record(f, scope_stack, end_pos):
+    def record(f, scope_stack):
         classes_in = [x for x in scope_stack if x.kind == "class"]
         anon = any(x.kind == "namespace" and x.name == "" for x in scope_stack)
         detail = any(x.kind == "namespace" and "detail" in x.name for x in scope_stack)
@@ -323,13 +322,13 @@ def parse_file(path):
         funcs.append(Func(qname=name, simple=name.split("::")[-1], cls=(name.split("::")[-2] if "::" in name else None),
                           ret=f["ret"], params=f["params"], pos=f["pos"], line=f["line"], file=rel,
                           definition=f["definition"], body=f["body"], body_pos=f["body_pos"], text_s=s,
-                          is_override=f["is_override"], access=access, internal=anon or detail,
-                          doc_own=(own + "\n" + trail).strip(), in_class=cls is not None,
+                          is_override=f["is_override"], bodiless=f["bodiless"], access=access,
+                          internal=anon or detail, doc_own=(own + "\n" + trail).strip(),
                           scope_class=cls.name if cls else None,
                           outer=(classes_in[-2].name if len(classes_in) > 1 else
                                  (name.split("::")[-3] if name.count("::") >= 2 else None))))
 
-    walk(0, len(s), [Scope("file", "", 0, len(s), "public")])
+    walk(0, len(s), [Scope("file", "", "public")])
     for f in funcs:
         f.file_comment = file_comment
     return funcs, classes
@@ -339,14 +338,18 @@ def main():
     files = sorted((ROOT / "include" / "vservo").rglob("*.hpp")) + sorted((ROOT / "src").rglob("*.[ch]pp"))
     funcs, classes = [], {}
     enums = {}
+    dup = []
     for p in files:
         fs, cs = parse_file(p)
         funcs += fs
         for c in cs:
+            if c["name"] in classes and classes[c["name"]]["body"] != c["body"]:
+                dup.append(f"{c['file']}: class {c['name']} has the name of another one in "
+                           f"{classes[c['name']]['file']}: calls on its members cannot be resolved by name")
             classes.setdefault(c["name"], c)
         for m in re.finditer(r"enum\s+class\s+(\w+)\s*(?::\s*[\w:]+\s*)?\{([^}]*)\}", strip(p.read_text())):
             enums[m.group(1)] = [e.split("=")[0].strip() for e in m.group(2).split(",") if e.strip()]
-    errors = []
+    errors = list(dup)
     for e in RESULT_ENUMS:
         if e not in enums:
             errors.append(f"RESULT_ENUMS: {e} is not an enum class of vservo")
@@ -372,7 +375,7 @@ def main():
                 carriers[name] = found
 
     def relevant_of(f):
-        rel, outs = set(), set()
+        rel = set()
         bt = base_type(f.ret)
         if bt in RESULT_ENUMS and not re.search(r"\bstd::(array|vector)\b", f.ret):
             rel.add(bt)
@@ -383,11 +386,10 @@ def main():
             m = re.fullmatch(r"\s*(?!const\b)([\w:<>]+)\s*&\s*(\w+)\s*", p)
             if m and base_type(m.group(1)) in carriers:
                 rel |= carriers[base_type(m.group(1))]
-                outs.add(m.group(2))
-        return rel, outs
+        return rel
 
     for f in funcs:
-        f.relevant, f.outs = relevant_of(f)
+        f.relevant = relevant_of(f)
 
     # Declarations (installed headers first) and definitions, grouped by qualified name.
     by_qname = {}
@@ -399,6 +401,8 @@ def main():
 
     def declaration_of(f):
         """The declaration a definition belongs to (itself if it is the declaration)."""
+        if not f.definition:
+            return f
         cands = [g for g in by_qname.get(f.qname, []) if g is not f and not g.definition]
         if f.cls is None:
             cands += [g for g in by_qname.get(f.qname, []) if g is not f and g.file.endswith(".hpp") and g.definition]
@@ -408,7 +412,7 @@ def main():
         if same:
             return same[0]
         same = [g for g in cands if len(sig(g)) == len(sig(f))]
-        return same[0] if len(same) == 1 else (cands[0] if len(cands) == 1 else f)
+        return same[0] if len(same) == 1 else (cands[0] if len(cands) == 1 else None)
 
     def is_public(d):
         return d.file.startswith("include/") and d.access == "public" and not d.internal
@@ -490,9 +494,11 @@ def main():
             return (re.search(r"(==|!=)\s*\(?\s*$", before) or re.match(r"\s*(==|!=)", after)
                     or re.search(r"\bcase\s+$", before))
 
-        for m in re.finditer(r"\b(\w+)::(\w+)\b", body):
-            if m.group(1) in rel_enums and m.group(2) in enums[m.group(1)] and not compared(m.start(), m.end()):
-                out.setdefault((m.group(1), m.group(2)), (f.file, line_of(s, base + m.start()), None))
+        for m in re.finditer(r"\b\w+(?:::\w+)+\b", body):
+            parts = m.group(0).split("::")
+            e, x = parts[-2], parts[-1]
+            if e in rel_enums and x in enums[e] and not compared(m.start(), m.end()):
+                out.setdefault((e, x), (f.file, line_of(s, base + m.start()), None))
         params_text = f.params
         for m in re.finditer(r"(?:((?:\w+\s*(?:\.|->)\s*)+)|(\w+)::|(?<![\w.>:]))(\w+)\s*\(", body):
             name = m.group(3)
@@ -533,7 +539,7 @@ def main():
             for g in targets:
                 if not (g.relevant & rel_enums) or g.qname in CANNOT_PARSE:
                     continue
-                d = declaration_of(g)
+                d = declaration_of(g) or g
                 if is_public(d):
                     for e in g.relevant & rel_enums:
                         for x in documented(d, e):
@@ -545,6 +551,14 @@ def main():
         busy.discard(id(f))
         memo[key] = out
         return out
+
+    # A public declaration that produces statuses must have a definition the parser found.
+    defined = {id(declaration_of(g)) for g in funcs if g.definition and declaration_of(g) is not None}
+    for f in funcs:
+        if (not f.definition and not f.bodiless and f.relevant and is_public(f) and id(f) not in defined
+                and f.qname not in CANNOT_PARSE):
+            errors.append(f"{f.file}:{f.line} {f.qname}: no definition found (the parser missed it: add it to "
+                          f"CANNOT_PARSE with the reason)")
 
     checked = 0
     reported = set()
@@ -561,6 +575,10 @@ def main():
         if f.qname in CANNOT_PARSE:
             continue
         d = declaration_of(f)
+        if d is None:
+            errors.append(f"{f.file}:{f.line} {f.qname}: cannot tell which of its declarations this definition is "
+                          f"(the parameter types differ from every one)")
+            continue
         prod = produced(f, f.relevant)
         prod = {k: v for k, v in prod.items() if (f.qname, k[0] + "::" + k[1]) not in NOT_PRODUCED}
         if not prod and base_type(f.ret) in RESULT_ENUMS:
@@ -578,7 +596,7 @@ def main():
                 report(d, f, k, src, "returns")
         # The interface this method implements lists it too.
         if d.cls and (d.is_override or f.is_override):
-            for b in classes.get(d.cls, {}).get("scope", Scope("", "", 0, 0, "")).bases:
+            for b in (classes[d.cls]["scope"].bases if d.cls in classes else ()):
                 base_decls = lookup(b, d.simple) or []
                 for bd in base_decls:
                     bdd = declaration_of(bd)

@@ -9,10 +9,11 @@
 //
 // RodEdgeCamera: for every rod, its two edges from the true geometry (robots/i4r_rod_image.hpp); an
 // edge is NotFound when the camera is inside the rod, OutOfView when less than min_visible_px of
-// the rod lies in the image (or none of it is in front of the camera). The edges of the rods the controller uses (the first `rods_with_noise` of each leg)
-// are perturbed by the paper's noise: each camera-frame normal turned about a uniformly random axis
-// by an angle uniform in [0, noise_max_rad] (std::mt19937_64 seeded by `seed`); then the pixel
-// lines through the true intrinsics.
+// the rod lies in the image (or none of it is in front of the camera). The edges of the rods the
+// controller uses (the first `rods_with_noise` of each leg) are perturbed by the paper's noise:
+// each camera-frame normal turned about a uniformly random axis by an angle uniform in
+// [0, noise_max_rad] (std::mt19937_64 seeded by `seed`); then the pixel lines through the true
+// intrinsics.
 // RenderedRodCamera: the silhouettes of the eight rods rendered by vision/render.hpp (area-exact,
 // blur, noise); the frame's image is grey (1 channel) at the camera's resolution.
 #pragma once
