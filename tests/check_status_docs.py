@@ -29,7 +29,12 @@ Interfaces: what an implementation in the installed headers produces must also b
 interface's declaration (Robot::send lists what every shipped robot may return).
 
 The parser is a set of regexes over this codebase's style. What it cannot read is in the
-allow-lists below, each entry with its reason; nothing is skipped silently."""
+allow-lists below, each entry with its reason; nothing is skipped silently (a class name used
+twice, a definition that matches no declaration, a public declaration without a parsed definition
+and an unresolvable call are reported too).
+
+Usage: check_status_docs.py [source root] [--list]   (--list: also print every checked function
+with the statuses it produces)."""
 import pathlib
 import re
 import sys
@@ -50,11 +55,13 @@ CANNOT_PARSE = {
                          "are collected at the call",
 }
 
-# Statuses the parser attributes to a function that it cannot produce, with the reason.
+# Statuses the parser attributes to a function that it cannot produce, with the reason:
+#   ("Class::function", "Enum::X"): "why it cannot be returned"          (none at present)
 NOT_PRODUCED = {
 }
 
-# Calls the parser cannot resolve to one function, with the reason (they contribute nothing).
+# Calls the parser cannot resolve to one function (they then contribute nothing), with the reason:
+#   ("Class::caller", "callee name"): "why"                               (none at present)
 UNRESOLVED_CALLS = {
 }
 
