@@ -52,6 +52,9 @@ set_tests_properties(layering PROPERTIES LABELS unit)
 # The code the docs show (`<!-- excerpt: PATH -->` blocks, docs/tutorial.md) is the examples' code.
 add_test(NAME docs_excerpts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs_examples.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_excerpts PROPERTIES LABELS unit)
+# Every status a function can return is listed at its declaration (tests/check_status_docs.py).
+add_test(NAME status_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_docs.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(status_docs PROPERTIES LABELS unit)
 
 # Downstream projects against the installed package (tests/consumer/run_consumer_test.cmake): one
 # linking everything (vservo::vservo), one asking for the core component only (no OpenCV, JSON or
