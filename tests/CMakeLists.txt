@@ -83,9 +83,10 @@ else()
 endif()
 add_test(NAME plots_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plots.py)
 add_test(NAME report_js_geometry COMMAND ${vservo_node} --test ${PROJECT_SOURCE_DIR}/report/test/kinematics.test.mjs)
+add_test(NAME report_js_plots COMMAND ${vservo_node} --test ${PROJECT_SOURCE_DIR}/report/test/plots.test.mjs)
 add_test(NAME report_browser
   COMMAND bash ${PROJECT_SOURCE_DIR}/report/test/run-browser-test.sh $<TARGET_FILE:vservo_cli>)
-set_tests_properties(plots_module report_js_geometry report_browser PROPERTIES
+set_tests_properties(plots_module report_js_geometry report_js_plots report_browser PROPERTIES
   LABELS integration TIMEOUT 300 ENVIRONMENT "VSERVO_CLI=$<TARGET_FILE:vservo_cli>")
 
 # Only with ViSP (scripts/install-deps.sh --visp): the same twist as ViSP, allocation counts.

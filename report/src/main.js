@@ -155,7 +155,8 @@ function main() {
     play.textContent = 'Pause';
     playing = {};
     const step = (now) => {
-      const f = Math.min(1, (now - t0) / Math.max(1, duration));
+      // (a frame's timestamp can precede t0: clamp, or the row would be before the first)
+      const f = Math.min(1, Math.max(0, (now - t0) / Math.max(1, duration)));
       setRow(Math.round(i0 + f * (n - 1 - i0)));
       if (f < 1 && playing) playing.raf = requestAnimationFrame(step);
       else stop();
@@ -164,7 +165,8 @@ function main() {
   });
 
   select(0);
-  window.vservoReport = { runs: runs.map((r) => r.name), select: (name) => select(runs.findIndex((r) => r.name === name)), setRow };
+  window.vservoReport = { runs: runs.map((r) => r.name), select: (name) => select(runs.findIndex((r) => r.name === name)), setRow,
+    plots: () => (current ? current.plots.plots : []) };
   document.body.dataset.ready = 'true';
 }
 

@@ -126,20 +126,76 @@ function limitsPlugin(limits) {
   };
 }
 
-/** Log axes: one tick per decade, at most ~6 of them (uPlot's default puts 9 per decade). */
-function decades(u, axis, min, max) {
-  const lo = Math.floor(Math.log10(min) + 1e-9), hi = Math.ceil(Math.log10(max) - 1e-9);
-  const step = Math.max(1, Math.ceil((hi - lo) / 6));
-  const out = [];
-  for (let k = hi; k >= lo; k -= step) out.unshift(10 ** k);
-  return out;
+/** Log-axis ticks inside [min, max]: the decades (at most ~6: every k-th decade when there are
+ * more), or 1-2-5 of each decade when fewer than three decades fall inside the range. uPlot's own
+ * label filter for log axes (which blanks some ticks' labels) is replaced by these ticks. */
+export function logTicks(min, max) {
+  if (!(min > 0 && max > min && Number.isFinite(max))) return [];
+  const inside = (v) => v >= min * (1 - 1e-9) && v <= max * (1 + 1e-9);
+  const lo = Math.floor(Math.log10(min)), hi = Math.ceil(Math.log10(max));
+  const decade = (k) => Number(`1e${k}`);  // exact powers of ten (10 ** -5 is not)
+  let ticks = [];
+  for (let k = lo; k <= hi; k++) if (inside(decade(k))) ticks.push(decade(k));
+  if (ticks.length >= 3) {
+    const step = Math.ceil(ticks.length / 6);
+    const last = ticks.length - 1;  // keep the top decade, then every step-th below it
+    return ticks.filter((v, i) => (last - i) % step === 0);
+  }
+  ticks = [];
+  for (let k = lo; k <= hi; k++) [1, 2, 5].forEach((m) => { const v = Number(`${m}e${k}`); if (inside(v)) ticks.push(v); });
+  return ticks;
 }
-const tick = (v) => {
-  if (v === 0) return '0';
-  const a = Math.abs(v);
-  return a < 1e-3 || a >= 1e5 ? v.toExponential(1) : String(Number(v.toPrecision(4)));
-};
-const expLabel = (v) => (v >= 0.01 && v <= 1000 ? String(Number(v.toPrecision(3))) : `1e${Math.round(Math.log10(v))}`);
+
+/** The fewest decimals that write `step` exactly (0.25: 2, 0.5: 1, 20: 0), at most 15. */
+function decimalsOf(step) {
+  for (let d = 0; d < 15; d++) {
+    const x = step * 10 ** d;
+    if (Math.abs(x - Math.round(x)) < 1e-6 * Math.max(1, x)) return d;
+  }
+  return 15;
+}
+
+/** Labels of ticks `splits` spaced `incr` apart (linear axes): as many decimals as the spacing
+ * needs, exponent notation for very small or large numbers; never "-0". */
+export function linearLabels(splits, incr) {
+  const finite = splits.filter(Number.isFinite);
+  const big = Math.max(0, ...finite.map(Math.abs));
+  const step = incr > 0 && Number.isFinite(incr) ? incr : big || 1;
+  const exp = big !== 0 && (big < 1e-3 || big >= 1e5);
+  return splits.map((v) => {
+    if (!Number.isFinite(v)) return String(v);
+    if (Math.abs(v) < step * 1e-9) return '0';
+    if (exp) {  // mantissa digits: enough for the spacing relative to the largest tick
+      const digits = Math.min(15, decimalsOf(step / 10 ** Math.floor(Math.log10(big))));
+      return v.toExponential(digits).replace(/\.?0+e/, 'e').replace('e+', 'e');
+    }
+    return String(Number(v.toFixed(decimalsOf(step))));
+  });
+}
+
+/** Labels of log-axis ticks (powers of ten, and 2 and 5 times them). */
+export function logLabels(splits) {
+  return splits.map((v) => {
+    if (!(v > 0) || !Number.isFinite(v)) return String(v);
+    if (v >= 0.01 && v <= 1000) return String(Number(v.toPrecision(3)));
+    const [m, e] = v.toExponential().split('e');
+    return `${Number(Number(m).toPrecision(3))}e${Number(e)}`;
+  });
+}
+
+/** Width of a vertical axis: its widest tick label (in the axis font), the tick and the gap, so
+ * that the axis title beside it never overlaps a label. */
+function axisSize(u, values, axisIdx) {
+  const axis = u.axes[axisIdx];
+  const tick = (axis.ticks && axis.ticks.show !== false ? axis.ticks.size : 0) || 0;
+  if (!values || !values.length) return 50;
+  const ctx = u.ctx;
+  ctx.save();
+  ctx.font = axis.font ? axis.font[0] : '12px sans-serif';
+  const w = Math.max(...values.map((v) => (v == null ? 0 : ctx.measureText(String(v)).width)));
+  ctx.restore();
+  return Math.ceil(w / (window.devicePixelRatio || 1)) + tick + (axis.gap || 5) + 6;
+}
 
 /** Draws the plots of a run into `container`; returns { plots: [uPlot], setTime(t) }. */
 export function createPlots(container, run, data) {
@@ -173,7 +229,9 @@ export function createPlots(container, run, data) {
       height: 230,
       plugins,
       scales: { x: { time: false }, y: spec.log ? { distr: 3 } : (yRange ? { range: yRange } : {}) },
-      axes: [{ label: 'time (s)' }, spec.log ? { label: spec.y, size: 64, splits: decades, values: (u, v) => v.map(expLabel) } : { label: spec.y, size: 60, values: (u, v) => v.map(tick) }],
+      axes: [{ label: 'time (s)', values: (u, v, i, space, incr) => linearLabels(v, incr) },
+        spec.log ? { label: spec.y, size: axisSize, splits: (u, i, min, max) => logTicks(min, max), filter: (u, v) => v, values: (u, v) => logLabels(v) }
+          : { label: spec.y, size: axisSize, values: (u, v, i, space, incr) => linearLabels(v, incr) }],
       legend: { live: true },
       series: [{ label: 't (s)' }, ...spec.series.map((s, k) => ({
         label: s.label, stroke: COLOURS[k % COLOURS.length], width: 1.5, spanGaps: false, points: { show: false },

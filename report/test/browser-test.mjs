@@ -54,6 +54,109 @@ const context = await chromium.launchPersistentContext(userDataDir, {
     '--disable-background-networking', '--disable-component-update', '--disable-sync',
     '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
 });
+// Every text drawn into a canvas, with its bounding box in canvas pixels (the font, alignment,
+// baseline and transform in force when it was drawn): uPlot draws the axis titles and tick labels
+// into its canvas, so this is what the reader sees. A full-canvas clearRect starts a new frame.
+await context.addInitScript(() => {
+  const frames = new WeakMap();
+  window.__vservoTexts = (canvas) => frames.get(canvas) || [];
+  const P = CanvasRenderingContext2D.prototype;
+  const clearRect = P.clearRect;
+  P.clearRect = function (x, y, w, h) {
+    if (x <= 0 && y <= 0 && w >= this.canvas.width && h >= this.canvas.height) frames.set(this.canvas, []);
+    return clearRect.call(this, x, y, w, h);
+  };
+  const fillText = P.fillText;
+  P.fillText = function (text, x, y, ...rest) {
+    const m = this.measureText(text);
+    const T = this.getTransform();
+    const at = ([px, py]) => [T.a * px + T.c * py + T.e, T.b * px + T.d * py + T.f];
+    const l = x - m.actualBoundingBoxLeft, r = x + m.actualBoundingBoxRight;
+    const t = y - m.actualBoundingBoxAscent, b = y + m.actualBoundingBoxDescent;
+    const c = [[l, t], [r, t], [l, b], [r, b]].map(at);
+    const xs = c.map((p) => p[0]), ys = c.map((p) => p[1]);
+    const list = frames.get(this.canvas) || [];
+    list.push({ text: String(text), anchor: at([x, y]), box: [Math.min(...xs), Math.min(...ys), Math.max(...xs), Math.max(...ys)] });
+    frames.set(this.canvas, list);
+    return fillText.call(this, text, x, y, ...rest);
+  };
+});
+
+// The axes of every uPlot plot on the page as drawn: per axis its title, the tick positions (canvas
+// px) and the labels uPlot computed for them, and the texts drawn into the plot's canvas.
+const drawnAxes = (page) => page.evaluate(() => window.vservoReport.plots().map((u) => ({
+  title: u.root.querySelector('.u-title')?.textContent || '',
+  canvas: [u.ctx.canvas.width, u.ctx.canvas.height],
+  bbox: [u.bbox.left, u.bbox.top, u.bbox.left + u.bbox.width, u.bbox.top + u.bbox.height],
+  texts: window.__vservoTexts(u.ctx.canvas),
+  axes: u.axes.filter((a) => a.show !== false).map((a) => ({
+    label: a.label == null ? null : String(a.label),
+    vertical: a.side % 2 === 1,
+    splits: (a._splits || []).slice(),
+    pos: (a._splits || []).map((v) => u.valToPos(v, a.scale, true)),
+    values: (a._values || []).map((v) => (v === null || v === undefined ? null : String(v))),
+  })),
+})));
+
+const overlap = (a, b) => a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+
+/** Tick labels and axis titles of every plot: readable numbers, drawn where the ticks are, in
+ * order, and no title on top of a label. Returns the number of plots checked. */
+async function checkAxes(page, what) {
+  const plots = await drawnAxes(page);
+  for (const p of plots) {
+    const where = `${what}: plot '${p.title}'`;
+    const problems = [];
+    const labelBoxes = [];
+    p.axes.forEach((a, k) => {
+      const axis = a.label || `axis ${k}`;
+      const inside = a.pos.every((x) => (a.vertical ? x >= p.bbox[1] - 1 && x <= p.bbox[3] + 1 : x >= p.bbox[0] - 1 && x <= p.bbox[2] + 1));
+      if (!inside) problems.push(`${axis}: a tick outside the plot`);
+      if (a.splits.length < 2) problems.push(`${axis}: ${a.splits.length} ticks`);
+      const boxes = [];
+      a.splits.forEach((v, i) => {
+        const label = a.values[i];
+        if (label === null || label === undefined || label.trim() === '') {
+          problems.push(`${axis}: no label at the tick ${v}`);
+          return;
+        }
+        if (/Infinity|NaN|undefined|null/.test(label)) problems.push(`${axis}: label '${label}'`);
+        const drawn = p.texts.find((t) => t.text === label && Math.abs((a.vertical ? t.anchor[1] : t.anchor[0]) - a.pos[i]) < 1.5);
+        if (!drawn) problems.push(`${axis}: label '${label}' not drawn at its tick`);
+        else boxes.push(drawn.box);
+      });
+      const order = a.splits.map((v, i) => [v, Number(a.values[i])]).sort((x, y) => x[0] - y[0]);
+      if (!order.every(([, n]) => Number.isFinite(n))) problems.push(`${axis}: labels that are not numbers: ${a.values.join(' ')}`);
+      else if (!order.every(([, n], i) => i === 0 || n > order[i - 1][1])) problems.push(`${axis}: labels not strictly increasing: ${a.values.join(' ')}`);
+      else {  // each label says its tick's value (to a thousandth of the distance to the next tick)
+        const wrong = order.filter(([v, n], i) => {
+          const gap = Math.min(...[order[i - 1], order[i + 1]].filter(Boolean).map(([w]) => Math.abs(w - v)));
+          return Math.abs(n - v) > 1e-3 * gap;
+        });
+        if (wrong.length) problems.push(`${axis}: labels that are not their tick's value: ${wrong.map(([v, n]) => `${n} at ${v}`).join(', ')}`);
+      }
+      for (let i = 0; i < boxes.length; i++)
+        for (let j = i + 1; j < boxes.length; j++)
+          if (overlap(boxes[i], boxes[j])) problems.push(`${axis}: labels '${a.values[i]}' and '${a.values[j]}' overlap`);
+      labelBoxes.push(...boxes);
+    });
+    p.axes.forEach((a) => {
+      if (a.label === null) return;
+      const drawn = p.texts.filter((t) => t.text === a.label);
+      if (drawn.length !== 1) {
+        problems.push(`title '${a.label}' drawn ${drawn.length} times`);
+        return;
+      }
+      const box = drawn[0].box;
+      if (box[0] < 0 || box[1] < 0 || box[2] > p.canvas[0] || box[3] > p.canvas[1]) problems.push(`title '${a.label}' cut by the canvas edge`);
+      const hit = labelBoxes.find((b) => overlap(box, b));
+      if (hit) problems.push(`title '${a.label}' overlaps a tick label`);
+    });
+    check(problems.length === 0, `${where}: tick labels and axis titles read right${problems.length ? ': ' + problems.slice(0, 4).join('; ') : ''}`);
+  }
+  return plots.length;
+}
+
 try {
   const page = context.pages()[0] || (await context.newPage());
   const errors = [];
@@ -104,6 +207,7 @@ try {
     await page.waitForFunction((n) => document.body.dataset.selected === n, name);
     const plots = await stats('#plots .uplot canvas');
     check(plots.length > 0, `${name}: ${plots.length} plots`);
+    await checkAxes(page, name);
     const titles = await page.$$eval('#plots .uplot .u-title', (ts) => ts.map((t) => t.textContent));
     plots.forEach((s, k) => check(s.ink > 0.005 && s.series > 100,
       `${name}: plot '${titles[k]}' draws its data (${s.series} px of series colours, ${(100 * s.ink).toFixed(1)} % ink)`));
