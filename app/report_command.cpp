@@ -18,6 +18,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "report_sweep.hpp"
+#include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/version.hpp"
 
@@ -80,14 +82,43 @@ std::string compactRow(const std::string& row) {
   return out;
 }
 
+/// Rows per value of the `stage` column (the arm runs' stages), counted over the whole
+/// trajectory: {"1": rows, ...}; empty when there is no such column.
+nlohmann::json stageRows(const std::vector<std::string>& lines) {
+  nlohmann::json counts = nlohmann::json::object();
+  std::size_t col = 0, start = 0;
+  const std::string& header = lines.front();
+  bool found = false;
+  for (std::size_t end = 0; end != std::string::npos; start = end + 1, ++col) {
+    end = header.find(',', start);
+    if (header.compare(start, end == std::string::npos ? std::string::npos : end - start, "stage") == 0) {
+      found = true;
+      break;
+    }
+  }
+  if (!found) return counts;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    std::size_t b = 0;
+    for (std::size_t k = 0; k < col && b != std::string::npos; ++k) {
+      b = lines[i].find(',', b);
+      if (b != std::string::npos) ++b;
+    }
+    if (b == std::string::npos) continue;
+    const std::string v = lines[i].substr(b, lines[i].find(',', b) - b);
+    counts[v] = counts.value(v, 0L) + 1;
+  }
+  return counts;
+}
+
 /// trajectory.csv thinned to at most kMaxRows rows: every k-th row and the last one.
-std::string thinTrajectory(const fs::path& csv, std::size_t& rows_total) {
+std::string thinTrajectory(const fs::path& csv, std::size_t& rows_total, nlohmann::json& stage_rows) {
   const std::vector<std::string> lines = splitLines(readFile(csv));
   if (lines.empty()) throw ReportInputError{csv.string() + ": empty file (no header row)"};
   const std::string& header = lines.front();
   if (header.rfind("time_s,", 0) != 0 && header != "time_s")
     throw ReportInputError{csv.string() + ": the header does not start with time_s (not a vservo trajectory)"};
   rows_total = lines.size() - 1;
+  stage_rows = stageRows(lines);
   std::string out = header + "\n";
   if (rows_total == 0) return out;
   const std::size_t stride = (rows_total + kMaxRows - 1) / kMaxRows;
@@ -116,26 +147,61 @@ std::string base64(const std::string& in) {
   return out;
 }
 
-/// The run folders of dir: dir itself when it holds a summary.json, else its sub-folders that do.
-std::vector<fs::path> findRuns(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) throw ReportInputError{"'" + dir.string() + "' does not exist"};
-  if (!fs::is_directory(dir, ec)) throw ReportInputError{"'" + dir.string() + "' is not a folder"};
-  if (fs::is_regular_file(dir / "summary.json", ec)) return {dir};
+/// What a report shows: run folders (summary.json) and sweep folders (sweep.json), with their
+/// names in the report.
+struct Found {
+  std::vector<std::pair<fs::path, std::string>> runs, sweeps;
+};
+
+/// The run folders of `dir` named `prefix` + their folder name (its sub-folders holding a summary.json).
+void addRuns(const fs::path& dir, const std::string& prefix, Found& f) {
+  std::error_code ec, list_ec;
   std::vector<fs::path> runs;
-  std::error_code list_ec;
   for (const auto& e : fs::directory_iterator(dir, list_ec))
     if (e.is_directory(ec) && fs::is_regular_file(e.path() / "summary.json", ec)) runs.push_back(e.path());
   if (list_ec) throw ReportInputError{"cannot list '" + dir.string() + "': " + list_ec.message()};
-  if (runs.empty())
-    throw ReportInputError{"no results in '" + dir.string() +
-                           "': no <run>/summary.json in it (write some with `vservo run SCENARIO --out " +
-                           (dir / "NAME").string() + "` or scripts/run-all.sh)"};
   std::sort(runs.begin(), runs.end());
-  return runs;
+  for (const fs::path& r : runs) f.runs.emplace_back(r, prefix + r.filename().string());
 }
 
-nlohmann::json loadRun(const fs::path& run) {
+/// dir itself when it is a run folder; a sweep folder (sweep.json) with the runs replayed into
+/// it; else its sub-folders that are run or sweep folders (and the runs replayed into those).
+Found findResults(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) throw ReportInputError{"'" + dir.string() + "' does not exist"};
+  if (!fs::is_directory(dir, ec)) throw ReportInputError{"'" + dir.string() + "' is not a folder"};
+  Found f;
+  if (fs::is_regular_file(dir / "summary.json", ec)) {
+    f.runs.emplace_back(dir, dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string());
+    return f;
+  }
+  if (isSweepFolder(dir)) {
+    const fs::path abs = fs::absolute(dir).lexically_normal();
+    f.sweeps.emplace_back(dir, (abs.filename().empty() ? abs.parent_path() : abs).filename().string());
+    addRuns(dir, "", f);
+    return f;
+  }
+  addRuns(dir, "", f);
+  std::vector<fs::path> sweeps;
+  std::error_code list_ec;
+  for (const auto& e : fs::directory_iterator(dir, list_ec))
+    if (e.is_directory(ec) && isSweepFolder(e.path()) && !fs::is_regular_file(e.path() / "summary.json", ec))
+      sweeps.push_back(e.path());
+  std::sort(sweeps.begin(), sweeps.end());
+  for (const fs::path& sw : sweeps) {
+    f.sweeps.emplace_back(sw, sw.filename().string());
+    addRuns(sw, sw.filename().string() + "/", f);
+  }
+  if (f.runs.empty() && f.sweeps.empty())
+    throw ReportInputError{"no results in '" + dir.string() +
+                           "': no <run>/summary.json and no <sweep>/sweep.json in it (write some with `vservo run "
+                           "SCENARIO --out " +
+                           (dir / "NAME").string() + "`, `vservo sweep SCENARIO ... --out " + (dir / "NAME").string() +
+                           "` or scripts/run-all.sh)"};
+  return f;
+}
+
+nlohmann::json loadRun(const fs::path& run, const std::string& name) {
   const fs::path summary_path = run / "summary.json";
   nlohmann::json summary;
   try {
@@ -152,11 +218,12 @@ nlohmann::json loadRun(const fs::path& run) {
   std::error_code ec;
   if (!fs::is_regular_file(csv, ec)) throw ReportInputError{run.string() + ": no trajectory.csv next to summary.json"};
   std::size_t rows_total = 0;
-  nlohmann::json r;
-  r["name"] = run.filename().string();
+  nlohmann::json r, stage_rows;
+  r["name"] = name;
   r["summary"] = std::move(summary);
-  r["csv"] = thinTrajectory(csv, rows_total);
+  r["csv"] = thinTrajectory(csv, rows_total, stage_rows);
   r["rows_total"] = rows_total;
+  if (!stage_rows.empty()) r["stage_rows"] = stage_rows;  // the arm runs' rows per stage, unthinned
   std::vector<fs::path> pngs;
   for (const auto& e : fs::directory_iterator(run, ec))
     if (e.is_regular_file(ec) && e.path().extension() == ".png") pngs.push_back(e.path());
@@ -228,7 +295,7 @@ int reportCommand(const ReportArgs& args) {
   nlohmann::json data;
   fs::path out;
   try {
-    const std::vector<fs::path> runs = findRuns(args.dir);
+    const Found found = findResults(args.dir);
     out = args.out.empty() ? args.dir / "report.html" : args.out;
     std::error_code ec;
     const fs::path parent = out.has_parent_path() ? out.parent_path() : fs::path(".");
@@ -237,7 +304,15 @@ int reportCommand(const ReportArgs& args) {
     data["vservo_version"] = std::string(kVersion);
     data["source"] = fs::absolute(args.dir).lexically_normal().string();
     data["runs"] = nlohmann::json::array();
-    for (const fs::path& r : runs) data["runs"].push_back(loadRun(r));
+    for (const auto& [dir, name] : found.runs) data["runs"].push_back(loadRun(dir, name));
+    data["sweeps"] = nlohmann::json::array();
+    for (const auto& [dir, name] : found.sweeps) {
+      try {
+        data["sweeps"].push_back(loadSweep(dir, name));
+      } catch (const InvalidArgument& e) {
+        throw ReportInputError{e.what()};
+      }
+    }
   } catch (const ReportInputError& e) {
     std::cerr << "vservo report: " << e.message << "\n";
     return kBadInput;
@@ -276,8 +351,9 @@ int reportCommand(const ReportArgs& args) {
     return kBadInput;
   }
   if (!args.quiet)
-    std::cout << "vservo report: " << data["runs"].size() << " runs -> " << out.string() << " ("
-              << (html.size() + 512) / 1024 << " KiB)\n";
+    std::cout << "vservo report: " << data["runs"].size() << " runs"
+              << (data["sweeps"].empty() ? std::string() : ", " + std::to_string(data["sweeps"].size()) + " sweeps")
+              << " -> " << out.string() << " (" << (html.size() + 512) / 1024 << " KiB)\n";
   return 0;
 }
 

@@ -317,7 +317,7 @@ int sweepCommand(const SweepArgs& a) {
     return kInterrupted;
   }
   try {
-    sweep::writeOutputs(a.out, *sw, shard, res.records);
+    sweep::writeOutputs(a.out, *sw, shard, res.records, fs::absolute(a.scenario).lexically_normal());
   } catch (const std::exception& e) {
     std::cerr << "vservo sweep: --out: " << e.what() << "\n";
     return kBadInput;
@@ -360,7 +360,7 @@ int mergeCommand(const MergeArgs& a) {
       return kBadInput;
     }
   try {
-    sweep::writeOutputs(a.out, *m.sweep, sweep::Shard{}, m.records);
+    sweep::writeOutputs(a.out, *m.sweep, sweep::Shard{}, m.records, m.scenario_path);
   } catch (const std::exception& e) {
     std::cerr << "vservo merge: --out: " << e.what() << "\n";
     return kBadInput;

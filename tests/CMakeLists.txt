@@ -75,7 +75,7 @@ set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT
 # The figures and the report (docs/report.md): the plotting module on real runs, `vservo report`
 # bad input and output, the report's JavaScript geometry against the simulators, and the browser
 # test (headless Chromium through playwright-core; report/test/run-browser-test.sh).
-vservo_add_test(test_report_cli test_report_cli.cpp)
+vservo_add_test(test_report_cli test_report_cli.cpp test_report_sweep.cpp)
 if(VSERVO_NODE)
   set(vservo_node ${VSERVO_NODE})
 else()

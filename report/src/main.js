@@ -1,10 +1,14 @@
-// vservo report: the page. Reads the runs inlined by `vservo report` (script#vservo-data), shows
-// the summary table of every run and, for the selected run, the 3D view, the image-plane view
-// and the plots, all at the time of one slider (with a play button), and the run's PNG figures.
+// vservo report: the page. Reads the runs and sweeps inlined by `vservo report`
+// (script#vservo-data) and shows the summary table of every run (named by result folder), the
+// table of every sweep and, for the selected run, why it did not converge (near the top), the 3D
+// view, the image-plane view and the plots, all at the time of one slider (with a play button),
+// and the run's PNG figures; for a selected sweep, its page (report/src/sweep.js).
 import { parseCsv } from './kinematics.js';
 import { createScene3d } from './scene3d.js';
 import { createImageView } from './image_view.js';
 import { createPlots, STAGES } from './plots.js';
+import { COLUMNS, fmt, runReason } from './summary.js';
+import { createSweepPage, sweepTableColumns } from './sweep.js';
 
 const el = (tag, attrs = {}, ...children) => {
   const e = document.createElement(tag);
@@ -16,29 +20,6 @@ const el = (tag, attrs = {}, ...children) => {
   children.flat().forEach((c) => e.append(c instanceof Node ? c : document.createTextNode(String(c))));
   return e;
 };
-
-const fmt = (v, unit = '') => {
-  if (v === null || v === undefined) return '-';
-  if (typeof v === 'number') {
-    if (!Number.isFinite(v)) return String(v);
-    const a = Math.abs(v);
-    const s = a !== 0 && (a < 1e-3 || a >= 1e5) ? v.toExponential(2) : String(Number(v.toPrecision(4)));
-    return unit ? `${s} ${unit}` : s;
-  }
-  return String(v);
-};
-
-const COLUMNS = [
-  ['scenario', 'scenario', (r) => r.summary.scenario || r.name],
-  ['kind', 'kind', (r) => r.summary.kind],
-  ['status', 'status', (r) => r.summary.status],
-  ['iterations', 'steps', (r) => fmt(r.summary.iterations)],
-  ['sim_time_s', 'time (s)', (r) => fmt(r.summary.sim_time_s)],
-  ['final_feature_error', 'final |e|', (r) => fmt(r.summary.final_feature_error)],
-  ['final_position_error_m', 'position error (m)', (r) => fmt(r.summary.final_position_error_m)],
-  ['final_rotation_error_deg', 'rotation error (deg)', (r) => fmt(r.summary.final_rotation_error_deg)],
-  ['max_condition', 'max cond', (r) => fmt(r.summary.max_condition)],
-];
 
 function flatten(obj, prefix = '', out = []) {
   Object.entries(obj).forEach(([k, v]) => {
@@ -53,27 +34,49 @@ function flatten(obj, prefix = '', out = []) {
 function main() {
   const data = JSON.parse(document.getElementById('vservo-data').textContent);
   const runs = data.runs;
+  const sweeps = data.sweeps || [];
   const app = document.getElementById('app');
+  const counts = [runs.length ? `${runs.length} runs` : '', sweeps.length ? `${sweeps.length} sweeps` : ''].filter(Boolean).join(' and ');
   app.append(el('header', {},
     el('h1', {}, 'vservo report'),
-    el('p', { class: 'meta' }, `${runs.length} runs from ${data.source} (vservo ${data.vservo_version}). `,
-      'Select a run in the table; drag the time slider or press play to animate the 3D and image views.')));
+    el('p', { class: 'meta' }, `${counts} from ${data.source} (vservo ${data.vservo_version}). `,
+      runs.length ? 'Select a run in the table; drag the time slider or press play to animate the 3D and image views.' : '')));
 
-  // Summary table.
+  // Summary table: one row per result folder.
   const tbody = el('tbody');
   const table = el('table', { id: 'summary-table', class: 'summary' },
-    el('thead', {}, el('tr', {}, COLUMNS.map(([, label]) => el('th', {}, label)))), tbody);
+    el('thead', {}, el('tr', {}, COLUMNS.map((c) => el('th', c.title ? { title: c.title } : {}, c.label)))), tbody);
   runs.forEach((r, k) => {
     const tr = el('tr', { 'data-run': r.name, onclick: () => select(k) },
-      COLUMNS.map(([key, , get]) => el('td', key === 'status' ? { class: `status status-${r.summary.status}` } : {}, get(r))));
+      COLUMNS.map((c) => {
+        const { text, title } = c.cell(r);
+        const attrs = { 'data-col': c.key };
+        if (c.key === 'status') attrs.class = `status status-${r.summary.status}`;
+        if (title) attrs.title = title;
+        return el('td', attrs, text);
+      }));
     tbody.append(tr);
   });
-  app.append(el('section', {}, el('h2', {}, 'Runs'), table));
+  if (runs.length) app.append(el('section', {}, el('h2', {}, 'Runs'), table));
+
+  // Sweeps table.
+  const sweepBody = el('tbody');
+  const SC = sweepTableColumns();
+  sweeps.forEach((sw, k) => sweepBody.append(el('tr', { 'data-sweep': sw.name, onclick: () => selectSweep(k) },
+    SC.map((c) => el('td', { 'data-col': c.key }, c.cell(sw))))));
+  if (sweeps.length) {
+    app.append(el('section', {}, el('h2', {}, 'Sweeps'),
+      el('table', { id: 'sweep-table', class: 'summary' }, el('thead', {}, el('tr', {}, SC.map((c) => el('th', {}, c.label)))), sweepBody)));
+  }
+  const sweepSection = el('section', { id: 'sweep', hidden: '' });
+  app.append(sweepSection);
 
   // The selected run.
   const picker = el('select', { id: 'run-select', onchange: (e) => select(Number(e.target.value)) },
     runs.map((r, k) => el('option', { value: String(k) }, r.name)));
   const title = el('h2', { id: 'run-title' });
+  const subtitle = el('p', { id: 'run-subtitle', class: 'meta' });
+  const reason = el('div', { id: 'run-reason', class: 'reason', hidden: '' });
   const slider = el('input', { id: 'time-slider', type: 'range', min: '0', max: '0', value: '0', step: '1' });
   const timeLabel = el('span', { id: 'time-label', class: 'time' }, 't = 0 s');
   const play = el('button', { id: 'play', type: 'button' }, 'Play');
@@ -82,15 +85,16 @@ function main() {
   const plotsDiv = el('div', { id: 'plots', class: 'plots' });
   const figures = el('div', { id: 'figures', class: 'figures' });
   const details = el('div', { id: 'details' });
-  app.append(el('section', { id: 'run' },
-    el('div', { class: 'run-head' }, title, el('label', {}, 'run ', picker)),
+  const runSection = el('section', { id: 'run' },
+    el('div', { class: 'run-head' }, title, el('label', {}, 'run ', picker)), subtitle, reason,
     el('div', { class: 'controls' }, play, slider, timeLabel),
     el('div', { class: 'views' },
       el('figure', {}, view3d, el('figcaption', {}, '3D view (drag to orbit, wheel to zoom)')),
       el('figure', {}, imageView, el('figcaption', {}, 'image plane (px): current features, paths, desired (x or dashed)'))),
     el('h3', {}, 'Plots'), plotsDiv,
     el('h3', {}, 'Figures (PNG, tools/plots/vservo_plots.py)'), figures,
-    el('h3', {}, 'summary.json'), details));
+    el('h3', {}, 'summary.json'), details);
+  if (runs.length) app.append(runSection);
 
   let current = null;
   let playing = null;
@@ -112,8 +116,25 @@ function main() {
     play.textContent = 'Play';
   }
 
+  let sweepPage = null;
+  function selectSweep(k) {
+    stop();
+    const sw = sweeps[k];
+    sweepBody.querySelectorAll('tr').forEach((tr, j) => tr.classList.toggle('selected', j === k));
+    tbody.querySelectorAll('tr').forEach((tr) => tr.classList.remove('selected'));
+    runSection.hidden = true;
+    sweepSection.hidden = false;
+    sweepSection.replaceChildren();
+    sweepPage = createSweepPage(sweepSection, sw, { el, runs: runs.map((r) => r.name), openRun: (name) => select(runs.findIndex((r) => r.name === name)) });
+    document.body.dataset.selected = `sweep:${sw.name}`;
+  }
+
   function select(k) {
     stop();
+    sweepSection.hidden = true;
+    runSection.hidden = false;
+    sweepPage = null;
+    sweepBody.querySelectorAll('tr').forEach((tr) => tr.classList.remove('selected'));
     if (current) current.scene.dispose();
     [view3d, imageView, plotsDiv, figures, details].forEach((e) => e.replaceChildren());
     const run = runs[k];
@@ -121,7 +142,13 @@ function main() {
     picker.value = String(k);
     tbody.querySelectorAll('tr').forEach((tr, j) => tr.classList.toggle('selected', j === k));
     const s = run.summary;
-    title.textContent = `${s.scenario || run.name} (${s.kind}, ${s.status})`;
+    title.textContent = run.name;
+    subtitle.textContent = `scenario ${s.scenario || '-'}${s.scenario_file ? ` (${s.scenario_file})` : ''}, kind ${s.kind}, status ${s.status}` +
+      (s.sweep ? `, run ${s.sweep.index} of sweep ${s.sweep.spec_hash}` : '');
+    const why = runReason(s, d);
+    reason.hidden = !why;
+    reason.className = `reason ${why && why.failed ? 'reason-failed' : 'reason-info'}`;
+    reason.replaceChildren(...(why ? [el('strong', {}, why.headline), why.details.length ? el('ul', {}, why.details.map((t) => el('li', {}, t))) : ''] : []));
     slider.max = String(Math.max(0, d.n - 1));
     const scene = createScene3d(view3d, run, d);
     const image = createImageView(imageView, run, d);
@@ -164,9 +191,17 @@ function main() {
     playing.raf = requestAnimationFrame(step);
   });
 
-  select(0);
-  window.vservoReport = { runs: runs.map((r) => r.name), select: (name) => select(runs.findIndex((r) => r.name === name)), setRow,
-    plots: () => (current ? current.plots.plots : []) };
+  // A sweep folder (with the runs replayed from it) opens on the sweep's page.
+  if (sweeps.length && runs.every((r) => r.summary.sweep)) selectSweep(0);
+  else select(0);
+  window.vservoReport = {
+    runs: runs.map((r) => r.name),
+    sweeps: sweeps.map((sw) => sw.name),
+    select: (name) => select(runs.findIndex((r) => r.name === name)),
+    selectSweep: (name) => selectSweep(sweeps.findIndex((sw) => sw.name === name)),
+    setRow,
+    plots: () => (sweepPage ? sweepPage.plots : current ? current.plots.plots : []),
+  };
   document.body.dataset.ready = 'true';
 }
 

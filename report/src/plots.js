@@ -248,3 +248,27 @@ export function createPlots(container, run, data) {
     },
   };
 }
+
+/** One plot of points (x, y) for the sweep page: `series` [{label, y}], linear axes labelled as
+ * the trajectory plots are. Returns the uPlot. */
+export function createXYPlot(container, { title, xLabel, yLabel, x, series, log = false }) {
+  const div = document.createElement('div');
+  div.className = 'plot';
+  container.appendChild(div);
+  const width = Math.max(320, Math.floor((container.clientWidth || 1000) / 2) - 24);
+  const ys = series.map((s) => s.y.map((v) => (Number.isFinite(v) && (!log || v > 0) ? v : null)));
+  const opts = {
+    title,
+    width,
+    height: 230,
+    scales: { x: { time: false }, y: log ? { distr: 3 } : {} },
+    axes: [{ label: xLabel, values: (u, v, i, space, incr) => linearLabels(v, incr) },
+      log ? { label: yLabel, size: axisSize, splits: (u, i, min, max) => logTicks(min, max), filter: (u, v) => v, values: (u, v) => logLabels(v) }
+        : { label: yLabel, size: axisSize, values: (u, v, i, space, incr) => linearLabels(v, incr) }],
+    legend: { live: true },
+    series: [{ label: xLabel }, ...series.map((s, k) => ({
+      label: s.label, stroke: COLOURS[k % COLOURS.length], width: 1.5, points: { show: true, size: 7, fill: COLOURS[k % COLOURS.length] },
+    }))],
+  };
+  return new uPlot(opts, [x, ...ys], div);
+}

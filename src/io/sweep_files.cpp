@@ -91,7 +91,73 @@ std::string fnv1a64(std::string_view text) {
 }
 
 std::string shardText(const Shard& s) { return std::to_string(s.k) + "/" + std::to_string(s.n); }
+
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+/// runs.csv's header: the engine's (Sweep::csvHeader) with the scenario columns after the
+/// perturbation columns.
+std::vector<std::string> fullHeader(const Sweep& sweep, const std::vector<std::string>& scenario_cols) {
+  std::vector<std::string> h = sweep.csvHeader();
+  const auto status = std::find(h.begin(), h.end(), "status");
+  h.insert(status, scenario_cols.begin(), scenario_cols.end());
+  return h;
+}
 }  // namespace
+
+// ------------------------------------------------------------------ the base scenario's own errors
+
+std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) {
+  // The spec's scenario text is what the sweep ran (the Sweep keeps its parsed copy private).
+  const Scenario base = parseScenario(sweep.spec().scenario_text, sweep.spec().scenario_file_name);
+  constexpr double kMm = 1e3, kDeg = 180.0 / 3.14159265358979323846;
+  std::vector<std::pair<std::string, double>> c;
+  auto add = [&c](const std::string& name, double v) { c.emplace_back("scenario_" + name, v); };
+  std::visit(Overloaded{[&](const I4rTask& t) {
+                          const I4rCalibrationError& e = t.calibration_error;
+                          add("dl_mm", e.l * kMm);
+                          add("dL_mm", e.L * kMm);
+                          add("dH_mm", e.H * kMm);
+                          add("dgamma_mm", e.gamma * kMm);
+                          for (int i = 0; i < 4; ++i)
+                            for (int k = 0; k < 3; ++k)
+                              add("dP" + std::to_string(i + 1) + "xyz"[k] + "_mm", e.motor_points[i](k) * kMm);
+                          add("axis12_deg", e.motor_axis_rotation[0].norm() * kDeg);
+                          add("axis34_deg", e.motor_axis_rotation[1].norm() * kDeg);
+                          add("dR_mm", e.R * kMm);
+                          add("dK_pct", t.robot.K != 0.0 ? 100.0 * e.K / t.robot.K : kNaN);
+                          add("dfx_px", e.fx);
+                          add("dfy_px", e.fy);
+                          add("du0_px", e.u0);
+                          add("dv0_px", e.v0);
+                          for (int k = 0; k < 3; ++k)
+                            add(std::string("cam_d") + "xyz"[k] + "_mm", e.camera_pose.translation()(k) * kMm);
+                          add("cam_rot_deg", Eigen::AngleAxisd(e.camera_pose.linear()).angle() * kDeg);
+                          add("noise_deg", t.edge_noise_max_rad * kDeg);
+                        },
+                        [&](const ArmIbvsTask& t) {
+                          add("dfx_px", t.setup.intrinsics_error.fx);
+                          add("dfy_px", t.setup.intrinsics_error.fy);
+                          add("du0_px", t.setup.intrinsics_error.u0);
+                          add("dv0_px", t.setup.intrinsics_error.v0);
+                          add("pixel_noise_px", t.setup.pixel_noise_px);
+                        },
+                        [&](const PlanningArmTask& t) {
+                          add("dfx_px", t.setup.intrinsics_error.fx);
+                          add("dfy_px", t.setup.intrinsics_error.fy);
+                          add("du0_px", t.setup.intrinsics_error.u0);
+                          add("dv0_px", t.setup.intrinsics_error.v0);
+                          add("pixel_noise_px", t.setup.pixel_noise_px);
+                        },
+                        [&](const PointIbvsTask& t) { add("pixel_noise_px", t.pixel_noise_px); },
+                        [&](const auto&) {}},
+             base.task);
+  return c;
+}
 
 nlohmann::json specJson(const SweepSpec& s) {
   nlohmann::json j;
@@ -144,7 +210,10 @@ nlohmann::json runJson(const Sweep& sweep, const RunRecord& rec) {
 
 std::string runsCsv(const Sweep& sweep, const std::vector<RunRecord>& records) {
   // Built with append only (GCC 12 warns falsely on "literal" + std::string).
-  const std::vector<std::string> header = sweep.csvHeader();
+  const std::vector<std::pair<std::string, double>> scenario = scenarioColumns(sweep);
+  std::vector<std::string> scenario_names;
+  for (const auto& [name, v] : scenario) scenario_names.push_back(name);
+  const std::vector<std::string> header = fullHeader(sweep, scenario_names);
   std::string out;
   auto cell = [&out](const std::string& v) {
     out += ',';
@@ -164,6 +233,7 @@ std::string runsCsv(const Sweep& sweep, const std::vector<RunRecord>& records) {
     cell(std::to_string(r.run));
     cell(std::to_string(r.seed));
     for (double v : r.perturbation) cell(formatNumber(v));
+    for (const auto& [name, v] : scenario) cell(formatNumber(v));
     cell(csvField(r.status));
     cell(r.converged ? "1" : "0");
     for (double v : r.metrics) cell(formatNumber(v));
@@ -175,7 +245,10 @@ std::string runsCsv(const Sweep& sweep, const std::vector<RunRecord>& records) {
 }
 
 std::vector<RunRecord> parseRunsCsv(const Sweep& sweep, const std::string& text, const std::string& what) {
-  const std::vector<std::string> header = sweep.csvHeader();
+  const std::vector<std::pair<std::string, double>> scenario = scenarioColumns(sweep);
+  std::vector<std::string> scenario_names;
+  for (const auto& [name, v] : scenario) scenario_names.push_back(name);
+  const std::vector<std::string> header = fullHeader(sweep, scenario_names);
   const std::size_t np = sweep.perturbationColumns().size(), nm = sweep.metricColumns().size();
   const std::size_t ng = sweep.spec().grid_keys.size();
   std::vector<RunRecord> out;
@@ -215,6 +288,11 @@ std::vector<RunRecord> parseRunsCsv(const Sweep& sweep, const std::string& text,
     r.run = static_cast<long>(whole(f[c++]));
     r.seed = whole(f[c++]);
     for (std::size_t k = 0; k < np; ++k) r.perturbation.push_back(number(f[c++]));
+    for (const auto& [name, v] : scenario) {  // the base scenario's: the same in every row
+      const double got = number(f[c++]);
+      if (!(got == std::stod(formatNumber(v)) || (std::isnan(got) && std::isnan(v))))
+        fail(name + " is " + f[c - 1] + ", the scenario's value is " + formatNumber(v));
+    }
     r.status = f[c++];
     if (f[c] != "0" && f[c] != "1") fail("converged must be 0 or 1");
     r.converged = f[c++] == "1";
@@ -301,12 +379,16 @@ nlohmann::json aggregate(const Sweep& sweep, const std::vector<RunRecord>& recor
 // ------------------------------------------------------------------ output folders
 
 namespace {
-nlohmann::json sweepJson(const Sweep& sweep, const Shard& shard, std::size_t runs_in_shard) {
+nlohmann::json sweepJson(const Sweep& sweep, const Shard& shard, std::size_t runs_in_shard,
+                         const fs::path& scenario_path) {
   nlohmann::json j;
   j["format"] = kFormat;
   j["vservo_version"] = std::string(kVersion);
   j["spec_hash"] = sweep.hash();
   j["scenario"] = sweep.scenarioName();
+  // Where the scenario file was read (not part of the spec: the spec holds its text); the
+  // report's replay commands name it.
+  if (!scenario_path.empty()) j["scenario_path"] = scenario_path.string();
   j["kind"] = sweep.kind();
   j["spec"] = specJson(sweep.spec());
   j["shard"] = {{"k", shard.k}, {"n", shard.n}, {"rule", "run index % n == k - 1"}};
@@ -316,14 +398,15 @@ nlohmann::json sweepJson(const Sweep& sweep, const Shard& shard, std::size_t run
 }
 }  // namespace
 
-void writeOutputs(const fs::path& dir, const Sweep& sweep, const Shard& shard, const std::vector<RunRecord>& records) {
+void writeOutputs(const fs::path& dir, const Sweep& sweep, const Shard& shard, const std::vector<RunRecord>& records,
+                  const fs::path& scenario_path) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
   const std::string csv = runsCsv(sweep, records);
   const std::vector<RunRecord> parsed = parseRunsCsv(sweep, csv, (dir / "runs.csv").string());
   const bool complete = shard.whole() && static_cast<long>(records.size()) == sweep.totalRuns();
-  writeFileAtomically(dir / "sweep.json", sweepJson(sweep, shard, records.size()).dump(2) + "\n");
+  writeFileAtomically(dir / "sweep.json", sweepJson(sweep, shard, records.size(), scenario_path).dump(2) + "\n");
   writeFileAtomically(dir / "runs.csv", csv);
   writeFileAtomically(dir / "aggregate.json", aggregate(sweep, parsed, shard, complete).dump(2) + "\n");
 }
@@ -368,6 +451,16 @@ std::pair<Sweep, Shard> readSweepJson(const fs::path& dir) {
   }
 }
 
+fs::path readScenarioPath(const fs::path& dir) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(readText(dir / "sweep.json"));
+    if (j.is_object() && j.contains("scenario_path") && j["scenario_path"].is_string())
+      return j["scenario_path"].get<std::string>();
+  } catch (const std::exception&) {
+  }
+  return {};
+}
+
 MergedSweep merge(const std::vector<fs::path>& dirs) {
   if (dirs.empty()) throw InvalidArgument("no shard folders given");
   MergedSweep m;
@@ -387,6 +480,7 @@ MergedSweep merge(const std::vector<fs::path>& dirs) {
     if (!m.sweep) {
       m.sweep.emplace(sw);
       hash = sw.hash();
+      m.scenario_path = readScenarioPath(dir);
     } else {
       if (sw.hash() != hash)
         throw InvalidArgument("'" + dir.string() + "' belongs to another sweep (spec " + sw.hash() + ") than '" +

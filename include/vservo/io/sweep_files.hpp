@@ -27,7 +27,15 @@ std::string specHash(const SweepSpec& spec);
 /// text) or InvalidArgument (bad spec).
 Sweep makeSweep(SweepSpec spec);
 
-/// runs.csv: header and one row per record (records in index order). Numbers with 10
+/// The base scenario's own calibration error and noise (what the sweep's perturbations are added
+/// to, or what a noise setting replaces), as runs.csv's `scenario_<column>` columns: I4R the
+/// model errors of the file's `calibration_error` (the perturbation columns' units) and its edge
+/// noise; the arm kinds the controller's intrinsics error and the pixel noise; ibvs the pixel noise.
+std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep);
+
+/// runs.csv: header and one row per record (records in index order): index, grid_index,
+/// grid_<key>..., run, seed, the perturbation columns, the scenario columns (scenarioColumns,
+/// the same in every row), status, converged, the metrics, note, wall_s. Numbers with 10
 /// significant digits, "nan" when missing; the note is quoted when needed.
 std::string runsCsv(const Sweep& sweep, const std::vector<RunRecord>& records);
 /// Parses runs.csv text written by runsCsv for this sweep; throws InvalidArgument (`what` names
@@ -40,9 +48,13 @@ nlohmann::json aggregate(const Sweep& sweep, const std::vector<RunRecord>& recor
                          bool complete);
 
 /// Writes sweep.json, runs.csv and aggregate.json (in this order, each atomically) into `dir`
-/// (created). The aggregate is computed from the runs.csv text.
+/// (created). The aggregate is computed from the runs.csv text. `scenario_path`, when given, is
+/// recorded in sweep.json (where the scenario file was read; not part of the spec or its hash).
 void writeOutputs(const std::filesystem::path& dir, const Sweep& sweep, const Shard& shard,
-                  const std::vector<RunRecord>& records);
+                  const std::vector<RunRecord>& records, const std::filesystem::path& scenario_path = {});
+
+/// The scenario_path recorded in DIR/sweep.json, or empty.
+std::filesystem::path readScenarioPath(const std::filesystem::path& dir);
 
 /// The "sweep" block a replayed run's summary.json carries (spec hash, index, seed, perturbation).
 nlohmann::json runJson(const Sweep& sweep, const RunRecord& record);
@@ -52,6 +64,7 @@ struct MergedSweep {
   std::optional<Sweep> sweep;
   std::vector<RunRecord> records;
   std::vector<Shard> shards;  ///< as found, in argument order
+  std::filesystem::path scenario_path;  ///< the first folder's recorded scenario path (or empty)
 };
 
 /// Reads the output folders of the shards of one sweep and checks that they are exactly its N
