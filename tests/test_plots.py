@@ -22,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools" / "plots"))
 import vservo_plots  # noqa: E402
 import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 CLI = os.environ.get("VSERVO_CLI", str(ROOT / "build" / "app" / "vservo"))
@@ -88,8 +89,9 @@ class PlotsOfRealRuns(unittest.TestCase):
         self.assertEqual(summary["kind"], "i4r")
 
 
-def synthetic_run(d: Path, kind: str, n: int = 120) -> Path:
-    """A run folder with the arm runs' columns (src/simulation/arm_run_common.cpp)."""
+def synthetic_run(d: Path, kind: str, n: int = 120, target=None) -> Path:
+    """A run folder with the arm runs' columns (src/simulation/arm_run_common.cpp); `target`
+    replaces the geometry's target points (a 10 cm square at z = 0 by default)."""
     d.mkdir(parents=True)
     t = np.linspace(0, 3, n)
     cols = {"time_s": t, "stage": np.where(t < 1, 1, np.where(t < 1.2, 2, 3)), "frame": np.arange(n)}
@@ -115,7 +117,7 @@ def synthetic_run(d: Path, kind: str, n: int = 120) -> Path:
         "camera": {"fx_px": 800, "fy_px": 800, "u0_px": 320, "v0_px": 240, "width_px": 640, "height_px": 480},
         "dh": [{"theta_offset_rad": 0, "d_m": 0.3, "a_m": 0.1, "alpha_rad": -1.57, "q_min_rad": -2.5,
                 "q_max_rad": 2.5, "qdot_max_rad_s": 3}] * 6,
-        "target_points_m": [[0.5, -0.05, 0], [0.6, -0.05, 0], [0.6, 0.05, 0], [0.5, 0.05, 0]],
+        "target_points_m": target or [[0.5, -0.05, 0], [0.6, -0.05, 0], [0.6, 0.05, 0], [0.5, 0.05, 0]],
         "workspace": {"centre_m": [0, 0, 0], "radius_max_m": 0.9, "elevation_min_rad": 0,
                       "elevation_max_rad": 1.57, "azimuth_min_rad": -3.14, "azimuth_max_rad": 3.14},
     }
@@ -148,6 +150,83 @@ class PlotsOfOtherKinds(unittest.TestCase):
         self.assertEqual([p.name for p in files], ["timeseries.png"])
         ink, colours = picture_stats(files[0])
         self.assertGreater(ink, 0.05)
+
+
+def camera_path_figure(d: Path):
+    """fig_camera_path on the run in d (what plot_run draws as camera_path.png), its figure kept
+    open: returns its 3D axes."""
+    kept = {}
+    save = vservo_plots._save
+    vservo_plots._save = lambda fig, path: kept.setdefault("fig", fig) and path
+    try:
+        summary, cols, _ = vservo_plots.read_run(d)
+        vservo_plots.fig_camera_path(summary, cols, d)
+    finally:
+        vservo_plots._save = save
+    return kept["fig"].axes[0]
+
+
+def closed_target_polygons(ax, target) -> list[np.ndarray]:
+    """The lines of `ax` that close on themselves through target points only."""
+    tp = np.asarray(target, dtype=float)
+    found = []
+    for line in ax.lines:
+        xyz = np.array(line.get_data_3d(), dtype=float).T
+        if len(xyz) < 4 or not np.allclose(xyz[0], xyz[-1]):
+            continue
+        if all(np.min(np.linalg.norm(tp - q, axis=1)) < 1e-12 for q in xyz):
+            found.append(xyz)
+    return found
+
+
+def drawn_points(ax) -> np.ndarray:
+    """Every point of the scatter collections of `ax` (x, y, z rows)."""
+    pts = [np.array(c._offsets3d, dtype=float).T for c in ax.collections if hasattr(c, "_offsets3d")]
+    return np.vstack(pts) if pts else np.zeros((0, 3))
+
+
+class CameraPathTarget(unittest.TestCase):
+    """camera_path.png draws the target's points, and its outline only for a planar target."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory(prefix="vservo-plots-target-")
+        self.dir = Path(self.tmp.name)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+        plt.close("all")
+
+    def assertPointsDrawn(self, ax, target):
+        pts = drawn_points(ax)
+        for q in np.asarray(target, dtype=float):
+            self.assertTrue(len(pts) and np.min(np.linalg.norm(pts - q, axis=1)) < 1e-12, f"point {q} not drawn")
+
+    def test_a_pyramid_target_gets_its_points_and_no_closed_polygon(self):
+        pyramid = [[0.5, -0.05, 0], [0.6, -0.05, 0], [0.6, 0.05, 0], [0.5, 0.05, 0], [0.55, 0, 0.08]]
+        tetrahedron = [[0.5, -0.05, 0], [0.6, 0.05, 0], [0.6, -0.05, 0.06], [0.5, 0.05, 0.06]]  # the bow-tie
+        for name, target in (("pyramid", pyramid), ("tetrahedron", tetrahedron)):
+            with self.subTest(target=name):
+                ax = camera_path_figure(synthetic_run(self.dir / name, "planning", target=target))
+                self.assertEqual(closed_target_polygons(ax, target), [], f"{name}: the target's points joined in a loop")
+                self.assertPointsDrawn(ax, target)
+
+    def test_a_planar_square_still_gets_its_outline_in_its_order(self):
+        square = [[0.5, -0.05, 0], [0.6, -0.05, 0], [0.6, 0.05, 0], [0.5, 0.05, 0]]
+        tilted = [[0.5, -0.05, 0], [0.6, -0.05, 0.03], [0.6, 0.05, 0.03], [0.5, 0.05, 0]]  # planar, not level
+        for name, target in (("square", square), ("tilted", tilted)):
+            with self.subTest(target=name):
+                ax = camera_path_figure(synthetic_run(self.dir / name, "planning", target=target))
+                loops = closed_target_polygons(ax, target)
+                self.assertEqual(len(loops), 1, name)
+                np.testing.assert_allclose(loops[0][:-1], np.asarray(target, dtype=float), atol=1e-12)
+                self.assertPointsDrawn(ax, target)
+
+    def test_planarity(self):
+        self.assertTrue(vservo_plots.is_planar([[0, 0, 0], [1, 0, 0], [0, 1, 0]]))
+        self.assertTrue(vservo_plots.is_planar([[0, 0, 1], [1, 0, 1], [1, 1, 1 + 1e-12], [0, 1, 1]]))
+        self.assertFalse(vservo_plots.is_planar([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1e-3]]))
+        self.assertFalse(vservo_plots.is_planar([[0, 0, 0], [1, 0, 0]]))  # too few to outline
+        self.assertFalse(vservo_plots.is_planar([[0, 0, 0], [1, 0, 0], [0, float("nan"), 0]]))
 
 
 class BadInput(unittest.TestCase):

@@ -23,6 +23,8 @@ function pointFeatures(run, data) {
     }));
     cam = { width_px: Math.ceil(w * 1.1) || 640, height_px: Math.ceil(h * 1.1) || 480, guessed: true };
   }
+  const target = g.points_m || g.target_points_m;
+  const planar = !target || K.isPlanar(target);  // without the target in summary.json: outlined as before
   return {
     cam,
     draw(ctx, i, px) {
@@ -58,7 +60,8 @@ function pointFeatures(run, data) {
           ctx.fill();
         }
       });
-      // The target's outline through the current points.
+      // The target's outline through the current points (a planar target only).
+      if (!planar) return;
       ctx.strokeStyle = '#333';
       ctx.lineWidth = 1;
       ctx.beginPath();

@@ -170,3 +170,26 @@ export function lastGoodRows(n, ok) {
   }
   return idx;
 }
+
+/** True for at least 3 finite points [x, y, z] on one plane: the smallest eigenvalue of their
+ *  scatter matrix is at most rel_tol^2 times the largest (as tools/plots/vservo_plots.py's
+ *  is_planar: singular values of the centred points). A target's outline is drawn only then. */
+export function isPlanar(points, relTol = 1e-6) {
+  if (!Array.isArray(points) || points.length < 3 || !points.every((p) => p.length === 3 && p.every(Number.isFinite))) return false;
+  const n = points.length;
+  const c = [0, 1, 2].map((k) => points.reduce((a, p) => a + p[k], 0) / n);
+  const S = [0, 1, 2].map((i) => [0, 1, 2].map((j) => points.reduce((a, p) => a + (p[i] - c[i]) * (p[j] - c[j]), 0)));
+  // eigenvalues of the symmetric 3x3 S (closed form, trigonometric)
+  const q = (S[0][0] + S[1][1] + S[2][2]) / 3;
+  const p1 = S[0][1] ** 2 + S[0][2] ** 2 + S[1][2] ** 2;
+  const p2 = (S[0][0] - q) ** 2 + (S[1][1] - q) ** 2 + (S[2][2] - q) ** 2 + 2 * p1;
+  const p = Math.sqrt(p2 / 6);
+  if (!(p > 0)) return true;  // all points equal (or isotropic zero): degenerate, nothing to outline wrongly
+  const B = S.map((row, i) => row.map((v, j) => (v - (i === j ? q : 0)) / p));
+  const detB = B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) - B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0])
+    + B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0]);
+  const phi = Math.acos(Math.min(1, Math.max(-1, detB / 2))) / 3;
+  const largest = q + 2 * p * Math.cos(phi);
+  const smallest = q + 2 * p * Math.cos(phi + (2 * Math.PI) / 3);
+  return Math.max(0, smallest) <= relTol * relTol * largest;
+}

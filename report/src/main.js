@@ -36,7 +36,8 @@ function main() {
   const runs = data.runs;
   const sweeps = data.sweeps || [];
   const app = document.getElementById('app');
-  const counts = [runs.length ? `${runs.length} runs` : '', sweeps.length ? `${sweeps.length} sweeps` : ''].filter(Boolean).join(' and ');
+  const plural = (n, w) => `${n} ${w}${n === 1 ? '' : 's'}`;
+  const counts = [runs.length ? plural(runs.length, 'run') : '', sweeps.length ? plural(sweeps.length, 'sweep') : ''].filter(Boolean).join(' and ');
   app.append(el('header', {},
     el('h1', {}, 'vservo report'),
     el('p', { class: 'meta' }, `${counts} from ${data.source} (vservo ${data.vservo_version}). `,
@@ -57,7 +58,7 @@ function main() {
       }));
     tbody.append(tr);
   });
-  if (runs.length) app.append(el('section', {}, el('h2', {}, 'Runs'), table));
+  if (runs.length) app.append(el('section', {}, el('h2', {}, 'Runs'), el('div', { class: 'table-scroll' }, table)));
 
   // Sweeps table.
   const sweepBody = el('tbody');
@@ -66,7 +67,7 @@ function main() {
     SC.map((c) => el('td', { 'data-col': c.key }, c.cell(sw))))));
   if (sweeps.length) {
     app.append(el('section', {}, el('h2', {}, 'Sweeps'),
-      el('table', { id: 'sweep-table', class: 'summary' }, el('thead', {}, el('tr', {}, SC.map((c) => el('th', {}, c.label)))), sweepBody)));
+      el('div', { class: 'table-scroll' }, el('table', { id: 'sweep-table', class: 'summary' }, el('thead', {}, el('tr', {}, SC.map((c) => el('th', {}, c.label)))), sweepBody))));
   }
   const sweepSection = el('section', { id: 'sweep', hidden: '' });
   app.append(sweepSection);

@@ -251,7 +251,7 @@ export function createPlots(container, run, data) {
 
 /** One plot of points (x, y) for the sweep page: `series` [{label, y}], linear axes labelled as
  * the trajectory plots are. Returns the uPlot. */
-export function createXYPlot(container, { title, xLabel, yLabel, x, series, log = false }) {
+export function createXYPlot(container, { title, xLabel, yLabel, x, series, log = false, range = null }) {
   const div = document.createElement('div');
   div.className = 'plot';
   container.appendChild(div);
@@ -261,7 +261,7 @@ export function createXYPlot(container, { title, xLabel, yLabel, x, series, log 
     title,
     width,
     height: 230,
-    scales: { x: { time: false }, y: log ? { distr: 3 } : {} },
+    scales: { x: { time: false }, y: log ? { distr: 3 } : range ? { range } : {} },
     axes: [{ label: xLabel, values: (u, v, i, space, incr) => linearLabels(v, incr) },
       log ? { label: yLabel, size: axisSize, splits: (u, i, min, max) => logTicks(min, max), filter: (u, v) => v, values: (u, v) => logLabels(v) }
         : { label: yLabel, size: axisSize, values: (u, v, i, space, incr) => linearLabels(v, incr) }],

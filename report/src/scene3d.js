@@ -184,8 +184,11 @@ function buildPointIbvs(run, data, scene) {
   const size = extent.isEmpty() ? 1 : Math.max(extent.getSize(new THREE.Vector3()).length(), 0.3);
   const target = g.points_m || g.target_points_m;
   if (target) {
-    scene.add(polyline([...target, target[0]], 0x222222));
-    if (target.length >= 3) {  // the target's face, filled
+    // The outline and the face only for a planar target, in its order (joining a 3D target's
+    // points in order would draw edges it does not have); its points always.
+    const planar = K.isPlanar(target);
+    if (planar) scene.add(polyline([...target, target[0]], 0x222222));
+    if (planar && target.length >= 3) {  // the target's face, filled
       const geom = new THREE.BufferGeometry().setFromPoints(target.map(v3));
       const idx = [];
       for (let k = 1; k + 1 < target.length; k++) idx.push(0, k, k + 1);

@@ -75,9 +75,9 @@ export const COLUMNS = [
     },
   },
   { key: 'sim_time_s', label: 'time (s)', cell: (r) => ({ text: fmt(r.summary.sim_time_s) }) },
-  { key: 'final_feature_error', label: 'final |e|', cell: (r) => ({ text: fmt(r.summary.final_feature_error) }) },
-  { key: 'final_position_error_m', label: 'position error (m)', cell: (r) => ({ text: fmt(r.summary.final_position_error_m) }) },
-  { key: 'final_rotation_error_deg', label: 'rotation error (deg)', cell: (r) => ({ text: fmt(r.summary.final_rotation_error_deg) }) },
+  { key: 'final_feature_error', label: 'final |e|', title: 'final feature error (normalised)', cell: (r) => ({ text: fmt(r.summary.final_feature_error) }) },
+  { key: 'final_position_error_m', label: 'pos. error (m)', title: 'final position error of the camera (I4R: of E) against the goal', cell: (r) => ({ text: fmt(r.summary.final_position_error_m) }) },
+  { key: 'final_rotation_error_deg', label: 'rot. error (deg)', title: 'final orientation error against the goal', cell: (r) => ({ text: fmt(r.summary.final_rotation_error_deg) }) },
   {
     key: 'max_condition', label: 'max cond',
     title: 'largest condition number of the interaction matrix the control law inverted (planning: in the AIBVS stage)',

@@ -90,7 +90,7 @@ export function createSweepPage(container, sw, { el, runs, openRun }) {
     const increasing = v.length && v.every((x, i) => isNum(x) && (i === 0 || x > v[i - 1]));
     const x = increasing ? v : points.map((pt) => pt.grid_index);
     const xLabel = increasing ? keys[0] : 'grid point';
-    plots.push(createXYPlot(div, { title: 'Success rate per grid point', xLabel, yLabel: '%',
+    plots.push(createXYPlot(div, { title: 'Success rate per grid point', xLabel, yLabel: '%', range: [0, 100],
       x, series: [{ label: 'converged / valid', y: points.map((pt) => (isNum(pt.success_rate) ? 100 * pt.success_rate : NaN)) }] }));
     const m = head[0];
     const stat = (p) => points.map((pt) => (pt.metrics[m] && isNum(pt.metrics[m][p]) ? pt.metrics[m][p] : NaN));
@@ -108,7 +108,7 @@ export function createSweepPage(container, sw, { el, runs, openRun }) {
   ];
   const own = sw.scenario_values.filter((c) => c.value !== 0);
   container.append(el('h3', {}, 'Perturbations'),
-    paramRows.length ? table('sweep-params', ['parameter', 'value', 'sort', 'what it changes'], paramRows.map((r) => el('tr', {}, r.map((c) => el('td', {}, c)))))
+    paramRows.length ? table('sweep-params', ['parameter', 'value', 'sort', 'what it changes'], paramRows.map((r) => el('tr', {}, r.map((c, k) => el('td', k === 3 ? { class: 'note' } : {}, c)))))
       : el('p', {}, 'No parameter given: every run is the scenario itself with its own seed.'),
     el('p', { class: 'meta' }, `The scenario's own calibration error and noise (runs.csv columns scenario_*, the same in every row; the sweep's perturbations are added to them, a noise setting replaces the file's noise): `,
       own.length ? '' : 'none (all zero).'),

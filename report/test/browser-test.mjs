@@ -5,10 +5,20 @@
 //   - every plot canvas, the 3D canvas and the image-plane canvas draw something (non-blank
 //     pixels: more than 1 % of the pixels differ from the canvas's background colour);
 //   - moving the time slider (keyboard Home / End on the focused slider) changes the 3D view and
-//     the image-plane view (their pixel hashes differ) and the plots' time cursor.
+//     the image-plane view (their pixel hashes differ) and the plots' time cursor;
+//   - every plot's tick labels as drawn (the canvas texts are recorded): a readable number at
+//     every tick (no "Infinity", "NaN", "undefined", no empty label), strictly increasing, each
+//     its tick's value, inside the plot, not overlapping each other; each axis title drawn once,
+//     inside the canvas, its box clear of every tick label;
+//   - the table names rows by result folder with the scenario beside them; no "0" standing for a
+//     missing step count or condition number (planning: the AIBVS steps, rows per stage, a dash
+//     where a quantity does not apply); a run that did not converge says why under its title;
+//   - every sweep (--sweeps names those that must be there): its page shows the success rate, the
+//     error statistics, one coloured row per grid point, the worst runs worst first with their
+//     replay commands, plots that pass the axis checks; the first command, run, replays its run.
 // Also checks the HTML statically: no http(s) URL other than XML namespace names.
 //
-//   node report/test/browser-test.mjs REPORT.html [--runs a,b] [--screenshots DIR]
+//   node report/test/browser-test.mjs REPORT.html [--runs a,b] [--sweeps a,b] [--screenshots DIR]
 // Exit status 0 when every check passes; prints one line per check and "N passed, N failed".
 import fs from 'node:fs';
 import os from 'node:os';
@@ -19,10 +29,10 @@ const require = createRequire(import.meta.url);
 const { chromium } = require('playwright-core');
 
 const args = process.argv.slice(2);
-const reportPath = args.find((a) => !a.startsWith('--') && !['--runs', '--screenshots'].includes(args[args.indexOf(a) - 1]));
+const reportPath = args.find((a) => !a.startsWith('--') && !['--runs', '--screenshots', '--sweeps'].includes(args[args.indexOf(a) - 1]));
 const opt = (name) => (args.includes(name) ? args[args.indexOf(name) + 1] : null);
 if (!reportPath || !fs.existsSync(reportPath)) {
-  console.error('usage: node browser-test.mjs REPORT.html [--runs a,b] [--screenshots DIR]');
+  console.error('usage: node browser-test.mjs REPORT.html [--runs a,b] [--sweeps a,b] [--screenshots DIR]');
   process.exit(2);
 }
 const shots = opt('--screenshots');
@@ -84,7 +94,7 @@ await context.addInitScript(() => {
 
 // The axes of every uPlot plot on the page as drawn: per axis its title, the tick positions (canvas
 // px) and the labels uPlot computed for them, and the texts drawn into the plot's canvas.
-const drawnAxes = (page) => page.evaluate(() => window.vservoReport.plots().map((u) => ({
+const drawnAxes = (page) => page.evaluate(() => (window.vservoReport.plots ? window.vservoReport.plots() : [null]).map((u) => (u === null ? null : {
   title: u.root.querySelector('.u-title')?.textContent || '',
   canvas: [u.ctx.canvas.width, u.ctx.canvas.height],
   bbox: [u.bbox.left, u.bbox.top, u.bbox.left + u.bbox.width, u.bbox.top + u.bbox.height],
@@ -104,6 +114,10 @@ const overlap = (a, b) => a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[
  * order, and no title on top of a label. Returns the number of plots checked. */
 async function checkAxes(page, what) {
   const plots = await drawnAxes(page);
+  if (plots.includes(null)) {
+    check(false, `${what}: the report lists its plots (window.vservoReport.plots)`);
+    return 0;
+  }
   for (const p of plots) {
     const where = `${what}: plot '${p.title}'`;
     const problems = [];
@@ -170,6 +184,32 @@ try {
   const rows = await page.$$eval('#summary-table tbody tr', (trs) => trs.map((tr) => tr.dataset.run));
   check(rows.length > 0 && JSON.stringify(rows) === JSON.stringify(names), `summary table lists the ${names.length} runs`);
   const wanted = opt('--runs') ? opt('--runs').split(',') : names;
+  const data = await page.evaluate(() => JSON.parse(document.getElementById('vservo-data').textContent));
+
+  // The table: one row per result folder, the scenario beside it, no 0 that means "missing".
+  const cells = await page.$$eval('#summary-table tbody tr', (trs) => trs.map((tr) =>
+    Object.fromEntries([...tr.cells].map((td) => [td.dataset.col, td.textContent]))));
+  check(cells.length === data.runs.length && cells.every((c, k) => c.run === data.runs[k].name) && new Set(cells.map((c) => c.run)).size === cells.length,
+    `the table names its ${cells.length} rows by result folder: ${cells.map((c) => c.run).join(', ')}`);
+  check(cells.every((c, k) => typeof c.scenario === 'string' && c.scenario.startsWith(data.runs[k].summary.scenario)),
+    'each row shows its scenario beside its folder');
+  const shared = data.runs.filter((r, k) => data.runs.some((q, j) => j !== k && q.summary.scenario === r.summary.scenario));
+  if (shared.length) check(new Set(shared.map((r) => r.name)).size === shared.length, `runs of one scenario read as different rows (${shared.map((r) => r.name).join(', ')})`);
+  cells.forEach((c, k) => {
+    const r = data.runs[k], s = r.summary;
+    const bad = [];
+    for (const col of ['steps', 'max_condition', 'max_arm_condition']) if (c[col] === undefined || c[col].trim() === '0') bad.push(`${col} '${c[col]}'`);
+    for (const col of ['max_condition', 'max_arm_condition']) if (!(c[col] === '-' || Number(c[col]) >= 1)) bad.push(`${col} '${c[col]}' (a condition number is >= 1)`);
+    if (s.kind === 'planning') {
+      const n = s.aibvs && s.aibvs.frames;
+      if (c.steps !== (n > 0 ? String(n) : '-')) bad.push(`steps '${c.steps}' for ${n} AIBVS steps`);
+      if (!(n > 0) && c.max_condition !== '-') bad.push(`max cond '${c.max_condition}' without an AIBVS step`);
+      const stages = (c.stages || '').split(' / ');
+      if (stages.length !== 4 || !stages.every((x) => x === '-' || /^[1-9][0-9]*$/.test(x))) bad.push(`stage rows '${c.stages}'`);
+      else if ((stages[3] === '-') !== !(n > 0)) bad.push(`stage rows '${c.stages}' and ${n} AIBVS steps disagree`);
+    }
+    check(bad.length === 0, `${r.name}: its row shows numbers the run has, or a dash${bad.length ? ': ' + bad.join('; ') : ''}`);
+  });
 
   // Pixel statistics of a canvas (WebGL ones have preserveDrawingBuffer): the share of pixels
   // that differ from the most common colour, and a hash of all pixels.
@@ -208,6 +248,17 @@ try {
     const plots = await stats('#plots .uplot canvas');
     check(plots.length > 0, `${name}: ${plots.length} plots`);
     await checkAxes(page, name);
+    // Why a run did not converge: right under its title, before the views.
+    const run = data.runs[names.indexOf(name)];
+    const why = await page.evaluate(() => {
+      const r = document.getElementById('run-reason');
+      const top = (e) => e.getBoundingClientRect().top + window.scrollY;
+      return r && !r.hidden ? { text: r.textContent, top: top(r), title: top(document.getElementById('run-title')), views: top(document.getElementById('view3d')) } : null;
+    });
+    if (run.summary.status !== 'converged') {
+      check(why && why.text.includes(run.summary.status) && why.top < why.views && why.top - why.title < 120,
+        `${name}: the reason it did not converge is under its title${why ? ` ('${why.text.slice(0, 90)}...')` : ': none shown'}`);
+    }
     const titles = await page.$$eval('#plots .uplot .u-title', (ts) => ts.map((t) => t.textContent));
     plots.forEach((s, k) => check(s.ink > 0.005 && s.series > 100,
       `${name}: plot '${titles[k]}' draws its data (${s.series} px of series colours, ${(100 * s.ink).toFixed(1)} % ink)`));
@@ -235,6 +286,49 @@ try {
       await page.screenshot({ path: path.join(shots, `${name}-full.png`), fullPage: true });
     }
   }
+  // Sweeps: each has a page with the aggregate, the outcome per grid point and the worst runs,
+  // each with a command that replays it.
+  const sweepNames = (data.sweeps || []).map((sw) => sw.name);
+  (opt('--sweeps') ? opt('--sweeps').split(',') : []).forEach((n) => check(sweepNames.includes(n), `sweep ${n}: in the report`));
+  for (const sw of data.sweeps || []) {
+    await page.evaluate((n) => window.vservoReport.selectSweep(n), sw.name);
+    await page.waitForFunction((n) => document.body.dataset.selected === `sweep:${n}`, sw.name);
+    const pg = await page.evaluate(() => {
+      const q = (sel) => [...document.querySelectorAll(sel)];
+      return {
+        visible: !document.getElementById('sweep').hidden && document.getElementById('run').hidden,
+        text: document.getElementById('sweep').innerText,
+        success: document.getElementById('sweep-success')?.textContent || '',
+        metrics: q('#sweep-metrics tbody tr').length,
+        points: q('#sweep-points tbody tr').map((tr) => ({ grid: tr.dataset.gridIndex, heat: tr.querySelector('td.heat')?.style.background || '', rate: tr.querySelector('td.heat')?.textContent })),
+        worst: q('#sweep-worst tbody tr').map((tr) => ({ index: tr.dataset.index, status: tr.querySelector('td.status')?.textContent, command: tr.querySelector('code.command')?.textContent || '' })),
+      };
+    });
+    const o = sw.overall;
+    check(pg.visible && pg.success.includes(`${Number((100 * o.success_rate).toFixed(1))} %`) && pg.success.includes(`${o.converged} of ${o.valid}`),
+      `sweep ${sw.name}: its page shows the success rate (${pg.success.slice(0, 80)})`);
+    check(pg.metrics === sw.columns.metrics.length, `sweep ${sw.name}: error statistics of its ${pg.metrics} metrics`);
+    check(pg.points.length === sw.aggregate.points.length && pg.points.every((p, k) => p.grid === String(k) && p.heat !== '' && /%|-/.test(p.rate)),
+      `sweep ${sw.name}: one coloured row per grid point (${pg.points.map((p) => p.rate).join(', ')})`);
+    check(!/NaN|undefined|Infinity|\[object/.test(pg.text), `sweep ${sw.name}: no NaN, undefined or Infinity on the page`);
+    const first = pg.worst[0];
+    check(pg.worst.length > 0 && pg.worst.every((w) => w.command.includes(` --replay ${w.index} `)) && first.status !== 'converged',
+      `sweep ${sw.name}: ${pg.worst.length} worst runs, worst first (${first ? first.status : '-'}), each with its replay command`);
+    await checkAxes(page, `sweep ${sw.name}`);
+    if (first) {  // what the page shows is what replays the run
+      const { execSync } = await import('node:child_process');
+      const out = first.command.match(/--out (\S+)$/);
+      let rc = 0;
+      try { execSync(first.command, { stdio: 'pipe' }); } catch (e) { rc = e.status; }
+      const summary = out && fs.existsSync(path.join(out[1], 'summary.json')) ? JSON.parse(fs.readFileSync(path.join(out[1], 'summary.json'), 'utf8')) : null;
+      check(rc <= 1 && summary && summary.sweep.index === Number(first.index) && summary.sweep.spec_hash === sw.sweep.spec_hash && summary.status === first.status,
+        `sweep ${sw.name}: the page's command replays run ${first.index} (exit ${rc}, ${summary ? summary.status : 'no summary.json'})`);
+    }
+    if (shots) await page.screenshot({ path: path.join(shots, `sweep-${sw.name}.png`), fullPage: true });
+  }
+  if (data.runs.length) await page.evaluate((n) => window.vservoReport.select(n), data.runs[data.runs.length - 1].name);
+  await page.locator('#time-slider').focus();
+
   // Play runs the animation: the slider advances by itself.
   await page.keyboard.press('Home');
   await page.click('#play');

@@ -135,3 +135,18 @@ test('clipToImage: inside kept, crossing clipped to the border, outside dropped'
   close(K.clipToImage([-10, 25], [110, 25], 100, 50).flat(), [0, 25, 100, 25], 1e-12, 'crossing');
   assert.equal(K.clipToImage([-10, -10], [-5, 60], 100, 50), null);
 });
+
+test('isPlanar: a square (level or tilted) is planar, a pyramid or a tetrahedron is not (no outline)', () => {
+  const square = [[0.5, -0.05, 0], [0.6, -0.05, 0], [0.6, 0.05, 0], [0.5, 0.05, 0]];
+  const tilted = [[0.5, -0.05, 0], [0.6, -0.05, 0.03], [0.6, 0.05, 0.03], [0.5, 0.05, 0]];
+  const pyramid = [...square, [0.55, 0, 0.08]];
+  const tetrahedron = [[0.5, -0.05, 0], [0.6, 0.05, 0], [0.6, -0.05, 0.06], [0.5, 0.05, 0.06]];
+  assert.equal(K.isPlanar(square), true);
+  assert.equal(K.isPlanar(tilted), true);
+  assert.equal(K.isPlanar([[0, 0, 0], [1, 0, 0], [0, 1, 0]]), true);
+  assert.equal(K.isPlanar(pyramid), false);
+  assert.equal(K.isPlanar(tetrahedron), false);
+  assert.equal(K.isPlanar([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1e-3]]), false);
+  assert.equal(K.isPlanar([[0, 0, 0], [1, 0, 0]]), false);
+  assert.equal(K.isPlanar([[0, 0, 0], [1, 0, 0], [0, NaN, 0]]), false);
+});

@@ -175,6 +175,16 @@ def _equal_3d(ax, pts: np.ndarray) -> None:
         pass
 
 
+def is_planar(points, rel_tol: float = 1e-6) -> bool:
+    """True for at least 3 finite points on one plane: the smallest singular value of the centred
+    points is at most rel_tol times the largest (a few points in a line count as planar)."""
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[0] < 3 or p.shape[1] != 3 or not np.all(np.isfinite(p)):
+        return False
+    sv = np.linalg.svd(p - p.mean(axis=0), compute_uv=False)
+    return bool(sv[-1] <= rel_tol * max(sv[0], 1e-300))
+
+
 def _pose(g: dict | None, key: str) -> tuple[np.ndarray, np.ndarray] | None:
     if not g or key not in g:
         return None
@@ -266,9 +276,15 @@ def fig_camera_path(summary, cols, out: Path) -> Path | None:
     target = g.get("points_m") or g.get("target_points_m")
     if target:
         tp = np.array(target, dtype=float)
-        loop = np.vstack([tp, tp[:1]])
-        ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color="black", lw=1.5, label="target")
-        ax.scatter(tp[:, 0], tp[:, 1], tp[:, 2], color="black", s=12)
+        # the points, numbered; the outline only for a planar target, in the file's order (joining
+        # the points of a 3D target in order draws edges it does not have: a bow-tie for a pyramid)
+        ax.scatter(tp[:, 0], tp[:, 1], tp[:, 2], color="black", s=14, depthshade=False,
+                   label="target" if not is_planar(tp) else None)
+        for k, q in enumerate(tp):
+            ax.text(q[0], q[1], q[2], f" {k + 1}", fontsize=7, color="black")
+        if is_planar(tp):
+            loop = np.vstack([tp, tp[:1]])
+            ax.plot(loop[:, 0], loop[:, 1], loop[:, 2], color="black", lw=1.5, label="target")
         pts.append(tp)
     span = float(np.ptp(np.vstack(pts), axis=0).max()) or 0.1
     rc = ("cam_rx_rad", "cam_ry_rad", "cam_rz_rad")
