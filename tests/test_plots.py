@@ -51,7 +51,7 @@ class PlotsOfRealRuns(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory(prefix="vservo-plots-")
         cls.dir = Path(cls.tmp.name)
-        for name in ("ibvs_4pts", "i4r_paper_noise02", "i4r_paper_pixel_one_rod"):
+        for name in ("ibvs_4pts", "i4r_paper_noise02", "i4r_paper_pixel_one_rod", "arm_ibvs_test3"):
             run_scenario(name, cls.dir)
         r = subprocess.run(["/usr/bin/python3", str(SCRIPT), str(cls.dir)], capture_output=True, text=True)
         cls.cli = r
@@ -71,7 +71,7 @@ class PlotsOfRealRuns(unittest.TestCase):
 
     def test_cli_plots_every_run_of_a_results_folder(self):
         self.assertEqual(self.cli.returncode, 0, self.cli.stderr)
-        self.assertEqual(self.cli.stdout.count("figures"), 3, self.cli.stdout)
+        self.assertEqual(self.cli.stdout.count("figures"), 4, self.cli.stdout)
 
     def test_ibvs_figures(self):
         self.assertPictures("ibvs_4pts", ["image_paths.png", "feature_error.png", "camera_path.png", "velocity.png"])
@@ -81,6 +81,18 @@ class PlotsOfRealRuns(unittest.TestCase):
 
     def test_i4r_run_ending_in_nan_rows_still_plots(self):
         self.assertPictures("i4r_paper_pixel_one_rod", ["edge_errors.png", "cartesian_error.png", "joint_angles.png"])
+
+    def test_arm_run_writes_the_geometry_its_figures_use(self):
+        # a real arm run (it ends at joint 5's limit): summary.json has the geometry block the
+        # figures and the report draw from, and every arm figure is written
+        summary, cols, _ = vservo_plots.read_run(self.dir / "arm_ibvs_test3")
+        g = summary.get("geometry") or {}
+        for key in ("dh", "camera", "target_points_m", "workspace", "bMc_start", "bMc_desired", "eMc"):
+            self.assertIn(key, g)
+        self.assertEqual(len(g["dh"]), 6)
+        self.assertTrue(vservo_plots.is_planar(g["target_points_m"]))
+        self.assertPictures("arm_ibvs_test3", ["feature_error.png", "image_paths.png", "camera_path.png",
+                                               "velocity.png", "joint_angles.png"])
 
     def test_edge_errors_have_one_curve_per_edge(self):
         summary, cols, _ = vservo_plots.read_run(self.dir / "i4r_paper_noise02")

@@ -187,10 +187,14 @@ try {
   const data = await page.evaluate(() => JSON.parse(document.getElementById('vservo-data').textContent));
 
   // The table: one row per result folder, the scenario beside it, no 0 that means "missing".
-  const cells = await page.$$eval('#summary-table tbody tr', (trs) => trs.map((tr) =>
-    Object.fromEntries([...tr.cells].map((td) => [td.dataset.col, td.textContent]))));
-  check(cells.length === data.runs.length && cells.every((c, k) => c.run === data.runs[k].name) && new Set(cells.map((c) => c.run)).size === cells.length,
-    `the table names its ${cells.length} rows by result folder: ${cells.map((c) => c.run).join(', ')}`);
+  // cells by column header (what the reader sees): run, scenario, ..., steps, stage rows, max cond, arm cond
+  const cells = await page.$$eval('#summary-table', ([t]) => {
+    const head = [...t.tHead.rows[0].cells].map((th) => th.textContent);
+    return [...t.tBodies[0].rows].map((tr) => Object.fromEntries([...tr.cells].map((td, i) => [head[i], td.textContent])));
+  });
+  const first = await page.$$eval('#summary-table tbody tr', (trs) => trs.map((tr) => tr.cells[0].textContent));
+  check(first.length === data.runs.length && first.every((t, k) => t === data.runs[k].name) && new Set(first).size === first.length,
+    `the table names its ${first.length} rows by result folder: ${first.join(', ')}`);
   check(cells.every((c, k) => typeof c.scenario === 'string' && c.scenario.startsWith(data.runs[k].summary.scenario)),
     'each row shows its scenario beside its folder');
   const shared = data.runs.filter((r, k) => data.runs.some((q, j) => j !== k && q.summary.scenario === r.summary.scenario));
@@ -198,15 +202,15 @@ try {
   cells.forEach((c, k) => {
     const r = data.runs[k], s = r.summary;
     const bad = [];
-    for (const col of ['steps', 'max_condition', 'max_arm_condition']) if (c[col] === undefined || c[col].trim() === '0') bad.push(`${col} '${c[col]}'`);
-    for (const col of ['max_condition', 'max_arm_condition']) if (!(c[col] === '-' || Number(c[col]) >= 1)) bad.push(`${col} '${c[col]}' (a condition number is >= 1)`);
+    for (const col of ['steps', 'max cond', 'arm cond']) if (c[col] === undefined || c[col].trim() === '0') bad.push(`${col} '${c[col]}'`);
+    for (const col of ['max cond', 'arm cond']) if (!(c[col] === '-' || Number(c[col]) >= 1)) bad.push(`${col} '${c[col]}' (a condition number is >= 1)`);
     if (s.kind === 'planning') {
       const n = s.aibvs && s.aibvs.frames;
       if (c.steps !== (n > 0 ? String(n) : '-')) bad.push(`steps '${c.steps}' for ${n} AIBVS steps`);
-      if (!(n > 0) && c.max_condition !== '-') bad.push(`max cond '${c.max_condition}' without an AIBVS step`);
-      const stages = (c.stages || '').split(' / ');
-      if (stages.length !== 4 || !stages.every((x) => x === '-' || /^[1-9][0-9]*$/.test(x))) bad.push(`stage rows '${c.stages}'`);
-      else if ((stages[3] === '-') !== !(n > 0)) bad.push(`stage rows '${c.stages}' and ${n} AIBVS steps disagree`);
+      if (!(n > 0) && c['max cond'] !== '-') bad.push(`max cond '${c['max cond']}' without an AIBVS step`);
+      const stages = (c['stage rows'] || '').split(' / ');
+      if (stages.length !== 4 || !stages.every((x) => x === '-' || /^[1-9][0-9]*$/.test(x))) bad.push(`stage rows '${c['stage rows']}'`);
+      else if ((stages[3] === '-') !== !(n > 0)) bad.push(`stage rows '${c['stage rows']}' and ${n} AIBVS steps disagree`);
     }
     check(bad.length === 0, `${r.name}: its row shows numbers the run has, or a dash${bad.length ? ': ' + bad.join('; ') : ''}`);
   });
@@ -291,6 +295,10 @@ try {
   const sweepNames = (data.sweeps || []).map((sw) => sw.name);
   (opt('--sweeps') ? opt('--sweeps').split(',') : []).forEach((n) => check(sweepNames.includes(n), `sweep ${n}: in the report`));
   for (const sw of data.sweeps || []) {
+    if (!(await page.evaluate(() => typeof window.vservoReport.selectSweep === 'function'))) {
+      check(false, `sweep ${sw.name}: the report shows sweeps (window.vservoReport.selectSweep)`);
+      break;
+    }
     await page.evaluate((n) => window.vservoReport.selectSweep(n), sw.name);
     await page.waitForFunction((n) => document.body.dataset.selected === `sweep:${n}`, sw.name);
     const pg = await page.evaluate(() => {
