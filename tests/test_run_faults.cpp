@@ -477,3 +477,47 @@ TEST(RunDescription, AnArmRunThatStoppedSaysWhereAndWhy) {
   s.message = "the camera left the workspace at t = 1.52 s: elevation -0.4 deg, 0.4 deg below the minimum 0 deg";
   EXPECT_EQ(describeRun(s), "workspace_limit at t = 1.52 s (46 frames), final error 40.3 px, |e| = 0.25: " + s.message);
 }
+
+namespace {
+/// ibvs_4pts with 1 px of pixel noise and the given stop block.
+RunResult noisyIbvs(const std::string& stop) {
+  std::ifstream in(std::string(VSERVO_SOURCE_DIR) + "/scenarios/ibvs_4pts.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text = text.substr(0, text.find("simulation:"));
+  text += "simulation:\n  dt_s: 0.01\n  pixel_noise_px: 1.0\nstop:\n" + stop;
+  return runScenario(parseScenario(text, "noisy.yaml"));
+}
+}  // namespace
+
+TEST(NoisyStop, TheIbvsNoiseFloorOfTheErrorIsSigmaSqrt2nOverF) {
+  // docs/scenarios.md "Sizing a tolerance under noise": |e| ~ sigma sqrt(2n) / f at the goal.
+  const RunResult r = noisyIbvs("  feature_error: 1.0e-8\n  max_time_s: 20\n  max_iterations: 3000\n");
+  const TrajectoryLog& log = r.trajectory;
+  std::size_t ce = 0, ct = 0;
+  for (std::size_t c = 0; c < log.columns().size(); ++c) {
+    if (log.columns()[c] == "feature_error") ce = c;
+    if (log.columns()[c] == "time_s") ct = c;
+  }
+  double sum2 = 0.0;
+  long n = 0;
+  for (std::size_t i = 0; i < log.rows(); ++i)
+    if (log.at(i, ct) > 12.0 && std::isfinite(log.at(i, ce))) sum2 += log.at(i, ce) * log.at(i, ce), ++n;
+  ASSERT_GT(n, 500);
+  const double floor = 1.0 * std::sqrt(8.0) / 800.0;
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(n)), floor, 0.1 * floor);
+}
+
+TEST(NoisyStop, AHoldKeepsANoisyIbvsRunFromConvergingOnOneDip) {
+  // Tolerance 2.5 times the floor (0.0088): without a hold the run stops at the first frame the
+  // noisy |e| dips below it, while the true error is still falling; holding 0.5 s ends it nearer.
+  const RunResult dip = noisyIbvs("  feature_error: 0.0088\n  max_iterations: 3000\n");
+  const RunResult held = noisyIbvs("  feature_error: 0.0088\n  hold_s: 0.5\n  max_iterations: 3000\n");
+  ASSERT_EQ(dip.summary.status, RunStatus::Converged);
+  ASSERT_EQ(held.summary.status, RunStatus::Converged);
+  EXPECT_GT(held.summary.sim_time_s, dip.summary.sim_time_s + 0.5);
+  EXPECT_LT(held.summary.final_position_error_m, 0.7 * dip.summary.final_position_error_m)
+      << "dip " << dip.summary.final_position_error_m << " m at " << dip.summary.sim_time_s << " s, held "
+      << held.summary.final_position_error_m << " m at " << held.summary.sim_time_s << " s";
+}

@@ -85,8 +85,9 @@ std::string describeArmStop(RunStatus status, const ArmSetup& setup, const Joint
 /// flange pose inside the joint limits, the one whose smallest clearance - the joint margins and
 /// the wrist's distance from its singularity, at the start and at the goal reached on the same
 /// branch - is largest. Solutions whose branch cannot reach the goal within the limits come
-/// after all that can. Returns OutOfReach / OutsideJointLimits / InvalidInput when no solution
-/// is inside the limits; q and branch are written only on Ok.
+/// after all that can. Returns Ok, or OutOfReach / OutsideJointLimits / InvalidInput when no solution
+/// is inside the limits, NotSupported for an arm without closed-form inverse kinematics
+/// (SerialArm::ikSupported()); q and branch are written only on Ok.
 IkStatus chooseStartConfiguration(const SerialArm& arm, const Pose& bMe0, const Pose& bMed, JointVector& q,
                                   IkBranch* branch = nullptr);
 
