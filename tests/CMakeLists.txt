@@ -52,6 +52,9 @@ set_tests_properties(layering PROPERTIES LABELS unit)
 # The code the docs show (`<!-- excerpt: PATH -->` blocks, docs/tutorial.md) is the examples' code.
 add_test(NAME docs_excerpts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs_examples.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_excerpts PROPERTIES LABELS unit)
+# Every status a function can return is listed at its declaration (tests/check_status_docs.py).
+add_test(NAME status_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_docs.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(status_docs PROPERTIES LABELS unit)
 
 # Downstream projects against the installed package (tests/consumer/run_consumer_test.cmake): one
 # linking everything (vservo::vservo), one asking for the core component only (no OpenCV, JSON or
@@ -75,7 +78,7 @@ set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT
 # The figures and the report (docs/report.md): the plotting module on real runs, `vservo report`
 # bad input and output, the report's JavaScript geometry against the simulators, and the browser
 # test (headless Chromium through playwright-core; report/test/run-browser-test.sh).
-vservo_add_test(test_report_cli test_report_cli.cpp)
+vservo_add_test(test_report_cli test_report_cli.cpp test_report_sweep.cpp)
 if(VSERVO_NODE)
   set(vservo_node ${VSERVO_NODE})
 else()
@@ -83,9 +86,10 @@ else()
 endif()
 add_test(NAME plots_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_plots.py)
 add_test(NAME report_js_geometry COMMAND ${vservo_node} --test ${PROJECT_SOURCE_DIR}/report/test/kinematics.test.mjs)
+add_test(NAME report_js_plots COMMAND ${vservo_node} --test ${PROJECT_SOURCE_DIR}/report/test/plots.test.mjs)
 add_test(NAME report_browser
   COMMAND bash ${PROJECT_SOURCE_DIR}/report/test/run-browser-test.sh $<TARGET_FILE:vservo_cli>)
-set_tests_properties(plots_module report_js_geometry report_browser PROPERTIES
+set_tests_properties(plots_module report_js_geometry report_js_plots report_browser PROPERTIES
   LABELS integration TIMEOUT 300 ENVIRONMENT "VSERVO_CLI=$<TARGET_FILE:vservo_cli>")
 
 # Only with ViSP (scripts/install-deps.sh --visp): the same twist as ViSP, allocation counts.

@@ -10,6 +10,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "vservo/core/format.hpp"
 #include "vservo/core/types.hpp"
 
 namespace vservo::yaml {
@@ -63,8 +64,12 @@ class Field {
   std::vector<double> numbers(std::size_t expected_size) const;  ///< 0: any non-empty length
   Vector2d vec2() const;
   Vector3d vec3() const;
-  /// A sequence of rows of `cols` numbers each, as a cols x n matrix.
-  Eigen::MatrixXd matrixColumns(std::size_t cols, std::size_t min_rows) const;
+  /// A sequence of rows of `cols` numbers each, as a cols x n matrix, n >= min_rows; `what` names
+  /// the rows in the message ("expected at least 3 points, got 2").
+  Eigen::MatrixXd matrixColumns(std::size_t cols, std::size_t min_rows, const std::string& what) const;
+  /// The same with exactly `rows` rows ("expected 4 offsets (one per motor), got 3"), whether
+  /// there are too few or too many.
+  Eigen::MatrixXd matrixColumnsExactly(std::size_t cols, std::size_t rows, const std::string& what) const;
 
  private:
   const std::string* file_;
@@ -72,8 +77,7 @@ class Field {
   std::string path_;
 };
 
-/// A number for a message: 6 significant digits (1e-09, 0.1, 418.349).
-std::string formatNumber(double v);
+using ::vservo::formatNumber;  // core/format.hpp: %g, no trailing zeros
 
 /// Parses YAML text; syntax errors become ScenarioError with the line of the problem.
 Field parseDocument(const std::string* file, const std::string& text);

@@ -148,7 +148,13 @@ class SerialArm {
   /// Every closed-form solution of bMe (up to 2 shoulder x 2 elbow x 2 wrist). Joint angles are
   /// chosen among their 2 pi multiples as `limits` says, nearest to q_ref (size dof()). At a
   /// singularity (wrist centre on the z_0 axis, theta_5 = 0 or pi) the free angle is taken from
-  /// q_ref. status: Ok when at least one solution is listed.
+  /// q_ref. IkSolutions::status:
+  ///   Ok                  at least one solution is listed
+  ///   OutOfReach          no branch reaches the wrist centre (too far, too close, or behind the
+  ///                       shoulder offset)
+  ///   OutsideJointLimits  reachable, but with Enforce no branch has all its angles in the limits
+  ///   NotSupported        the arm has no closed-form IK (ikSupportReason())
+  ///   InvalidInput        q_ref not of size dof() or not finite, or a non-finite pose
   IkSolutions ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits limits = IkLimits::Enforce) const;
 
   /// The solution nearest to q_ref (Euclidean distance in joint space), written to q.
@@ -156,6 +162,11 @@ class SerialArm {
   /// q is left unchanged unless Ok. `branch` (optional) receives the branch chosen.
   IkStatus ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
                         IkLimits limits = IkLimits::Enforce, IkBranch* branch = nullptr) const;
+
+  /// How far the spherical wrist is from its singularity: the angle from theta_5 = q_5 +
+  /// theta_offset_5 to the nearest of 0 and pi (rad, in [0, pi/2]; at 0 joints 4 and 6 turn about
+  /// one axis). NaN for an arm without ikSupported() or a q of the wrong size.
+  double wristSingularityDistance(const JointVector& q) const;
 
   /// Largest distance from the base origin to the wrist centre over the (q_2, q_3) joint ranges
   /// (it does not depend on q_1; a 1 deg scan refined by a shrinking pattern search). Only
