@@ -17,6 +17,7 @@ option(VSERVO_FUZZ "Also build the libFuzzer target of the scenario parser (clan
 option(VSERVO_BUILD_TOOLS "Build the measurement programs in tools/" ON)
 option(VSERVO_WITH_VISP "Compare against ViSP in the benchmarks when ViSP is found" ON)
 option(VSERVO_WITH_MUJOCO "Build the MuJoCo physics plant of the arm when libmujoco-dev is found" ON)
+option(VSERVO_PYTHON "Build the Python bindings (python/, docs/python.md): pybind11, python3-dev, numpy" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -89,6 +90,10 @@ if(VSERVO_BUILD_TESTS)
 endif()
 if(VSERVO_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+# Python bindings (python/CMakeLists.txt; off in the sanitizer build: scripts/configure-sanitizers.sh).
+if(VSERVO_PYTHON)
+  add_subdirectory(python)
 endif()
 if(VSERVO_BUILD_APP AND VSERVO_BUILD_TOOLS)
   add_subdirectory(tools)

@@ -1,0 +1,564 @@
+// python/src/bind_loop.cpp - the servo loop with parts written in Python: Robot, CameraSource and
+// FeatureExtractor subclasses (trampolines), the loop's data (Command, RobotState, Measurements,
+// Frame), the simulated robots and point camera of vservo, and ServoLoop.run() without the GIL
+// and with Ctrl-C (long_call.hpp).
+#include <array>
+#include <cstring>
+#include <functional>
+
+#include "common.hpp"
+#include "long_call.hpp"
+#include "vservo/core/command.hpp"
+#include "vservo/core/image.hpp"
+#include "vservo/core/measurement.hpp"
+#include "vservo/loop/servo_loop.hpp"
+#include "vservo/robots/robot.hpp"
+#include "vservo/simulation/arm_sim.hpp"
+#include "vservo/simulation/free_camera.hpp"
+#include "vservo/simulation/point_camera.hpp"
+#include "vservo/vision/camera_source.hpp"
+#include "vservo/vision/feature_extractor.hpp"
+
+namespace vservo::python {
+
+CallbackContext*& callbackContext() {
+  thread_local CallbackContext* ctx = nullptr;
+  return ctx;
+}
+
+namespace {
+py::object g_interrupted;  // vservo.Interrupted
+}
+
+void raiseInterrupted(py::error_already_set& signal_error, py::object result) {
+  if (!signal_error.matches(PyExc_KeyboardInterrupt)) {
+    signal_error.restore();
+    throw py::error_already_set();
+  }
+  py::object err = g_interrupted("interrupted (Ctrl-C): the run stopped at its next cycle; the partial result is in .result");
+  err.attr("result") = result;
+  PyErr_SetObject(g_interrupted.ptr(), err.ptr());
+  throw py::error_already_set();
+}
+
+namespace {
+
+/// A Python exception inside a callback: kept, the run stopped (or re-raised outside a run).
+template <typename T>
+T callbackFailed(py::error_already_set& e, T fault) {
+  if (CallbackContext* ctx = callbackContext()) {
+    ctx->fail(e);
+    return fault;
+  }
+  throw std::move(e);
+}
+
+/// The set of command kinds of a list (CommandKinds is built from an initializer list only).
+CommandKinds kindsOf(const std::vector<CommandKind>& list) {
+  using K = CommandKind;
+  static const std::array<CommandKinds, 16> table = {
+      CommandKinds{},
+      CommandKinds{K::CameraTwist},
+      CommandKinds{K::CameraAcceleration},
+      CommandKinds{K::CameraTwist, K::CameraAcceleration},
+      CommandKinds{K::JointVelocity},
+      CommandKinds{K::CameraTwist, K::JointVelocity},
+      CommandKinds{K::CameraAcceleration, K::JointVelocity},
+      CommandKinds{K::CameraTwist, K::CameraAcceleration, K::JointVelocity},
+      CommandKinds{K::JointAcceleration},
+      CommandKinds{K::CameraTwist, K::JointAcceleration},
+      CommandKinds{K::CameraAcceleration, K::JointAcceleration},
+      CommandKinds{K::CameraTwist, K::CameraAcceleration, K::JointAcceleration},
+      CommandKinds{K::JointVelocity, K::JointAcceleration},
+      CommandKinds{K::CameraTwist, K::JointVelocity, K::JointAcceleration},
+      CommandKinds{K::CameraAcceleration, K::JointVelocity, K::JointAcceleration},
+      CommandKinds{K::CameraTwist, K::CameraAcceleration, K::JointVelocity, K::JointAcceleration}};
+  unsigned mask = 0;
+  for (CommandKind k : list) mask |= 1u << static_cast<unsigned>(k);
+  return table[mask & 15u];
+}
+
+class PyRobot final : public Robot {
+ public:
+  using Robot::Robot;
+  std::string_view name() const override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const Robot*>(this), "name");
+      name_ = f ? py::str(f()).cast<std::string>() : std::string("python_robot");
+    } catch (py::error_already_set& e) {
+      name_ = callbackFailed<std::string>(e, "python_robot");
+    }
+    return name_;
+  }
+  CommandKinds accepts() const override {
+    py::gil_scoped_acquire gil;
+    py::function f = py::get_override(static_cast<const Robot*>(this), "accepts");
+    if (!f) throw py::type_error("Robot.accepts() is not implemented (return a list of CommandKind)");
+    return kindsOf(f().cast<std::vector<CommandKind>>());
+  }
+  double period_s() const override {
+    py::gil_scoped_acquire gil;
+    py::function f = py::get_override(static_cast<const Robot*>(this), "period_s");
+    if (!f) throw py::type_error("Robot.period_s() is not implemented (return the control period in s)");
+    return f().cast<double>();
+  }
+  StepStatus send(const Command& command) override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const Robot*>(this), "send");
+      if (!f) throw py::type_error("Robot.send(command) is not implemented");
+      py::object r = f(command);
+      return r.is_none() ? StepStatus::Ok : r.cast<StepStatus>();
+    } catch (py::error_already_set& e) {
+      return callbackFailed(e, StepStatus::RobotSilent);
+    }
+  }
+  StepStatus state(RobotState& s) override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const Robot*>(this), "state");
+      if (!f) throw py::type_error("Robot.state(state) is not implemented");
+      py::object r = f(py::cast(&s, py::return_value_policy::reference));
+      return r.is_none() ? StepStatus::Ok : r.cast<StepStatus>();
+    } catch (py::error_already_set& e) {
+      return callbackFailed(e, StepStatus::RobotSilent);
+    }
+  }
+  RobotLimits limits() const override {
+    py::gil_scoped_acquire gil;
+    py::function f = py::get_override(static_cast<const Robot*>(this), "limits");
+    if (!f) return {};
+    return f().cast<RobotLimits>();
+  }
+  void stop() override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const Robot*>(this), "stop");
+      if (f) f();
+    } catch (py::error_already_set& e) {
+      callbackFailed(e, 0);
+    }
+  }
+
+ private:
+  mutable std::string name_;
+};
+
+class PyCameraSource final : public CameraSource {
+ public:
+  std::string_view name() const override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const CameraSource*>(this), "name");
+      name_ = f ? py::str(f()).cast<std::string>() : std::string("python_camera");
+    } catch (py::error_already_set& e) {
+      name_ = callbackFailed<std::string>(e, "python_camera");
+    }
+    return name_;
+  }
+  FrameStatus grab(const FrameRequest& request, Frame& frame) override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const CameraSource*>(this), "grab");
+      if (!f) throw py::type_error("CameraSource.grab(request, frame) is not implemented");
+      py::object r = f(request, py::cast(&frame, py::return_value_policy::reference));
+      return r.is_none() ? FrameStatus::None : r.cast<FrameStatus>();
+    } catch (py::error_already_set& e) {
+      return callbackFailed(e, FrameStatus::Failed);
+    }
+  }
+
+ private:
+  mutable std::string name_;
+};
+
+class PyFeatureExtractor final : public FeatureExtractor {
+ public:
+  std::string_view name() const override { return "python_extractor"; }
+  int pointCount() const override {
+    py::gil_scoped_acquire gil;
+    py::function f = py::get_override(static_cast<const FeatureExtractor*>(this), "point_count");
+    return f ? f().cast<int>() : 0;
+  }
+  int lineCount() const override {
+    py::gil_scoped_acquire gil;
+    py::function f = py::get_override(static_cast<const FeatureExtractor*>(this), "line_count");
+    return f ? f().cast<int>() : 0;
+  }
+  void extract(const Frame& frame, Measurements& out) override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::function f = py::get_override(static_cast<const FeatureExtractor*>(this), "extract");
+      if (!f) throw py::type_error("FeatureExtractor.extract(frame, out) is not implemented");
+      f(py::cast(&frame, py::return_value_policy::reference), py::cast(&out, py::return_value_policy::reference));
+      out.frame = frame.index;
+      out.time_s = frame.capture_time_s;
+    } catch (py::error_already_set& e) {
+      callbackFailed(e, 0);
+    }
+  }
+};
+
+class PyObserver final : public LoopObserver {
+ public:
+  explicit PyObserver(py::object f) : f_(std::move(f)) {}
+  void onCycle(const CycleInfo& c) override {
+    py::gil_scoped_acquire gil;
+    try {
+      f_(py::cast(&c, py::return_value_policy::reference));
+    } catch (py::error_already_set& e) {
+      callbackFailed(e, 0);
+    }
+  }
+  ~PyObserver() override {
+    py::gil_scoped_acquire gil;
+    f_ = py::object();
+  }
+
+ private:
+  py::object f_;
+};
+
+/// numpy uint8 image -> Image (copied). (H, W) grey or (H, W, 3) BGR, C-contiguous.
+void readImage(py::handle obj, const char* name, Image& img) {
+  if (!py::isinstance<py::array>(obj)) throwType(std::string(name) + ": expected a numpy uint8 array (H, W) or (H, W, 3)");
+  py::array a = py::reinterpret_borrow<py::array>(obj);
+  if (!a.dtype().is(py::dtype::of<std::uint8_t>()))
+    throwType(std::string(name) + ": expected dtype uint8, got " + std::string(py::str(a.dtype())));
+  if (!(a.ndim() == 2 || (a.ndim() == 3 && (a.shape(2) == 3 || a.shape(2) == 1))))
+    throwValue(std::string(name) + ": expected shape (H, W) or (H, W, 3), got " + shapeText(a));
+  if (!(a.flags() & py::array::c_style))
+    throwValue(std::string(name) + ": expected a C-contiguous array (use numpy.ascontiguousarray)");
+  if (a.shape(0) < 1 || a.shape(1) < 1) throwValue(std::string(name) + ": empty image " + shapeText(a));
+  img.resize(static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), a.ndim() == 3 ? static_cast<int>(a.shape(2)) : 1);
+  std::memcpy(img.data(), a.data(), img.pixels.size());
+}
+
+py::array imageArray(const Image& img) {
+  if (img.empty()) return py::array_t<std::uint8_t>(std::vector<py::ssize_t>{0, 0});
+  std::vector<py::ssize_t> shape{img.height, img.width};
+  if (img.channels > 1) shape.push_back(img.channels);
+  py::array_t<std::uint8_t> a(shape);
+  std::memcpy(a.mutable_data(), img.data(), img.pixels.size());
+  return a;
+}
+
+std::vector<FeatureStatus> statuses(py::handle obj, std::size_t n, const char* name) {
+  auto v = obj.cast<std::vector<FeatureStatus>>();
+  if (v.size() != n) throwValue(std::string(name) + ": expected " + std::to_string(n) + " statuses, got " + std::to_string(v.size()));
+  return v;
+}
+
+}  // namespace
+
+void bindLoop(py::module_& m) {
+  g_interrupted = py::reinterpret_steal<py::object>(
+      PyErr_NewExceptionWithDoc("vservo._vservo.Interrupted",
+                                "Ctrl-C during a long call (a KeyboardInterrupt): the run stopped at its next cycle with\n"
+                                "status Interrupted, as in the command line; .result holds what it returned.",
+                                PyExc_KeyboardInterrupt, nullptr));
+  m.attr("Interrupted") = g_interrupted;
+
+  py::class_<Command>(m, "Command",
+                      "One command: kind (CommandKind) and value (camera kinds: 6 values (v, w) or their rates in the\n"
+                      "camera frame; joint kinds: one value per joint).")
+      .def(py::init([](CommandKind kind, py::handle value) {
+             Command c;
+             c.kind = kind;
+             const Eigen::VectorXd v = readVector(value, "value", -1);
+             if (v.size() < 1 || v.size() > kMaxCommandSize) throwValue("value: 1 to 8 values");
+             c.value = v;
+             return c;
+           }),
+           py::arg("kind"), py::arg("value"))
+      .def_readwrite("kind", &Command::kind)
+      .def_property("value", [](const Command& c) { return Eigen::VectorXd(c.value); },
+                    [](Command& c, py::handle v) {
+                      const Eigen::VectorXd x = readVector(v, "value", -1);
+                      if (x.size() < 1 || x.size() > kMaxCommandSize) throwValue("value: 1 to 8 values");
+                      c.value = x;
+                    })
+      .def("twist", &Command::twist, "the 6 values of a camera command")
+      .def("__repr__", [](const Command& c) { return "Command(" + std::string(toString(c.kind)) + ")"; });
+
+  py::class_<RobotState>(m, "RobotState",
+                         "What a robot reports (fields it does not know stay empty / False). q, q_dot: rad (size 0 when\n"
+                         "unknown); bMc: camera pose in the robot's base frame (4x4); cV: camera twist (camera frame).")
+      .def(py::init<>())
+      .def_readwrite("time_s", &RobotState::time_s)
+      .def_property("q", [](const RobotState& s) { return Eigen::VectorXd(s.q); },
+                    [](RobotState& s, py::handle v) { s.q = readJoints(v, "q"); })
+      .def_property("q_dot", [](const RobotState& s) { return Eigen::VectorXd(s.q_dot); },
+                    [](RobotState& s, py::handle v) { s.q_dot = readJoints(v, "q_dot"); })
+      .def_readwrite("has_camera_pose", &RobotState::has_camera_pose)
+      .def_property("bMc", [](const RobotState& s) { return poseMatrix(s.bMc); },
+                    [](RobotState& s, py::handle v) {
+                      s.bMc = readPose(v, "bMc");
+                      s.has_camera_pose = true;
+                    },
+                    "camera pose in the base frame (setting it sets has_camera_pose)")
+      .def_readwrite("has_camera_twist", &RobotState::has_camera_twist)
+      .def_property("cV", [](const RobotState& s) { return s.cV; },
+                    [](RobotState& s, py::handle v) {
+                      s.cV = readFixed<6, 1>(v, "cV");
+                      s.has_camera_twist = true;
+                    },
+                    "camera twist (setting it sets has_camera_twist)");
+  py::class_<RobotLimits>(m, "RobotLimits", "Joint limits (rad, rad/s).")
+      .def(py::init<>())
+      .def_property("q_min", [](const RobotLimits& l) { return Eigen::VectorXd(l.q_min); },
+                    [](RobotLimits& l, py::handle v) { l.q_min = readJoints(v, "q_min"); })
+      .def_property("q_max", [](const RobotLimits& l) { return Eigen::VectorXd(l.q_max); },
+                    [](RobotLimits& l, py::handle v) { l.q_max = readJoints(v, "q_max"); })
+      .def_property("qdot_max", [](const RobotLimits& l) { return Eigen::VectorXd(l.qdot_max); },
+                    [](RobotLimits& l, py::handle v) { l.qdot_max = readJoints(v, "qdot_max"); });
+
+  py::class_<Robot, PyRobot>(m, "Robot",
+                             "The robot as the servo loop sees it (robots/robot.hpp). Subclass it in Python:\n"
+                             "  name() -> str, accepts() -> [CommandKind], period_s() -> float (s),\n"
+                             "  send(command) -> StepStatus (None: Ok), state(state: RobotState) -> StepStatus (fill it),\n"
+                             "  stop(), optionally limits() -> RobotLimits.\n"
+                             "send() refuses what it cannot do safely by returning a status (the loop then stops the robot).\n"
+                             "An exception in a method stops the run (stop() is called) and is re-raised by ServoLoop.run().\n"
+                             "Objects passed to state() and grab() are valid only during the call.")
+      .def(py::init<>())
+      .def("name", [](Robot& r) { return std::string(r.name()); })
+      .def("accepts", [](Robot& r) {
+        std::vector<CommandKind> out;
+        const CommandKinds k = r.accepts();
+        for (CommandKind c : {CommandKind::CameraTwist, CommandKind::CameraAcceleration, CommandKind::JointVelocity,
+                              CommandKind::JointAcceleration})
+          if (k.contains(c)) out.push_back(c);
+        return out;
+      })
+      .def("period_s", &Robot::period_s)
+      .def("send", &Robot::send, py::arg("command"))
+      .def("state", &Robot::state, py::arg("state"))
+      .def("limits", &Robot::limits)
+      .def("stop", &Robot::stop);
+
+  py::class_<FreeCameraRobot, Robot>(m, "FreeCameraRobot",
+                                     "A free-flying camera: takes camera twists, integrated exactly over dt_s per send().")
+      .def(py::init([](py::handle bMc, double dt) { return new FreeCameraRobot(readPose(bMc, "bMc"), dt); }), py::arg("bMc"),
+           py::arg("dt_s"))
+      .def_property_readonly("bMc", [](const FreeCameraRobot& r) { return poseMatrix(r.bMc()); })
+      .def_property_readonly("steps", &FreeCameraRobot::steps);
+  py::class_<ArmSimSettings>(m, "ArmSimSettings", "The simulated eye-in-hand arm's rates and limits handling.")
+      .def(py::init<>())
+      .def_readwrite("joint_rate_hz", &ArmSimSettings::joint_rate_hz)
+      .def_readwrite("camera_fps", &ArmSimSettings::camera_fps)
+      .def_readwrite("inverse", &ArmSimSettings::inverse)
+      .def_readwrite("speed_limit", &ArmSimSettings::speed_limit);
+  py::class_<EyeInHandArm, Robot>(m, "EyeInHandArm",
+                                  "A simulated 6-joint arm with a camera on the flange (simulation/arm_sim.hpp): takes camera\n"
+                                  "twists, camera accelerations or joint velocities, one joint period per send().")
+      .def(py::init([](const SerialArm& arm, py::handle eMc, py::handle q0, const ArmSimSettings& s) {
+             return new EyeInHandArm(arm, readPose(eMc, "eMc"), readJoints(q0, "q0", arm.dof()), s);
+           }),
+           py::arg("arm"), py::arg("eMc"), py::arg("q0"), py::arg("settings") = ArmSimSettings{})
+      .def_property_readonly("q", [](const EyeInHandArm& a) { return Eigen::VectorXd(a.q()); })
+      .def_property_readonly("q_dot", [](const EyeInHandArm& a) { return Eigen::VectorXd(a.qDot()); })
+      .def_property_readonly("time", &EyeInHandArm::time)
+      .def_property_readonly("bMc", [](const EyeInHandArm& a) { return poseMatrix(a.bMc()); })
+      .def_property_readonly("bMe", [](const EyeInHandArm& a) { return poseMatrix(a.bMe()); })
+      .def("camera_twist", &EyeInHandArm::cameraTwist)
+      .def("set_workspace", &EyeInHandArm::setWorkspace, py::arg("bounds"));
+
+  // ---- measurements, frames, sources ----
+  py::class_<Measurements>(m, "Measurements",
+                           "What an extractor measured in one frame (core/measurement.hpp): n points (uv px, xy normalised,\n"
+                           "status, depth m) and m pixel-frame lines (3 x m, unit) with statuses.")
+      .def(py::init<int, int>(), py::arg("points") = 0, py::arg("lines") = 0)
+      .def("resize", &Measurements::resize, py::arg("points"), py::arg("lines"), "every feature NotFound, values NaN")
+      .def_readwrite("frame", &Measurements::frame)
+      .def_readwrite("time_s", &Measurements::time_s)
+      .def_property("uv", [](const Measurements& s) { return Eigen::MatrixXd(s.uv); },
+                    [](Measurements& s, py::handle v) { s.uv = readMatrix(v, "uv", 2, s.pointCount()); }, "point pixels (2 x n)")
+      .def_property("xy", [](const Measurements& s) { return Eigen::MatrixXd(s.xy); },
+                    [](Measurements& s, py::handle v) { s.xy = readMatrix(v, "xy", 2, s.pointCount()); },
+                    "normalised undistorted points (2 x n)")
+      .def_property("depth_m", [](const Measurements& s) { return Eigen::VectorXd(s.depth_m); },
+                    [](Measurements& s, py::handle v) { s.depth_m = readVector(v, "depth_m", s.pointCount()); })
+      .def_property("point_status", [](const Measurements& s) { return s.point_status; },
+                    [](Measurements& s, py::handle v) { s.point_status = statuses(v, s.point_status.size(), "point_status"); })
+      .def_property("lines", [](const Measurements& s) { return Eigen::MatrixXd(s.lines); },
+                    [](Measurements& s, py::handle v) { s.lines = readMatrix(v, "lines", 3, s.lineCount()); }, "pixel lines (3 x m)")
+      .def_property("line_status", [](const Measurements& s) { return s.line_status; },
+                    [](Measurements& s, py::handle v) { s.line_status = statuses(v, s.line_status.size(), "line_status"); })
+      .def("set_points",
+           [](Measurements& s, py::handle uv, py::handle xy, py::handle depth, py::handle status) {
+             const Eigen::MatrixXd u = readMatrix(uv, "uv", 2, -1);
+             if (u.cols() != s.pointCount()) s.resize(static_cast<int>(u.cols()), s.lineCount());
+             s.uv = u;
+             s.xy = readMatrix(xy, "xy", 2, u.cols());
+             if (!depth.is_none()) s.depth_m = readVector(depth, "depth_m", u.cols());
+             if (status.is_none())
+               std::fill(s.point_status.begin(), s.point_status.end(), FeatureStatus::Ok);
+             else
+               s.point_status = statuses(status, static_cast<std::size_t>(u.cols()), "status");
+           },
+           py::arg("uv"), py::arg("xy"), py::arg("depth") = py::none(), py::arg("status") = py::none(),
+           "Sets the n points: uv (2 x n px), xy (2 x n normalised), depth (n,) m or None, status (list) or None (all Ok).")
+      .def_property_readonly("point_count", &Measurements::pointCount)
+      .def_property_readonly("line_count", &Measurements::lineCount);
+  py::class_<Frame>(m, "Frame", "One capture: index, capture time (s, loop clock), an image and/or features.")
+      .def(py::init<>())
+      .def_readwrite("index", &Frame::index)
+      .def_readwrite("capture_time_s", &Frame::capture_time_s)
+      .def_readwrite("has_image", &Frame::has_image)
+      .def_readwrite("has_features", &Frame::has_features)
+      .def_property_readonly("features", [](Frame& f) -> Measurements& { return f.features; },
+                             py::return_value_policy::reference_internal, "Measurements (when has_features)")
+      .def_property("image", [](const Frame& f) { return imageArray(f.image); },
+                    [](Frame& f, py::handle img) {
+                      readImage(img, "image", f.image);
+                      f.has_image = true;
+                    },
+                    "uint8 (H, W) or (H, W, 3) BGR; setting copies it and sets has_image");
+  py::class_<FrameRequest>(m, "FrameRequest", "The loop's cycle counter and clock (s) when it polls the camera.")
+      .def(py::init<>())
+      .def_readwrite("cycle", &FrameRequest::cycle)
+      .def_readwrite("time_s", &FrameRequest::time_s);
+  py::class_<CameraSource, PyCameraSource>(m, "CameraSource",
+                                           "Where the loop's frames come from. Subclass it in Python: name() -> str,\n"
+                                           "grab(request: FrameRequest, frame: Frame) -> FrameStatus (fill frame; None: NoFrame).\n"
+                                           "Never block in grab(): return FrameStatus.NoFrame when nothing is new.")
+      .def(py::init<>())
+      .def("name", [](CameraSource& c) { return std::string(c.name()); })
+      .def("grab", &CameraSource::grab, py::arg("request"), py::arg("frame"));
+  py::class_<FeatureExtractor, PyFeatureExtractor>(m, "FeatureExtractor",
+                                                   "A frame in, measurements out. Subclass: point_count(), line_count(),\n"
+                                                   "extract(frame, out: Measurements).")
+      .def(py::init<>())
+      .def("point_count", &FeatureExtractor::pointCount)
+      .def("line_count", &FeatureExtractor::lineCount)
+      .def("extract", &FeatureExtractor::extract, py::arg("frame"), py::arg("out"));
+  py::class_<PassThroughExtractor, FeatureExtractor>(m, "PassThroughExtractor",
+                                                     "For sources that deliver features (Frame.has_features): copies them.")
+      .def(py::init<int, int>(), py::arg("points"), py::arg("lines") = 0);
+
+  py::class_<PointCameraSettings>(m, "PointCameraSettings", "The simulated point camera (simulation/point_camera.hpp).")
+      .def(py::init<>())
+      .def_readwrite("camera", &PointCameraSettings::camera, "true intrinsics")
+      .def_readwrite("model", &PointCameraSettings::model, "the controller's intrinsics (fx = 0: the true ones)")
+      .def_readwrite("pixel_noise_px", &PointCameraSettings::pixel_noise_px)
+      .def_readwrite("seed", &PointCameraSettings::seed)
+      .def_readwrite("exact_normalised", &PointCameraSettings::exact_normalised)
+      .def_readwrite("fps", &PointCameraSettings::fps, "0: a frame at every cycle")
+      .def_readwrite("rate_hz", &PointCameraSettings::rate_hz, "the loop's rate (with fps > 0)");
+  py::class_<PointCamera, CameraSource>(m, "PointCamera",
+                                        "A simulated camera seeing target points bP (3 x n, base frame) from the camera pose of a\n"
+                                        "robot: a FreeCameraRobot or EyeInHandArm (read directly), or any callable returning bMc (4x4).")
+      .def(py::init([](const PointCameraSettings& s, py::handle bP, py::object pose) {
+             const Eigen::Matrix3Xd P = readMatrix(bP, "bP", 3, -1);
+             std::function<Pose()> f;
+             if (py::isinstance<FreeCameraRobot>(pose)) {
+               const FreeCameraRobot* r = pose.cast<const FreeCameraRobot*>();
+               f = [r] { return r->bMc(); };
+             } else if (py::isinstance<EyeInHandArm>(pose)) {
+               const EyeInHandArm* r = pose.cast<const EyeInHandArm*>();
+               f = [r] { return r->bMc(); };
+             } else if (PyCallable_Check(pose.ptr())) {
+               auto holder = std::make_shared<py::object>(pose);
+               f = [holder, last = Pose(Pose::Identity())]() mutable {
+                 py::gil_scoped_acquire gil;
+                 try {
+                   last = readPose((*holder)(), "camera_pose()");
+                 } catch (py::error_already_set& e) {
+                   callbackFailed(e, 0);
+                 } catch (std::exception& e) {
+                   PyErr_SetString(PyExc_ValueError, e.what());
+                   py::error_already_set err;
+                   callbackFailed(err, 0);
+                 }
+                 return last;
+               };
+             } else {
+               throwType("camera_pose: expected a FreeCameraRobot, an EyeInHandArm or a callable returning a 4x4 pose");
+             }
+             return new PointCamera(s, P, f);
+           }),
+           py::arg("settings"), py::arg("bP"), py::arg("camera_pose"), py::keep_alive<1, 4>())
+      .def_property_readonly("points", &PointCamera::points);
+
+  // ---- the loop ----
+  py::class_<LoopSettings>(m, "LoopSettings", "Simulated time or the wall clock, and the wall clock's watchdog.")
+      .def(py::init<>())
+      .def_readwrite("timing", &LoopSettings::timing)
+      .def_readwrite("max_image_age_s", &LoopSettings::max_image_age_s)
+      .def_readwrite("max_deadline_misses", &LoopSettings::max_deadline_misses)
+      .def_readwrite("realtime", &LoopSettings::realtime)
+      .def_readwrite("realtime_priority", &LoopSettings::realtime_priority)
+      .def("validate", &LoopSettings::validate);
+  py::class_<CycleInfo>(m, "CycleInfo", "What an observer sees of one cycle (valid during the call only).")
+      .def_readonly("cycle", &CycleInfo::cycle)
+      .def_readonly("stage_cycle", &CycleInfo::stage_cycle)
+      .def_readonly("time_s", &CycleInfo::time_s)
+      .def_readonly("new_frame", &CycleInfo::new_frame)
+      .def_readonly("control_ran", &CycleInfo::control_ran)
+      .def_readonly("control", &CycleInfo::control)
+      .def_property_readonly("command", [](const CycleInfo& c) -> py::object {
+        return c.command ? py::cast(Eigen::VectorXd(c.command->value)) : py::none();
+      })
+      .def_property_readonly("measurements", [](const CycleInfo& c) -> py::object {
+        return c.measurements ? py::cast(*c.measurements) : py::none();
+      }, "a copy of the newest measurements")
+      .def_property_readonly("robot", [](const CycleInfo& c) -> py::object {
+        return c.robot ? py::cast(*c.robot) : py::none();
+      }, "a copy of the robot's state")
+      .def_property_readonly("stopped", [](const CycleInfo& c) { return c.stop.has_value(); });
+  py::class_<LoopResult>(m, "LoopResult", "How one ServoLoop.run() ended.")
+      .def_readonly("status", &LoopResult::status)
+      .def_readonly("last_step", &LoopResult::last_step)
+      .def_readonly("finished", &LoopResult::finished)
+      .def_readonly("message", &LoopResult::message)
+      .def_readonly("cycles", &LoopResult::cycles)
+      .def_readonly("frames", &LoopResult::frames)
+      .def_readonly("updates", &LoopResult::updates)
+      .def_readonly("time_s", &LoopResult::time_s)
+      .def_readonly("first_converged_s", &LoopResult::first_converged_s)
+      .def_readonly("realtime", &LoopResult::realtime)
+      .def("__repr__", [](const LoopResult& r) {
+        return "LoopResult(status=" + std::string(toString(r.status)) + ", cycles=" + std::to_string(r.cycles) +
+               ", time_s=" + std::to_string(r.time_s) + ")";
+      });
+
+  py::class_<ServoLoop>(m, "ServoLoop",
+                        "camera -> features -> control law -> robot (loop/servo_loop.hpp). The parts may be written in\n"
+                        "Python (Robot, CameraSource, FeatureExtractor subclasses); the loop keeps them alive.")
+      .def(py::init<Robot&, CameraSource&, FeatureExtractor&, const LoopSettings&>(), py::arg("robot"), py::arg("camera"),
+           py::arg("extractor"), py::arg("settings") = LoopSettings{}, py::keep_alive<1, 2>(), py::keep_alive<1, 3>(),
+           py::keep_alive<1, 4>())
+      .def("run",
+           [](ServoLoop& loop, Controller& controller, const StopRule& stop, py::object desired_uv, py::object observer) {
+             LoopRun run;
+             run.controller = &controller;
+             run.stop = stop;
+             if (!desired_uv.is_none()) run.desired_uv = readMatrix(desired_uv, "desired_uv", 2, -1);
+             std::unique_ptr<PyObserver> obs;
+             if (!observer.is_none()) {
+               if (!PyCallable_Check(observer.ptr())) throwType("observer: expected a callable taking a CycleInfo");
+               obs = std::make_unique<PyObserver>(observer);
+               run.observer = obs.get();
+             }
+             auto r = runLongCall<LoopResult>([&](const std::atomic<bool>* interrupt) {
+               run.interrupt = interrupt;
+               return loop.run(run);
+             });
+             if (r.callback_error) throw std::move(*r.callback_error);
+             if (r.interrupted) raiseInterrupted(*r.signal_error, py::cast(r.value));
+             return r.value;
+           },
+           py::arg("controller"), py::arg("stop"), py::arg("desired_uv") = py::none(), py::arg("observer") = py::none(),
+           "Runs the controller to its stop rule, without the GIL. Ctrl-C stops the robot at the next cycle and\n"
+           "raises vservo.Interrupted (a KeyboardInterrupt; .result: the LoopResult, status Interrupted).\n"
+           "An exception in a Python part or the observer stops the run and is re-raised. ValueError at setup\n"
+           "(a command kind the robot does not accept, a bad stop rule).")
+      .def_property_readonly("cycle", &ServoLoop::cycle)
+      .def_property_readonly("period_s", &ServoLoop::period_s)
+      .def_property_readonly("measurements", &ServoLoop::measurements)
+      .def_property_readonly("robot_state", &ServoLoop::robotState);
+}
+
+}  // namespace vservo::python

@@ -1,0 +1,75 @@
+// python/src/common.hpp - what every binding file of the vservo._vservo module shares: strict
+// numpy readers (dtype, shape and layout checked, with a message naming the argument), writers,
+// and the bind functions of each file.
+//
+// Inputs are read by readMatrix/readVector/readPose: a numpy array must be float64 (any strides:
+// it is copied into a fixed-size Eigen value); a list or tuple of numbers is converted to float64
+// first. Anything else (another dtype, a wrong number of dimensions or size, a ragged list) raises
+// TypeError or ValueError naming the argument, what was expected and what was given. Outputs are
+// numpy arrays (copies of small fixed-size values). Poses are 4x4 homogeneous matrices aMb.
+#pragma once
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "vservo/core/types.hpp"
+
+namespace py = pybind11;
+
+namespace vservo::python {
+
+/// Shape as text, e.g. "(2, 4)".
+std::string shapeText(const py::array& a);
+
+/// The float64 array behind `obj` (a numpy array of dtype float64, or a list/tuple of numbers).
+/// Throws TypeError for another dtype or a non-numeric object.
+py::array_t<double> asFloatArray(py::handle obj, const char* name);
+
+/// A rows x cols float64 matrix (-1: any size). A 1-D array is accepted for a vector expected as
+/// (n, 1) only through readVector.
+Eigen::MatrixXd readMatrix(py::handle obj, const char* name, Eigen::Index rows, Eigen::Index cols);
+
+/// A 1-D float64 array of n values (-1: any length).
+Eigen::VectorXd readVector(py::handle obj, const char* name, Eigen::Index n);
+
+template <int R, int C>
+Eigen::Matrix<double, R, C> readFixed(py::handle obj, const char* name) {
+  if constexpr (C == 1) {
+    return readVector(obj, name, R);
+  } else {
+    return readMatrix(obj, name, R, C);
+  }
+}
+
+/// A joint vector (1-D, 1..kMaxArmJoints values, or exactly n when n > 0).
+JointVector readJoints(py::handle obj, const char* name, int n = -1);
+
+/// A rigid transform aMb from a 4x4 homogeneous matrix: finite, last row (0, 0, 0, 1), an
+/// orthonormal rotation with determinant +1 (within 1e-6). ValueError otherwise.
+Pose readPose(py::handle obj, const char* name);
+
+/// 4x4 homogeneous matrix of a pose.
+inline Matrix4d poseMatrix(const Pose& p) { return p.matrix(); }
+
+/// ValueError with the message (the library's InvalidArgument style: "field: reason").
+[[noreturn]] void throwValue(const std::string& message);
+[[noreturn]] void throwType(const std::string& message);
+
+/// Checks the library's validate() result: empty, or ValueError "<what>: <reason>".
+inline void checkValid(const std::string& why, const char* what) {
+  if (!why.empty()) throwValue(std::string(what) + ": " + why);
+}
+
+void bindGeometry(py::module_& m);
+void bindControl(py::module_& m);
+void bindRobots(py::module_& m);
+void bindPlanning(py::module_& m);
+void bindLoop(py::module_& m);
+void bindExperiments(py::module_& m);
+void bindVision(py::module_& m);
+
+}  // namespace vservo::python

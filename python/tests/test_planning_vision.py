@@ -1,0 +1,78 @@
+"""The planner from numpy inputs, on the DENSO with its constraints; the renderer and the corner
+tracker on numpy images."""
+import numpy as np
+
+import vservo
+
+OP = np.array([[-0.02, 0.02, 0.02, -0.02], [-0.02, -0.02, 0.02, 0.02], [0.0, 0, 0, 0]])
+
+
+def hom(P):
+    return np.vstack([P, np.ones(P.shape[1])])
+
+
+def test_the_planner_reaches_the_desired_image_and_reports_each_stage():
+    c0Mo = vservo.pose([0.01, -0.005, 0.4], [0.05, -0.04, 0.1])
+    cdMo = vservo.pose([0.0, 0.0, 0.3], [0.0, 0.0, 0.5236])
+    c0P = (c0Mo @ hom(OP))[:3]
+    s_star = vservo.normalized_points((cdMo @ hom(OP))[:3])
+    settings = vservo.PlannerSettings()
+    settings.camera = vservo.CameraIntrinsics(440, 440, 120, 187, 320, 240)
+    settings.profile = vservo.VelocityProfile(vservo.ProfileShape.HalfSine, 10.0)
+    result = vservo.TrajectoryPlanner(settings).plan(c0P, s_star)
+    assert result.status == vservo.PlanStatus.Reached, result.message
+    assert [s.name for s in result.stages] == ["rotation", "translation"]
+    assert all(s.solver_converged and s.iterations > 0 for s in result.stages)
+    assert result.max_pixel_error < settings.reach_tolerance_px
+    # Playing the plan: the camera's final pose gives the desired image.
+    c0Mc = result.plan.displacement_at(result.plan.duration())
+    s_end = vservo.normalized_points((np.linalg.inv(c0Mc) @ hom(c0P))[:3])
+    np.testing.assert_allclose(s_end, s_star, atol=2e-3)
+    np.testing.assert_allclose(s_end, result.s_final, atol=1e-9)
+
+
+def test_planning_on_the_denso_respects_its_joint_limits_and_workspace():
+    arm = vservo.denso_vs6556g()
+    q0 = np.radians([0, 20, 80, 0, 60, 0])
+    eMc = np.eye(4)
+    bMc0 = arm.fk(q0) @ eMc
+    c0Mo = vservo.pose([0.01, -0.01, 0.3], [0.05, 0.03, 0.2])
+    cdMo = vservo.pose([0.0, 0.0, 0.25], [0.0, 0.0, 0.0])
+    c0P = (c0Mo @ hom(OP))[:3]
+    s_star = vservo.normalized_points((cdMo @ hom(OP))[:3])
+    joints = vservo.ArmJointLimitConstraint(arm, eMc, q0, np.radians(2))
+    work = vservo.WorkspaceConstraint(vservo.default_workspace(arm, eMc))
+    settings = vservo.PlannerSettings()
+    settings.camera = vservo.CameraIntrinsics(440, 440, 160, 120, 320, 240)
+    result = vservo.TrajectoryPlanner(settings).plan(c0P, s_star, bMc0, [joints, work])
+    assert result.status in (vservo.PlanStatus.Reached, vservo.PlanStatus.NotReached), result.message
+    assert result.min_constraint_margin >= -1e-6
+    # Along the plan, the IK of every camera pose stays inside the limits.
+    q = q0
+    for t in np.linspace(0, result.plan.duration(), 21):
+        bMe = bMc0 @ result.plan.displacement_at(t) @ np.linalg.inv(eMc)
+        st, q, _ = arm.ik_nearest(bMe, q, vservo.IkLimits.Ignore)
+        assert st == vservo.IkStatus.Ok
+        assert arm.within_limits(q, 1e-6)
+
+
+def test_the_corner_tracker_finds_the_rendered_corners_to_sub_pixel_accuracy():
+    cam = vservo.CameraIntrinsics(440, 440, 160, 120, 320, 240)
+    rs = vservo.RenderSettings()
+    rs.width, rs.height, rs.noise_std, rs.seed = 320, 240, 1.0, 3
+    renderer = vservo.SceneRenderer(rs)
+    poses = [vservo.pose([0.002 * k, -0.001 * k, 0.35], [0.02, -0.03, 0.1 + 0.01 * k]) for k in range(5)]
+    images = np.stack([renderer.render_polygons(vservo.corner_target_polygons(cam, cMo, 0.06)) for cMo in poses])
+    assert images.dtype == np.uint8 and images.shape == (5, 240, 320)
+    truth = [vservo.project_points(cam, (cMo @ hom(OP * 1.5))[:3])[0] for cMo in poses]
+    guess = truth[0] + 3.0
+    uv, status = vservo.CornerTracker().track_sequence(images, guess)
+    assert uv.shape == (5, 2, 4) and status.shape == (5, 4)
+    assert (status == int(vservo.CornerStatus.Ok)).all()
+    err = max(np.abs(uv[k] - truth[k]).max() for k in range(5))
+    assert err < 0.3, err
+    # One frame at a time gives the same.
+    t = vservo.CornerTracker()
+    uv0, st0 = t.initialise(images[0], guess)
+    np.testing.assert_array_equal(uv0, uv[0])
+    assert st0 == [vservo.CornerStatus.Ok] * 4
