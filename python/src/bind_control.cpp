@@ -88,7 +88,8 @@ void bindControl(py::module_& m) {
              return py::make_tuple(st, cV);
            },
            py::arg("xy"), py::arg("Z"),
-           "One step from the current normalised points xy (2 x n) and depths Z (n,) m: (StepStatus, cV (6,)).\n"
+           "One step from the current normalised points xy (2 x n, float64) and depths Z (n,) m:\n"
+           "(StepStatus, cV (6,)), cV = (v, w) the camera twist in the camera frame (m/s, rad/s).\n"
            "Ok, NotFinite (a NaN), FeatureLost (Z <= 0), Singular (rank or condition); cV is zero unless Ok.")
       .def_property_readonly("size", &PointIbvs::size, "number of points n")
       .def_property_readonly("last_status", &PointIbvs::lastStatus)

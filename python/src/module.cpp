@@ -115,7 +115,7 @@ PYBIND11_MODULE(_vservo, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ScenarioError& e) {
-      py::object err = scenario_error(py::str(e.what()));
+      py::object err = py::handle(scenario_error.ptr())(py::str(e.what()));
       err.attr("file") = e.file();
       err.attr("line") = e.line();
       err.attr("column") = e.column();

@@ -110,7 +110,7 @@ def test_scenario_errors_name_file_line_field_and_reason(tmp_path):
         vservo.scenario({"kind": "teleport"})
     with pytest.raises(TypeError, match="expected a path, a dict or a Scenario"):
         vservo.scenario(42)
-    with pytest.raises(vservo.ScenarioError, match="cannot open|No such file|not found|does not exist"):
+    with pytest.raises(vservo.ScenarioError, match="no such file"):
         vservo.load_scenario(str(tmp_path / "missing.yaml"))
 
 
@@ -143,8 +143,12 @@ def test_a_python_exception_in_a_robot_stops_the_loop_and_is_raised():
 
 def test_a_controller_the_robot_cannot_take_is_refused_before_anything_moves():
     robot = vservo.FreeCameraRobot(vservo.pose([0, 0, -1.0]), 0.01)
-    cam = vservo.PointCamera(vservo.PointCameraSettings(), np.zeros((3, 4)), robot)
-    law = vservo.LegEdgeController(vservo.LegEdgeModel(), vservo.LegEdgeSettings())
+    settings = vservo.PointCameraSettings()
+    settings.camera = vservo.CameraIntrinsics(600, 600, 512, 384, 1024, 768)
+    cam = vservo.PointCamera(settings, np.zeros((3, 4)), robot)
+    model = vservo.LegEdgeModel()
+    model.camera = settings.camera
+    law = vservo.LegEdgeController(model, vservo.LegEdgeSettings())  # commands joint velocities
     loop = vservo.ServoLoop(robot, cam, vservo.PassThroughExtractor(4))
     with pytest.raises(ValueError, match="joint_velocity|accept"):
         loop.run(law, vservo.StopRule())

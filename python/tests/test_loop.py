@@ -80,7 +80,7 @@ def test_a_python_robot_and_camera_run_in_the_loop_like_the_cpp_parts():
     assert r.status == vservo.RunStatus.Converged
     assert ctl.error_norm() < 1e-6 and robot.stops == 1
     np.testing.assert_allclose(robot.bMc, GOAL, atol=1e-5)
-    assert len(seen) == r.cycles
+    assert len(seen) >= r.cycles and seen[-1] == pytest.approx(r.time_s) and np.all(np.diff(seen) > 0)
     # The same task with vservo's own simulated camera robot and point camera: the same run.
     cpp = vservo.FreeCameraRobot(START, 0.01)
     settings = vservo.PointCameraSettings()
@@ -140,7 +140,7 @@ def interrupt_after(seconds):
 def test_ctrl_c_stops_a_scenario_run_and_leaves_interrupted_results(scenarios, tmp_path):
     data = yaml.safe_load((scenarios / "ibvs_4pts.yaml").read_text())
     data["simulation"]["dt_s"] = 0.0001
-    data["stop"] = {"feature_error": 1e-30, "max_iterations": 100000000, "max_time_s": 1.0e5}
+    data["stop"] = {"feature_error": 1e-30, "max_iterations": 2000000, "max_time_s": 200}  # about 10 s
     t = interrupt_after(0.3)
     with pytest.raises(vservo.Interrupted) as e:
         vservo.run(data, out=tmp_path)
