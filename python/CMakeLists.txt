@@ -78,8 +78,7 @@ if(VSERVO_BUILD_TESTS)
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python"
     "PYTHONDONTWRITEBYTECODE=1"
     "VSERVO_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    "VSERVO_CLI=$<TARGET_FILE:vservo_cli>"
-    "MPLBACKEND=Agg")
+    "VSERVO_CLI=$<TARGET_FILE:vservo_cli>")
   # pytest (python/tests): the API, errors, a run bit for bit as the command line, Ctrl-C, Python
   # robots in the loop.
   add_test(NAME python_pytest
