@@ -28,7 +28,7 @@ packages=(
   libmujoco-dev
   clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib
-  pybind11-dev python3-dev python3-pytest python3-yaml jupyter-nbconvert python3-ipykernel python3-nbformat
+  pybind11-dev python3-dev python3-pytest python3-yaml python3-pandas jupyter-nbconvert python3-ipykernel python3-nbformat
   chromium
 )
 # Node.js and npm build the report's bundle (npm ci in report/); a node already on PATH (e.g.

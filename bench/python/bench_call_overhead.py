@@ -7,7 +7,8 @@ One 4-point classic IBVS step (cV = -lambda L^+ e, normal equations: the library
      the (status, cV) tuple);
   3. in NumPy: the same law written with numpy (stacked L, numpy.linalg.lstsq / pinv);
 and one servo-loop cycle with a Python Robot and CameraSource against vservo's C++ simulated parts.
-Python timings: timeit, best of 7 repeats (the minimum is the least disturbed by other processes).
+Python timings: timeit with the process CPU clock (time.process_time: other processes on a shared
+machine do not inflate it), best of 7 repeats; the C++ number is Google Benchmark's CPU time.
 
   PYTHONPATH=build/python python3 bench/python/bench_call_overhead.py [--bench-control build/bench/bench_control]
 """
@@ -16,6 +17,8 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
+import time
 import timeit
 
 import numpy as np
@@ -30,7 +33,7 @@ LAM = 0.5
 
 
 def best(stmt, number, repeat=7):
-    return min(timeit.repeat(stmt, number=number, repeat=repeat)) / number
+    return min(timeit.repeat(stmt, number=number, repeat=repeat, timer=time.process_time)) / number
 
 
 def numpy_law(xy, Z, xy_star, lam=LAM):
@@ -51,10 +54,14 @@ def numpy_law_pinv(xy, Z, xy_star, lam=LAM):
 def cpp_step_ns(bench_control):
     if not bench_control or not os.path.exists(bench_control):
         return None
-    out = subprocess.run([bench_control, "--benchmark_filter=BM_Ibvs_ControlLaw_NormalEquations/4$",
-                          "--benchmark_repetitions=5", "--benchmark_format=json"], capture_output=True, text=True)
-    runs = [b for b in json.loads(out.stdout)["benchmarks"] if b.get("run_type") == "iteration"]
-    return min(b["real_time"] for b in runs)  # ns
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "bench.json")
+        subprocess.run([bench_control, "--benchmark_filter=BM_Ibvs_ControlLaw_NormalEquations/4$",
+                        "--benchmark_repetitions=5", f"--benchmark_out={out}", "--benchmark_out_format=json"],
+                       capture_output=True, text=True, check=True)
+        with open(out) as f:
+            runs = [b for b in json.load(f)["benchmarks"] if b.get("run_type") == "iteration"]
+    return min(b["cpu_time"] for b in runs)  # ns
 
 
 def loop_cycles(python_parts, seconds=2.0):
@@ -95,10 +102,9 @@ def loop_cycles(python_parts, seconds=2.0):
     stop = vservo.StopRule()
     stop.max_time_s = 1e9
     stop.max_iterations = 20000 if python_parts else 200000
-    import time
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     r = loop.run(ctl, stop)
-    dt = time.perf_counter() - t0
+    dt = time.process_time() - t0
     return r.cycles / dt
 
 
@@ -118,7 +124,8 @@ def main():
     rows.append(("Python: the same with lists as input", 1e9 * best(lambda: g["ibvs"].step(XY.tolist(), Z.tolist()), 20000)))
     rows.append(("NumPy law, normal equations (numpy.linalg.solve)", 1e9 * best(lambda: numpy_law(XY, Z, XY_STAR), 5000)))
     rows.append(("NumPy law, numpy.linalg.pinv (SVD)", 1e9 * best(lambda: numpy_law_pinv(XY, Z, XY_STAR), 5000)))
-    print(f"vservo {vservo.__version__}, numpy {np.__version__}, Python {sys.version.split()[0]}")
+    print(f"vservo {vservo.__version__}, numpy {np.__version__}, Python {sys.version.split()[0]}, "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (CPU times)")
     print(f"{'4-point classic IBVS step':<58} {'ns':>10}")
     for name, ns in rows:
         print(f"{name:<58} {('%.0f' % ns) if ns else 'n/a':>10}")

@@ -76,3 +76,43 @@ def test_the_corner_tracker_finds_the_rendered_corners_to_sub_pixel_accuracy():
     uv0, st0 = t.initialise(images[0], guess)
     np.testing.assert_array_equal(uv0, uv[0])
     assert st0 == [vservo.CornerStatus.Ok] * 4
+
+
+def test_a_python_camera_source_of_rendered_images_drives_the_loop_through_the_corner_tracker():
+    cam = vservo.CameraIntrinsics(440, 440, 160, 120, 320, 240)
+    rs = vservo.RenderSettings()
+    rs.width, rs.height, rs.noise_std, rs.seed = 320, 240, 0.5, 5
+    renderer = vservo.SceneRenderer(rs)
+    side = 0.06
+    oP = OP * 1.5  # the target's corners (+-side/2)
+    start = np.linalg.inv(vservo.pose([0.01, -0.008, 0.36], [0.03, -0.02, 0.15]))  # bMc, b = o
+    goal = np.linalg.inv(vservo.pose([0.0, 0.0, 0.3]))
+    robot = vservo.FreeCameraRobot(start, 1.0 / 30)
+
+    class RenderedCamera(vservo.CameraSource):
+        frames = 0
+        def name(self): return "rendered"
+        def grab(self, request, frame):
+            frame.image = renderer.render_polygons(vservo.corner_target_polygons(cam, np.linalg.inv(robot.bMc), side))
+            frame.capture_time_s = request.time_s
+            frame.index = RenderedCamera.frames
+            RenderedCamera.frames += 1
+            return vservo.FrameStatus.New
+
+    uv0 = vservo.project_points(cam, (np.linalg.inv(start) @ hom(oP))[:3])[0]
+    uv_star, xy_star, Z_star, _ = vservo.project_points(cam, (np.linalg.inv(goal) @ hom(oP))[:3])
+    extractor = vservo.CornerExtractor(vservo.CornerTrackerSettings(), cam)
+    extractor.reinitialise(uv0 + 2.0)
+    depth = vservo.PointDepthSettings()
+    depth.source = vservo.DepthSource.Desired
+    law = vservo.PointIbvsSettings()
+    law.lambda_ = 1.0
+    ctl = vservo.PointIbvsController(law, 4, depth)
+    ctl.set_desired(xy_star, Z_star)
+    stop = vservo.StopRule()
+    stop.pixel_error_px, stop.max_time_s = 0.5, 15.0
+    loop = vservo.ServoLoop(robot, RenderedCamera(), extractor)
+    r = loop.run(ctl, stop, desired_uv=uv_star)
+    assert r.status == vservo.RunStatus.Converged, r
+    assert RenderedCamera.frames == r.frames
+    np.testing.assert_allclose(robot.bMc[:3, 3], goal[:3, 3], atol=2e-3)

@@ -81,3 +81,15 @@ def test_a_sweep_reports_progress_and_writes_the_command_lines_runs_csv(cli, sce
     assert without_wall((tmp_path / "py" / "runs.csv").read_text()) == without_wall(cli_csv)
     assert json.loads((tmp_path / "py" / "aggregate.json").read_text()) == res.aggregate
     assert json.loads((tmp_path / "cli" / "aggregate.json").read_text()) == res.aggregate
+
+
+def test_the_trajectory_and_sweep_records_as_pandas_dataframes(scenarios):
+    import pandas  # Debian's python3-pandas (scripts/install-deps.sh)
+    res = vservo.run(scenarios / "ibvs_4pts.yaml")
+    df = res.to_dataframe()
+    assert isinstance(df, pandas.DataFrame)
+    assert list(df.columns) == list(res.trajectory.dtype.names) and len(df) == len(res.trajectory)
+    np.testing.assert_array_equal(df["feature_error"].to_numpy(), res.trajectory["feature_error"])
+    sw = vservo.sweep(scenarios / "ibvs_4pts.yaml", runs=2, params={"pixel_noise_px": 0.2}, threads=1)
+    sdf = sw.to_dataframe()
+    assert len(sdf) == 2 and "final_feature_error" in sdf.columns and "status" in sdf.columns
