@@ -50,13 +50,13 @@ void bindControl(py::module_& m) {
       .def_readwrite("rank_tolerance", &InverseSettings::rank_tolerance, "singular values below this x sigma_max count as 0")
       .def_readwrite("damping", &InverseSettings::damping, "mu of DampedLeastSquares (units of A's singular values)")
       .def_readwrite("max_condition", &InverseSettings::max_condition, "a condition number above this is Singular")
-      .def("validate", &InverseSettings::validate);
+      .def("validate", &InverseSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<InverseReport>(m, "InverseReport", "What the pseudo-inverse did at the last step.")
       .def_readonly("rank", &InverseReport::rank)
       .def_readonly("sigma_max", &InverseReport::sigma_max)
-      .def_readonly("sigma_min", &InverseReport::sigma_min)
-      .def_readonly("condition", &InverseReport::condition)
-      .def_readonly("used_svd", &InverseReport::used_svd);
+      .def_readonly("sigma_min", &InverseReport::sigma_min, "smallest singular value (before truncation)")
+      .def_readonly("condition", &InverseReport::condition, "sigma_max / sigma_min (infinite when sigma_min == 0). For NormalEquations without fallback this is the square root of the Cholesky condition estimate of A^T A.")
+      .def_readonly("used_svd", &InverseReport::used_svd, "true when the singular values were computed exactly");
 
   // ---- classic IBVS ----
   py::class_<PointIbvsSettings>(m, "PointIbvsSettings", "Classic IBVS: cV = -lambda L^+ (s - s*).")
@@ -106,7 +106,7 @@ void bindControl(py::module_& m) {
       .def_readwrite("kv", &AibvsSettings::kv, "K_v, 1/s (>= 0); None: 2 sqrt(K_p), critically damped")
       .def_readwrite("inverse", &AibvsSettings::inverse)
       .def("damping_gain", &AibvsSettings::dampingGain, "the K_v in use")
-      .def("validate", &AibvsSettings::validate);
+      .def("validate", &AibvsSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<PointAibvs>(m, "PointAibvs",
                          "Acceleration-command IBVS (control/aibvs.hpp): cA (m/s^2, rad/s^2, camera frame) from the\n"
                          "normalised points, their depths and the current camera twist cV.")
@@ -139,17 +139,17 @@ void bindControl(py::module_& m) {
       .def_property("cMb", [](const LegEdgeModel& s) { return poseMatrix(s.cMb); },
                     [](LegEdgeModel& s, py::handle M) { s.cMb = readPose(M, "cMb"); },
                     "base frame expressed in the camera frame (4x4)")
-      .def("validate", &LegEdgeModel::validate);
+      .def("validate", &LegEdgeModel::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<LegEdgeSettings>(m, "LegEdgeSettings", "Leg-edge IBVS settings (control/leg_edge_ibvs.hpp).")
       .def(py::init<>())
       .def_readwrite("lambda_", &LegEdgeSettings::lambda, "gain, 1/s")
       .def_readwrite("error_frame", &LegEdgeSettings::error_frame, "EdgeErrorFrame.Camera (default) or Pixel")
       .def_readwrite("rods", &LegEdgeSettings::rods, "RodsUsed.Both (default) or One")
       .def_readwrite("inverse", &LegEdgeSettings::inverse)
-      .def_readwrite("max_reconstruction_condition", &LegEdgeSettings::max_reconstruction_condition)
-      .def_readwrite("min_edge_separation", &LegEdgeSettings::min_edge_separation)
+      .def_readwrite("max_reconstruction_condition", &LegEdgeSettings::max_reconstruction_condition, "A reconstruction least-squares system whose condition number exceeds this is degenerate.")
+      .def_readwrite("min_edge_separation", &LegEdgeSettings::min_edge_separation, "sin of the angle between a rod's two interpretation planes below which u cannot be rebuilt.")
       .def("edges_used", &LegEdgeSettings::edgesUsed, "16 with both rods, 8 with one")
-      .def("validate", &LegEdgeSettings::validate);
+      .def("validate", &LegEdgeSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   m.def("edge_index", &LegEdgeMeasurement::index, py::arg("leg"), py::arg("rod"), py::arg("edge"),
         "Row of an edge in the (16, 3) line arrays: (leg * 2 + rod) * 2 + edge (leg 0..3, rod 0..1, edge 0..1).");
   py::class_<LegReconstruction>(m, "LegReconstruction", "The variables rebuilt from one image (camera frame).")
@@ -195,24 +195,24 @@ void bindControl(py::module_& m) {
       .def_readwrite("feature_error", &StopRule::feature_error, "|e| tolerance (> 0 to use it)")
       .def_readwrite("pixel_error_px", &StopRule::pixel_error_px, "per-point pixel tolerance (> 0 to use it)")
       .def_readwrite("hold_s", &StopRule::hold_s, "a tolerance must hold this long, s")
-      .def_readwrite("run_full_time", &StopRule::run_full_time)
+      .def_readwrite("run_full_time", &StopRule::run_full_time, "keep going to max_time_s after convergence")
       .def_readwrite("max_time_s", &StopRule::max_time_s, "loop-time budget, s")
       .def_readwrite("max_iterations", &StopRule::max_iterations, "frames used by the law")
-      .def_readwrite("divergence_error", &StopRule::divergence_error)
-      .def_readwrite("max_depth_m", &StopRule::max_depth_m)
-      .def("validate", &StopRule::validate);
+      .def_readwrite("divergence_error", &StopRule::divergence_error, "|e| bound")
+      .def_readwrite("max_depth_m", &StopRule::max_depth_m, "measured-depth bound (m)")
+      .def("validate", &StopRule::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
 
   py::class_<VelocityLimits>(m, "VelocityLimits", "Twist saturation: |v| <= linear (m/s), |w| <= angular (rad/s); 0 disables.")
       .def(py::init<>())
-      .def_readwrite("linear", &VelocityLimits::linear)
-      .def_readwrite("angular", &VelocityLimits::angular);
+      .def_readwrite("linear", &VelocityLimits::linear, "max |v| (m/s); 0 disables")
+      .def_readwrite("angular", &VelocityLimits::angular, "max |w| (rad/s); 0 disables");
   bindEnum<DepthSource>(m, "DepthSource", "Where a point law's depths come from.",
                         {{"Measured", DepthSource::Measured}, {"Desired", DepthSource::Desired},
                          {"Constant", DepthSource::Constant}, {"BasePoints", DepthSource::BasePoints}});
   py::class_<PointDepthSettings>(m, "PointDepthSettings", "The depths a point law uses (control/point_depth.hpp).")
       .def(py::init<>())
       .def_readwrite("source", &PointDepthSettings::source)
-      .def_readwrite("constant_m", &PointDepthSettings::constant_m)
+      .def_readwrite("constant_m", &PointDepthSettings::constant_m, "Constant (> 0)")
       .def_property("bP", [](const PointDepthSettings& s) { return Eigen::MatrixXd(s.bP); },
                     [](PointDepthSettings& s, py::handle v) { s.bP = readMatrix(v, "bP", 3, -1); },
                     "BasePoints: the target points in the robot base frame (3 x n, m)");

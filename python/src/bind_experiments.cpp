@@ -77,7 +77,7 @@ py::dict recordDict(const sweep::Sweep& sw, const sweep::RunRecord& r) {
 void bindExperiments(py::module_& m) {
   py::class_<Scenario>(m, "Scenario", "A loaded and validated scenario (docs/scenarios.md).")
       .def_readonly("file", &Scenario::file, "the path as given (messages only)")
-      .def_readonly("name", &Scenario::name)
+      .def_readonly("name", &Scenario::name, "'name' field, or the file stem")
       .def_readonly("kind", &Scenario::kind, "'ibvs', 'i4r', 'arm_ibvs' or 'planning'")
       .def("__repr__", [](const Scenario& s) { return "Scenario('" + s.name + "', kind='" + s.kind + "')"; });
   m.def("load_scenario", [](const std::string& path) { return loadScenario(path); }, py::arg("path"),

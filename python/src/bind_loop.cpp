@@ -272,7 +272,7 @@ void bindLoop(py::module_& m) {
              return c;
            }),
            py::arg("kind"), py::arg("value"))
-      .def_readwrite("kind", &Command::kind)
+      .def_readwrite("kind", &Command::kind, "CommandKind of the value")
       .def_property("value", [](const Command& c) { return Eigen::VectorXd(c.value); },
                     [](Command& c, py::handle v) {
                       const Eigen::VectorXd x = readVector(v, "value", -1);
@@ -286,7 +286,7 @@ void bindLoop(py::module_& m) {
                          "What a robot reports (fields it does not know stay empty / False). q, q_dot: rad (size 0 when\n"
                          "unknown); bMc: camera pose in the robot's base frame (4x4); cV: camera twist (camera frame).")
       .def(py::init<>())
-      .def_readwrite("time_s", &RobotState::time_s)
+      .def_readwrite("time_s", &RobotState::time_s, "the robot's clock (simulated time, or its driver's timestamp), s")
       .def_property("q", [](const RobotState& s) { return Eigen::VectorXd(s.q); },
                     [](RobotState& s, py::handle v) { s.q = readJoints(v, "q"); })
       .def_property("q_dot", [](const RobotState& s) { return Eigen::VectorXd(s.q_dot); },
@@ -323,7 +323,7 @@ void bindLoop(py::module_& m) {
                              "An exception in a method stops the run (stop() is called) and is re-raised by ServoLoop.run().\n"
                              "Objects passed to state() and grab() are valid only during the call.")
       .def(py::init<>())
-      .def("name", [](Robot& r) { return std::string(r.name()); })
+      .def("name", [](Robot& r) { return std::string(r.name()); }, "a short name for messages")
       .def("accepts", [](Robot& r) {
         std::vector<CommandKind> out;
         const CommandKinds k = r.accepts();
@@ -331,25 +331,27 @@ void bindLoop(py::module_& m) {
                               CommandKind::JointAcceleration})
           if (k.contains(c)) out.push_back(c);
         return out;
-      })
-      .def("period_s", &Robot::period_s)
-      .def("send", &Robot::send, py::arg("command"))
-      .def("state", &Robot::state, py::arg("state"))
-      .def("limits", &Robot::limits)
-      .def("stop", &Robot::stop);
+      }, "the command kinds send() takes (a list of CommandKind)")
+      .def("period_s", &Robot::period_s, "the control period the robot expects, s (> 0)")
+      .def("send", &Robot::send, py::arg("command"),
+           "applies the Command for one period; returns Ok or why it refused (the robot is then at rest)")
+      .def("state", &Robot::state, py::arg("state"),
+           "fills the RobotState (q rad, q_dot rad/s, bMc 4x4 in the base frame, cV camera frame); Ok or RobotSilent")
+      .def("limits", &Robot::limits, "joint limits (RobotLimits), when the robot has them")
+      .def("stop", &Robot::stop, "brings the robot to rest; safe at any time, repeatedly");
 
   py::class_<FreeCameraRobot, Robot>(m, "FreeCameraRobot",
                                      "A free-flying camera: takes camera twists, integrated exactly over dt_s per send().")
       .def(py::init([](py::handle bMc, double dt) { return new FreeCameraRobot(readPose(bMc, "bMc"), dt); }), py::arg("bMc"),
            py::arg("dt_s"))
-      .def_property_readonly("bMc", [](const FreeCameraRobot& r) { return poseMatrix(r.bMc()); })
-      .def_property_readonly("steps", &FreeCameraRobot::steps);
+      .def_property_readonly("bMc", [](const FreeCameraRobot& r) { return poseMatrix(r.bMc()); }, "camera pose in the world/base frame (4x4)")
+      .def_property_readonly("steps", &FreeCameraRobot::steps, "send() calls so far");
   py::class_<ArmSimSettings>(m, "ArmSimSettings", "The simulated eye-in-hand arm's rates and limits handling.")
       .def(py::init<>())
-      .def_readwrite("joint_rate_hz", &ArmSimSettings::joint_rate_hz)
-      .def_readwrite("camera_fps", &ArmSimSettings::camera_fps)
-      .def_readwrite("inverse", &ArmSimSettings::inverse)
-      .def_readwrite("speed_limit", &ArmSimSettings::speed_limit);
+      .def_readwrite("joint_rate_hz", &ArmSimSettings::joint_rate_hz, "joint control rate (the paper's 1 kHz)")
+      .def_readwrite("camera_fps", &ArmSimSettings::camera_fps, "camera frame rate (the paper's 30 fps)")
+      .def_readwrite("inverse", &ArmSimSettings::inverse, "how eJe^+ is computed (SVD by default)")
+      .def_readwrite("speed_limit", &ArmSimSettings::speed_limit, "what a joint speed above the data sheet's limit does");
   py::class_<EyeInHandArm, Robot>(m, "EyeInHandArm",
                                   "A simulated 6-joint arm with a camera on the flange (simulation/arm_sim.hpp): takes camera\n"
                                   "twists, camera accelerations or joint velocities, one joint period per send().")
@@ -357,13 +359,13 @@ void bindLoop(py::module_& m) {
              return new EyeInHandArm(arm, readPose(eMc, "eMc"), readJoints(q0, "q0", arm.dof()), s);
            }),
            py::arg("arm"), py::arg("eMc"), py::arg("q0"), py::arg("settings") = ArmSimSettings{})
-      .def_property_readonly("q", [](const EyeInHandArm& a) { return Eigen::VectorXd(a.q()); })
-      .def_property_readonly("q_dot", [](const EyeInHandArm& a) { return Eigen::VectorXd(a.qDot()); })
-      .def_property_readonly("time", &EyeInHandArm::time)
-      .def_property_readonly("bMc", [](const EyeInHandArm& a) { return poseMatrix(a.bMc()); })
-      .def_property_readonly("bMe", [](const EyeInHandArm& a) { return poseMatrix(a.bMe()); })
-      .def("camera_twist", &EyeInHandArm::cameraTwist)
-      .def("set_workspace", &EyeInHandArm::setWorkspace, py::arg("bounds"));
+      .def_property_readonly("q", [](const EyeInHandArm& a) { return Eigen::VectorXd(a.q()); }, "joint angles, rad")
+      .def_property_readonly("q_dot", [](const EyeInHandArm& a) { return Eigen::VectorXd(a.qDot()); }, "joint velocities, rad/s")
+      .def_property_readonly("time", &EyeInHandArm::time, "simulated time, s")
+      .def_property_readonly("bMc", [](const EyeInHandArm& a) { return poseMatrix(a.bMc()); }, "camera pose in the base frame, fk(q) eMc (4x4)")
+      .def_property_readonly("bMe", [](const EyeInHandArm& a) { return poseMatrix(a.bMe()); }, "flange pose in the base frame (4x4)")
+      .def("camera_twist", &EyeInHandArm::cameraTwist, "the camera twist cV (6,), camera frame, m/s and rad/s")
+      .def("set_workspace", &EyeInHandArm::setWorkspace, py::arg("bounds"), "the camera must stay inside these WorkspaceBounds (WorkspaceLimit otherwise)");
 
   // ---- measurements, frames, sources ----
   py::class_<Measurements>(m, "Measurements",
@@ -371,8 +373,8 @@ void bindLoop(py::module_& m) {
                            "status, depth m) and m pixel-frame lines (3 x m, unit) with statuses.")
       .def(py::init<int, int>(), py::arg("points") = 0, py::arg("lines") = 0)
       .def("resize", &Measurements::resize, py::arg("points"), py::arg("lines"), "every feature NotFound, values NaN")
-      .def_readwrite("frame", &Measurements::frame)
-      .def_readwrite("time_s", &Measurements::time_s)
+      .def_readwrite("frame", &Measurements::frame, "index of the frame they come from (-1: none yet)")
+      .def_readwrite("time_s", &Measurements::time_s, "capture time of that frame (s)")
       .def_property("uv", [](const Measurements& s) { return Eigen::MatrixXd(s.uv); },
                     [](Measurements& s, py::handle v) { s.uv = readMatrix(v, "uv", 2, s.pointCount()); }, "point pixels (2 x n)")
       .def_property("xy", [](const Measurements& s) { return Eigen::MatrixXd(s.xy); },
@@ -404,8 +406,8 @@ void bindLoop(py::module_& m) {
       .def_property_readonly("line_count", &Measurements::lineCount);
   py::class_<Frame>(m, "Frame", "One capture: index, capture time (s, loop clock), an image and/or features.")
       .def(py::init<>())
-      .def_readwrite("index", &Frame::index)
-      .def_readwrite("capture_time_s", &Frame::capture_time_s)
+      .def_readwrite("index", &Frame::index, "capture counter of the source (0, 1, ...)")
+      .def_readwrite("capture_time_s", &Frame::capture_time_s, "on the loop's clock")
       .def_readwrite("has_image", &Frame::has_image)
       .def_readwrite("has_features", &Frame::has_features)
       .def_property_readonly("features", [](Frame& f) -> Measurements& { return f.features; },
@@ -418,22 +420,22 @@ void bindLoop(py::module_& m) {
                     "uint8 (H, W) or (H, W, 3) BGR; setting copies it and sets has_image");
   py::class_<FrameRequest>(m, "FrameRequest", "The loop's cycle counter and clock (s) when it polls the camera.")
       .def(py::init<>())
-      .def_readwrite("cycle", &FrameRequest::cycle)
-      .def_readwrite("time_s", &FrameRequest::time_s);
+      .def_readwrite("cycle", &FrameRequest::cycle, "the loop's cycle counter")
+      .def_readwrite("time_s", &FrameRequest::time_s, "the loop's clock, s");
   py::class_<CameraSource, PyCameraSource>(m, "CameraSource",
                                            "Where the loop's frames come from. Subclass it in Python: name() -> str,\n"
                                            "grab(request: FrameRequest, frame: Frame) -> FrameStatus (fill frame; None: NoFrame).\n"
                                            "Never block in grab(): return FrameStatus.NoFrame when nothing is new.")
       .def(py::init<>())
       .def("name", [](CameraSource& c) { return std::string(c.name()); })
-      .def("grab", &CameraSource::grab, py::arg("request"), py::arg("frame"));
+      .def("grab", &CameraSource::grab, py::arg("request"), py::arg("frame"), "polls for a new frame (never blocks): fills `frame`, returns a FrameStatus");
   py::class_<FeatureExtractor, PyFeatureExtractor>(m, "FeatureExtractor",
                                                    "A frame in, measurements out. Subclass: point_count(), line_count(),\n"
                                                    "extract(frame, out: Measurements).")
       .def(py::init<>())
-      .def("point_count", &FeatureExtractor::pointCount)
-      .def("line_count", &FeatureExtractor::lineCount)
-      .def("extract", &FeatureExtractor::extract, py::arg("frame"), py::arg("out"));
+      .def("point_count", &FeatureExtractor::pointCount, "number of points written into Measurements")
+      .def("line_count", &FeatureExtractor::lineCount, "number of lines written into Measurements")
+      .def("extract", &FeatureExtractor::extract, py::arg("frame"), py::arg("out"), "measures `frame` into `out` (Measurements)");
   py::class_<PassThroughExtractor, FeatureExtractor>(m, "PassThroughExtractor",
                                                      "For sources that deliver features (Frame.has_features): copies them.")
       .def(py::init<int, int>(), py::arg("points"), py::arg("lines") = 0);
@@ -480,24 +482,24 @@ void bindLoop(py::module_& m) {
              return new PointCamera(s, P, f);
            }),
            py::arg("settings"), py::arg("bP"), py::arg("camera_pose"), py::keep_alive<1, 4>())
-      .def_property_readonly("points", &PointCamera::points);
+      .def_property_readonly("points", &PointCamera::points, "number of target points");
 
   // ---- the loop ----
   py::class_<LoopSettings>(m, "LoopSettings", "Simulated time or the wall clock, and the wall clock's watchdog.")
       .def(py::init<>())
-      .def_readwrite("timing", &LoopSettings::timing)
-      .def_readwrite("max_image_age_s", &LoopSettings::max_image_age_s)
-      .def_readwrite("max_deadline_misses", &LoopSettings::max_deadline_misses)
-      .def_readwrite("realtime", &LoopSettings::realtime)
-      .def_readwrite("realtime_priority", &LoopSettings::realtime_priority)
-      .def("validate", &LoopSettings::validate);
+      .def_readwrite("timing", &LoopSettings::timing, "LoopTiming.Simulated (deterministic) or WallClock")
+      .def_readwrite("max_image_age_s", &LoopSettings::max_image_age_s, "Wall clock: the newest image may be at most this old (s); 0: no check.")
+      .def_readwrite("max_deadline_misses", &LoopSettings::max_deadline_misses, "Wall clock: consecutive late cycles tolerated before DeadlineMissed (>= 0).")
+      .def_readwrite("realtime", &LoopSettings::realtime, "Wall clock: try SCHED_FIFO and mlockall.")
+      .def_readwrite("realtime_priority", &LoopSettings::realtime_priority, "SCHED_FIFO priority, 1..99")
+      .def("validate", &LoopSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<CycleInfo>(m, "CycleInfo", "What an observer sees of one cycle (valid during the call only).")
-      .def_readonly("cycle", &CycleInfo::cycle)
-      .def_readonly("stage_cycle", &CycleInfo::stage_cycle)
-      .def_readonly("time_s", &CycleInfo::time_s)
-      .def_readonly("new_frame", &CycleInfo::new_frame)
-      .def_readonly("control_ran", &CycleInfo::control_ran)
-      .def_readonly("control", &CycleInfo::control)
+      .def_readonly("cycle", &CycleInfo::cycle, "the loop's cycle counter (across runs)")
+      .def_readonly("stage_cycle", &CycleInfo::stage_cycle, "cycles since this run() started")
+      .def_readonly("time_s", &CycleInfo::time_s, "the loop's clock")
+      .def_readonly("new_frame", &CycleInfo::new_frame, "a new frame was measured at this cycle")
+      .def_readonly("control_ran", &CycleInfo::control_ran, "the controller's update() ran at this cycle")
+      .def_readonly("control", &CycleInfo::control, "its status")
       .def_property_readonly("command", [](const CycleInfo& c) -> py::object {
         return c.command ? py::cast(Eigen::VectorXd(c.command->value)) : py::none();
       })
@@ -509,16 +511,16 @@ void bindLoop(py::module_& m) {
       }, "a copy of the robot's state")
       .def_property_readonly("stopped", [](const CycleInfo& c) { return c.stop.has_value(); });
   py::class_<LoopResult>(m, "LoopResult", "How one ServoLoop.run() ended.")
-      .def_readonly("status", &LoopResult::status)
-      .def_readonly("last_step", &LoopResult::last_step)
-      .def_readonly("finished", &LoopResult::finished)
-      .def_readonly("message", &LoopResult::message)
-      .def_readonly("cycles", &LoopResult::cycles)
-      .def_readonly("frames", &LoopResult::frames)
-      .def_readonly("updates", &LoopResult::updates)
-      .def_readonly("time_s", &LoopResult::time_s)
-      .def_readonly("first_converged_s", &LoopResult::first_converged_s)
-      .def_readonly("realtime", &LoopResult::realtime)
+      .def_readonly("status", &LoopResult::status, "RunStatus of the run")
+      .def_readonly("last_step", &LoopResult::last_step, "the step status that ended the run (Ok for budgets, convergence)")
+      .def_readonly("finished", &LoopResult::finished, "Ended because the controller finished (an open-loop stage played to its end): checked at the start of each cycle, before its frame; status is then Converged, meaning \"completed\".")
+      .def_readonly("message", &LoopResult::message, "one line when the loop itself decided (watchdog, setup)")
+      .def_readonly("cycles", &LoopResult::cycles, "cycles run by this run()")
+      .def_readonly("frames", &LoopResult::frames, "new frames measured")
+      .def_readonly("updates", &LoopResult::updates, "controller updates that returned Ok at a new frame")
+      .def_readonly("time_s", &LoopResult::time_s, "the loop's clock at the end")
+      .def_readonly("first_converged_s", &LoopResult::first_converged_s, "capture time at which the tolerances first held, s (NaN: never)")
+      .def_readonly("realtime", &LoopResult::realtime, "wall clock with realtime: \"SCHED_FIFO 80, memory locked\" or why not")
       .def("__repr__", [](const LoopResult& r) {
         return "LoopResult(status=" + std::string(toString(r.status)) + ", cycles=" + std::to_string(r.cycles) +
                ", time_s=" + std::to_string(r.time_s) + ")";
@@ -555,10 +557,10 @@ void bindLoop(py::module_& m) {
            "raises vservo.Interrupted (a KeyboardInterrupt; .result: the LoopResult, status Interrupted).\n"
            "An exception in a Python part or the observer stops the run and is re-raised. ValueError at setup\n"
            "(a command kind the robot does not accept, a bad stop rule).")
-      .def_property_readonly("cycle", &ServoLoop::cycle)
-      .def_property_readonly("period_s", &ServoLoop::period_s)
-      .def_property_readonly("measurements", &ServoLoop::measurements)
-      .def_property_readonly("robot_state", &ServoLoop::robotState);
+      .def_property_readonly("cycle", &ServoLoop::cycle, "the loop's cycle counter (kept across run() calls)")
+      .def_property_readonly("period_s", &ServoLoop::period_s, "the robot's period, s")
+      .def_property_readonly("measurements", &ServoLoop::measurements, "the newest Measurements (a copy)")
+      .def_property_readonly("robot_state", &ServoLoop::robotState, "the robot's last RobotState (a copy)");
 }
 
 }  // namespace vservo::python

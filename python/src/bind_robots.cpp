@@ -61,7 +61,7 @@ void bindRobots(py::module_& m) {
       .def_readonly("iterations", &FkResult::iterations)
       .def_readonly("residual", &FkResult::residual, "max_i | |B_i - A_i| - L |, m")
       .def_readonly("pose", &FkResult::pose)
-      .def_readonly("assembly", &FkResult::assembly)
+      .def_readonly("assembly", &FkResult::assembly, "the mode the solution is in (when converged)")
       .def("working", &FkResult::working, "converged in the working mode (Below)");
   m.def("i4r_inverse_kinematics",
         [](const I4rModel& model, const I4rPose& pose) {
@@ -100,13 +100,13 @@ void bindRobots(py::module_& m) {
         py::arg("model"), py::arg("leg"), py::arg("rod"), py::arg("q"), py::arg("pose"),
         "(A, B) end points of rod j (0, 1) of forearm i (m, base frame).");
   py::class_<RodImage>(m, "RodImage", "The image of one rod: its two edges and its visible part.")
-      .def_readonly("exists", &RodImage::exists)
+      .def_readonly("exists", &RodImage::exists, "false when the optical centre is within R of the axis")
       .def_property_readonly("n", [](const RodImage& r) { return py::make_tuple(r.n[0], r.n[1]); }, "camera-frame edge normals")
       .def_property_readonly("p", [](const RodImage& r) { return py::make_tuple(r.p[0], r.p[1]); }, "pixel-frame lines")
-      .def_readonly("a_px", &RodImage::a_px)
-      .def_readonly("b_px", &RodImage::b_px)
-      .def_readonly("visible_px", &RodImage::visible_px)
-      .def_readonly("visible_fraction", &RodImage::visible_fraction);
+      .def_readonly("a_px", &RodImage::a_px, "visible part of the projected axis, A end (px)")
+      .def_readonly("b_px", &RodImage::b_px, "visible part of the projected axis, B end (px)")
+      .def_readonly("visible_px", &RodImage::visible_px, "length of the visible part (px)")
+      .def_readonly("visible_fraction", &RodImage::visible_fraction, "visible length / projected length");
   m.def("i4r_image_rod",
         [](const I4rModel& model, const CameraIntrinsics& cam, py::handle cMb, int leg, int rodj, double q, const I4rPose& p) {
           return imageRod(model, cam, readPose(cMb, "cMb"), leg, rodj, q, p);
@@ -142,13 +142,13 @@ void bindRobots(py::module_& m) {
            py::arg("theta_offset") = 0.0, py::arg("d") = 0.0, py::arg("a") = 0.0, py::arg("alpha") = 0.0,
            py::arg("q_min") = -3.141592653589793, py::arg("q_max") = 3.141592653589793, py::arg("qdot_max") = 1.0,
            "theta_offset, alpha, q_min, q_max in rad; d, a in m; qdot_max in rad/s.")
-      .def_readwrite("theta_offset", &DhJoint::theta_offset)
-      .def_readwrite("d", &DhJoint::d)
-      .def_readwrite("a", &DhJoint::a)
-      .def_readwrite("alpha", &DhJoint::alpha)
-      .def_readwrite("q_min", &DhJoint::q_min)
-      .def_readwrite("q_max", &DhJoint::q_max)
-      .def_readwrite("qdot_max", &DhJoint::qdot_max);
+      .def_readwrite("theta_offset", &DhJoint::theta_offset, "rad, theta_i = q_i + theta_offset")
+      .def_readwrite("d", &DhJoint::d, "m, along z_(i-1)")
+      .def_readwrite("a", &DhJoint::a, "m, along x_i")
+      .def_readwrite("alpha", &DhJoint::alpha, "rad, about x_i")
+      .def_readwrite("q_min", &DhJoint::q_min, "rad")
+      .def_readwrite("q_max", &DhJoint::q_max, "rad")
+      .def_readwrite("qdot_max", &DhJoint::qdot_max, "rad/s, > 0");
   py::class_<IkBranch>(m, "IkBranch", "Which closed-form IK solution: shoulder, elbow, wrist signs (+1 / -1).")
       .def(py::init([](int s, int e, int w) { return IkBranch{static_cast<std::int8_t>(s), static_cast<std::int8_t>(e), static_cast<std::int8_t>(w)}; }),
            py::arg("shoulder") = 1, py::arg("elbow") = 1, py::arg("wrist") = 1)
@@ -164,7 +164,7 @@ void bindRobots(py::module_& m) {
   py::class_<IkSolution>(m, "IkSolution", "One IK solution.")
       .def_property_readonly("q", [](const IkSolution& s) { return Eigen::VectorXd(s.q); }, "joint angles, rad")
       .def_readonly("branch", &IkSolution::branch)
-      .def_readonly("within_limits", &IkSolution::within_limits)
+      .def_readonly("within_limits", &IkSolution::within_limits, "q_min <= q <= q_max for every joint")
       .def_readonly("coincident", &IkSolution::coincident, "another listed solution has the same angles (a singularity)");
 
   py::class_<SerialArm>(m, "SerialArm",
@@ -245,12 +245,12 @@ void bindRobots(py::module_& m) {
       .def(py::init<>())
       .def_property("centre", [](const WorkspaceBounds& w) { return w.centre; },
                     [](WorkspaceBounds& w, py::handle v) { w.centre = v3(v, "centre"); })
-      .def_readwrite("radius_max", &WorkspaceBounds::radius_max)
-      .def_readwrite("elevation_min", &WorkspaceBounds::elevation_min)
-      .def_readwrite("elevation_max", &WorkspaceBounds::elevation_max)
-      .def_readwrite("azimuth_min", &WorkspaceBounds::azimuth_min)
-      .def_readwrite("azimuth_max", &WorkspaceBounds::azimuth_max)
-      .def("validate", &WorkspaceBounds::validate);
+      .def_readwrite("radius_max", &WorkspaceBounds::radius_max, "R_max, m (> 0)")
+      .def_readwrite("elevation_min", &WorkspaceBounds::elevation_min, "theta_min, rad, >= -pi/2")
+      .def_readwrite("elevation_max", &WorkspaceBounds::elevation_max, "theta_max, rad, <= pi/2")
+      .def_readwrite("azimuth_min", &WorkspaceBounds::azimuth_min, "alpha_min, rad, >= -pi")
+      .def_readwrite("azimuth_max", &WorkspaceBounds::azimuth_max, "alpha_max, rad, <= pi")
+      .def("validate", &WorkspaceBounds::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   m.def("default_workspace", [](const SerialArm& a, py::handle eMc) { return defaultWorkspace(a, readPose(eMc, "eMc")); },
         py::arg("arm"), py::arg("eMc"), "Workspace bounds from the arm's reach (camera origin, base frame).");
   m.def("polar_coordinates", [](py::handle p, py::handle c) { return polarCoordinates(v3(p, "p"), v3(c, "centre")); },

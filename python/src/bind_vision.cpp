@@ -65,16 +65,16 @@ void bindVision(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("width", &RenderSettings::width)
       .def_readwrite("height", &RenderSettings::height)
-      .def_readwrite("blur_sigma_px", &RenderSettings::blur_sigma_px)
+      .def_readwrite("blur_sigma_px", &RenderSettings::blur_sigma_px, "optical blur (Gaussian std), 0 = none")
       .def_readwrite("noise_std", &RenderSettings::noise_std, "grey levels")
-      .def_readwrite("gain", &RenderSettings::gain)
+      .def_readwrite("gain", &RenderSettings::gain, "illumination: I' = gain * I + offset")
       .def_readwrite("offset", &RenderSettings::offset)
-      .def_readwrite("light_angle_deg", &RenderSettings::light_angle_deg)
-      .def_readwrite("background_level", &RenderSettings::background_level)
-      .def_readwrite("background_texture", &RenderSettings::background_texture)
-      .def_readwrite("background_texture_scale_px", &RenderSettings::background_texture_scale_px)
+      .def_readwrite("light_angle_deg", &RenderSettings::light_angle_deg, "direction of the light across a rod (0 = facing the camera)")
+      .def_readwrite("background_level", &RenderSettings::background_level, "mean background grey level")
+      .def_readwrite("background_texture", &RenderSettings::background_texture, "std of the background texture, grey levels")
+      .def_readwrite("background_texture_scale_px", &RenderSettings::background_texture_scale_px, "correlation length of the texture")
       .def_readwrite("seed", &RenderSettings::seed)
-      .def("validate", &RenderSettings::validate);
+      .def("validate", &RenderSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<FlatPolygon>(m, "FlatPolygon", "A convex planar polygon in the image (vertices in px) with one grey level.")
       .def(py::init([](py::handle vertices, double level, double depth) {
              const Eigen::MatrixXd V = readMatrix(vertices, "vertices", 2, -1);
@@ -110,10 +110,10 @@ void bindVision(py::module_& m) {
 
   py::class_<CornerTrackerSettings>(m, "CornerTrackerSettings", "Harris + cornerSubPix tracking of the four target corners.")
       .def(py::init<>())
-      .def_readwrite("search_radius_px", &CornerTrackerSettings::search_radius_px)
-      .def_readwrite("init_radius_px", &CornerTrackerSettings::init_radius_px)
-      .def_readwrite("refine_by_edges", &CornerTrackerSettings::refine_by_edges)
-      .def("validate", &CornerTrackerSettings::validate);
+      .def_readwrite("search_radius_px", &CornerTrackerSettings::search_radius_px, "around the prediction when tracking")
+      .def_readwrite("init_radius_px", &CornerTrackerSettings::init_radius_px, "around the prediction at initialisation")
+      .def_readwrite("refine_by_edges", &CornerTrackerSettings::refine_by_edges, "Refine the four corners by intersecting the fitted face edges (when all four are found); otherwise cornerSubPix alone.")
+      .def("validate", &CornerTrackerSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<CornerTracker>(m, "CornerTracker",
                             "Tracks the four ordered corners of the planning target from frame to frame (grey uint8 images).\n"
                             "Results: (uv (2x4) px, [CornerStatus] x 4); a lost corner is reported, never guessed.")
@@ -185,10 +185,10 @@ void bindVision(py::module_& m) {
 
   py::class_<MovingEdgeSettings>(m, "MovingEdgeSettings", "Moving-edge tracking of straight edges (vision/edge_tracker.hpp).")
       .def(py::init<>())
-      .def_readwrite("sample_step_px", &MovingEdgeSettings::sample_step_px)
-      .def_readwrite("search_range_px", &MovingEdgeSettings::search_range_px)
-      .def_readwrite("min_points", &MovingEdgeSettings::min_points)
-      .def("validate", &MovingEdgeSettings::validate);
+      .def_readwrite("sample_step_px", &MovingEdgeSettings::sample_step_px, "spacing of the search points along the edge")
+      .def_readwrite("search_range_px", &MovingEdgeSettings::search_range_px, "half-length of the search along the normal")
+      .def_readwrite("min_points", &MovingEdgeSettings::min_points, "fewer inliers: the edge is lost")
+      .def("validate", &MovingEdgeSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<TrackedEdge>(m, "TrackedEdge", "A straight edge: line (a, b, c) with (a, b) unit, object on the negative side.")
       .def(py::init([](py::handle line, py::handle p0, py::handle p1, double polarity) {
              TrackedEdge e;
@@ -199,14 +199,14 @@ void bindVision(py::module_& m) {
              return e;
            }),
            py::arg("line"), py::arg("p0"), py::arg("p1"), py::arg("polarity") = -1.0)
-      .def_readonly("line", &TrackedEdge::line)
-      .def_readonly("p0", &TrackedEdge::p0)
+      .def_readonly("line", &TrackedEdge::line, "(a, b, c), (a, b) unit, object on the negative side")
+      .def_readonly("p0", &TrackedEdge::p0, "extent of the edge along the line (pixels)")
       .def_readonly("p1", &TrackedEdge::p1)
-      .def_readonly("polarity", &TrackedEdge::polarity)
+      .def_readonly("polarity", &TrackedEdge::polarity, "sign of dI/dt along +normal at the edge")
       .def_readonly("inliers", &TrackedEdge::inliers)
-      .def_readonly("rms_px", &TrackedEdge::rms_px)
-      .def_readonly("angle_std_rad", &TrackedEdge::angle_std_rad)
-      .def_readonly("offset_std_px", &TrackedEdge::offset_std_px)
+      .def_readonly("rms_px", &TrackedEdge::rms_px, "RMS distance of the inliers to the line")
+      .def_readonly("angle_std_rad", &TrackedEdge::angle_std_rad, "1-sigma uncertainty of the direction")
+      .def_readonly("offset_std_px", &TrackedEdge::offset_std_px, "1-sigma uncertainty of the position at the centre")
       .def_readonly("status", &TrackedEdge::status);
   m.def("track_edge",
         [](py::handle image, const TrackedEdge& predicted, const MovingEdgeSettings& s) {

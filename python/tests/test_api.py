@@ -212,3 +212,11 @@ def test_every_public_binding_has_a_docstring():
             missing.append(name)
     assert not missing, f"no docstring: {missing}"
     assert "camera frame" in vservo.PointIbvs.step.__doc__
+    # The methods a user implements or calls in the loop say what they take, beyond the signature.
+    for cls in (vservo.Robot, vservo.CameraSource, vservo.FeatureExtractor, vservo.ServoLoop, vservo.PointIbvs,
+                vservo.LegEdgeIbvs, vservo.PointAibvs, vservo.SerialArm, vservo.TrajectoryPlanner):
+        for name, member in vars(cls).items():
+            if name.startswith("_") or not callable(member):
+                continue
+            text = [line for line in (member.__doc__ or "").splitlines() if line.strip()]
+            assert len(text) >= 2, f"{cls.__name__}.{name} has no description"
