@@ -73,14 +73,14 @@ void bindControl(py::module_& m) {
       .def(py::init<const PointIbvsSettings&, Eigen::Index>(), py::arg("settings"), py::arg("n_points"),
            "ValueError on bad settings or n_points < 1.")
       .def("set_desired",
-           [](PointIbvs& c, py::handle xy_star, py::handle Z_star) {
+           [](PointIbvs& c, Arr xy_star, Arr Z_star) {
              const Eigen::Matrix2Xd s = readMatrix(xy_star, "xy_star", 2, c.size());
              c.setDesired(s, readVector(Z_star, "Z_star", c.size()));
            },
            py::arg("xy_star"), py::arg("Z_star"),
            "Desired normalised points (2 x n) and their depths Z* (n,) m. ValueError on a NaN, a depth <= 0.")
       .def("step",
-           [](PointIbvs& c, py::handle xy, py::handle Z) {
+           [](PointIbvs& c, Arr xy, Arr Z) {
              const Eigen::Matrix2Xd s = readMatrix(xy, "xy", 2, c.size());
              const Eigen::VectorXd z = readVector(Z, "Z", c.size());
              Twist cV;
@@ -111,10 +111,10 @@ void bindControl(py::module_& m) {
                          "Acceleration-command IBVS (control/aibvs.hpp): cA (m/s^2, rad/s^2, camera frame) from the\n"
                          "normalised points, their depths and the current camera twist cV.")
       .def(py::init<const AibvsSettings&, Eigen::Index>(), py::arg("settings"), py::arg("n_points"))
-      .def("set_desired", [](PointAibvs& c, py::handle xy_star) { c.setDesired(readMatrix(xy_star, "xy_star", 2, c.size())); },
+      .def("set_desired", [](PointAibvs& c, Arr xy_star) { c.setDesired(readMatrix(xy_star, "xy_star", 2, c.size())); },
            py::arg("xy_star"), "Desired normalised points (2 x n).")
       .def("step",
-           [](PointAibvs& c, py::handle xy, py::handle Z, py::handle cV) {
+           [](PointAibvs& c, Arr xy, Arr Z, Arr cV) {
              const Eigen::Matrix2Xd s = readMatrix(xy, "xy", 2, c.size());
              const Eigen::VectorXd z = readVector(Z, "Z", c.size());
              const Twist v = readFixed<6, 1>(cV, "cV");
@@ -137,7 +137,7 @@ void bindControl(py::module_& m) {
       .def_readwrite("kinematics", &LegEdgeModel::kinematics, "I4rModel")
       .def_readwrite("camera", &LegEdgeModel::camera, "CameraIntrinsics")
       .def_property("cMb", [](const LegEdgeModel& s) { return poseMatrix(s.cMb); },
-                    [](LegEdgeModel& s, py::handle M) { s.cMb = readPose(M, "cMb"); },
+                    [](LegEdgeModel& s, Arr M) { s.cMb = readPose(M, "cMb"); },
                     "base frame expressed in the camera frame (4x4)")
       .def("validate", &LegEdgeModel::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<LegEdgeSettings>(m, "LegEdgeSettings", "Leg-edge IBVS settings (control/leg_edge_ibvs.hpp).")
@@ -166,12 +166,12 @@ void bindControl(py::module_& m) {
                           "and a validity mask (16,). Output: V = (v_E, w_z) (camera frame, m/s, rad/s) and\n"
                           "q_dot = D_inv V (rad/s).")
       .def(py::init<const LegEdgeModel&, const LegEdgeSettings&>(), py::arg("model"), py::arg("settings"))
-      .def("set_desired", [](LegEdgeIbvs& c, py::handle lines, py::handle valid) { c.setDesired(readEdges(lines, valid)); },
+      .def("set_desired", [](LegEdgeIbvs& c, Arr lines, Arr valid) { c.setDesired(readEdges(lines, valid)); },
            py::arg("lines"), py::arg("valid") = py::none(), "Desired edges (pixel lines (16, 3)). ValueError if a used edge is missing.")
-      .def("reconstruct", [](LegEdgeIbvs& c, py::handle lines, py::handle valid) { return c.reconstruct(readEdges(lines, valid)); },
+      .def("reconstruct", [](LegEdgeIbvs& c, Arr lines, Arr valid) { return c.reconstruct(readEdges(lines, valid)); },
            py::arg("lines"), py::arg("valid") = py::none(), "Rebuilds u_i, B_i1, x_pi, y_pi from the edges alone: a StepStatus.")
       .def("step",
-           [](LegEdgeIbvs& c, py::handle lines, py::handle valid) {
+           [](LegEdgeIbvs& c, Arr lines, Arr valid) {
              Vector4d V;
              JointVector4 q_dot;
              const StepStatus st = c.step(readEdges(lines, valid), V, q_dot);
@@ -214,7 +214,7 @@ void bindControl(py::module_& m) {
       .def_readwrite("source", &PointDepthSettings::source)
       .def_readwrite("constant_m", &PointDepthSettings::constant_m, "Constant (> 0)")
       .def_property("bP", [](const PointDepthSettings& s) { return Eigen::MatrixXd(s.bP); },
-                    [](PointDepthSettings& s, py::handle v) { s.bP = readMatrix(v, "bP", 3, -1); },
+                    [](PointDepthSettings& s, Arr v) { s.bP = readMatrix(v, "bP", 3, -1); },
                     "BasePoints: the target points in the robot base frame (3 x n, m)");
 
   // ---- the laws as Controllers (for the servo loop) ----
@@ -228,7 +228,7 @@ void bindControl(py::module_& m) {
       .def(py::init<const PointIbvsSettings&, Eigen::Index, const PointDepthSettings&, const VelocityLimits&>(),
            py::arg("law"), py::arg("n_points"), py::arg("depth") = PointDepthSettings{}, py::arg("saturation") = VelocityLimits{})
       .def("set_desired",
-           [](PointIbvsController& c, py::handle xy_star, py::handle Z_star) {
+           [](PointIbvsController& c, Arr xy_star, Arr Z_star) {
              const Eigen::Matrix2Xd s = readMatrix(xy_star, "xy_star", 2, c.law().size());
              c.setDesired(s, readVector(Z_star, "Z_star", c.law().size()));
            },
@@ -238,7 +238,7 @@ void bindControl(py::module_& m) {
   py::class_<AibvsController, Controller>(m, "AibvsController", "AIBVS behind the Controller interface: commands cA.")
       .def(py::init<const AibvsSettings&, Eigen::Index, const PointDepthSettings&>(), py::arg("law"), py::arg("n_points"),
            py::arg("depth") = PointDepthSettings{})
-      .def("set_desired", [](AibvsController& c, py::handle xy_star) {
+      .def("set_desired", [](AibvsController& c, Arr xy_star) {
              c.setDesired(readMatrix(xy_star, "xy_star", 2, c.law().size()));
            }, py::arg("xy_star"));
   py::class_<LegEdgeController, Controller>(m, "LegEdgeController",
@@ -246,7 +246,7 @@ void bindControl(py::module_& m) {
                                             "commands q_dot (rad/s).")
       .def(py::init<const LegEdgeModel&, const LegEdgeSettings&, double, SpeedLimitAction>(), py::arg("model"),
            py::arg("settings"), py::arg("max_joint_speed") = 0.0, py::arg("speed_limit") = SpeedLimitAction::Scale)
-      .def("set_desired", [](LegEdgeController& c, py::handle lines, py::handle valid) { c.setDesired(readEdges(lines, valid)); },
+      .def("set_desired", [](LegEdgeController& c, Arr lines, Arr valid) { c.setDesired(readEdges(lines, valid)); },
            py::arg("lines"), py::arg("valid") = py::none())
       .def_property_readonly("reduced_twist", [](const LegEdgeController& c) { return Vector4d(c.reducedTwist()); })
       .def_property_readonly("joint_velocity", [](const LegEdgeController& c) { return Vector4d(c.jointVelocity()); });

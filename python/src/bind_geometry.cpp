@@ -16,41 +16,41 @@ Vector6d v6(py::handle o, const char* n) { return readFixed<6, 1>(o, n); }
 
 void bindGeometry(py::module_& m) {
   // ---- SE(3) ----
-  m.def("skew", [](py::handle w) { return Matrix3d(skew(v3(w, "w"))); }, py::arg("w"),
+  m.def("skew", [](Arr w) { return Matrix3d(skew(v3(w, "w"))); }, py::arg("w"),
         "Skew-symmetric matrix [w]x (3x3) with [w]x p = w x p.");
-  m.def("exp_so3", [](py::handle phi) { return Matrix3d(expSO3(v3(phi, "phi"))); }, py::arg("phi"),
+  m.def("exp_so3", [](Arr phi) { return Matrix3d(expSO3(v3(phi, "phi"))); }, py::arg("phi"),
         "Rotation matrix exp([phi]x) of a rotation vector phi = theta u (rad), 3x3.");
-  m.def("log_so3", [](py::handle R) { return Vector3d(logSO3(readFixed<3, 3>(R, "R"))); }, py::arg("R"),
+  m.def("log_so3", [](Arr R) { return Vector3d(logSO3(readFixed<3, 3>(R, "R"))); }, py::arg("R"),
         "Rotation vector theta u (rad, theta in [0, pi]) of the 3x3 rotation R.");
-  m.def("exp_se3", [](py::handle xi) { return poseMatrix(expSE3(v6(xi, "xi"))); }, py::arg("xi"),
+  m.def("exp_se3", [](Arr xi) { return poseMatrix(expSE3(v6(xi, "xi"))); }, py::arg("xi"),
         "exp of the se(3) element xi = (rho, phi) (m, rad): the 4x4 motion after moving along the\n"
         "constant body twist xi for unit time (closed form).");
-  m.def("log_se3", [](py::handle M) { return Vector6d(logSE3(readPose(M, "M"))); }, py::arg("M"),
+  m.def("log_se3", [](Arr M) { return Vector6d(logSE3(readPose(M, "M"))); }, py::arg("M"),
         "Inverse of exp_se3: xi = (rho, phi) (m, rad) of the 4x4 motion M (rotation angle < pi).");
-  m.def("twist_transform", [](py::handle aMb) { return Matrix6d(twistTransform(readPose(aMb, "aMb"))); },
+  m.def("twist_transform", [](Arr aMb) { return Matrix6d(twistTransform(readPose(aMb, "aMb"))); },
         py::arg("aMb"),
         "Twist transform aVb (6x6) of the 4x4 pose aMb: a twist (v, w) expressed in b re-expressed in a,\n"
         "aVb = [aRb [atb]x aRb; 0 aRb].");
   m.def("integrate_body_twist",
-        [](py::handle wMc, py::handle cV, double dt) {
+        [](Arr wMc, Arr cV, double dt) {
           return poseMatrix(integrateBodyTwist(readPose(wMc, "wMc"), v6(cV, "cV"), dt));
         },
         py::arg("wMc"), py::arg("cV"), py::arg("dt"),
         "wMc(t + dt) = wMc(t) exp(cV dt): the pose after dt seconds of the constant twist cV (m/s, rad/s)\n"
         "expressed in the moving frame c. Exact for any dt.");
-  m.def("rotation_angle", [](py::handle R) { return rotationAngle(readFixed<3, 3>(R, "R")); }, py::arg("R"),
+  m.def("rotation_angle", [](Arr R) { return rotationAngle(readFixed<3, 3>(R, "R")); }, py::arg("R"),
         "Rotation angle of the 3x3 rotation R, rad, in [0, pi].");
   m.def("rotation_from_rpy", [](double r, double p, double y) { return Matrix3d(rotationFromRpy(r, p, y)); },
         py::arg("roll"), py::arg("pitch"), py::arg("yaw"), "R = Rz(yaw) Ry(pitch) Rx(roll) (rad), 3x3.");
   m.def("pose",
-        [](py::handle t, py::handle thetau) {
+        [](Arr t, Arr thetau) {
           return poseMatrix(poseFromTranslationRotationVector(v3(t, "t"), v3(thetau, "thetau")));
         },
         py::arg("t"), py::arg("thetau") = Vector3d::Zero(),
         "4x4 pose aMb from the translation t (m) and the rotation vector theta u (rad) of b in a.");
-  m.def("left_jacobian_so3", [](py::handle phi) { return Matrix3d(leftJacobianSO3(v3(phi, "phi"))); },
+  m.def("left_jacobian_so3", [](Arr phi) { return Matrix3d(leftJacobianSO3(v3(phi, "phi"))); },
         py::arg("phi"), "SO(3) left Jacobian J_l(phi) (3x3): exp(phi + d) = exp(J_l d) exp(phi) + O(|d|^2).");
-  m.def("right_jacobian_se3", [](py::handle xi) { return Matrix6d(rightJacobianSE3(v6(xi, "xi"))); },
+  m.def("right_jacobian_se3", [](Arr xi) { return Matrix6d(rightJacobianSE3(v6(xi, "xi"))); },
         py::arg("xi"), "SE(3) right Jacobian J_r(xi) (6x6), xi = (rho, phi): exp(xi + d) = exp(xi) exp(J_r d + O(|d|^2)).");
 
   // ---- camera ----
@@ -78,19 +78,19 @@ void bindGeometry(py::module_& m) {
       .def("validate", &CameraIntrinsics::validate, "'' when valid, else 'field: reason'.")
       .def_property_readonly("K", &CameraIntrinsics::K, "3x3 intrinsic matrix")
       .def_property_readonly("Kinv", &CameraIntrinsics::Kinv, "its inverse")
-      .def("to_normalized", [](const CameraIntrinsics& k, py::handle uv) {
+      .def("to_normalized", [](const CameraIntrinsics& k, Arr uv) {
              const Eigen::MatrixXd p = readMatrix(uv, "uv", 2, -1);
              Eigen::MatrixXd out(2, p.cols());
              for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.toNormalized(p.col(i));
              return out;
            }, py::arg("uv"), "Pixels (2 x n) -> normalised coordinates (2 x n).")
-      .def("to_pixel", [](const CameraIntrinsics& k, py::handle xy) {
+      .def("to_pixel", [](const CameraIntrinsics& k, Arr xy) {
              const Eigen::MatrixXd p = readMatrix(xy, "xy", 2, -1);
              Eigen::MatrixXd out(2, p.cols());
              for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.toPixel(p.col(i));
              return out;
            }, py::arg("xy"), "Normalised coordinates (2 x n) -> pixels (2 x n).")
-      .def("contains", [](const CameraIntrinsics& k, py::handle uv, double margin) {
+      .def("contains", [](const CameraIntrinsics& k, Arr uv, double margin) {
              return k.contains(readFixed<2, 1>(uv, "uv"), margin);
            }, py::arg("uv"), py::arg("margin") = 0.0, "True when the pixel (u, v) is inside the image shrunk by margin px.")
       .def("__repr__", [](const CameraIntrinsics& k) {
@@ -105,11 +105,11 @@ void bindGeometry(py::module_& m) {
       .def_readonly("Z", &Projection::Z, "depth along the optical axis, m")
       .def_readonly("visibility", &Projection::visibility, "InView, OutsideImage, BehindCamera or InvalidCamera");
   m.def("project",
-        [](const CameraIntrinsics& k, py::handle cP, double min_depth) { return project(k, v3(cP, "cP"), min_depth); },
+        [](const CameraIntrinsics& k, Arr cP, double min_depth) { return project(k, v3(cP, "cP"), min_depth); },
         py::arg("camera"), py::arg("cP"), py::arg("min_depth") = 1e-6,
         "Projects the point cP (m, camera frame). Z <= min_depth: BehindCamera; an invalid camera: InvalidCamera.");
   m.def("project_points",
-        [](const CameraIntrinsics& k, py::handle cP) {
+        [](const CameraIntrinsics& k, Arr cP) {
           const Eigen::MatrixXd P = readMatrix(cP, "cP", 3, -1);
           Eigen::MatrixXd uv(2, P.cols()), xy(2, P.cols());
           Eigen::VectorXd Z(P.cols());
@@ -132,7 +132,7 @@ void bindGeometry(py::module_& m) {
         "2x6 interaction matrix of the normalised point (x, y) at depth Z (m): s_dot = L cV,\n"
         "L = [-1/Z 0 x/Z xy -(1+x^2) y; 0 -1/Z y/Z 1+y^2 -xy -x], cV = (v, w) in the camera frame.");
   m.def("stacked_point_interaction",
-        [](py::handle xy, py::handle Z) {
+        [](Arr xy, Arr Z) {
           const Eigen::Matrix2Xd p = readMatrix(xy, "xy", 2, -1);
           const Eigen::VectorXd z = readVector(Z, "Z", p.cols());
           Eigen::Matrix<double, Eigen::Dynamic, 6> L(2 * p.cols(), 6);
@@ -143,7 +143,7 @@ void bindGeometry(py::module_& m) {
 
   // ---- cylinder edges ----
   m.def("cylinder_edges",
-        [](py::handle B, py::handle u, double R) -> py::object {
+        [](Arr B, Arr u, double R) -> py::object {
           Vector3d n1, n2;
           if (!cylinderEdges(v3(B, "B"), v3(u, "u"), R, n1, n2)) return py::none();
           return py::make_tuple(n1, n2);
@@ -152,16 +152,16 @@ void bindGeometry(py::module_& m) {
         "The two edge normals (n1, n2) (camera frame, unit) of the cylinder of axis through B (m) with unit\n"
         "direction u and radius R (m); None when the optical centre is within R of the axis.\n"
         "Convention: B.n = -R, n1 x n2 along +u (features/cylinder_edge.hpp).");
-  m.def("pixel_line", [](py::handle K, py::handle n) { return Vector3d(pixelLine(readFixed<3, 3>(K, "K"), v3(n, "n"))); },
+  m.def("pixel_line", [](Arr K, Arr n) { return Vector3d(pixelLine(readFixed<3, 3>(K, "K"), v3(n, "n"))); },
         py::arg("K"), py::arg("n"), "Pixel-frame line p_n = K^-T n / |K^-T n| of the camera-frame normal n.");
   m.def("camera_normal",
-        [](py::handle K, py::handle p) { return Vector3d(cameraNormal(readFixed<3, 3>(K, "K"), v3(p, "p_n"))); },
+        [](Arr K, Arr p) { return Vector3d(cameraNormal(readFixed<3, 3>(K, "K"), v3(p, "p_n"))); },
         py::arg("K"), py::arg("p_n"), "Camera-frame normal n = K^T p_n / |K^T p_n| of the pixel line p_n.");
   m.def("pixel_line_jacobian",
-        [](py::handle K, py::handle p) { return Matrix3d(pixelLineJacobian(readFixed<3, 3>(K, "K"), v3(p, "p_n"))); },
+        [](Arr K, Arr p) { return Matrix3d(pixelLineJacobian(readFixed<3, 3>(K, "K"), v3(p, "p_n"))); },
         py::arg("K"), py::arg("p_n"), "p_J_c (eq 31): d(p_n)/dt = p_J_c d(c_n)/dt.");
   m.def("edge_velocity_matrices",
-        [](py::handle n, py::handle u, py::handle B) {
+        [](Arr n, Arr u, Arr B) {
           Matrix3d Q, R;
           edgeVelocityMatrices(v3(n, "n"), v3(u, "u"), v3(B, "B"), Q, R);
           return py::make_tuple(Q, R);
@@ -170,32 +170,32 @@ void bindGeometry(py::module_& m) {
 
   // ---- six features ----
   m.def("wrap_to_pi", &wrapToPi, py::arg("angle"), "The angle wrapped to (-pi, pi].");
-  m.def("six_features", [](py::handle s) { return Vector6d(sixFeatures(readFixed<2, 4>(s, "s"))); }, py::arg("s"),
+  m.def("six_features", [](Arr s) { return Vector6d(sixFeatures(readFixed<2, 4>(s, "s"))); }, py::arg("s"),
         "s_n = (x_c, y_c, p_z, theta_x, theta_y, theta_z) of four ordered normalised points s (2x4),\n"
         "Keshmiri & Xie eqs 5-8 (features/six_features.hpp).");
   m.def("six_feature_error",
-        [](py::handle sn, py::handle sn_star) { return Vector6d(sixFeatureError(v6(sn, "sn"), v6(sn_star, "sn_star"))); },
+        [](Arr sn, Arr sn_star) { return Vector6d(sixFeatureError(v6(sn, "sn"), v6(sn_star, "sn_star"))); },
         py::arg("sn"), py::arg("sn_star"), "e = s_n - s_n*, the three angle differences wrapped to (-pi, pi].");
   m.def("six_feature_jacobian",
-        [](py::handle s) {
+        [](Arr s) {
           Matrix68d J;
           sixFeatureJacobian(readFixed<2, 4>(s, "s"), J);
           return J;
         },
         py::arg("s"), "Analytic d s_n / d s (6x8), s = (x1, y1, ..., x4, y4).");
   m.def("six_feature_interaction",
-        [](py::handle s, py::handle Z) {
+        [](Arr s, Arr Z) {
           Matrix6d A;
           sixFeatureInteraction(readFixed<2, 4>(s, "s"), readFixed<4, 1>(Z, "Z"), A);
           return A;
         },
         py::arg("s"), py::arg("Z"), "Interaction matrix A (6x6) of the six features: s_n_dot = A cV; Z: depths (4,), m.");
-  m.def("min_edge_length", [](py::handle s) { return minEdgeLength(readFixed<2, 4>(s, "s")); }, py::arg("s"),
+  m.def("min_edge_length", [](Arr s) { return minEdgeLength(readFixed<2, 4>(s, "s")); }, py::arg("s"),
         "Shortest of the edges 1-2, 2-3, 3-4, 4-1 (normalised units).");
-  m.def("normalized_points", [](py::handle cP) { return Points4(projectPoints(readFixed<3, 4>(cP, "cP"))); }, py::arg("cP"),
+  m.def("normalized_points", [](Arr cP) { return Points4(projectPoints(readFixed<3, 4>(cP, "cP"))); }, py::arg("cP"),
         "Normalised image (2x4) x = X/Z, y = Y/Z of four points cP (3x4, m, camera frame; Z > 0).");
   m.def("back_project",
-        [](py::handle s, py::handle Z) { return Points3x4(backProject(readFixed<2, 4>(s, "s"), readFixed<4, 1>(Z, "Z"))); },
+        [](Arr s, Arr Z) { return Points3x4(backProject(readFixed<2, 4>(s, "s"), readFixed<4, 1>(Z, "Z"))); },
         py::arg("s"), py::arg("Z"), "cP_i = Z_i (x_i, y_i, 1): 3x4 points in the camera frame (m).");
 }
 

@@ -263,7 +263,7 @@ void bindLoop(py::module_& m) {
   py::class_<Command>(m, "Command",
                       "One command: kind (CommandKind) and value (camera kinds: 6 values (v, w) or their rates in the\n"
                       "camera frame; joint kinds: one value per joint).")
-      .def(py::init([](CommandKind kind, py::handle value) {
+      .def(py::init([](CommandKind kind, Arr value) {
              Command c;
              c.kind = kind;
              const Eigen::VectorXd v = readVector(value, "value", -1);
@@ -274,7 +274,7 @@ void bindLoop(py::module_& m) {
            py::arg("kind"), py::arg("value"))
       .def_readwrite("kind", &Command::kind, "CommandKind of the value")
       .def_property("value", [](const Command& c) { return Eigen::VectorXd(c.value); },
-                    [](Command& c, py::handle v) {
+                    [](Command& c, Arr v) {
                       const Eigen::VectorXd x = readVector(v, "value", -1);
                       if (x.size() < 1 || x.size() > kMaxCommandSize) throwValue("value: 1 to 8 values");
                       c.value = x;
@@ -288,19 +288,19 @@ void bindLoop(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("time_s", &RobotState::time_s, "the robot's clock (simulated time, or its driver's timestamp), s")
       .def_property("q", [](const RobotState& s) { return Eigen::VectorXd(s.q); },
-                    [](RobotState& s, py::handle v) { s.q = readJoints(v, "q"); })
+                    [](RobotState& s, Arr v) { s.q = readJoints(v, "q"); })
       .def_property("q_dot", [](const RobotState& s) { return Eigen::VectorXd(s.q_dot); },
-                    [](RobotState& s, py::handle v) { s.q_dot = readJoints(v, "q_dot"); })
+                    [](RobotState& s, Arr v) { s.q_dot = readJoints(v, "q_dot"); })
       .def_readwrite("has_camera_pose", &RobotState::has_camera_pose)
       .def_property("bMc", [](const RobotState& s) { return poseMatrix(s.bMc); },
-                    [](RobotState& s, py::handle v) {
+                    [](RobotState& s, Arr v) {
                       s.bMc = readPose(v, "bMc");
                       s.has_camera_pose = true;
                     },
                     "camera pose in the base frame (setting it sets has_camera_pose)")
       .def_readwrite("has_camera_twist", &RobotState::has_camera_twist)
       .def_property("cV", [](const RobotState& s) { return s.cV; },
-                    [](RobotState& s, py::handle v) {
+                    [](RobotState& s, Arr v) {
                       s.cV = readFixed<6, 1>(v, "cV");
                       s.has_camera_twist = true;
                     },
@@ -308,11 +308,11 @@ void bindLoop(py::module_& m) {
   py::class_<RobotLimits>(m, "RobotLimits", "Joint limits (rad, rad/s).")
       .def(py::init<>())
       .def_property("q_min", [](const RobotLimits& l) { return Eigen::VectorXd(l.q_min); },
-                    [](RobotLimits& l, py::handle v) { l.q_min = readJoints(v, "q_min"); })
+                    [](RobotLimits& l, Arr v) { l.q_min = readJoints(v, "q_min"); })
       .def_property("q_max", [](const RobotLimits& l) { return Eigen::VectorXd(l.q_max); },
-                    [](RobotLimits& l, py::handle v) { l.q_max = readJoints(v, "q_max"); })
+                    [](RobotLimits& l, Arr v) { l.q_max = readJoints(v, "q_max"); })
       .def_property("qdot_max", [](const RobotLimits& l) { return Eigen::VectorXd(l.qdot_max); },
-                    [](RobotLimits& l, py::handle v) { l.qdot_max = readJoints(v, "qdot_max"); });
+                    [](RobotLimits& l, Arr v) { l.qdot_max = readJoints(v, "qdot_max"); });
 
   py::class_<Robot, PyRobot>(m, "Robot",
                              "The robot as the servo loop sees it (robots/robot.hpp). Subclass it in Python:\n"
@@ -342,7 +342,7 @@ void bindLoop(py::module_& m) {
 
   py::class_<FreeCameraRobot, Robot>(m, "FreeCameraRobot",
                                      "A free-flying camera: takes camera twists, integrated exactly over dt_s per send().")
-      .def(py::init([](py::handle bMc, double dt) { return new FreeCameraRobot(readPose(bMc, "bMc"), dt); }), py::arg("bMc"),
+      .def(py::init([](Arr bMc, double dt) { return new FreeCameraRobot(readPose(bMc, "bMc"), dt); }), py::arg("bMc"),
            py::arg("dt_s"))
       .def_property_readonly("bMc", [](const FreeCameraRobot& r) { return poseMatrix(r.bMc()); }, "camera pose in the world/base frame (4x4)")
       .def_property_readonly("steps", &FreeCameraRobot::steps, "send() calls so far");
@@ -355,7 +355,7 @@ void bindLoop(py::module_& m) {
   py::class_<EyeInHandArm, Robot>(m, "EyeInHandArm",
                                   "A simulated 6-joint arm with a camera on the flange (simulation/arm_sim.hpp): takes camera\n"
                                   "twists, camera accelerations or joint velocities, one joint period per send().")
-      .def(py::init([](const SerialArm& arm, py::handle eMc, py::handle q0, const ArmSimSettings& s) {
+      .def(py::init([](const SerialArm& arm, Arr eMc, Arr q0, const ArmSimSettings& s) {
              return new EyeInHandArm(arm, readPose(eMc, "eMc"), readJoints(q0, "q0", arm.dof()), s);
            }),
            py::arg("arm"), py::arg("eMc"), py::arg("q0"), py::arg("settings") = ArmSimSettings{})
@@ -376,20 +376,20 @@ void bindLoop(py::module_& m) {
       .def_readwrite("frame", &Measurements::frame, "index of the frame they come from (-1: none yet)")
       .def_readwrite("time_s", &Measurements::time_s, "capture time of that frame (s)")
       .def_property("uv", [](const Measurements& s) { return Eigen::MatrixXd(s.uv); },
-                    [](Measurements& s, py::handle v) { s.uv = readMatrix(v, "uv", 2, s.pointCount()); }, "point pixels (2 x n)")
+                    [](Measurements& s, Arr v) { s.uv = readMatrix(v, "uv", 2, s.pointCount()); }, "point pixels (2 x n)")
       .def_property("xy", [](const Measurements& s) { return Eigen::MatrixXd(s.xy); },
-                    [](Measurements& s, py::handle v) { s.xy = readMatrix(v, "xy", 2, s.pointCount()); },
+                    [](Measurements& s, Arr v) { s.xy = readMatrix(v, "xy", 2, s.pointCount()); },
                     "normalised undistorted points (2 x n)")
       .def_property("depth_m", [](const Measurements& s) { return Eigen::VectorXd(s.depth_m); },
-                    [](Measurements& s, py::handle v) { s.depth_m = readVector(v, "depth_m", s.pointCount()); })
+                    [](Measurements& s, Arr v) { s.depth_m = readVector(v, "depth_m", s.pointCount()); })
       .def_property("point_status", [](const Measurements& s) { return s.point_status; },
-                    [](Measurements& s, py::handle v) { s.point_status = statuses(v, s.point_status.size(), "point_status"); })
+                    [](Measurements& s, Arr v) { s.point_status = statuses(v, s.point_status.size(), "point_status"); })
       .def_property("lines", [](const Measurements& s) { return Eigen::MatrixXd(s.lines); },
-                    [](Measurements& s, py::handle v) { s.lines = readMatrix(v, "lines", 3, s.lineCount()); }, "pixel lines (3 x m)")
+                    [](Measurements& s, Arr v) { s.lines = readMatrix(v, "lines", 3, s.lineCount()); }, "pixel lines (3 x m)")
       .def_property("line_status", [](const Measurements& s) { return s.line_status; },
-                    [](Measurements& s, py::handle v) { s.line_status = statuses(v, s.line_status.size(), "line_status"); })
+                    [](Measurements& s, Arr v) { s.line_status = statuses(v, s.line_status.size(), "line_status"); })
       .def("set_points",
-           [](Measurements& s, py::handle uv, py::handle xy, py::handle depth, py::handle status) {
+           [](Measurements& s, Arr uv, Arr xy, Arr depth, Arr status) {
              const Eigen::MatrixXd u = readMatrix(uv, "uv", 2, -1);
              if (u.cols() != s.pointCount()) s.resize(static_cast<int>(u.cols()), s.lineCount());
              s.uv = u;
@@ -413,7 +413,7 @@ void bindLoop(py::module_& m) {
       .def_property_readonly("features", [](Frame& f) -> Measurements& { return f.features; },
                              py::return_value_policy::reference_internal, "Measurements (when has_features)")
       .def_property("image", [](const Frame& f) { return imageArray(f.image); },
-                    [](Frame& f, py::handle img) {
+                    [](Frame& f, Arr img) {
                       readImage(img, "image", f.image);
                       f.has_image = true;
                     },
@@ -452,7 +452,7 @@ void bindLoop(py::module_& m) {
   py::class_<PointCamera, CameraSource>(m, "PointCamera",
                                         "A simulated camera seeing target points bP (3 x n, base frame) from the camera pose of a\n"
                                         "robot: a FreeCameraRobot or EyeInHandArm (read directly), or any callable returning bMc (4x4).")
-      .def(py::init([](const PointCameraSettings& s, py::handle bP, py::object pose) {
+      .def(py::init([](const PointCameraSettings& s, Arr bP, py::object pose) {
              const Eigen::Matrix3Xd P = readMatrix(bP, "bP", 3, -1);
              std::function<Pose()> f;
              if (py::isinstance<FreeCameraRobot>(pose)) {

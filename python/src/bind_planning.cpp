@@ -27,10 +27,10 @@ void bindPlanning(py::module_& m) {
       .def_readwrite("camera", &PlannerSettings::camera, "CameraIntrinsics (pixel errors)")
       .def_readwrite("profile", &PlannerSettings::profile, "VelocityProfile of every stage")
       .def_property("max_twist", [](const PlannerSettings& s) { return s.max_twist; },
-                    [](PlannerSettings& s, py::handle v) { s.max_twist = readFixed<6, 1>(v, "max_twist"); },
+                    [](PlannerSettings& s, Arr v) { s.max_twist = readFixed<6, 1>(v, "max_twist"); },
                     "|v_m,j| <= max_twist_j: m/s (0..2), rad/s (3..5)")
       .def_property("feature_weights", [](const PlannerSettings& s) { return s.feature_weights; },
-                    [](PlannerSettings& s, py::handle v) { s.feature_weights = readFixed<6, 1>(v, "feature_weights"); },
+                    [](PlannerSettings& s, Arr v) { s.feature_weights = readFixed<6, 1>(v, "feature_weights"); },
                     "diagonal of Q for (x_c, y_c, p_z, theta_x, theta_y, theta_z)")
       .def_readwrite("samples_per_stage", &PlannerSettings::samples_per_stage, "N: constraint samples t_k = k t_f / N, k = 1..N")
       .def_readwrite("model", &PlannerSettings::model, "PredictionModel")
@@ -53,7 +53,7 @@ void bindPlanning(py::module_& m) {
         c.bounds(lo, up);
         return py::make_tuple(lo, up);
       }, "(lower, upper)")
-      .def("evaluate", [](TrajectoryConstraint& c, py::handle bMc) -> py::object {
+      .def("evaluate", [](TrajectoryConstraint& c, Arr bMc) -> py::object {
         Eigen::VectorXd g(c.size());
         if (!c.evaluate(readPose(bMc, "bMc"), g)) return py::none();
         return py::cast(g);
@@ -64,11 +64,11 @@ void bindPlanning(py::module_& m) {
   py::class_<ArmJointLimitConstraint, TrajectoryConstraint>(m, "ArmJointLimitConstraint",
                                                             "Joint limits along the trajectory through the IK (eqs 19-20),\n"
                                                             "following the branch from q_start.")
-      .def(py::init([](const SerialArm& arm, py::handle eMc, py::handle q_start, double margin) {
+      .def(py::init([](const SerialArm& arm, Arr eMc, Arr q_start, double margin) {
              return new ArmJointLimitConstraint(arm, readPose(eMc, "eMc"), readJoints(q_start, "q_start", arm.dof()), margin);
            }),
            py::arg("arm"), py::arg("eMc"), py::arg("q_start"), py::arg("margin_rad") = 0.0)
-      .def("set_start", [](ArmJointLimitConstraint& c, py::handle q) { c.setStart(readJoints(q, "q_start", c.arm().dof())); },
+      .def("set_start", [](ArmJointLimitConstraint& c, Arr q) { c.setStart(readJoints(q, "q_start", c.arm().dof())); },
            py::arg("q_start"));
 
   py::class_<PlannedStage>(m, "PlannedStage", "One stage of a plan: cV(t) = v_m f(t) from start_time.")
@@ -121,7 +121,7 @@ void bindPlanning(py::module_& m) {
       .def(py::init<const PlannerSettings&>(), py::arg("settings"), "ValueError 'PlannerSettings: field: reason'.")
       .def_property_readonly("settings", &TrajectoryPlanner::settings)
       .def("plan",
-           [](const TrajectoryPlanner& p, py::handle c0P, py::handle s_star, py::handle bMc0,
+           [](const TrajectoryPlanner& p, Arr c0P, Arr s_star, Arr bMc0,
               const std::vector<TrajectoryConstraint*>& constraints, PlanMode mode) {
              PlanningProblem prob;
              prob.c0P = readFixed<3, 4>(c0P, "c0P");
@@ -140,7 +140,7 @@ void bindPlanning(py::module_& m) {
            "caller). Releases the GIL; a Ctrl-C during IPOPT's solve is raised when the solve returns.\n"
            "ValueError for bad input; every numerical outcome is a PlanStatus.")
       .def("plan_from_image",
-           [](const TrajectoryPlanner& p, py::handle s0, py::handle Z0, py::handle s_star, py::handle bMc0,
+           [](const TrajectoryPlanner& p, Arr s0, Arr Z0, Arr s_star, Arr bMc0,
               const std::vector<TrajectoryConstraint*>& constraints, PlanMode mode) {
              PlanningProblem prob = PlanningProblem::fromImage(readFixed<2, 4>(s0, "s0"), readFixed<4, 1>(Z0, "Z0"),
                                                                readFixed<2, 4>(s_star, "s_star"), readPose(bMc0, "bMc0"));
@@ -154,7 +154,7 @@ void bindPlanning(py::module_& m) {
            py::arg("constraints") = std::vector<TrajectoryConstraint*>{}, py::arg("mode") = PlanMode::Decoupled,
            "As plan(), from the initial normalised points s0 (2x4) and their (estimated) depths Z0 (4,) m.");
   m.def("predict_points",
-        [](py::handle csP, py::handle xi) { return Points4(predictPoints(readFixed<3, 4>(csP, "csP"), readFixed<6, 1>(xi, "xi"))); },
+        [](Arr csP, Arr xi) { return Points4(predictPoints(readFixed<3, 4>(csP, "csP"), readFixed<6, 1>(xi, "xi"))); },
         py::arg("csP"), py::arg("xi"), "Exact normalised image (2x4) after the camera moved by exp_se3(xi).");
 }
 

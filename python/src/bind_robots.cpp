@@ -18,10 +18,10 @@ void bindRobots(py::module_& m) {
   // ---- I4R ----
   py::class_<I4rLeg>(m, "I4rLeg", "One I4R chain (base frame b, metres).")
       .def(py::init<>())
-      .def_property("P", [](const I4rLeg& l) { return l.P; }, [](I4rLeg& l, py::handle v) { l.P = v3(v, "P"); }, "motor point P_i (m)")
-      .def_property("z_p", [](const I4rLeg& l) { return l.z_p; }, [](I4rLeg& l, py::handle v) { l.z_p = v3(v, "z_p"); }, "motor axis (unit)")
-      .def_property("e1", [](const I4rLeg& l) { return l.e1; }, [](I4rLeg& l, py::handle v) { l.e1 = v3(v, "e1"); }, "arm direction at q = 0 (unit)")
-      .def_property("EB", [](const I4rLeg& l) { return l.EB; }, [](I4rLeg& l, py::handle v) { l.EB = v3(v, "EB"); }, "E -> B_i at theta = 0 (m)")
+      .def_property("P", [](const I4rLeg& l) { return l.P; }, [](I4rLeg& l, Arr v) { l.P = v3(v, "P"); }, "motor point P_i (m)")
+      .def_property("z_p", [](const I4rLeg& l) { return l.z_p; }, [](I4rLeg& l, Arr v) { l.z_p = v3(v, "z_p"); }, "motor axis (unit)")
+      .def_property("e1", [](const I4rLeg& l) { return l.e1; }, [](I4rLeg& l, Arr v) { l.e1 = v3(v, "e1"); }, "arm direction at q = 0 (unit)")
+      .def_property("EB", [](const I4rLeg& l) { return l.EB; }, [](I4rLeg& l, Arr v) { l.EB = v3(v, "EB"); }, "E -> B_i at theta = 0 (m)")
       .def_readwrite("eps", &I4rLeg::eps, "1 if B_i moves with the rack (legs 1, 2), else 0");
   py::class_<I4rModel>(m, "I4rModel",
                        "Geometric description of an I4R (robots/i4r.hpp); base frame b (z up), metres, radians.\n"
@@ -43,14 +43,14 @@ void bindRobots(py::module_& m) {
       .def_readwrite("q_max", &I4rModel::q_max)
       .def("validate", &I4rModel::validate, "'' when valid, else 'field: reason'");
   py::class_<I4rPose>(m, "I4rPose", "End-effector pose: E (m, base frame) and theta (rad) about z_e.")
-      .def(py::init([](py::handle E, double theta) {
+      .def(py::init([](Arr E, double theta) {
              I4rPose p;
              p.E = v3(E, "E");
              p.theta = theta;
              return p;
            }),
            py::arg("E") = Vector3d::Zero(), py::arg("theta") = 0.0)
-      .def_property("E", [](const I4rPose& p) { return p.E; }, [](I4rPose& p, py::handle v) { p.E = v3(v, "E"); })
+      .def_property("E", [](const I4rPose& p) { return p.E; }, [](I4rPose& p, Arr v) { p.E = v3(v, "E"); })
       .def_readwrite("theta", &I4rPose::theta)
       .def("__repr__", [](const I4rPose& p) {
         return "I4rPose(E=[" + std::to_string(p.E.x()) + ", " + std::to_string(p.E.y()) + ", " + std::to_string(p.E.z()) +
@@ -73,7 +73,7 @@ void bindRobots(py::module_& m) {
         "(E, theta) -> (IkStatus, q (4,) rad), the 'elbow out' branch. OutOfReach, OutsideJointLimits (q still\n"
         "written), InvalidInput (q NaN) for an invalid model or a non-finite pose.");
   m.def("i4r_forward_kinematics",
-        [](const I4rModel& model, py::handle q, std::optional<I4rPose> guess, double tolerance, int max_iter) {
+        [](const I4rModel& model, Arr q, std::optional<I4rPose> guess, double tolerance, int max_iter) {
           const JointVector4 qq = q4(q);
           checkValid(model.validate(), "I4rModel");
           py::gil_scoped_release release;
@@ -82,7 +82,7 @@ void bindRobots(py::module_& m) {
         py::arg("model"), py::arg("q"), py::arg("guess") = py::none(), py::arg("tolerance") = 1e-12, py::arg("max_iter") = 50,
         "q (4,) rad -> FkResult, by Newton from `guess` (default: a guess in the working mode).");
   m.def("i4r_inverse_differential",
-        [](const I4rModel& model, py::handle q, const I4rPose& pose) {
+        [](const I4rModel& model, Arr q, const I4rPose& pose) {
           checkValid(model.validate(), "I4rModel");
           return Matrix4d(inverseDifferentialModel(model, q4(q), pose));
         },
@@ -108,13 +108,13 @@ void bindRobots(py::module_& m) {
       .def_readonly("visible_px", &RodImage::visible_px, "length of the visible part (px)")
       .def_readonly("visible_fraction", &RodImage::visible_fraction, "visible length / projected length");
   m.def("i4r_image_rod",
-        [](const I4rModel& model, const CameraIntrinsics& cam, py::handle cMb, int leg, int rodj, double q, const I4rPose& p) {
+        [](const I4rModel& model, const CameraIntrinsics& cam, Arr cMb, int leg, int rodj, double q, const I4rPose& p) {
           return imageRod(model, cam, readPose(cMb, "cMb"), leg, rodj, q, p);
         },
         py::arg("model"), py::arg("camera"), py::arg("cMb"), py::arg("leg"), py::arg("rod"), py::arg("q"), py::arg("pose"),
         "Closed-form image of rod `rod` of leg `leg` at (q_leg, pose) seen by (camera, cMb).");
   m.def("i4r_edges",
-        [](const I4rModel& model, const CameraIntrinsics& cam, py::handle cMb, py::handle q, const I4rPose& p) {
+        [](const I4rModel& model, const CameraIntrinsics& cam, Arr cMb, Arr q, const I4rPose& p) {
           const Pose c = readPose(cMb, "cMb");
           const JointVector4 qq = q4(q);
           Eigen::Matrix<double, 16, 3, Eigen::RowMajor> lines;
@@ -182,30 +182,30 @@ void bindRobots(py::module_& m) {
       .def_property_readonly("lower_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.lowerLimits()); })
       .def_property_readonly("upper_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.upperLimits()); })
       .def_property_readonly("speed_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.speedLimits()); })
-      .def("within_limits", [](const SerialArm& a, py::handle q, double tol) { return a.withinLimits(readJoints(q, "q"), tol); },
+      .def("within_limits", [](const SerialArm& a, Arr q, double tol) { return a.withinLimits(readJoints(q, "q"), tol); },
            py::arg("q"), py::arg("tol") = 0.0)
-      .def("limit_margins", [](const SerialArm& a, py::handle q) { return Eigen::VectorXd(a.limitMargins(readJoints(q, "q"))); },
+      .def("limit_margins", [](const SerialArm& a, Arr q) { return Eigen::VectorXd(a.limitMargins(readJoints(q, "q"))); },
            py::arg("q"), "per joint min(q - q_min, q_max - q), rad (negative when violated)")
-      .def("fk", [](const SerialArm& a, py::handle q) { return poseMatrix(a.fk(readJoints(q, "q"))); }, py::arg("q"),
+      .def("fk", [](const SerialArm& a, Arr q) { return poseMatrix(a.fk(readJoints(q, "q"))); }, py::arg("q"),
            "flange pose bMe(q) (4x4)")
-      .def("link_pose", [](const SerialArm& a, py::handle q, int k) { return poseMatrix(a.linkPose(readJoints(q, "q"), k)); },
+      .def("link_pose", [](const SerialArm& a, Arr q, int k) { return poseMatrix(a.linkPose(readJoints(q, "q"), k)); },
            py::arg("q"), py::arg("k"), "pose of link frame k (0 = base, N = flange) in b (4x4)")
-      .def("jacobian", [](const SerialArm& a, py::handle q) {
+      .def("jacobian", [](const SerialArm& a, Arr q) {
              ArmJacobian J;
              a.jacobian(readJoints(q, "q"), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), "geometric Jacobian bJ (6 x N) in the base frame")
-      .def("jacobian_flange", [](const SerialArm& a, py::handle q) {
+      .def("jacobian_flange", [](const SerialArm& a, Arr q) {
              ArmJacobian J;
              a.jacobianFlange(readJoints(q, "q"), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), "eJe (6 x N) in the flange frame")
-      .def("jacobian_derivative", [](const SerialArm& a, py::handle q, py::handle qd) {
+      .def("jacobian_derivative", [](const SerialArm& a, Arr q, Arr qd) {
              ArmJacobian J;
              a.jacobianDerivative(readJoints(q, "q"), readJoints(qd, "q_dot"), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), py::arg("q_dot"), "d/dt bJ(q(t)) along q_dot (6 x N)")
-      .def("jacobian_flange_derivative", [](const SerialArm& a, py::handle q, py::handle qd) {
+      .def("jacobian_flange_derivative", [](const SerialArm& a, Arr q, Arr qd) {
              ArmJacobian J;
              a.jacobianFlangeDerivative(readJoints(q, "q"), readJoints(qd, "q_dot"), J);
              return Eigen::MatrixXd(J);
@@ -213,7 +213,7 @@ void bindRobots(py::module_& m) {
       .def_property_readonly("ik_supported", &SerialArm::ikSupported)
       .def_property_readonly("ik_support_reason", &SerialArm::ikSupportReason)
       .def("ik_all",
-           [](const SerialArm& a, py::handle bMe, py::object q_ref, IkLimits limits) {
+           [](const SerialArm& a, Arr bMe, py::object q_ref, IkLimits limits) {
              const Pose M = readPose(bMe, "bMe");
              const JointVector ref = q_ref.is_none() ? JointVector(JointVector::Zero(a.dof())) : readJoints(q_ref, "q_ref", a.dof());
              const IkSolutions s = a.ikAll(M, ref, limits);
@@ -224,7 +224,7 @@ void bindRobots(py::module_& m) {
            "Every closed-form solution of the flange pose bMe (4x4): (IkStatus, [IkSolution, ...]), up to\n"
            "2 shoulder x 2 elbow x 2 wrist branches; angles chosen nearest to q_ref (default zeros).")
       .def("ik_nearest",
-           [](const SerialArm& a, py::handle bMe, py::handle q_ref, IkLimits limits) {
+           [](const SerialArm& a, Arr bMe, Arr q_ref, IkLimits limits) {
              const Pose M = readPose(bMe, "bMe");
              const JointVector ref = readJoints(q_ref, "q_ref", a.dof());
              JointVector q = JointVector::Constant(a.dof(), std::numeric_limits<double>::quiet_NaN());
@@ -244,18 +244,18 @@ void bindRobots(py::module_& m) {
   py::class_<WorkspaceBounds>(m, "WorkspaceBounds", "Part of a sphere in polar coordinates around a centre (eq 18), base frame, m, rad.")
       .def(py::init<>())
       .def_property("centre", [](const WorkspaceBounds& w) { return w.centre; },
-                    [](WorkspaceBounds& w, py::handle v) { w.centre = v3(v, "centre"); })
+                    [](WorkspaceBounds& w, Arr v) { w.centre = v3(v, "centre"); })
       .def_readwrite("radius_max", &WorkspaceBounds::radius_max, "R_max, m (> 0)")
       .def_readwrite("elevation_min", &WorkspaceBounds::elevation_min, "theta_min, rad, >= -pi/2")
       .def_readwrite("elevation_max", &WorkspaceBounds::elevation_max, "theta_max, rad, <= pi/2")
       .def_readwrite("azimuth_min", &WorkspaceBounds::azimuth_min, "alpha_min, rad, >= -pi")
       .def_readwrite("azimuth_max", &WorkspaceBounds::azimuth_max, "alpha_max, rad, <= pi")
       .def("validate", &WorkspaceBounds::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
-  m.def("default_workspace", [](const SerialArm& a, py::handle eMc) { return defaultWorkspace(a, readPose(eMc, "eMc")); },
+  m.def("default_workspace", [](const SerialArm& a, Arr eMc) { return defaultWorkspace(a, readPose(eMc, "eMc")); },
         py::arg("arm"), py::arg("eMc"), "Workspace bounds from the arm's reach (camera origin, base frame).");
-  m.def("polar_coordinates", [](py::handle p, py::handle c) { return polarCoordinates(v3(p, "p"), v3(c, "centre")); },
+  m.def("polar_coordinates", [](Arr p, Arr c) { return polarCoordinates(v3(p, "p"), v3(c, "centre")); },
         py::arg("p"), py::arg("centre"), "(R, theta, alpha) of p about centre (eq 18).");
-  m.def("workspace_margin", [](const WorkspaceBounds& w, py::handle p) { return workspaceMargin(w, v3(p, "p")); },
+  m.def("workspace_margin", [](const WorkspaceBounds& w, Arr p) { return workspaceMargin(w, v3(p, "p")); },
         py::arg("bounds"), py::arg("p"), "Signed distance to the nearest bound (negative outside).");
 }
 

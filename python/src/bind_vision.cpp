@@ -76,7 +76,7 @@ void bindVision(py::module_& m) {
       .def_readwrite("seed", &RenderSettings::seed)
       .def("validate", &RenderSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<FlatPolygon>(m, "FlatPolygon", "A convex planar polygon in the image (vertices in px) with one grey level.")
-      .def(py::init([](py::handle vertices, double level, double depth) {
+      .def(py::init([](Arr vertices, double level, double depth) {
              const Eigen::MatrixXd V = readMatrix(vertices, "vertices", 2, -1);
              FlatPolygon p;
              for (Eigen::Index i = 0; i < V.cols(); ++i) p.vertices.push_back(V.col(i));
@@ -86,7 +86,7 @@ void bindVision(py::module_& m) {
            }),
            py::arg("vertices"), py::arg("level") = 200.0, py::arg("depth") = 1.0, "vertices: 2 x n pixels");
   py::class_<RodSilhouette>(m, "RodSilhouette", "A rod for the renderer: two edge lines (px), its axis end points, depth.")
-      .def(py::init([](py::handle line0, py::handle line1, py::handle a_px, py::handle b_px, double depth, double albedo) {
+      .def(py::init([](Arr line0, Arr line1, Arr a_px, Arr b_px, double depth, double albedo) {
              RodSilhouette r;
              r.line[0] = readFixed<3, 1>(line0, "line0");
              r.line[1] = readFixed<3, 1>(line1, "line1");
@@ -104,7 +104,7 @@ void bindVision(py::module_& m) {
       .def("render_rods", [](SceneRenderer& r, const std::vector<RodSilhouette>& rods) { return matArray(r.renderRods(rods)); },
            py::arg("rods"), "uint8 image of shaded rods");
   m.def("corner_target_polygons",
-        [](const CameraIntrinsics& cam, py::handle cMo, double side_m) { return cornerTargetPolygons(cam, readPose(cMo, "cMo"), side_m); },
+        [](const CameraIntrinsics& cam, Arr cMo, double side_m) { return cornerTargetPolygons(cam, readPose(cMo, "cMo"), side_m); },
         py::arg("camera"), py::arg("cMo"), py::arg("side_m"),
         "The planning target (a square face of side side_m with four corner marks) seen from cMo, as polygons.");
 
@@ -119,16 +119,16 @@ void bindVision(py::module_& m) {
                             "Results: (uv (2x4) px, [CornerStatus] x 4); a lost corner is reported, never guessed.")
       .def(py::init<const CornerTrackerSettings&>(), py::arg("settings") = CornerTrackerSettings{})
       .def("initialise",
-           [](CornerTracker& t, py::handle image, py::handle predicted) {
+           [](CornerTracker& t, Arr image, Arr predicted) {
              const cv::Mat img = matView(image, "image");
              const auto p = corners(predicted, "predicted");
              return measurementTuple(t.initialise(img, p));
            },
            py::arg("image"), py::arg("predicted"), "Searches around the predicted pixels (2x4).")
-      .def("track", [](CornerTracker& t, py::handle image) { return measurementTuple(t.track(matView(image, "image"))); },
+      .def("track", [](CornerTracker& t, Arr image) { return measurementTuple(t.track(matView(image, "image"))); },
            py::arg("image"), "Tracks into the next frame.")
       .def("track_sequence",
-           [](CornerTracker& t, py::handle images, py::handle predicted) {
+           [](CornerTracker& t, Arr images, Arr predicted) {
              if (!py::isinstance<py::array>(images)) throwType("images: expected a uint8 array (N, H, W)");
              py::array a = py::reinterpret_borrow<py::array>(images);
              if (!a.dtype().is(py::dtype::of<std::uint8_t>())) throwType("images: expected dtype uint8, got " + std::string(py::str(a.dtype())));
@@ -180,7 +180,7 @@ void bindVision(py::module_& m) {
   py::class_<CornerExtractor, FeatureExtractor>(m, "CornerExtractor",
                                                 "The corner tracker as the loop's FeatureExtractor (4 points, normalised with `model`).")
       .def(py::init<const CornerTrackerSettings&, const CameraIntrinsics&>(), py::arg("settings"), py::arg("model"))
-      .def("reinitialise", [](CornerExtractor& e, py::handle uv) { e.reinitialise(readMatrix(uv, "predicted_uv", 2, 4)); },
+      .def("reinitialise", [](CornerExtractor& e, Arr uv) { e.reinitialise(readMatrix(uv, "predicted_uv", 2, 4)); },
            py::arg("predicted_uv"));
 
   py::class_<MovingEdgeSettings>(m, "MovingEdgeSettings", "Moving-edge tracking of straight edges (vision/edge_tracker.hpp).")
@@ -190,7 +190,7 @@ void bindVision(py::module_& m) {
       .def_readwrite("min_points", &MovingEdgeSettings::min_points, "fewer inliers: the edge is lost")
       .def("validate", &MovingEdgeSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<TrackedEdge>(m, "TrackedEdge", "A straight edge: line (a, b, c) with (a, b) unit, object on the negative side.")
-      .def(py::init([](py::handle line, py::handle p0, py::handle p1, double polarity) {
+      .def(py::init([](Arr line, Arr p0, Arr p1, double polarity) {
              TrackedEdge e;
              e.line = readFixed<3, 1>(line, "line");
              e.p0 = readFixed<2, 1>(p0, "p0");
@@ -209,7 +209,7 @@ void bindVision(py::module_& m) {
       .def_readonly("offset_std_px", &TrackedEdge::offset_std_px, "1-sigma uncertainty of the position at the centre")
       .def_readonly("status", &TrackedEdge::status);
   m.def("track_edge",
-        [](py::handle image, const TrackedEdge& predicted, const MovingEdgeSettings& s) {
+        [](Arr image, const TrackedEdge& predicted, const MovingEdgeSettings& s) {
           const EdgeImage img(matView(image, "image"));
           TrackedEdge out;
           trackEdge(img, predicted, s, out);
@@ -218,7 +218,7 @@ void bindVision(py::module_& m) {
         py::arg("image"), py::arg("predicted"), py::arg("settings") = MovingEdgeSettings{},
         "Tracks one edge from its prediction (line, extent, polarity) in the grey uint8 image.");
   m.def("initialise_edge",
-        [](py::handle image, const TrackedEdge& coarse, const MovingEdgeSettings& s) {
+        [](Arr image, const TrackedEdge& coarse, const MovingEdgeSettings& s) {
           const cv::Mat mat = matView(image, "image");
           const EdgeImage img(mat);
           TrackedEdge out;

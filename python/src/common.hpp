@@ -22,6 +22,15 @@ namespace py = pybind11;
 
 namespace vservo::python {
 
+/// An array argument as the bindings take it: any Python object, checked by the readers below
+/// (so that the message names the argument); shown as numpy.ndarray in signatures and help().
+struct Arr {
+  py::object obj;
+  operator py::handle() const { return obj; }
+  bool is_none() const { return obj.is_none(); }
+  PyObject* ptr() const { return obj.ptr(); }
+};
+
 /// Shape as text, e.g. "(2, 4)".
 std::string shapeText(const py::array& a);
 
@@ -73,3 +82,15 @@ void bindExperiments(py::module_& m);
 void bindVision(py::module_& m);
 
 }  // namespace vservo::python
+
+namespace pybind11::detail {
+template <>
+struct type_caster<vservo::python::Arr> {
+  PYBIND11_TYPE_CASTER(vservo::python::Arr, const_name("numpy.ndarray"));
+  bool load(handle src, bool) {
+    value.obj = reinterpret_borrow<object>(src);
+    return true;
+  }
+  static handle cast(const vservo::python::Arr& a, return_value_policy, handle) { return a.obj.inc_ref(); }
+};
+}  // namespace pybind11::detail
