@@ -163,3 +163,15 @@ def test_ctrl_c_stops_the_servo_loop_with_a_python_robot():
     t.join()
     assert e.value.result.status == vservo.RunStatus.Interrupted
     assert robot.stops >= 1 and robot.sent > 0
+
+
+def test_ctrl_c_stops_a_sweep_and_writes_nothing(scenarios, tmp_path):
+    t = interrupt_after(0.5)
+    with pytest.raises(vservo.Interrupted) as e:
+        vservo.sweep(scenarios / "i4r_paper_noise02.yaml", runs=200, threads=1, out=tmp_path / "sweep")
+    t.join()
+    partial = e.value.result
+    assert partial.interrupted and len(partial.records) == 200
+    done = [r for r in partial.records if r["status"] not in ("", "interrupted")]
+    assert len(done) < 200
+    assert not (tmp_path / "sweep").exists()
