@@ -36,8 +36,8 @@ endif()
 message(STATUS "vservo: Python bindings for ${Python3_EXECUTABLE} (${Python3_VERSION}), installed into <prefix>/${VSERVO_PYTHON_INSTALL_DIR}")
 
 set(vservo_py_package ${PROJECT_BINARY_DIR}/python/vservo)
-# NO_EXTRAS: no link-time optimisation (the glue's LTO link took minutes for no measurable gain:
-# the work is in libvservo) and no strip.
+# NO_EXTRAS: no link-time optimisation (its link took minutes; a Python step measured 2.41 us with
+# it, 2.47 us without, within the noise: docs/performance.md) and no strip.
 pybind11_add_module(vservo_python MODULE NO_EXTRAS
   src/module.cpp
   src/enums.cpp

@@ -427,7 +427,7 @@ void bindLoop(py::module_& m) {
                                            "grab(request: FrameRequest, frame: Frame) -> FrameStatus (fill frame; None: NoFrame).\n"
                                            "Never block in grab(): return FrameStatus.NoFrame when nothing is new.")
       .def(py::init<>())
-      .def("name", [](CameraSource& c) { return std::string(c.name()); })
+      .def("name", [](CameraSource& c) { return std::string(c.name()); }, "a short name for messages")
       .def("grab", &CameraSource::grab, py::arg("request"), py::arg("frame"), "polls for a new frame (never blocks): fills `frame`, returns a FrameStatus");
   py::class_<FeatureExtractor, PyFeatureExtractor>(m, "FeatureExtractor",
                                                    "A frame in, measurements out. Subclass: point_count(), line_count(),\n"

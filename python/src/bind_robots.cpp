@@ -183,7 +183,7 @@ void bindRobots(py::module_& m) {
       .def_property_readonly("upper_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.upperLimits()); })
       .def_property_readonly("speed_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.speedLimits()); })
       .def("within_limits", [](const SerialArm& a, Arr q, double tol) { return a.withinLimits(readJoints(q, "q"), tol); },
-           py::arg("q"), py::arg("tol") = 0.0)
+           py::arg("q"), py::arg("tol") = 0.0, "q_min - tol <= q <= q_max + tol for every joint (rad)")
       .def("limit_margins", [](const SerialArm& a, Arr q) { return Eigen::VectorXd(a.limitMargins(readJoints(q, "q"))); },
            py::arg("q"), "per joint min(q - q_min, q_max - q), rad (negative when violated)")
       .def("fk", [](const SerialArm& a, Arr q) { return poseMatrix(a.fk(readJoints(q, "q"))); }, py::arg("q"),
