@@ -116,3 +116,40 @@ def test_a_python_camera_source_of_rendered_images_drives_the_loop_through_the_c
     assert r.status == vservo.RunStatus.Converged, r
     assert RenderedCamera.frames == r.frames
     np.testing.assert_allclose(robot.bMc[:3, 3], goal[:3, 3], atol=2e-3)
+
+
+def test_the_edge_tracker_finds_a_rendered_rod_edge():
+    model = vservo.I4rModel()
+    cam = vservo.CameraIntrinsics(600, 600, 512, 384, 1024, 768)
+    cMb = vservo.pose([0, 0, 0], [np.pi, 0, 0])
+    pose = vservo.I4rPose([0.0, 0.0, -0.95], 0.0)
+    _, q = vservo.i4r_inverse_kinematics(model, pose)
+    rods = []
+    for leg in range(4):
+        for rod in range(2):
+            im = vservo.i4r_image_rod(model, cam, cMb, leg, rod, q[leg], pose)
+            assert im.exists and im.visible_px > 50
+            rods.append((im, vservo.RodSilhouette(im.p[0], im.p[1], im.a_px, im.b_px, depth=1.0)))
+    rs = vservo.RenderSettings()
+    rs.noise_std, rs.seed = 1.0, 2
+    image = vservo.SceneRenderer(rs).render_rods([r for _, r in rods])
+    assert image.shape == (768, 1024) and image.dtype == np.uint8
+    im = rods[0][0]
+    truth = np.asarray(im.p[0]) / np.linalg.norm(im.p[0][:2])
+    # A coarse prediction 2 px and 0.5 deg off (turned about the rod's middle); the initialisation
+    # (LSD + moving edges) finds the edge.
+    mid = (np.asarray(im.a_px) + np.asarray(im.b_px)) / 2
+    a = np.radians(0.5)
+    R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    n = R @ truth[:2]
+    coarse = np.append(n, -n @ mid + truth[:2] @ mid + truth[2] + 2.0)
+    found = vservo.initialise_edge(image, vservo.TrackedEdge(coarse, im.a_px, im.b_px))
+    assert found.status == vservo.EdgeStatus.Ok and found.inliers > 20
+    line = found.line / np.linalg.norm(found.line[:2])
+    if line @ truth < 0:
+        line = -line
+    assert np.degrees(np.arccos(min(1.0, abs(line[:2] @ truth[:2])))) < 0.2
+    assert abs(line @ np.append(mid, 1.0) - truth @ np.append(mid, 1.0)) < 0.5  # px, at the rod's middle
+    tracked = vservo.track_edge(image, found)  # the next frame (the same image): the same edge
+    assert tracked.status == vservo.EdgeStatus.Ok
+    assert abs(tracked.line @ np.append(mid, 1.0) - found.line @ np.append(mid, 1.0)) < 0.05  # px
