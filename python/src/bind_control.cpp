@@ -52,8 +52,8 @@ void bindControl(py::module_& m) {
       .def_readwrite("max_condition", &InverseSettings::max_condition, "a condition number above this is Singular")
       .def("validate", &InverseSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<InverseReport>(m, "InverseReport", "What the pseudo-inverse did at the last step.")
-      .def_readonly("rank", &InverseReport::rank)
-      .def_readonly("sigma_max", &InverseReport::sigma_max)
+      .def_readonly("rank", &InverseReport::rank, "numerical rank of the matrix")
+      .def_readonly("sigma_max", &InverseReport::sigma_max, "largest singular value")
       .def_readonly("sigma_min", &InverseReport::sigma_min, "smallest singular value (before truncation)")
       .def_readonly("condition", &InverseReport::condition, "sigma_max / sigma_min (infinite when sigma_min == 0). For NormalEquations without fallback this is the square root of the Cholesky condition estimate of A^T A.")
       .def_readonly("used_svd", &InverseReport::used_svd, "true when the singular values were computed exactly");
@@ -92,19 +92,19 @@ void bindControl(py::module_& m) {
            "(StepStatus, cV (6,)), cV = (v, w) the camera twist in the camera frame (m/s, rad/s).\n"
            "Ok, NotFinite (a NaN), FeatureLost (Z <= 0), Singular (rank or condition); cV is zero unless Ok.")
       .def_property_readonly("size", &PointIbvs::size, "number of points n")
-      .def_property_readonly("last_status", &PointIbvs::lastStatus)
+      .def_property_readonly("last_status", &PointIbvs::lastStatus, "StepStatus of the last step()")
       .def_property_readonly("error", [](const PointIbvs& c) { return Eigen::VectorXd(c.error()); }, "e = s - s* (2n,)")
       .def_property_readonly("interaction_matrix", [](const PointIbvs& c) { return Eigen::MatrixXd(c.interactionMatrix()); },
                              "L used at the last step (2n x 6)")
-      .def_property_readonly("inverse_report", &PointIbvs::inverseReport)
-      .def_property_readonly("desired", [](const PointIbvs& c) { return Eigen::MatrixXd(c.desired()); });
+      .def_property_readonly("inverse_report", &PointIbvs::inverseReport, "InverseReport of L^+ at the last step")
+      .def_property_readonly("desired", [](const PointIbvs& c) { return Eigen::MatrixXd(c.desired()); }, "the desired normalised points s* (2 x n)");
 
   // ---- AIBVS ----
   py::class_<AibvsSettings>(m, "AibvsSettings", "Acceleration IBVS: cA = L^+ (-K_p e - K_v L cV - L_dot cV).")
       .def(py::init<>())
       .def_readwrite("kp", &AibvsSettings::kp, "K_p, 1/s^2 (> 0)")
       .def_readwrite("kv", &AibvsSettings::kv, "K_v, 1/s (>= 0); None: 2 sqrt(K_p), critically damped")
-      .def_readwrite("inverse", &AibvsSettings::inverse)
+      .def_readwrite("inverse", &AibvsSettings::inverse, "InverseSettings of L^+")
       .def("damping_gain", &AibvsSettings::dampingGain, "the K_v in use")
       .def("validate", &AibvsSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<PointAibvs>(m, "PointAibvs",
@@ -123,13 +123,13 @@ void bindControl(py::module_& m) {
              return py::make_tuple(st, cA);
            },
            py::arg("xy"), py::arg("Z"), py::arg("cV"), "(StepStatus, cA (6,)); cA is zero unless Ok.")
-      .def_property_readonly("size", &PointAibvs::size)
-      .def_property_readonly("last_status", &PointAibvs::lastStatus)
-      .def_property_readonly("error", [](const PointAibvs& c) { return Eigen::VectorXd(c.error()); })
-      .def_property_readonly("error_rate", [](const PointAibvs& c) { return Eigen::VectorXd(c.errorRate()); })
-      .def_property_readonly("interaction_matrix", [](const PointAibvs& c) { return Eigen::MatrixXd(c.interactionMatrix()); })
-      .def_property_readonly("interaction_rate", [](const PointAibvs& c) { return Eigen::MatrixXd(c.interactionRate()); })
-      .def_property_readonly("inverse_report", &PointAibvs::inverseReport);
+      .def_property_readonly("size", &PointAibvs::size, "number of points n")
+      .def_property_readonly("last_status", &PointAibvs::lastStatus, "StepStatus of the last step()")
+      .def_property_readonly("error", [](const PointAibvs& c) { return Eigen::VectorXd(c.error()); }, "e = s - s* (2n,)")
+      .def_property_readonly("error_rate", [](const PointAibvs& c) { return Eigen::VectorXd(c.errorRate()); }, "e_dot = L cV (2n,)")
+      .def_property_readonly("interaction_matrix", [](const PointAibvs& c) { return Eigen::MatrixXd(c.interactionMatrix()); }, "L at the last step (2n x 6)")
+      .def_property_readonly("interaction_rate", [](const PointAibvs& c) { return Eigen::MatrixXd(c.interactionRate()); }, "L_dot at the last step (2n x 6)")
+      .def_property_readonly("inverse_report", &PointAibvs::inverseReport, "InverseReport of L^+ at the last step");
 
   // ---- the I4R's leg-edge IBVS ----
   py::class_<LegEdgeModel>(m, "LegEdgeModel", "The controller's knowledge of the I4R and its camera.")
@@ -145,7 +145,7 @@ void bindControl(py::module_& m) {
       .def_readwrite("lambda_", &LegEdgeSettings::lambda, "gain, 1/s")
       .def_readwrite("error_frame", &LegEdgeSettings::error_frame, "EdgeErrorFrame.Camera (default) or Pixel")
       .def_readwrite("rods", &LegEdgeSettings::rods, "RodsUsed.Both (default) or One")
-      .def_readwrite("inverse", &LegEdgeSettings::inverse)
+      .def_readwrite("inverse", &LegEdgeSettings::inverse, "InverseSettings of N^+")
       .def_readwrite("max_reconstruction_condition", &LegEdgeSettings::max_reconstruction_condition, "A reconstruction least-squares system whose condition number exceeds this is degenerate.")
       .def_readwrite("min_edge_separation", &LegEdgeSettings::min_edge_separation, "sin of the angle between a rod's two interpretation planes below which u cannot be rebuilt.")
       .def("edges_used", &LegEdgeSettings::edgesUsed, "16 with both rods, 8 with one")
@@ -157,9 +157,9 @@ void bindControl(py::module_& m) {
                              "leg directions A -> B (4 unit vectors)")
       .def_property_readonly("B1", [](const LegReconstruction& r) { return std::vector<Vector3d>(r.B1.begin(), r.B1.end()); },
                              "attachment points B_i1 (m)")
-      .def_property_readonly("x_p", [](const LegReconstruction& r) { return std::vector<Vector3d>(r.x_p.begin(), r.x_p.end()); })
-      .def_property_readonly("y_p", [](const LegReconstruction& r) { return std::vector<Vector3d>(r.y_p.begin(), r.y_p.end()); })
-      .def_property_readonly("condition", [](const LegReconstruction& r) { return std::vector<double>(r.condition.begin(), r.condition.end()); });
+      .def_property_readonly("x_p", [](const LegReconstruction& r) { return std::vector<Vector3d>(r.x_p.begin(), r.x_p.end()); }, "arm directions x_pi (4 unit vectors, camera frame)")
+      .def_property_readonly("y_p", [](const LegReconstruction& r) { return std::vector<Vector3d>(r.y_p.begin(), r.y_p.end()); }, "y_pi = z_pi x x_pi (4 unit vectors, camera frame)")
+      .def_property_readonly("condition", [](const LegReconstruction& r) { return std::vector<double>(r.condition.begin(), r.condition.end()); }, "condition numbers of the two attachment-point systems (legs 1-2, 3-4)");
   py::class_<LegEdgeIbvs>(m, "LegEdgeIbvs",
                           "IBVS of the I4R from its leg edges, without joint sensors (Dallej et al. 2007).\n"
                           "Input: the 16 rod edges as pixel-frame lines, an array (16, 3) (row edge_index(leg, rod, edge))\n"
@@ -179,13 +179,13 @@ void bindControl(py::module_& m) {
            },
            py::arg("lines"), py::arg("valid") = py::none(),
            "One control step: (StepStatus, V (4,), q_dot (4,)); both zero unless Ok.")
-      .def_property_readonly("reconstruction", &LegEdgeIbvs::reconstruction)
+      .def_property_readonly("reconstruction", &LegEdgeIbvs::reconstruction, "the LegReconstruction of the last step (camera frame)")
       .def_property_readonly("error", [](const LegEdgeIbvs& c) { return Eigen::VectorXd(c.error()); }, "stacked e_ijk (3 per used edge)")
-      .def_property_readonly("interaction_matrix", [](const LegEdgeIbvs& c) { return Eigen::MatrixXd(c.interactionMatrix()); })
-      .def_property_readonly("last_status", &LegEdgeIbvs::lastStatus)
+      .def_property_readonly("interaction_matrix", [](const LegEdgeIbvs& c) { return Eigen::MatrixXd(c.interactionMatrix()); }, "stacked N_ijk (3 per used edge x 4)")
+      .def_property_readonly("last_status", &LegEdgeIbvs::lastStatus, "StepStatus of the last step()")
       .def_property_readonly("inverse_differential", [](const LegEdgeIbvs& c) { return Matrix4d(c.inverseDifferential()); },
                              "D_inv (4x4) at the last step")
-      .def_property_readonly("inverse_report", &LegEdgeIbvs::inverseReport)
+      .def_property_readonly("inverse_report", &LegEdgeIbvs::inverseReport, "InverseReport of N^+ at the last step")
       .def("edge_error", &LegEdgeIbvs::edgeError, py::arg("k"), "e^T e of used edge k")
       .def("used_edge", &LegEdgeIbvs::usedEdge, py::arg("k"), "edge_index of used edge k");
 
@@ -211,7 +211,7 @@ void bindControl(py::module_& m) {
                          {"Constant", DepthSource::Constant}, {"BasePoints", DepthSource::BasePoints}});
   py::class_<PointDepthSettings>(m, "PointDepthSettings", "The depths a point law uses (control/point_depth.hpp).")
       .def(py::init<>())
-      .def_readwrite("source", &PointDepthSettings::source)
+      .def_readwrite("source", &PointDepthSettings::source, "DepthSource: Measured, Desired, Constant or BasePoints")
       .def_readwrite("constant_m", &PointDepthSettings::constant_m, "Constant (> 0)")
       .def_property("bP", [](const PointDepthSettings& s) { return Eigen::MatrixXd(s.bP); },
                     [](PointDepthSettings& s, Arr v) { s.bP = readMatrix(v, "bP", 3, -1); },
@@ -219,7 +219,7 @@ void bindControl(py::module_& m) {
 
   // ---- the laws as Controllers (for the servo loop) ----
   py::class_<Controller>(m, "Controller", "A control law for the ServoLoop: measurements in, a command out.")
-      .def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); })
+      .def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); }, "the law's name ('point_ibvs', 'aibvs', 'leg_edge_ibvs', 'hold_still')")
       .def("error_norm", &Controller::errorNorm, "|e| at the last update with measurements (NaN before)");
   py::class_<HoldStill, Controller>(m, "HoldStill", "Holds the robot still: a zero command of one kind.")
       .def(py::init<CommandKind, int>(), py::arg("kind") = CommandKind::CameraTwist, py::arg("size") = 6);
@@ -232,24 +232,24 @@ void bindControl(py::module_& m) {
              const Eigen::Matrix2Xd s = readMatrix(xy_star, "xy_star", 2, c.law().size());
              c.setDesired(s, readVector(Z_star, "Z_star", c.law().size()));
            },
-           py::arg("xy_star"), py::arg("Z_star"))
-      .def_property_readonly("law", &PointIbvsController::law, py::return_value_policy::reference_internal)
-      .def_property_readonly("twist", [](const PointIbvsController& c) { return Twist(c.twist()); });
+           py::arg("xy_star"), py::arg("Z_star"), "desired normalised points (2 x n) and depths Z* (n,) m. ValueError on a NaN or a depth <= 0")
+      .def_property_readonly("law", &PointIbvsController::law, py::return_value_policy::reference_internal, "the PointIbvs law (its error, interaction matrix, report)")
+      .def_property_readonly("twist", [](const PointIbvsController& c) { return Twist(c.twist()); }, "the twist cV (6,) computed at the last frame, camera frame (m/s, rad/s)");
   py::class_<AibvsController, Controller>(m, "AibvsController", "AIBVS behind the Controller interface: commands cA.")
       .def(py::init<const AibvsSettings&, Eigen::Index, const PointDepthSettings&>(), py::arg("law"), py::arg("n_points"),
            py::arg("depth") = PointDepthSettings{})
       .def("set_desired", [](AibvsController& c, Arr xy_star) {
              c.setDesired(readMatrix(xy_star, "xy_star", 2, c.law().size()));
-           }, py::arg("xy_star"));
+           }, py::arg("xy_star"), "Desired normalised points (2 x n). ValueError on a size mismatch or a NaN.");
   py::class_<LegEdgeController, Controller>(m, "LegEdgeController",
                                             "The I4R's leg-edge IBVS behind the Controller interface: reads the 16 Measurements.lines,\n"
                                             "commands q_dot (rad/s).")
       .def(py::init<const LegEdgeModel&, const LegEdgeSettings&, double, SpeedLimitAction>(), py::arg("model"),
            py::arg("settings"), py::arg("max_joint_speed") = 0.0, py::arg("speed_limit") = SpeedLimitAction::Scale)
       .def("set_desired", [](LegEdgeController& c, Arr lines, Arr valid) { c.setDesired(readEdges(lines, valid)); },
-           py::arg("lines"), py::arg("valid") = py::none())
-      .def_property_readonly("reduced_twist", [](const LegEdgeController& c) { return Vector4d(c.reducedTwist()); })
-      .def_property_readonly("joint_velocity", [](const LegEdgeController& c) { return Vector4d(c.jointVelocity()); });
+           py::arg("lines"), py::arg("valid") = py::none(), "desired edges: pixel lines (16, 3) and a validity mask (16,). ValueError if a used edge is missing")
+      .def_property_readonly("reduced_twist", [](const LegEdgeController& c) { return Vector4d(c.reducedTwist()); }, "V = (v_E, w_z) of the last frame, camera frame (m/s, rad/s); zero when the step failed")
+      .def_property_readonly("joint_velocity", [](const LegEdgeController& c) { return Vector4d(c.jointVelocity()); }, "q_dot (4,) rad/s of the last frame");
 }
 
 }  // namespace vservo::python

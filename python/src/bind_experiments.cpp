@@ -86,15 +86,15 @@ void bindExperiments(py::module_& m) {
         "Loads a scenario from YAML (or JSON) text; `file` names it in messages and gives the default name.");
 
   py::class_<PyRunResult>(m, "RunResult", "A run's summary and trajectory (the package's vservo.RunResult wraps it).")
-      .def_property_readonly("status", [](const PyRunResult& r) { return r.result.summary.status; })
-      .def_property_readonly("converged", [](const PyRunResult& r) { return r.result.summary.converged(); })
-      .def_property_readonly("scenario", [](const PyRunResult& r) { return r.scenario; })
+      .def_property_readonly("status", [](const PyRunResult& r) { return r.result.summary.status; }, "RunStatus of the run")
+      .def_property_readonly("converged", [](const PyRunResult& r) { return r.result.summary.converged(); }, "status == Converged")
+      .def_property_readonly("scenario", [](const PyRunResult& r) { return r.scenario; }, "the Scenario that was run")
       .def("summary_json", &PyRunResult::summaryJsonText, "summary.json's text, byte for byte as `vservo run` writes it")
-      .def("trajectory_columns", [](const PyRunResult& r) { return r.result.trajectory.columns(); })
-      .def("trajectory_text_column", [](const PyRunResult& r) { return r.result.trajectory.textColumn(); })
+      .def("trajectory_columns", [](const PyRunResult& r) { return r.result.trajectory.columns(); }, "names of the numeric columns of trajectory.csv")
+      .def("trajectory_text_column", [](const PyRunResult& r) { return r.result.trajectory.textColumn(); }, "name of the text column (last in trajectory.csv)")
       .def("trajectory_data", &PyRunResult::trajectoryData, "the numeric columns, (rows, columns) float64")
       .def("trajectory_text", &PyRunResult::trajectoryText, "the text column, one string per row")
-      .def("trajectory_csv", [](const PyRunResult& r) { return trajectoryCsv(r.result.trajectory); })
+      .def("trajectory_csv", [](const PyRunResult& r) { return trajectoryCsv(r.result.trajectory); }, "trajectory.csv's text, as `vservo run` writes it")
       .def("write", [](const PyRunResult& r, const std::string& dir) { r.write(dir); }, py::arg("out"),
            "Writes trajectory.csv then summary.json into `out` (each atomically), as `vservo run --out`.");
 

@@ -278,7 +278,7 @@ void bindLoop(py::module_& m) {
                       const Eigen::VectorXd x = readVector(v, "value", -1);
                       if (x.size() < 1 || x.size() > kMaxCommandSize) throwValue("value: 1 to 8 values");
                       c.value = x;
-                    })
+                    }, "the values: (v, w) m/s and rad/s (camera kinds, camera frame) or one per joint (rad/s, rad/s^2)")
       .def("twist", &Command::twist, "the 6 values of a camera command")
       .def("__repr__", [](const Command& c) { return "Command(" + std::string(toString(c.kind)) + ")"; });
 
@@ -288,17 +288,17 @@ void bindLoop(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("time_s", &RobotState::time_s, "the robot's clock (simulated time, or its driver's timestamp), s")
       .def_property("q", [](const RobotState& s) { return Eigen::VectorXd(s.q); },
-                    [](RobotState& s, Arr v) { s.q = readJoints(v, "q"); })
+                    [](RobotState& s, Arr v) { s.q = readJoints(v, "q"); }, "joint positions, rad (or m); size 0 when unknown")
       .def_property("q_dot", [](const RobotState& s) { return Eigen::VectorXd(s.q_dot); },
-                    [](RobotState& s, Arr v) { s.q_dot = readJoints(v, "q_dot"); })
-      .def_readwrite("has_camera_pose", &RobotState::has_camera_pose)
+                    [](RobotState& s, Arr v) { s.q_dot = readJoints(v, "q_dot"); }, "joint velocities, rad/s; size 0 when unknown")
+      .def_readwrite("has_camera_pose", &RobotState::has_camera_pose, "bMc is known")
       .def_property("bMc", [](const RobotState& s) { return poseMatrix(s.bMc); },
                     [](RobotState& s, Arr v) {
                       s.bMc = readPose(v, "bMc");
                       s.has_camera_pose = true;
                     },
                     "camera pose in the base frame (setting it sets has_camera_pose)")
-      .def_readwrite("has_camera_twist", &RobotState::has_camera_twist)
+      .def_readwrite("has_camera_twist", &RobotState::has_camera_twist, "cV is known")
       .def_property("cV", [](const RobotState& s) { return s.cV; },
                     [](RobotState& s, Arr v) {
                       s.cV = readFixed<6, 1>(v, "cV");
@@ -308,11 +308,11 @@ void bindLoop(py::module_& m) {
   py::class_<RobotLimits>(m, "RobotLimits", "Joint limits (rad, rad/s).")
       .def(py::init<>())
       .def_property("q_min", [](const RobotLimits& l) { return Eigen::VectorXd(l.q_min); },
-                    [](RobotLimits& l, Arr v) { l.q_min = readJoints(v, "q_min"); })
+                    [](RobotLimits& l, Arr v) { l.q_min = readJoints(v, "q_min"); }, "lower joint limits, rad (or m)")
       .def_property("q_max", [](const RobotLimits& l) { return Eigen::VectorXd(l.q_max); },
-                    [](RobotLimits& l, Arr v) { l.q_max = readJoints(v, "q_max"); })
+                    [](RobotLimits& l, Arr v) { l.q_max = readJoints(v, "q_max"); }, "upper joint limits, rad (or m)")
       .def_property("qdot_max", [](const RobotLimits& l) { return Eigen::VectorXd(l.qdot_max); },
-                    [](RobotLimits& l, Arr v) { l.qdot_max = readJoints(v, "qdot_max"); });
+                    [](RobotLimits& l, Arr v) { l.qdot_max = readJoints(v, "qdot_max"); }, "joint speed limits, rad/s (or m/s)");
 
   py::class_<Robot, PyRobot>(m, "Robot",
                              "The robot as the servo loop sees it (robots/robot.hpp). Subclass it in Python:\n"
@@ -381,13 +381,13 @@ void bindLoop(py::module_& m) {
                     [](Measurements& s, Arr v) { s.xy = readMatrix(v, "xy", 2, s.pointCount()); },
                     "normalised undistorted points (2 x n)")
       .def_property("depth_m", [](const Measurements& s) { return Eigen::VectorXd(s.depth_m); },
-                    [](Measurements& s, Arr v) { s.depth_m = readVector(v, "depth_m", s.pointCount()); })
+                    [](Measurements& s, Arr v) { s.depth_m = readVector(v, "depth_m", s.pointCount()); }, "depth of each point along the optical axis (n,), m; NaN: not measured")
       .def_property("point_status", [](const Measurements& s) { return s.point_status; },
-                    [](Measurements& s, Arr v) { s.point_status = statuses(v, s.point_status.size(), "point_status"); })
+                    [](Measurements& s, Arr v) { s.point_status = statuses(v, s.point_status.size(), "point_status"); }, "FeatureStatus of each point (a list of n)")
       .def_property("lines", [](const Measurements& s) { return Eigen::MatrixXd(s.lines); },
                     [](Measurements& s, Arr v) { s.lines = readMatrix(v, "lines", 3, s.lineCount()); }, "pixel lines (3 x m)")
       .def_property("line_status", [](const Measurements& s) { return s.line_status; },
-                    [](Measurements& s, Arr v) { s.line_status = statuses(v, s.line_status.size(), "line_status"); })
+                    [](Measurements& s, Arr v) { s.line_status = statuses(v, s.line_status.size(), "line_status"); }, "FeatureStatus of each line (a list of m)")
       .def("set_points",
            [](Measurements& s, Arr uv, Arr xy, Arr depth, Arr status) {
              const Eigen::MatrixXd u = readMatrix(uv, "uv", 2, -1);
@@ -402,14 +402,14 @@ void bindLoop(py::module_& m) {
            },
            py::arg("uv"), py::arg("xy"), py::arg("depth") = py::none(), py::arg("status") = py::none(),
            "Sets the n points: uv (2 x n px), xy (2 x n normalised), depth (n,) m or None, status (list) or None (all Ok).")
-      .def_property_readonly("point_count", &Measurements::pointCount)
-      .def_property_readonly("line_count", &Measurements::lineCount);
+      .def_property_readonly("point_count", &Measurements::pointCount, "number of points n")
+      .def_property_readonly("line_count", &Measurements::lineCount, "number of lines m");
   py::class_<Frame>(m, "Frame", "One capture: index, capture time (s, loop clock), an image and/or features.")
       .def(py::init<>())
       .def_readwrite("index", &Frame::index, "capture counter of the source (0, 1, ...)")
       .def_readwrite("capture_time_s", &Frame::capture_time_s, "on the loop's clock")
-      .def_readwrite("has_image", &Frame::has_image)
-      .def_readwrite("has_features", &Frame::has_features)
+      .def_readwrite("has_image", &Frame::has_image, "the frame carries an image (set by assigning .image)")
+      .def_readwrite("has_features", &Frame::has_features, "the frame carries measured features (.features)")
       .def_property_readonly("features", [](Frame& f) -> Measurements& { return f.features; },
                              py::return_value_policy::reference_internal, "Measurements (when has_features)")
       .def_property("image", [](const Frame& f) { return imageArray(f.image); },
@@ -444,9 +444,9 @@ void bindLoop(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("camera", &PointCameraSettings::camera, "true intrinsics")
       .def_readwrite("model", &PointCameraSettings::model, "the controller's intrinsics (fx = 0: the true ones)")
-      .def_readwrite("pixel_noise_px", &PointCameraSettings::pixel_noise_px)
-      .def_readwrite("seed", &PointCameraSettings::seed)
-      .def_readwrite("exact_normalised", &PointCameraSettings::exact_normalised)
+      .def_readwrite("pixel_noise_px", &PointCameraSettings::pixel_noise_px, "Gaussian pixel noise std per coordinate, px")
+      .def_readwrite("seed", &PointCameraSettings::seed, "seed of the camera's noise generator")
+      .def_readwrite("exact_normalised", &PointCameraSettings::exact_normalised, "without noise and model error: the exact projection X/Z, Y/Z as xy")
       .def_readwrite("fps", &PointCameraSettings::fps, "0: a frame at every cycle")
       .def_readwrite("rate_hz", &PointCameraSettings::rate_hz, "the loop's rate (with fps > 0)");
   py::class_<PointCamera, CameraSource>(m, "PointCamera",
@@ -502,14 +502,14 @@ void bindLoop(py::module_& m) {
       .def_readonly("control", &CycleInfo::control, "its status")
       .def_property_readonly("command", [](const CycleInfo& c) -> py::object {
         return c.command ? py::cast(Eigen::VectorXd(c.command->value)) : py::none();
-      })
+      }, "the command about to be sent (zero at a stop), a copy, or None")
       .def_property_readonly("measurements", [](const CycleInfo& c) -> py::object {
         return c.measurements ? py::cast(*c.measurements) : py::none();
       }, "a copy of the newest measurements")
       .def_property_readonly("robot", [](const CycleInfo& c) -> py::object {
         return c.robot ? py::cast(*c.robot) : py::none();
       }, "a copy of the robot's state")
-      .def_property_readonly("stopped", [](const CycleInfo& c) { return c.stop.has_value(); });
+      .def_property_readonly("stopped", [](const CycleInfo& c) { return c.stop.has_value(); }, "True at the cycle that ends the run");
   py::class_<LoopResult>(m, "LoopResult", "How one ServoLoop.run() ended.")
       .def_readonly("status", &LoopResult::status, "RunStatus of the run")
       .def_readonly("last_step", &LoopResult::last_step, "the step status that ended the run (Ok for budgets, convergence)")

@@ -40,7 +40,7 @@ void bindRobots(py::module_& m) {
       .def_readwrite("K", &I4rModel::K, "rack-and-pinion ratio T = K theta, m/rad")
       .def_readwrite("gamma", &I4rModel::gamma, "B_1 - B_2 = gamma x_b, m")
       .def_readwrite("q_min", &I4rModel::q_min, "joint range, rad")
-      .def_readwrite("q_max", &I4rModel::q_max)
+      .def_readwrite("q_max", &I4rModel::q_max, "joint range upper bound, rad")
       .def("validate", &I4rModel::validate, "'' when valid, else 'field: reason'");
   py::class_<I4rPose>(m, "I4rPose", "End-effector pose: E (m, base frame) and theta (rad) about z_e.")
       .def(py::init([](Arr E, double theta) {
@@ -50,17 +50,17 @@ void bindRobots(py::module_& m) {
              return p;
            }),
            py::arg("E") = Vector3d::Zero(), py::arg("theta") = 0.0)
-      .def_property("E", [](const I4rPose& p) { return p.E; }, [](I4rPose& p, Arr v) { p.E = v3(v, "E"); })
-      .def_readwrite("theta", &I4rPose::theta)
+      .def_property("E", [](const I4rPose& p) { return p.E; }, [](I4rPose& p, Arr v) { p.E = v3(v, "E"); }, "position of the end effector E in the base frame (3,), m")
+      .def_readwrite("theta", &I4rPose::theta, "rotation of the end effector about z_e, rad")
       .def("__repr__", [](const I4rPose& p) {
         return "I4rPose(E=[" + std::to_string(p.E.x()) + ", " + std::to_string(p.E.y()) + ", " + std::to_string(p.E.z()) +
                "], theta=" + std::to_string(p.theta) + ")";
       });
   py::class_<FkResult>(m, "FkResult", "I4R forward kinematics (Newton on the closure equations).")
-      .def_readonly("converged", &FkResult::converged)
-      .def_readonly("iterations", &FkResult::iterations)
+      .def_readonly("converged", &FkResult::converged, "Newton converged (residual below the tolerance)")
+      .def_readonly("iterations", &FkResult::iterations, "Newton iterations")
       .def_readonly("residual", &FkResult::residual, "max_i | |B_i - A_i| - L |, m")
-      .def_readonly("pose", &FkResult::pose)
+      .def_readonly("pose", &FkResult::pose, "the I4rPose found (E m, theta rad, base frame)")
       .def_readonly("assembly", &FkResult::assembly, "the mode the solution is in (when converged)")
       .def("working", &FkResult::working, "converged in the working mode (Below)");
   m.def("i4r_inverse_kinematics",
@@ -152,10 +152,10 @@ void bindRobots(py::module_& m) {
   py::class_<IkBranch>(m, "IkBranch", "Which closed-form IK solution: shoulder, elbow, wrist signs (+1 / -1).")
       .def(py::init([](int s, int e, int w) { return IkBranch{static_cast<std::int8_t>(s), static_cast<std::int8_t>(e), static_cast<std::int8_t>(w)}; }),
            py::arg("shoulder") = 1, py::arg("elbow") = 1, py::arg("wrist") = 1)
-      .def_property_readonly("shoulder", [](const IkBranch& b) { return int(b.shoulder); })
-      .def_property_readonly("elbow", [](const IkBranch& b) { return int(b.elbow); })
-      .def_property_readonly("wrist", [](const IkBranch& b) { return int(b.wrist); })
-      .def("index", &IkBranch::index)
+      .def_property_readonly("shoulder", [](const IkBranch& b) { return int(b.shoulder); }, "+1: joint 1 faces the wrist centre; -1: over the back")
+      .def_property_readonly("elbow", [](const IkBranch& b) { return int(b.elbow); }, "+1: sin(beta) > 0 (the DENSO's q = 0 is +1); -1 otherwise")
+      .def_property_readonly("wrist", [](const IkBranch& b) { return int(b.wrist); }, "+1: sin(theta_5) >= 0; -1: the flipped wrist")
+      .def("index", &IkBranch::index, "0..7: (shoulder < 0) * 4 + (elbow < 0) * 2 + (wrist < 0)")
       .def("__eq__", [](const IkBranch& a, const IkBranch& b) { return a == b; })
       .def("__repr__", [](const IkBranch& b) {
         return "IkBranch(shoulder=" + std::to_string(b.shoulder) + ", elbow=" + std::to_string(b.elbow) +
@@ -163,7 +163,7 @@ void bindRobots(py::module_& m) {
       });
   py::class_<IkSolution>(m, "IkSolution", "One IK solution.")
       .def_property_readonly("q", [](const IkSolution& s) { return Eigen::VectorXd(s.q); }, "joint angles, rad")
-      .def_readonly("branch", &IkSolution::branch)
+      .def_readonly("branch", &IkSolution::branch, "the IkBranch of this solution")
       .def_readonly("within_limits", &IkSolution::within_limits, "q_min <= q <= q_max for every joint")
       .def_readonly("coincident", &IkSolution::coincident, "another listed solution has the same angles (a singularity)");
 
@@ -176,12 +176,12 @@ void bindRobots(py::module_& m) {
              return SerialArm(SerialArmParameters{name, joints});
            }),
            py::arg("joints"), py::arg("name") = "arm", "ValueError naming the joint and field on bad parameters.")
-      .def_property_readonly("name", &SerialArm::name)
-      .def_property_readonly("dof", &SerialArm::dof)
-      .def_property_readonly("joints", [](const SerialArm& a) { return a.parameters().joints; })
-      .def_property_readonly("lower_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.lowerLimits()); })
-      .def_property_readonly("upper_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.upperLimits()); })
-      .def_property_readonly("speed_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.speedLimits()); })
+      .def_property_readonly("name", &SerialArm::name, "the arm's name")
+      .def_property_readonly("dof", &SerialArm::dof, "number of joints N")
+      .def_property_readonly("joints", [](const SerialArm& a) { return a.parameters().joints; }, "the DhJoint list (a copy)")
+      .def_property_readonly("lower_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.lowerLimits()); }, "q_min per joint, rad")
+      .def_property_readonly("upper_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.upperLimits()); }, "q_max per joint, rad")
+      .def_property_readonly("speed_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.speedLimits()); }, "qdot_max per joint, rad/s")
       .def("within_limits", [](const SerialArm& a, Arr q, double tol) { return a.withinLimits(readJoints(q, "q"), tol); },
            py::arg("q"), py::arg("tol") = 0.0, "q_min - tol <= q <= q_max + tol for every joint (rad)")
       .def("limit_margins", [](const SerialArm& a, Arr q) { return Eigen::VectorXd(a.limitMargins(readJoints(q, "q"))); },
@@ -210,8 +210,8 @@ void bindRobots(py::module_& m) {
              a.jacobianFlangeDerivative(readJoints(q, "q"), readJoints(qd, "q_dot"), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), py::arg("q_dot"), "d/dt eJe(q(t)) along q_dot (6 x N)")
-      .def_property_readonly("ik_supported", &SerialArm::ikSupported)
-      .def_property_readonly("ik_support_reason", &SerialArm::ikSupportReason)
+      .def_property_readonly("ik_supported", &SerialArm::ikSupported, "True when the closed-form IK applies (6 joints, spherical wrist, ...)")
+      .def_property_readonly("ik_support_reason", &SerialArm::ikSupportReason, "'' when ik_supported, otherwise why not")
       .def("ik_all",
            [](const SerialArm& a, Arr bMe, py::object q_ref, IkLimits limits) {
              const Pose M = readPose(bMe, "bMe");
@@ -244,7 +244,7 @@ void bindRobots(py::module_& m) {
   py::class_<WorkspaceBounds>(m, "WorkspaceBounds", "Part of a sphere in polar coordinates around a centre (eq 18), base frame, m, rad.")
       .def(py::init<>())
       .def_property("centre", [](const WorkspaceBounds& w) { return w.centre; },
-                    [](WorkspaceBounds& w, Arr v) { w.centre = v3(v, "centre"); })
+                    [](WorkspaceBounds& w, Arr v) { w.centre = v3(v, "centre"); }, "p0 in the base frame (3,), m")
       .def_readwrite("radius_max", &WorkspaceBounds::radius_max, "R_max, m (> 0)")
       .def_readwrite("elevation_min", &WorkspaceBounds::elevation_min, "theta_min, rad, >= -pi/2")
       .def_readwrite("elevation_max", &WorkspaceBounds::elevation_max, "theta_max, rad, <= pi/2")

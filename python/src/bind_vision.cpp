@@ -63,17 +63,17 @@ py::tuple measurementTuple(const CornerMeasurement& m) {
 void bindVision(py::module_& m) {
   py::class_<RenderSettings>(m, "RenderSettings", "Synthetic grey images: size (px), blur, noise, light, background.")
       .def(py::init<>())
-      .def_readwrite("width", &RenderSettings::width)
-      .def_readwrite("height", &RenderSettings::height)
+      .def_readwrite("width", &RenderSettings::width, "image width, px")
+      .def_readwrite("height", &RenderSettings::height, "image height, px")
       .def_readwrite("blur_sigma_px", &RenderSettings::blur_sigma_px, "optical blur (Gaussian std), 0 = none")
       .def_readwrite("noise_std", &RenderSettings::noise_std, "grey levels")
       .def_readwrite("gain", &RenderSettings::gain, "illumination: I' = gain * I + offset")
-      .def_readwrite("offset", &RenderSettings::offset)
+      .def_readwrite("offset", &RenderSettings::offset, "illumination offset, grey levels (I' = gain I + offset)")
       .def_readwrite("light_angle_deg", &RenderSettings::light_angle_deg, "direction of the light across a rod (0 = facing the camera)")
       .def_readwrite("background_level", &RenderSettings::background_level, "mean background grey level")
       .def_readwrite("background_texture", &RenderSettings::background_texture, "std of the background texture, grey levels")
       .def_readwrite("background_texture_scale_px", &RenderSettings::background_texture_scale_px, "correlation length of the texture")
-      .def_readwrite("seed", &RenderSettings::seed)
+      .def_readwrite("seed", &RenderSettings::seed, "seed of the background texture and the noise")
       .def("validate", &RenderSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
   py::class_<FlatPolygon>(m, "FlatPolygon", "A convex planar polygon in the image (vertices in px) with one grey level.")
       .def(py::init([](Arr vertices, double level, double depth) {
@@ -181,7 +181,7 @@ void bindVision(py::module_& m) {
                                                 "The corner tracker as the loop's FeatureExtractor (4 points, normalised with `model`).")
       .def(py::init<const CornerTrackerSettings&, const CameraIntrinsics&>(), py::arg("settings"), py::arg("model"))
       .def("reinitialise", [](CornerExtractor& e, Arr uv) { e.reinitialise(readMatrix(uv, "predicted_uv", 2, 4)); },
-           py::arg("predicted_uv"));
+           py::arg("predicted_uv"), "the next extract() searches again around these pixels (2x4, px)");
 
   py::class_<MovingEdgeSettings>(m, "MovingEdgeSettings", "Moving-edge tracking of straight edges (vision/edge_tracker.hpp).")
       .def(py::init<>())
@@ -201,13 +201,13 @@ void bindVision(py::module_& m) {
            py::arg("line"), py::arg("p0"), py::arg("p1"), py::arg("polarity") = -1.0)
       .def_readonly("line", &TrackedEdge::line, "(a, b, c), (a, b) unit, object on the negative side")
       .def_readonly("p0", &TrackedEdge::p0, "extent of the edge along the line (pixels)")
-      .def_readonly("p1", &TrackedEdge::p1)
+      .def_readonly("p1", &TrackedEdge::p1, "other end of the edge's extent along the line, px")
       .def_readonly("polarity", &TrackedEdge::polarity, "sign of dI/dt along +normal at the edge")
-      .def_readonly("inliers", &TrackedEdge::inliers)
+      .def_readonly("inliers", &TrackedEdge::inliers, "edge points kept by the robust fit")
       .def_readonly("rms_px", &TrackedEdge::rms_px, "RMS distance of the inliers to the line")
       .def_readonly("angle_std_rad", &TrackedEdge::angle_std_rad, "1-sigma uncertainty of the direction")
       .def_readonly("offset_std_px", &TrackedEdge::offset_std_px, "1-sigma uncertainty of the position at the centre")
-      .def_readonly("status", &TrackedEdge::status);
+      .def_readonly("status", &TrackedEdge::status, "EdgeStatus: Ok or Lost");
   m.def("track_edge",
         [](Arr image, const TrackedEdge& predicted, const MovingEdgeSettings& s) {
           const EdgeImage img(matView(image, "image"));

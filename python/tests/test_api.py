@@ -212,11 +212,17 @@ def test_every_public_binding_has_a_docstring():
             missing.append(name)
     assert not missing, f"no docstring: {missing}"
     assert "camera frame" in vservo.PointIbvs.step.__doc__
-    # The methods a user implements or calls in the loop say what they take, beyond the signature.
-    for cls in (vservo.Robot, vservo.CameraSource, vservo.FeatureExtractor, vservo.ServoLoop, vservo.PointIbvs,
-                vservo.LegEdgeIbvs, vservo.PointAibvs, vservo.SerialArm, vservo.TrajectoryPlanner):
+    # Every method and property of every bound class says what it is, beyond the signature.
+    import inspect
+    undocumented = []
+    for cname in dir(vservo._vservo):
+        cls = getattr(vservo._vservo, cname)
+        if not inspect.isclass(cls) or issubclass(cls, BaseException) or hasattr(cls, "__members__"):
+            continue
         for name, member in vars(cls).items():
-            if name.startswith("_") or not callable(member):
+            if name.startswith("_"):
                 continue
-            text = [line for line in (member.__doc__ or "").splitlines() if line.strip()]
-            assert len(text) >= 2, f"{cls.__name__}.{name} has no description"
+            text = [line for line in (getattr(member, "__doc__", None) or "").splitlines() if line.strip()]
+            if isinstance(member, property) and not text or callable(member) and len(text) < 2:
+                undocumented.append(f"{cname}.{name}")
+    assert not undocumented, f"no description: {undocumented}"
