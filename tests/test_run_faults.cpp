@@ -336,7 +336,9 @@ TEST(RunFaults, ArmIllConditionedInteractionMatrixStopsWithSingularAndLogsItsCon
 }
 
 TEST(RunFaults, ArmDesiredPoseOutOfReachIsRefusedByTheFileAndStopsSafelyWhenBuiltInCode) {
-  // The desired view from 1.6 m: the arm (reach about 1 m) has no inverse-kinematics solution.
+  // The desired view from 1.6 m: the arm (reach about 1 m) has no inverse-kinematics solution,
+  // and the desired camera is outside the default workspace (radius = the arm's reach), which is
+  // what the file is told first.
   std::string yaml;
   {
     std::ifstream in(scenarioPath("arm_ibvs_test2.yaml"));
@@ -351,15 +353,31 @@ TEST(RunFaults, ArmDesiredPoseOutOfReachIsRefusedByTheFileAndStopsSafelyWhenBuil
     parseScenario(yaml, "far.yaml");
     ADD_FAILURE() << "an unreachable desired pose was accepted";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("desired: the arm cannot reach the desired camera pose (inverse kinematics: "
-                                         "out_of_reach"),
+    EXPECT_NE(std::string(e.what()).find("desired.pose: the desired camera is outside the workspace: distance from "
+                                         "the centre 1.74 m, 0.68 m beyond the maximum 1.06 m "
+                                         "(workspace.radius_max_m)"),
               std::string::npos)
         << e.what();
   }
-  // Built in code (no parser), the run meets the joint limits and stops there, inside them.
+  // With a workspace large enough, the file is told the reach.
+  const std::size_t w = yaml.find("radius_max_m:");
+  ASSERT_NE(w, std::string::npos);
+  yaml.replace(w, yaml.find('\n', w) - w, "radius_max_m: 10");
+  try {
+    parseScenario(yaml, "far.yaml");
+    ADD_FAILURE() << "an unreachable desired pose was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("desired.pose: the arm cannot reach the desired camera pose (inverse "
+                                         "kinematics: out_of_reach"),
+              std::string::npos)
+        << e.what();
+  }
+  // Built in code (no parser, validate() passes with the larger workspace), the run meets the
+  // joint limits and stops there, inside them.
   auto task = load<ArmIbvsTask>("arm_ibvs_test2.yaml");
   task.setup.cdMo = Pose::Identity();
   task.setup.cdMo.translation() = Vector3d(0.0, 0.0, 1.6);
+  task.setup.workspace.radius_max = 10.0;
   ASSERT_EQ(task.validate(), "");
   const RunResult res = runArmIbvs(task);
   EXPECT_EQ(toString(res.summary.arm->desired_ik_status), "out_of_reach");
@@ -384,4 +402,122 @@ TEST(RunFaults, PlanningNanDepthAndNanCommandInAibvsStopWithNotFinite) {
 TEST(RunFaults, PlanningLostFeatureInAibvsStopsWithFeatureLost) {
   const auto task = load<PlanningArmTask>("planning_test2.yaml");
   expectSafeStop(withFault(Fault::LostFeature, 3, [&] { return runPlanningArm(task); }), "feature_lost", "feature_lost");
+}
+
+// The line the command line prints for a run (describeRun): what happened, not "converged after
+// 0 iterations".
+TEST(RunDescription, AnI4rRunThatRanOnSaysWhenItConverged) {
+  RunSummary s;
+  s.kind = "i4r";
+  s.status = RunStatus::Converged;
+  s.iterations = 1500;
+  s.sim_time_s = 15.0;
+  s.final_feature_error = 2.5e-10;
+  I4rRunDetails d;
+  d.first_converged_s = 4.86;
+  d.final_position_error_mm = Vector3d(0.0, 0.0, 0.002);
+  s.i4r = d;
+  EXPECT_EQ(describeRun(s),
+            "converged at t = 4.86 s (ran on to the end, 15 s, 1500 frames), final position error 0.002 mm, "
+            "|e| = 2.5e-10");
+  s.i4r->first_converged_s = 15.0;  // converged at the last frame: nothing more to say
+  EXPECT_EQ(describeRun(s).rfind("converged at t = 15 s (1500 frames)", 0), 0u) << describeRun(s);
+}
+
+TEST(RunDescription, APlanningRunNamesItsStagesAndTheirDurations) {
+  RunSummary s;
+  s.kind = "planning";
+  s.status = RunStatus::Converged;
+  s.sim_time_s = 22.2;
+  PlanningRunDetails p;
+  p.depth_estimate.attempted = p.depth_estimate.ok = true;
+  p.depth_estimate.duration_s = 1.0;
+  PlanningReport r;
+  r.status = "reached";
+  for (const char* name : {"rotation", "translation"}) {
+    PlanStageReport st;
+    st.name = name;
+    st.t_f_s = 10.0;
+    r.stages.push_back(st);
+  }
+  p.planning = r;
+  ExecutionReport e;
+  e.final_max_pixel_error_px = 0.523;
+  p.execution = e;
+  p.aibvs.frames = 35;
+  p.aibvs.time_s = 1.1667;
+  s.planning = p;
+  ArmRunDetails a;
+  a.final_feature_error_px_max = 0.0812;
+  s.arm = a;
+  EXPECT_EQ(describeRun(s),
+            "converged at t = 22.2 s: depth estimate 1 s, plan reached (2 stages: rotation 10 s, translation 10 s), "
+            "executed to 0.523 px, AIBVS 35 frames (1.167 s); final error 0.0812 px");
+  s.status = RunStatus::Failed;
+  s.planning->planning->status = "not_reached";
+  s.planning->execution.reset();
+  s.planning->aibvs.frames = 0;
+  s.message = "stage 2: the plan did not reach the features; cause: stage rotation at the w_z bound";
+  EXPECT_NE(describeRun(s).find("plan not_reached (2 stages: rotation 10 s, translation 10 s); final error 0.0812 px: "
+                                "stage 2: the plan did not reach"),
+            std::string::npos)
+      << describeRun(s);
+}
+
+TEST(RunDescription, AnArmRunThatStoppedSaysWhereAndWhy) {
+  RunSummary s;
+  s.kind = "arm_ibvs";
+  s.status = RunStatus::WorkspaceLimit;
+  s.iterations = 46;
+  s.sim_time_s = 1.52;
+  s.final_feature_error = 0.25;
+  ArmRunDetails a;
+  a.final_feature_error_px_max = 40.26;
+  s.arm = a;
+  s.message = "the camera left the workspace at t = 1.52 s: elevation -0.4 deg, 0.4 deg below the minimum 0 deg";
+  EXPECT_EQ(describeRun(s), "workspace_limit at t = 1.52 s (46 frames), final error 40.3 px, |e| = 0.25: " + s.message);
+}
+
+namespace {
+/// ibvs_4pts with 1 px of pixel noise and the given stop block.
+RunResult noisyIbvs(const std::string& stop) {
+  std::ifstream in(std::string(VSERVO_SOURCE_DIR) + "/scenarios/ibvs_4pts.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  text = text.substr(0, text.find("simulation:"));
+  text += "simulation:\n  dt_s: 0.01\n  pixel_noise_px: 1.0\nstop:\n" + stop;
+  return runScenario(parseScenario(text, "noisy.yaml"));
+}
+}  // namespace
+
+TEST(NoisyStop, TheIbvsNoiseFloorOfTheErrorIsSigmaSqrt2nOverF) {
+  // docs/scenarios.md "Sizing a tolerance under noise": |e| ~ sigma sqrt(2n) / f at the goal.
+  const RunResult r = noisyIbvs("  feature_error: 1.0e-8\n  max_time_s: 20\n  max_iterations: 3000\n");
+  const TrajectoryLog& log = r.trajectory;
+  std::size_t ce = 0, ct = 0;
+  for (std::size_t c = 0; c < log.columns().size(); ++c) {
+    if (log.columns()[c] == "feature_error") ce = c;
+    if (log.columns()[c] == "time_s") ct = c;
+  }
+  double sum2 = 0.0;
+  long n = 0;
+  for (std::size_t i = 0; i < log.rows(); ++i)
+    if (log.at(i, ct) > 12.0 && std::isfinite(log.at(i, ce))) sum2 += log.at(i, ce) * log.at(i, ce), ++n;
+  ASSERT_GT(n, 500);
+  const double floor = 1.0 * std::sqrt(8.0) / 800.0;
+  EXPECT_NEAR(std::sqrt(sum2 / static_cast<double>(n)), floor, 0.1 * floor);
+}
+
+TEST(NoisyStop, AHoldKeepsANoisyIbvsRunFromConvergingOnOneDip) {
+  // Tolerance 2.5 times the floor (0.0088): without a hold the run stops at the first frame the
+  // noisy |e| dips below it, while the true error is still falling; holding 0.5 s ends it nearer.
+  const RunResult dip = noisyIbvs("  feature_error: 0.0088\n  max_iterations: 3000\n");
+  const RunResult held = noisyIbvs("  feature_error: 0.0088\n  hold_s: 0.5\n  max_iterations: 3000\n");
+  ASSERT_EQ(dip.summary.status, RunStatus::Converged);
+  ASSERT_EQ(held.summary.status, RunStatus::Converged);
+  EXPECT_GT(held.summary.sim_time_s, dip.summary.sim_time_s + 0.5);
+  EXPECT_LT(held.summary.final_position_error_m, 0.7 * dip.summary.final_position_error_m)
+      << "dip " << dip.summary.final_position_error_m << " m at " << dip.summary.sim_time_s << " s, held "
+      << held.summary.final_position_error_m << " m at " << held.summary.sim_time_s << " s";
 }
