@@ -27,6 +27,8 @@ add_library(vservo SHARED
   planning/planner.cpp
   planning/arm_constraints.cpp
   planning/plan_player.cpp
+  planning/ipopt_common.cpp
+  planning/predictive.cpp
   vision/opencv_image.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
@@ -48,6 +50,7 @@ add_library(vservo SHARED
   experiments/i4r.cpp
   experiments/arm_common.cpp
   experiments/arm_ibvs.cpp
+  experiments/arm_predictive.cpp
   experiments/planning.cpp
   experiments/scenario.cpp
   experiments/sweep.cpp
@@ -58,6 +61,7 @@ add_library(vservo SHARED
   io/scenario_ibvs.cpp
   io/scenario_i4r.cpp
   io/scenario_arm.cpp
+  io/scenario_predictive.cpp
   io/scenario_file.cpp
   io/results.cpp
   io/sweep_files.cpp

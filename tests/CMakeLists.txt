@@ -31,6 +31,8 @@ vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_
 add_subdirectory(fuzz)
 vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
 vservo_add_test(test_planning_arm test_planning_arm.cpp)
+# The visual predictive controller (planning/predictive.hpp) and its arm runs.
+vservo_add_test(test_predictive test_predictive.cpp)
 # The MuJoCo plant (skipped when vservo is built without MuJoCo).
 vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)

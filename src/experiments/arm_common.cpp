@@ -31,6 +31,7 @@ std::string ArmSetup::validate() const {
   if (std::string why = camera.validate(); !why.empty()) return "camera." + why;
   if (std::string why = target.validate(); !why.empty()) return "target." + why;
   if (!eMc.matrix().allFinite()) return "hand_eye: must be finite";
+  if (!hand_eye_error.matrix().allFinite()) return "calibration_error.hand_eye: must be finite";
   if (!cdMo.matrix().allFinite()) return "desired: must be finite";
   if (std::string why = workspace.validate(); !why.empty()) return "workspace." + why;
   if (std::string why = sim.validate(); !why.empty()) return "simulation." + why;
@@ -79,6 +80,10 @@ CameraIntrinsics ArmSetup::modelCamera() const {
   return m;
 }
 
+bool ArmSetup::hasHandEyeError() const { return hand_eye_error.matrix() != Matrix4d::Identity(); }
+
+Pose ArmSetup::modelHandEye() const { return hasHandEyeError() ? Pose(eMc * hand_eye_error) : eMc; }
+
 Points4 ArmSetup::desiredPixels() const {
   return observePoints(camera, bMcd(), target.pointsInBase()).uv;
 }
@@ -94,6 +99,7 @@ std::unique_ptr<ArmPlant> makeArmPlant(const ArmSetup& setup) {
     plant = std::make_unique<EyeInHandArm>(SerialArm(setup.arm), setup.eMc, setup.q0, setup.sim);
   }
   plant->setWorkspace(setup.workspace);
+  if (setup.hasHandEyeError()) plant->setHandEyeModel(setup.modelHandEye());
   return plant;
 }
 
@@ -110,6 +116,18 @@ namespace detail {
 JointVector degrees(const JointVector& q) { return q * kRadToDeg; }
 
 bool allInView(const Measurements& m) { return m.allPointsOk(); }
+double imageMargin(const CameraIntrinsics& camera, const Measurements& m) {
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < m.uv.cols(); ++i) {
+    const double u = m.uv(0, i), v = m.uv(1, i);
+    if (m.point_status[static_cast<std::size_t>(i)] == FeatureStatus::BehindCamera || !std::isfinite(u) ||
+        !std::isfinite(v))
+      return -std::numeric_limits<double>::infinity();
+    best = std::min({best, u, v, camera.width - u, camera.height - v});
+  }
+  return best;
+}
+
 bool allInFront(const Measurements& m) {
   for (FeatureStatus s : m.point_status)
     if (s == FeatureStatus::BehindCamera) return false;
@@ -251,8 +269,16 @@ std::vector<std::string> columns() {
 }
 }  // namespace
 
-ArmRecorder::ArmRecorder(const ArmSetup& setup, const SerialArm& arm)
-    : setup_(setup), arm_(arm), bP_(setup.target.pointsInBase()), log_(columns()) {
+namespace {
+std::vector<std::string> withExtras(std::vector<std::string> c, const std::vector<std::string>& extra) {
+  c.insert(c.end(), extra.begin(), extra.end());
+  return c;
+}
+}  // namespace
+
+ArmRecorder::ArmRecorder(const ArmSetup& setup, const SerialArm& arm, const std::vector<std::string>& extra_columns)
+    : setup_(setup), arm_(arm), bP_(setup.target.pointsInBase()), log_(withExtras(columns(), extra_columns)),
+      extra_offset_(columns().size()) {
   const PointObservation od = observePoints(setup.camera, setup.bMcd(), bP_);
   uv_star_ = od.uv;
   xy_star_ = od.xy;
@@ -313,13 +339,14 @@ void ArmRecorder::trackFrame(double time, const Measurements& obs, double frame_
     first_frame_ = false;
   }
   max_mean_depth_ = std::max(max_mean_depth_, mean_Z);
+  min_image_margin_ = std::min(min_image_margin_, imageMargin(setup_.camera, obs));
   if (!allInView(obs)) {
     out_of_view_time_ += frame_period;
     if (std::isnan(first_out_of_view_)) first_out_of_view_ = time;
   }
 }
 
-void ArmRecorder::stateRow(std::string_view status, const ArmPlant& sim, int stage, long frame,
+double* ArmRecorder::stateRow(std::string_view status, const ArmPlant& sim, int stage, long frame,
                            const Measurements* obs, const Twist& cV, const Twist* cA, double interaction_condition) {
   const JointVector q = sim.q(), qd = sim.qDot();
   ArmRowData r;
@@ -335,10 +362,10 @@ void ArmRecorder::stateRow(std::string_view status, const ArmPlant& sim, int sta
   r.speed_scale = sim.lastSpeedScale();
   r.condition = sim.steps() > 0 ? sim.lastCondition() : kNaN;
   r.interaction_condition = interaction_condition;
-  row(status, r);
+  return row(status, r);
 }
 
-void ArmRecorder::row(std::string_view status, const ArmRowData& r) {
+double* ArmRecorder::row(std::string_view status, const ArmRowData& r) {
   double* row = log_.addRow(status);
   std::size_t c = 0;
   row[c++] = r.time;
@@ -379,6 +406,7 @@ void ArmRecorder::row(std::string_view status, const ArmRowData& r) {
     const Vector6d e6 = sixFeatureError(sixFeatures(xy), sn_star_);
     for (int j = 0; j < 6; ++j) row[c++] = e6(j);
   }
+  return row;
 }
 
 void ArmRecorder::summarize(RunSummary& s, ArmRunDetails& d, const ArmPlant& sim, const Measurements& final_obs) const {
@@ -445,6 +473,7 @@ void ArmRecorder::summarize(RunSummary& s, ArmRunDetails& d, const ArmPlant& sim
   d.first_out_of_view_s = first_out_of_view_;
   d.speed_limited_fraction = steps_ > 0 ? static_cast<double>(speed_limited_steps_) / steps_ : 0.0;
   d.max_arm_condition = max_arm_condition_;
+  d.min_image_margin_px = std::isfinite(min_image_margin_) || min_image_margin_ < 0.0 ? min_image_margin_ : kNaN;
 }
 
 }  // namespace detail

@@ -83,21 +83,28 @@ struct ArmRowData {
 };
 
 bool allInView(const Measurements& m);
+/// Smallest distance of the measured points to the image border (px, negative outside; -inf for
+/// a point behind the camera or not measured).
+double imageMargin(const CameraIntrinsics& camera, const Measurements& m);
 bool allInFront(const Measurements& m);
 
 class ArmRecorder {
  public:
-  ArmRecorder(const ArmSetup& setup, const SerialArm& arm);
+  /// extra_columns: appended after the shared ones (NaN unless the caller fills them through
+  /// the pointer row() returns, at extraOffset() + i).
+  ArmRecorder(const ArmSetup& setup, const SerialArm& arm, const std::vector<std::string>& extra_columns = {});
 
   /// Call after every joint step (and once at the start) with the current state.
   void track(const ArmPlant& sim);
   /// Call at every camera frame with its observation (updates errors and visibility).
   void trackFrame(double time, const Measurements& obs, double frame_period);
-  /// Appends a row.
-  void row(std::string_view status, const ArmRowData& r);
+  /// Appends a row; returns its values (the extra columns at extraOffset()).
+  double* row(std::string_view status, const ArmRowData& r);
   /// A row of the arm's current state, with observation `obs` (or none).
-  void stateRow(std::string_view status, const ArmPlant& sim, int stage, long frame, const Measurements* obs,
-                const Twist& cV, const Twist* cA, double interaction_condition);
+  double* stateRow(std::string_view status, const ArmPlant& sim, int stage, long frame, const Measurements* obs,
+                   const Twist& cV, const Twist* cA, double interaction_condition);
+  /// Index of the first extra column.
+  std::size_t extraOffset() const { return extra_offset_; }
 
   /// Per-point pixel distances to the desired pixels (NaN for a point behind the camera).
   Vector4d pixelErrors(const Measurements& obs) const;
@@ -140,6 +147,8 @@ class ArmRecorder {
   double out_of_view_time_ = 0.0;
   double first_out_of_view_ = std::numeric_limits<double>::quiet_NaN();
   double initial_error_ = std::numeric_limits<double>::quiet_NaN();
+  double min_image_margin_ = std::numeric_limits<double>::infinity();
+  std::size_t extra_offset_ = 0;
   bool first_frame_ = true;
 };
 

@@ -77,6 +77,25 @@ class ArmIbvsObserver final : public LoopObserver {
 
 std::string ArmIbvsTask::validate() const {
   if (std::string why = setup.validate(); !why.empty()) return why;
+  if (type == ArmControllerType::Predictive) {
+    PredictiveSettings ps = predictive;
+    ps.camera = setup.modelCamera();
+    if (std::string why = ps.validate(); !why.empty()) return "controller." + why;
+    if (depth != DepthSource::Measured && depth != DepthSource::BasePoints)
+      return "controller.depth: must be true or estimated for the predictive controller";
+    if (depth == DepthSource::BasePoints) {
+      if (!std::isfinite(depth_estimate.baseline_m) || depth_estimate.baseline_m == 0.0)
+        return "depth_estimate.baseline_m: must be a finite non-zero number (m)";
+      if (!std::isfinite(depth_estimate.duration_s) || depth_estimate.duration_s <= 0.0)
+        return "depth_estimate.duration_s: must be a finite number > 0";
+      if (depth_estimate.frames < 1 || depth_estimate.frames > 1000)
+        return "depth_estimate.frames: must be an integer in [1, 1000]";
+    }
+    if (std::string why = stop.validate(); !why.empty()) return "stop." + why;
+    if (!stop.hasTolerance()) return "stop.pixel_error_px: must be > 0";
+    if (!std::isfinite(stop.max_time_s)) return "stop.max_time_s: must be finite";
+    return {};
+  }
   if (std::string why = controller.validate(); !why.empty()) return "controller." + why;
   if (std::string why = saturation.validate(); !why.empty()) return "controller.saturation." + why;
   if (depth == DepthSource::Constant && !(constant_depth_m > 0.0)) return "controller.depth_m: must be > 0";
@@ -88,6 +107,7 @@ std::string ArmIbvsTask::validate() const {
 }
 
 RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
+  if (task.type == ArmControllerType::Predictive) return runArmPredictive(task, control);
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const ArmSetup& setup = task.setup;
   const SerialArm arm(setup.arm);

@@ -253,11 +253,75 @@ void armJson(nlohmann::json& s, const ArmSetup& setup, const RunSummary& r) {
   }
 }
 
+nlohmann::json depthEstimateJson(const DepthEstimateReport& de) {
+  nlohmann::json jd;
+  jd["baseline_m"] = de.baseline_m;
+  jd["duration_s"] = de.duration_s;
+  jd["frames"] = de.frames;
+  jd["Z_true_m"] = vec(de.Z_true_m);
+  if (de.attempted) {
+    jd["status"] = de.ok ? "ok" : "failed";
+    jd["Z_estimated_m"] = vec(de.Z_estimated_m);
+    jd["mean_Z_m"] = de.mean_Z_m;
+    jd["max_abs_error_m"] = de.max_abs_error_m;
+  }
+  return jd;
+}
+
+/// The predictive controller's block (controller.type: predictive; docs/predictive.md).
+void predictiveJson(nlohmann::json& s, const ArmIbvsTask& task, const RunSummary& r) {
+  const PredictiveRunDetails& p = *r.predictive;
+  s["controller"] = "predictive";
+  s["message"] = r.message;
+  s["min_image_margin_px"] = num(r.arm->min_image_margin_px);
+  nlohmann::json j;
+  j["depth"] = p.depth;
+  if (p.depth_estimate) j["depth_estimate"] = depthEstimateJson(*p.depth_estimate);
+  j["control_start_s"] = p.control_start_s;
+  j["horizon_s"] = p.horizon_s;
+  j["samples"] = p.samples;
+  j["blocks"] = p.blocks;
+  j["solve_every"] = p.solve_every;
+  j["solve_mode"] = p.solve_mode;
+  const PredictiveSettings& ps = task.predictive;
+  j["max_twist"] = vec(ps.max_twist);
+  j["visibility_margin_px"] = ps.visibility_margin_px;
+  j["joint_margin_deg"] = ps.joint_margin_rad * 180.0 / 3.141592653589793;
+  j["joint_speed_fraction"] = ps.joint_speed_fraction;
+  nlohmann::json cons = nlohmann::json::object();
+  for (int c = 0; c < kPredictiveConstraints; ++c) {
+    const std::size_t k = static_cast<std::size_t>(c);
+    nlohmann::json jc = {{"mode", p.modes[k]}};
+    if (p.modes[k] == "soft") {
+      jc["max_slack"] = p.max_slack[k];
+      jc["solves_with_slack"] = p.solves_with_slack[k];
+      jc["penalty"] = ps.penalty[k];
+    }
+    cons[std::string(predictiveConstraintName(c))] = jc;
+  }
+  j["constraints"] = cons;
+  j["frames"] = p.frames;
+  j["solves"] = p.solves;
+  j["solved"] = p.solved;
+  j["held"] = p.held;
+  j["late"] = p.late;
+  j["failed"] = p.failed;
+  j["exhausted_cycles"] = p.exhausted_cycles;
+  j["max_consecutive_unsolved"] = p.max_consecutive_unsolved;
+  j["iterations_mean"] = p.iterations_mean;
+  j["iterations_max"] = p.iterations_max;
+  // Machine-dependent (wall clock): the shipped-results test ignores keys named wall_time_s.
+  j["wall_time_s"] = {{"mean", p.solve_time_mean_s}, {"p50", num(p.solve_time_p50_s)},
+                      {"p99", num(p.solve_time_p99_s)}, {"max", p.solve_time_max_s}};
+  s["predictive"] = j;
+}
+
 nlohmann::json armIbvsJson(const ArmIbvsTask& task, const RunSummary& r) {
   nlohmann::json s;
   common(s, r);
   armJson(s, task.setup, r);
   s["final_twist_norm"] = num(r.arm->final_twist_norm);
+  if (r.predictive) predictiveJson(s, task, r);
   return s;
 }
 

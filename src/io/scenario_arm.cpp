@@ -172,11 +172,25 @@ ArmSetup parseArmSetup(const Field& root) {
   const unsigned long seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
   s.seed = seed;
   if (const auto ce = root.find("calibration_error")) {
-    ce->expectKeys({"camera"});
-    const Field cam = ce->at("camera");
-    cam.expectKeys({"fx_px", "fy_px", "u0_px", "v0_px"});
-    s.intrinsics_error = {numberOr(cam, "fx_px", 0.0), numberOr(cam, "fy_px", 0.0), numberOr(cam, "u0_px", 0.0),
-                          numberOr(cam, "v0_px", 0.0)};
+    ce->expectKeys({"camera", "hand_eye"});
+    if (!ce->has("camera") && !ce->has("hand_eye")) ce->fail("give camera, hand_eye or both");
+    if (const auto cam = ce->find("camera")) {
+      cam->expectKeys({"fx_px", "fy_px", "u0_px", "v0_px"});
+      s.intrinsics_error = {numberOr(*cam, "fx_px", 0.0), numberOr(*cam, "fy_px", 0.0), numberOr(*cam, "u0_px", 0.0),
+                            numberOr(*cam, "v0_px", 0.0)};
+    }
+    if (const auto he = ce->find("hand_eye")) {
+      // The controller's hand-eye transform is eMc * dT (dT in the camera frame).
+      he->expectKeys({"translation_mm", "thetau_deg"});
+      Vector3d t = Vector3d::Zero(), r = Vector3d::Zero();
+      if (const auto f = he->find("translation_mm")) t = f->vec3() * 1e-3;
+      if (const auto f = he->find("thetau_deg")) {
+        r = f->vec3() * kDeg;
+        if (r.norm() >= std::numbers::pi) f->fail("the rotation must be less than 180 deg");
+      }
+      if (t.norm() > 0.5) he->at("translation_mm").fail("more than 500 mm: a typo, not a calibration error");
+      s.hand_eye_error = poseFromTranslationRotationVector(t, r);
+    }
   }
   if (s.pixel_noise_px > 0.0 && s.vision == VisionMode::Images)
     root.at("simulation").at("pixel_noise_px").fail("only with vision: geometric (rendered images have rendering.noise_std_grey)");
@@ -211,12 +225,24 @@ StopRule parseArmStop(const Field& root, const StopRule& defaults) {
 ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "camera", "arm", "hand_eye", "target", "initial",
                    "desired", "workspace", "controller", "simulation", "stop", "seed", "vision",
-                   "rendering", "extraction", "calibration_error"});
+                   "rendering", "extraction", "calibration_error", "depth_estimate"});
   ArmIbvsTask t;
   t.name = name;
   t.setup = parseArmSetup(root);
 
-  parsePointIbvsController(root.at("controller"), t.controller, t.depth, t.constant_depth_m, t.saturation);
+  const Field ctl = root.at("controller");
+  const auto type = ctl.find("type");
+  if (type && type->oneOf({"ibvs", "predictive"}) == "predictive") {
+    t.type = ArmControllerType::Predictive;
+    parsePredictiveController(ctl, t.predictive, t.depth);
+    if (const auto d = root.find("depth_estimate")) {
+      if (t.depth != DepthSource::BasePoints) d->fail("only used with controller.depth: estimated");
+      parseArmDepthEstimate(*d, t.depth_estimate);
+    }
+  } else {
+    if (const auto d = root.find("depth_estimate")) d->fail("only used with controller.type: predictive");
+    parsePointIbvsController(ctl, t.controller, t.depth, t.constant_depth_m, t.saturation);
+  }
   t.stop = parseArmStop(root, defaultArmStopRule());
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);
   return t;

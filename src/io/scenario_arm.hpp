@@ -13,6 +13,13 @@ namespace vservo::yaml {
 /// ik_reference_deg inside the joint limits.
 ArmSetup parseArmSetup(const Field& root);
 
+/// `controller:` block with type: predictive (scenario_predictive.cpp): depth (true /
+/// estimated), horizon, weights, constraints (mode hard / soft / off, margins, penalties),
+/// solver. The camera is set later from the setup's model camera.
+void parsePredictiveController(const Field& ctl, PredictiveSettings& settings, DepthSource& depth);
+/// `depth_estimate:` block (baseline_m, duration_s, frames).
+void parseArmDepthEstimate(const Field& f, ArmDepthEstimateSettings& settings);
+
 /// The optional `stop` block (scenario_common.hpp's keys), with the check that the run's rows fit.
 StopRule parseArmStop(const Field& root, const StopRule& defaults);
 

@@ -16,40 +16,18 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/features/point.hpp"
+#include "ipopt_common.hpp"
 
 namespace vservo {
 
 namespace {
 
+using detail::ipoptMutex;
+using detail::ipoptStatusName;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kMinDepth = 1e-9;
 constexpr double kIpoptInf = 1e20;  // IPOPT treats |bound| >= 1e19 as no bound
-
-const char* ipoptStatusName(Ipopt::ApplicationReturnStatus s) {
-  using namespace Ipopt;
-  switch (s) {
-    case Solve_Succeeded: return "Solve_Succeeded";
-    case Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Diverging_Iterates: return "Diverging_Iterates";
-    case User_Requested_Stop: return "User_Requested_Stop";
-    case Feasible_Point_Found: return "Feasible_Point_Found";
-    case Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Restoration_Failed: return "Restoration_Failed";
-    case Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Invalid_Option: return "Invalid_Option";
-    case Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Unrecoverable_Exception: return "Unrecoverable_Exception";
-    case NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
-    case Insufficient_Memory: return "Insufficient_Memory";
-    case Internal_Error: return "Internal_Error";
-  }
-  return "Unknown_Ipopt_Status";
-}
 
 Points4 imageAfter(const Points3x4& c0P, const Pose& c0Mc, Points3x4* cP_out = nullptr) {
   const Pose cMc0 = c0Mc.inverse();
@@ -507,15 +485,6 @@ struct StageOutcome {
   double objective = 0.0;
   double wall_time_s = 0.0;
 };
-
-// Debian's IPOPT 3.11 solves with the sequential MUMPS, whose Fortran state is global: two
-// solves at once in one process corrupt each other (IPOPT guards this itself only from 3.14,
-// coin-or/Ipopt#733). Every IPOPT solve of the process goes through this lock, so planners may be
-// used from several threads (e.g. vservo sweep); everything else in a run stays parallel.
-std::mutex& ipoptMutex() {
-  static std::mutex m;
-  return m;
-}
 
 StageOutcome solveStage(const PlannerSettings& st, StageEvaluator& ev, const Twist& guess) {
   StageOutcome out;

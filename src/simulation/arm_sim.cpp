@@ -136,6 +136,14 @@ StepStatus EyeInHandArm::stepJointVelocity(const JointVector& q_dot) {
   return commit(q_next, q_dot_next);
 }
 
+void EyeInHandArm::setHandEyeModel(const Pose& eMc_model) {
+  if (!eMc_model.matrix().allFinite()) throw InvalidArgument("EyeInHandArm: hand-eye model: must be finite");
+  has_model_ = true;
+  eMc_model_ = eMc_model;
+  eVc_ = twistTransform(eMc_model);
+  cVe_model_ = twistTransform(eMc_model.inverse());
+}
+
 void EyeInHandArm::setWorkspace(const WorkspaceBounds& bounds) {
   if (const std::string why = bounds.validate(); !why.empty()) throw InvalidArgument("EyeInHandArm: workspace." + why);
   workspace_ = bounds;
@@ -169,8 +177,16 @@ StepStatus EyeInHandArm::state(RobotState& s) {
   s.q = q_;
   s.q_dot = q_dot_;
   s.has_camera_pose = true;
-  s.bMc = bMc();
   s.has_camera_twist = true;
+  if (has_model_) {
+    // What the controller's model believes: its hand-eye transform on the true joints.
+    s.bMc = arm_.fk(q_) * eMc_model_;
+    ArmJacobian J;
+    arm_.jacobianFlange(q_, J);
+    s.cV = cVe_model_ * (J * q_dot_);
+    return StepStatus::Ok;
+  }
+  s.bMc = bMc();
   s.cV = cameraTwist();
   return StepStatus::Ok;
 }

@@ -130,6 +130,14 @@ void MujocoArm::setWorkspace(const WorkspaceBounds& bounds) {
   has_workspace_ = true;
 }
 
+void MujocoArm::setHandEyeModel(const Pose& eMc_model) {
+  if (!eMc_model.matrix().allFinite()) throw InvalidArgument("MujocoArm: hand-eye model: must be finite");
+  has_model_ = true;
+  eMc_model_ = eMc_model;
+  eVc_ = twistTransform(eMc_model);
+  cVe_model_ = twistTransform(eMc_model.inverse());
+}
+
 void MujocoArm::stepServo(const Vector6d& ref) {
   q_dot_ref_ = ref;
   mjModel* m = mj_->m;
@@ -204,8 +212,16 @@ StepStatus MujocoArm::state(RobotState& s) {
   s.q = q_;
   s.q_dot = q_dot_;
   s.has_camera_pose = true;
-  s.bMc = bMc_;
   s.has_camera_twist = true;
+  if (has_model_) {
+    // What the controller's model believes: its hand-eye transform on the measured joints.
+    s.bMc = arm_.fk(q_) * eMc_model_;
+    ArmJacobian J;
+    arm_.jacobianFlange(q_, J);
+    s.cV = cVe_model_ * (J * q_dot_);
+    return StepStatus::Ok;
+  }
+  s.bMc = bMc_;
   s.cV = cameraTwist();
   return StepStatus::Ok;
 }

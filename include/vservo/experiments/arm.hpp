@@ -68,6 +68,7 @@
 #include "vservo/experiments/run_result.hpp"
 #include "vservo/experiments/vision_mode.hpp"
 #include "vservo/planning/planner.hpp"
+#include "vservo/planning/predictive.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/robots/workspace.hpp"
 #include "vservo/simulation/arm_sim.hpp"
@@ -131,6 +132,12 @@ struct ArmSetup {
   double pixel_noise_px = 0.0;
   std::uint64_t seed = 0;           ///< seeds the pixel noise (and the rendering's, render.seed)
   ArmIntrinsicsError intrinsics_error;  ///< the controller's intrinsics are camera + this
+  /// Hand-eye calibration error: the controller's model of the hand-eye transform is
+  /// eMc_model = eMc * hand_eye_error (eMc stays where the camera really is). The plant maps the
+  /// commanded camera twists to joints with eMc_model (eJe^+ eVc_model) and reports the camera
+  /// pose and twist of its model; the camera sees from the true eMc. Identity: no error (the
+  /// plants then run exactly as without this field).
+  Pose hand_eye_error = Pose::Identity();
 
   /// Empty when valid, otherwise "field: reason": a bad arm, camera or target; q0 outside the
   /// limits; a point outside the initial or desired image; the initial camera outside the
@@ -143,6 +150,10 @@ struct ArmSetup {
   Points4 desiredPixels() const;
   /// The controller's camera: the true intrinsics plus intrinsics_error (same image size).
   CameraIntrinsics modelCamera() const;
+  /// True when hand_eye_error is not the identity.
+  bool hasHandEyeError() const;
+  /// The controller's hand-eye transform: eMc * hand_eye_error (eMc itself without an error).
+  Pose modelHandEye() const;
 };
 
 /// The plant of a setup, at q0, with the workspace set. Throws InvalidArgument (the MuJoCo plant
@@ -152,20 +163,56 @@ std::unique_ptr<ArmPlant> makeArmPlant(const ArmSetup& setup);
 /// The arm kinds' stop rule: pixel_error_px 1, max_time_s 60, max_depth_m 100.
 StopRule defaultArmStopRule();
 
+/// The closed-loop law of an arm_ibvs run (scenario field controller.type).
+enum class ArmControllerType { Ibvs, Predictive };
+
+constexpr std::string_view toString(ArmControllerType t) {
+  switch (t) {
+    case ArmControllerType::Ibvs: return "ibvs";
+    case ArmControllerType::Predictive: return "predictive";
+  }
+  return "ibvs";
+}
+
+/// The planned method's stage 1 (a lateral motion of the camera), also used by the predictive
+/// controller with estimated depths.
+struct ArmDepthEstimateSettings {
+  double baseline_m = 0.05;  ///< b, along the camera x axis (sign allowed, != 0)
+  double duration_s = 1.0;
+  int frames = 1;            ///< frames averaged at rest before and after (1: one image each)
+};
+
 struct ArmIbvsTask {
   std::string name;
   ArmSetup setup;
-  PointIbvsSettings controller;  ///< lambda, interaction matrix choice, inverse
-  DepthSource depth = DepthSource::Measured;  ///< Measured: the simulated true depth
+  ArmControllerType type = ArmControllerType::Ibvs;
+  PointIbvsSettings controller;  ///< ibvs: lambda, interaction matrix choice, inverse
+  /// ibvs: Measured (the simulated true depth), Desired or Constant. predictive: Measured, or
+  /// BasePoints (the points of a stage-1 depth estimate moved with the robot's camera pose).
+  DepthSource depth = DepthSource::Measured;
   double constant_depth_m = 0.4;
-  VelocityLimits saturation;     ///< camera twist saturation after the control law (0 = off)
+  VelocityLimits saturation;     ///< ibvs: camera twist saturation after the control law (0 = off)
+  /// predictive (planning/predictive.hpp); its camera is overwritten with the model camera.
+  PredictiveSettings predictive;
+  ArmDepthEstimateSettings depth_estimate;  ///< predictive with depth BasePoints
   StopRule stop = defaultArmStopRule();
   std::string validate() const;
 };
 
-/// Runs classic IBVS on the arm to its stop rule. Throws InvalidArgument if the task does not
-/// validate; every in-loop fault ends the run with a status.
+/// Runs classic IBVS on the arm to its stop rule (or, with type Predictive, runArmPredictive).
+/// Throws InvalidArgument if the task does not validate; every in-loop fault ends the run with a
+/// status.
 RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control = {});
+
+/// The visual predictive controller on the arm (controller.type: predictive of an arm_ibvs
+/// scenario). With depth BasePoints, first the depth estimate of the planned method's stage 1
+/// (stage 1 rows), then the receding-horizon controller (stage 5 rows) with the estimated points
+/// moved by the robot's camera pose; with Measured, the controller from the start with the
+/// simulated true depths. The controller's model: the model camera, eMc_model, the arm's joint
+/// and speed limits and the workspace. Same stop rule and statuses as classic IBVS; the summary
+/// adds `controller: predictive` and a `predictive` block (solve statistics, slack per soft
+/// class, the smallest image margin). Throws InvalidArgument if the task does not validate.
+RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control = {});
 
 struct PlanningArmTask {
   std::string name;

@@ -124,9 +124,13 @@ struct ArmRunDetails {
   long frames_with_a_lost_corner = 0;           ///< images only
   long tracker_initialisations = 0;             ///< images, planning only
   double final_twist_norm = kNoValue;           ///< arm_ibvs: the last commanded twist's norm
+  /// Smallest distance of a measured point to the image border over the frames (px; negative:
+  /// outside). summary.json writes it for predictive runs only (the other kinds' records predate
+  /// it); sweeps report it for every arm run.
+  double min_image_margin_px = kNoValue;
 };
 
-/// Stage 1 of the planned method.
+/// Stage 1 of the planned method (and of the predictive controller with estimated depths).
 struct DepthEstimateReport {
   double baseline_m = 0.0;
   double duration_s = 0.0;
@@ -199,6 +203,24 @@ struct PlanningRunDetails {
   double total_task_time_s = 0.0;
 };
 
+/// The visual predictive controller's run (controller.type: predictive).
+struct PredictiveRunDetails {
+  std::string depth;  ///< "true" or "estimated"
+  std::optional<DepthEstimateReport> depth_estimate;
+  double control_start_s = 0.0;  ///< when the receding-horizon stage started (simulated time)
+  double horizon_s = 0.0;
+  int samples = 0, blocks = 0, solve_every = 1;
+  std::string solve_mode;
+  std::array<std::string, 4> modes;  ///< visibility, joint_limits, joint_speeds, workspace
+  long frames = 0, solves = 0, solved = 0, held = 0, late = 0, failed = 0;
+  long exhausted_cycles = 0, max_consecutive_unsolved = 0;
+  double iterations_mean = 0.0;
+  int iterations_max = 0;
+  double solve_time_mean_s = 0.0, solve_time_p50_s = kNoValue, solve_time_p99_s = kNoValue, solve_time_max_s = 0.0;
+  std::array<double, 4> max_slack{};
+  std::array<long, 4> solves_with_slack{};
+};
+
 /// summary.json, typed.
 struct RunSummary {
   std::string scenario;  ///< the scenario's name
@@ -218,6 +240,7 @@ struct RunSummary {
   std::optional<I4rRunDetails> i4r;
   std::optional<ArmRunDetails> arm;           ///< arm_ibvs and planning
   std::optional<PlanningRunDetails> planning;  ///< planning
+  std::optional<PredictiveRunDetails> predictive;  ///< arm_ibvs with controller.type predictive
   bool converged() const { return status == RunStatus::Converged; }
 };
 

@@ -35,6 +35,14 @@ class ArmPlant : public Robot {
   virtual const Pose& eMc() const = 0;
   /// The camera must stay inside these bounds (checked after every joint period: WorkspaceLimit).
   virtual void setWorkspace(const WorkspaceBounds& bounds) = 0;
+  /// A hand-eye calibration error: the plant's controller-side model of the hand-eye transform
+  /// (eMc_model, where it believes the camera is) differs from the true one given at
+  /// construction (where the camera is: bMc(), and what the camera sees). Commanded camera
+  /// twists and accelerations are mapped to the joints with eVc_model = twistTransform(eMc_model);
+  /// state() reports the model's camera pose fk(q) eMc_model and twist cVe_model eJe q_dot.
+  /// cameraTwist() and bMc() stay the true ones. Never called: the plant behaves exactly as
+  /// before (no error). Throws InvalidArgument for a non-finite transform.
+  virtual void setHandEyeModel(const Pose& eMc_model) = 0;
   /// min_i of the signed distance to the nearest joint limit, per joint (rad).
   JointVector limitMargins() const { return arm().limitMargins(q()); }
 };

@@ -85,6 +85,7 @@ class EyeInHandArm final : public ArmPlant {
   RobotLimits limits() const override;
   /// The camera must stay inside these bounds (eq 18; validated: throws InvalidArgument).
   void setWorkspace(const WorkspaceBounds& bounds) override;
+  void setHandEyeModel(const Pose& eMc_model) override;
 
   const JointVector& q() const override { return q_; }
   const JointVector& qDot() const override { return q_dot_; }
@@ -111,6 +112,9 @@ class EyeInHandArm final : public ArmPlant {
 
   SerialArm arm_;
   Pose eMc_;
+  bool has_model_ = false;  ///< setHandEyeModel was called
+  Pose eMc_model_ = Pose::Identity();
+  Matrix6d cVe_model_ = Matrix6d::Identity();
   bool has_workspace_ = false;
   WorkspaceBounds workspace_;
   Matrix6d eVc_;

@@ -103,6 +103,7 @@ class MujocoArm final : public ArmPlant {
   const SerialArm& arm() const override { return arm_; }
   const Pose& eMc() const override { return eMc_; }
   void setWorkspace(const WorkspaceBounds& bounds) override;
+  void setHandEyeModel(const Pose& eMc_model) override;
 
   /// The servo's velocity gains K_v (N m s / rad) and the joint-space inertia at q0 (kg m^2).
   const Vector6d& velocityGains() const { return kv_; }
@@ -124,6 +125,9 @@ class MujocoArm final : public ArmPlant {
   SerialArm arm_;
   Pose eMc_;
   Matrix6d eVc_, cVe_;
+  bool has_model_ = false;  ///< setHandEyeModel was called
+  Pose eMc_model_ = Pose::Identity();
+  Matrix6d cVe_model_ = Matrix6d::Identity();
   ArmSimSettings sim_;
   MujocoArmSettings s_;
   std::string mjcf_;
