@@ -19,3 +19,6 @@ if(TARGET vservo_visp_bridge)
 endif()
 vservo_add_bench(bench_planner_tests bench_planner_tests.cpp)
 target_compile_definitions(bench_planner_tests PRIVATE VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The visual predictive controller's solves on the four tests (docs/predictive.md).
+vservo_add_bench(bench_predictive bench_predictive.cpp)
+target_compile_definitions(bench_predictive PRIVATE VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

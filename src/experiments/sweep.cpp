@@ -49,6 +49,11 @@ const std::vector<ParameterInfo> kParameters = {
     {"start_deg", "deg", false, "i4r,ibvs,arm_ibvs,planning",
      "start pose, rotation: I4R theta + U[-a, a]; arm and free camera: the start camera turned by U[0, a] "
      "about a uniformly random axis of its own frame"},
+    {"hand_eye_mm", "mm", false, "arm_ibvs,planning",
+     "the controller's hand-eye transform, translation: eMc_model = eMc * dT (calibration_error.hand_eye), "
+     "each coordinate of dT's translation U[-a, a] (the camera itself stays at the true eMc)"},
+    {"hand_eye_deg", "deg", false, "arm_ibvs,planning",
+     "the controller's hand-eye transform, rotation: dT's rotation by U[0, a] about a uniformly random axis"},
 };
 
 bool appliesTo(const ParameterInfo& p, std::string_view kind) {
@@ -120,10 +125,11 @@ const std::vector<std::string> kI4rMetrics = {
     "tail_x_mm", "tail_y_mm", "tail_z_mm", "tail_theta_deg", "first_converged_s"};
 const std::vector<std::string> kArmPerturbation = {"start_dx_mm", "start_dy_mm", "start_dz_mm", "start_rot_deg",
                                                    "start_dq_max_deg", "dfx_px", "dfy_px", "du0_px", "dv0_px",
-                                                   "pixel_noise_px"};
+                                                   "pixel_noise_px", "hand_eye_dx_mm", "hand_eye_dy_mm",
+                                                   "hand_eye_dz_mm", "hand_eye_rot_deg"};
 const std::vector<std::string> kArmMetrics = {"initial_error_px", "final_error_px", "final_position_mm",
                                               "final_rotation_deg", "sim_time_s", "min_joint_margin_deg",
-                                              "time_out_of_view_s"};
+                                              "time_out_of_view_s", "min_image_margin_px", "camera_path_m"};
 const std::vector<std::string> kIbvsPerturbation = {"start_dx_mm", "start_dy_mm", "start_dz_mm", "start_rot_deg",
                                                     "pixel_noise_px"};
 const std::vector<std::string> kIbvsMetrics = {"final_feature_error", "final_error_px", "final_position_mm",
@@ -232,6 +238,16 @@ std::string perturbArm(ArmSetup& s, const Params& p, Draws& d, std::uint64_t sim
   }
   if (p.has("pixel_noise_px")) s.pixel_noise_px = p.get("pixel_noise_px");
   col.push_back(s.pixel_noise_px);
+  // The hand-eye error last: the draws above stay those of sweeps made before it existed.
+  {
+    const Vector3d dt = d.sym3() * p.get("hand_eye_mm") * 1e-3;
+    const Vector3d axis = d.direction();
+    const double angle = d.unit() * p.get("hand_eye_deg") * kDeg;
+    for (int k = 0; k < 3; ++k) col.push_back(dt(k) * 1e3);
+    col.push_back(angle / kDeg);
+    if (p.get("hand_eye_mm") > 0.0 || p.get("hand_eye_deg") > 0.0)
+      s.hand_eye_error = Pose(s.hand_eye_error * poseFromTranslationRotationVector(dt, axis * angle));
+  }
   s.seed = sim_seed;
   s.render.seed = sim_seed;
   return invalid;
@@ -468,7 +484,8 @@ RunRecord Sweep::run(long index, const RunControl& control, RunResult* result) c
         initial_px = std::max(initial_px, std::hypot(d.initial_pixels(0, i) - d.desired_pixels(0, i),
                                                      d.initial_pixels(1, i) - d.desired_pixels(1, i)));
       rec.metrics = {initial_px, d.final_feature_error_px_max, s.final_position_error_m * 1e3,
-                     s.final_rotation_error_deg, s.sim_time_s, d.joint_margins.min_deg, d.time_out_of_view_s};
+                     s.final_rotation_error_deg, s.sim_time_s, d.joint_margins.min_deg, d.time_out_of_view_s,
+                     d.min_image_margin_px, d.camera.path_length_m};
       if (s.planning && s.planning->planning) rec.note = "plan " + s.planning->planning->status;
     }
     // Why a run failed, when its summary says (e.g. the planning run's stage).
