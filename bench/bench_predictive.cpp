@@ -5,7 +5,9 @@
 // one frame period (not timed). A run that converges (1 px), stops or reaches 60 s starts again
 // from the initial configuration (a cold, multi-start solve). Manual time: each iteration's time
 // is its solve's wall time; the counters give its distribution (p50, p99, max), IPOPT iterations
-// and the share of solves over the frame period.
+// and the share of solves over the frame period, for the warm-started solves (every frame of a
+// run but its first); the cold solves (the first frame of each run, the robot at rest) are
+// counted apart (cold_solves, cold_max_ms).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -57,7 +59,7 @@ void closedLoopSolves(benchmark::State& state) {
   };
   restart();
   const double frame = 1.0 / setup.sim.camera_fps;
-  std::vector<double> times;
+  std::vector<double> times, cold_times;  // warm-started solves; cold (multi-start) ones
   std::vector<int> iterations;
   long late_or_failed = 0, restarts = 0;
   for (auto _ : state) {
@@ -68,10 +70,11 @@ void closedLoopSolves(benchmark::State& state) {
     st.q = sim->q();
     st.bMc = sim->bMc();
     st.v_prev = c.plan().twistAt(sim->time() - c.plan().t0_s);
+    const bool warm = c.plan().valid;
     const PredictiveSolveReport& r = c.solve(st, sim->time());
     state.SetIterationTime(r.wall_time_s);
-    times.push_back(r.wall_time_s);
-    iterations.push_back(r.iterations);
+    (warm ? times : cold_times).push_back(r.wall_time_s);
+    if (warm) iterations.push_back(r.iterations);
     if (r.status != PredictiveSolve::Solved) ++late_or_failed;
     // One frame period of the plan on the arm (not timed).
     const double next = sim->time() + frame;
@@ -94,6 +97,8 @@ void closedLoopSolves(benchmark::State& state) {
   for (int i : iterations) it_sum += i;
   state.counters["iterations_mean"] = it_sum / static_cast<double>(std::max<std::size_t>(iterations.size(), 1));
   state.counters["iterations_max"] = iterations.empty() ? 0 : *std::max_element(iterations.begin(), iterations.end());
+  state.counters["cold_solves"] = static_cast<double>(cold_times.size());
+  state.counters["cold_max_ms"] = percentile(cold_times, 100.0) * 1e3;
   state.counters["unsolved"] = static_cast<double>(late_or_failed);
   state.counters["restarts"] = static_cast<double>(restarts);
 }

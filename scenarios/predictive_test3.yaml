@@ -47,6 +47,7 @@ controller:  # docs/predictive.md
   horizon_s: 2.0
   samples: 20
   blocks: 1
+  point_weight: 10      # the normalised point error besides the six features (docs/predictive.md: Test 3)
   max_twist: [0.1, 0.1, 0.1, 0.1, 0.1, 0.3]  # the planner's bounds (eq 23)
   constraints:
     visibility: {mode: hard, margin_px: 10}

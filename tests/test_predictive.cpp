@@ -526,21 +526,30 @@ TEST(PredictiveScenarios, SameTaskAsTheIbvsBaseline) {
   }
 }
 
-// The done-when of issue 15: on each of the four tests the predictive controller converges
-// (1 px), no point ever leaves the image (the measured margin stays >= 0 at every frame; the
-// hard visibility bound asks for 10 px), the joints stay inside their limits, and no solve is
-// late or failed. (Each run takes about a second of CPU in a Release build.)
+// The done-when of issue 15, on the recorded results of scenarios/predictive_testN.yaml
+// (tests/data/shipped_results.json; test_shipped_scenarios checks that the code still produces
+// exactly these, so the four closed-loop runs are not repeated here): each test converges (1 px),
+// no point ever leaves the image (the measured margin to the border, image_margin_px, stays >= 0
+// on every row of the trajectory; the hard visibility bound asks for 10 px, less where the start
+// is closer), the joints stay inside their limits, and no solve is late or failed.
 TEST(PredictiveScenarios, FourTestsConvergeWithEveryPointInView) {
+  std::ifstream in(std::string(VSERVO_SOURCE_DIR) + "/tests/data/shipped_results.json");
+  const nlohmann::json record = nlohmann::json::parse(in);
   for (int k = 1; k <= 4; ++k) {
-    const Scenario sc = loadScenario(scenarioPath("predictive_test" + std::to_string(k) + ".yaml"));
-    const RunResult r = runScenario(sc);
-    const RunSummary& s = r.summary;
-    ASSERT_TRUE(s.arm && s.predictive) << k;
-    EXPECT_EQ(s.status, RunStatus::Converged) << "test " << k << ": " << toString(s.status) << " " << s.message;
-    EXPECT_EQ(s.arm->time_out_of_view_s, 0.0) << k;
-    EXPECT_GE(s.arm->min_image_margin_px, 0.0) << k;
-    EXPECT_GT(s.arm->joint_margins.min_deg, 0.0) << k;
-    EXPECT_EQ(s.predictive->failed + s.predictive->late, 0) << k;
-    EXPECT_GT(s.predictive->solved, 0) << k;
+    const std::string name = "predictive_test" + std::to_string(k);
+    ASSERT_TRUE(record.contains(name)) << name;
+    const nlohmann::json& s = record[name]["summary"];
+    EXPECT_EQ(s["status"], "converged") << name;
+    EXPECT_EQ(s["controller"], "predictive") << name;
+    EXPECT_LE(s["final_feature_error_px_max"].get<double>(), 1.0) << name;
+    EXPECT_EQ(s["time_out_of_view_s"].get<double>(), 0.0) << name;
+    EXPECT_GE(s["min_image_margin_px"].get<double>(), 0.0) << name;
+    EXPECT_TRUE(s["final_in_view"].get<bool>()) << name;
+    EXPECT_GT(s["joint_limit_margins"]["min_deg"].get<double>(), 0.0) << name;
+    EXPECT_EQ(s["predictive"]["failed"].get<long>() + s["predictive"]["late"].get<long>(), 0) << name;
+    EXPECT_GT(s["predictive"]["solved"].get<long>(), 0) << name;
+    const nlohmann::json& cols = record[name]["trajectory"]["columns"];
+    EXPECT_GE(cols["image_margin_px"]["min"].get<double>(), 0.0) << name;
+    EXPECT_EQ(cols["in_view"]["min"].get<double>(), 1.0) << name;
   }
 }
