@@ -14,6 +14,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <ctime>
 #include <vector>
 
 #include "vservo/experiments/arm.hpp"
@@ -24,6 +25,13 @@
 using namespace vservo;
 
 namespace {
+
+/// CPU time of this thread (s): what a solve costs without the other processes of a shared machine.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
@@ -60,6 +68,7 @@ void closedLoopSolves(benchmark::State& state) {
   restart();
   const double frame = 1.0 / setup.sim.camera_fps;
   std::vector<double> times, cold_times;  // warm-started solves; cold (multi-start) ones
+  std::vector<double> cpu_times;          // the warm solves' thread CPU times
   std::vector<int> iterations;
   long late_or_failed = 0, restarts = 0;
   for (auto _ : state) {
@@ -71,7 +80,9 @@ void closedLoopSolves(benchmark::State& state) {
     st.bMc = sim->bMc();
     st.v_prev = c.plan().twistAt(sim->time() - c.plan().t0_s);
     const bool warm = c.plan().valid;
+    const double cpu0 = threadCpuSeconds();
     const PredictiveSolveReport& r = c.solve(st, sim->time());
+    if (warm) cpu_times.push_back(threadCpuSeconds() - cpu0);
     state.SetIterationTime(r.wall_time_s);
     (warm ? times : cold_times).push_back(r.wall_time_s);
     if (warm) iterations.push_back(r.iterations);
@@ -89,6 +100,8 @@ void closedLoopSolves(benchmark::State& state) {
   }
   state.counters["p50_ms"] = percentile(times, 50.0) * 1e3;
   state.counters["p99_ms"] = percentile(times, 99.0) * 1e3;
+  state.counters["p50_cpu_ms"] = percentile(cpu_times, 50.0) * 1e3;
+  state.counters["p99_cpu_ms"] = percentile(cpu_times, 99.0) * 1e3;
   state.counters["max_ms"] = percentile(times, 100.0) * 1e3;
   long over = 0;
   for (double t : times) over += t > frame ? 1 : 0;

@@ -343,7 +343,7 @@ class PredictiveController::Problem {
     app_->RethrowNonIpoptException(false);
     Ipopt::SmartPtr<Ipopt::OptionsList> opt = app_->Options();
     opt->SetStringValue("sb", "yes");
-    opt->SetIntegerValue("print_level", std::getenv("VSERVO_IPOPT_PRINT") ? std::atoi(std::getenv("VSERVO_IPOPT_PRINT")) : 0);
+    opt->SetIntegerValue("print_level", 0);  // library code prints nothing
     opt->SetStringValue("hessian_approximation", "exact");
     opt->SetNumericValue("tol", s.tolerance);
     opt->SetNumericValue("constr_viol_tol", 1e-7);
@@ -351,17 +351,6 @@ class PredictiveController::Problem {
     opt->SetIntegerValue("max_iter", s.max_iterations);
     opt->SetIntegerValue("acceptable_iter", 3);
     opt->SetNumericValue("acceptable_tol", s.acceptable_tolerance);
-    if (const char* extra = std::getenv("VSERVO_IPOPT_OPTS")) {  // TEMP experiments: name=value;...
-      std::string all(extra);
-      std::size_t pos = 0;
-      while (pos < all.size()) {
-        const std::size_t end = std::min(all.find(';', pos), all.size());
-        const std::string kv = all.substr(pos, end - pos);
-        const std::size_t eq = kv.find('=');
-        if (eq != std::string::npos) opt->SetStringValue(kv.substr(0, eq), kv.substr(eq + 1));
-        pos = end + 1;
-      }
-    }
     opt->SetStringValue("mu_strategy", "adaptive");
     opt->SetStringValue("mu_oracle", "probing");
     opt->SetNumericValue("max_cpu_time", s.deadline_s > 0.0 ? s.deadline_s : 1e6);
