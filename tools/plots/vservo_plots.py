@@ -11,7 +11,9 @@ several such run folders (e.g. results/) is also accepted. The figures depend on
   i4r       edge_errors.png, cartesian_error.png, joint_angles.png, velocity.png
   arm_ibvs, planning
             feature_error.png, six_features.png (when the columns exist), image_paths.png,
-            camera_path.png, velocity.png, joint_angles.png
+            camera_path.png, velocity.png, joint_angles.png; with controller.type predictive
+            also predictive.png (image margin measured and predicted, solve times against the
+            frame period, IPOPT iterations; docs/predictive.md)
   other     timeseries.png: every numeric column against time
 
 Units follow the column names (SI, _mm, _deg, _px). Uses Debian's python3-matplotlib (Agg, no
@@ -37,7 +39,8 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 DPI = 110
-STAGE_NAMES = {0: "IBVS", 1: "depth estimation", 2: "planning", 3: "plan execution", 4: "AIBVS"}
+STAGE_NAMES = {0: "IBVS", 1: "depth estimation", 2: "planning", 3: "plan execution", 4: "AIBVS",
+               5: "predictive control"}
 STAGE_COLOURS = {0: "#ffffff", 1: "#fde8c8", 2: "#e0e0e0", 3: "#d8ecf8", 4: "#e3f4dc"}
 
 
@@ -467,7 +470,42 @@ def plots_arm(summary, cols, status, out: Path) -> list[Path]:
     qs = _numbered(cols, "q", "_rad")
     if qs:
         files.append(_joint_figure(summary, cols, qs, out, stage=stage))
+    if summary.get("controller") == "predictive" and "mpc_solve_ms" in cols:
+        files.append(fig_predictive(summary, cols, out))
     return [f for f in files if f]
+
+
+def fig_predictive(summary, cols, out: Path) -> Path:
+    """The predictive controller's frames: image margin (measured, and the smallest predicted
+    along each solve's horizon), solve wall time against the camera period, IPOPT iterations."""
+    t = cols["time_s"]
+    frames = np.isfinite(cols["frame"]) if "frame" in cols else np.ones_like(t, dtype=bool)
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6.6), sharex=True)
+    ax = axes[0]
+    ax.plot(t[frames], cols["image_margin_px"][frames], lw=1.1, label="measured")
+    ax.plot(t, cols["mpc_min_image_margin_px"], ".", ms=2, label="predicted (smallest along the horizon)")
+    margin = summary.get("predictive", {}).get("visibility_margin_px")
+    if margin is not None:
+        ax.axhline(margin, color="k", lw=0.8, ls="--", label=f"visibility margin {margin:g} px")
+    ax.axhline(0.0, color="r", lw=0.8)
+    ax.set_ylabel("image margin (px)")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    ax.semilogy(t, _positive(cols["mpc_solve_ms"]), ".", ms=2)
+    fps = summary.get("camera_fps")
+    if fps:
+        ax.axhline(1e3 / fps, color="r", lw=0.8, label=f"frame period {1e3 / fps:.1f} ms")
+        ax.legend(fontsize=8)
+    ax.set_ylabel("solve wall time (ms)")
+    ax = axes[2]
+    ax.plot(t, cols["mpc_iterations"], ".", ms=2)
+    ax.set_ylabel("IPOPT iterations")
+    ax.set_xlabel("time (s)")
+    for a in axes:
+        a.grid(alpha=0.3, which="both")
+    _title(fig, summary, "visual predictive control")
+    fig.tight_layout()
+    return _save(fig, out / "predictive.png")
 
 
 def plots_generic(summary, cols, status, out: Path) -> list[Path]:
