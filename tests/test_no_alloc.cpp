@@ -19,6 +19,9 @@
 #include "vservo/control/aibvs.hpp"
 #include "vservo/features/six_features.hpp"
 #include "vservo/planning/planner.hpp"
+#include "vservo/experiments/arm.hpp"
+#include "vservo/io/scenario_file.hpp"
+#include "vservo/planning/predictive.hpp"
 
 using namespace vservo;
 using vservo::testing::AllocationGuard;
@@ -395,4 +398,74 @@ TEST_F(NoAllocation, ServoLoopCyclesWithPointIbvsOnTheFreeCameraAndTheArmDoNotAl
     EXPECT_EQ(probe.cycles, 1001);
     EXPECT_EQ(probe.allocations, 0u) << "allocations in 950 loop cycles";
   }
+}
+
+// ---- the visual predictive controller (planning/predictive.hpp; issue 15) ----
+
+// Its objective, constraints and their derivatives, and a loop step without a solve (between
+// frames, and a frame on which no solve is due), allocate nothing. (A step with a solve does:
+// IPOPT and MUMPS allocate inside OptimizeTNLP.)
+TEST_F(NoAllocation, PredictiveEvaluationAndStepsWithoutASolve) {
+  const Scenario sc = loadScenario(std::string(VSERVO_SOURCE_DIR) + "/scenarios/predictive_test1.yaml");
+  const ArmSetup& setup = std::get<ArmIbvsTask>(sc.task).setup;
+  PredictiveSettings ps = std::get<ArmIbvsTask>(sc.task).predictive;
+  ps.camera = setup.camera;
+  ps.solve_every = 2;
+  PredictiveArmModel model;
+  model.arm = setup.arm;
+  model.eMc = setup.eMc;
+  model.has_workspace = true;
+  model.workspace = setup.workspace;
+  PredictiveController c(ps, PointDepthSettings{}, &model);
+  const Points3x4 bP = setup.target.pointsInBase();
+  c.setDesired(observePoints(setup.camera, setup.bMcd(), bP).xy);
+  const SerialArm arm(setup.arm);
+  RobotState robot;
+  robot.q = setup.q0;
+  robot.has_camera_pose = true;
+  robot.bMc = arm.fk(setup.q0) * setup.eMc;
+  const PointObservation o = observePoints(setup.camera, robot.bMc, bP);
+  Measurements m(4, 0);
+  m.uv = o.uv;
+  m.xy = o.xy;
+  m.depth_m = o.Z;
+  for (auto& s : m.point_status) s = FeatureStatus::Ok;
+  ControlInput in;
+  in.robot = &robot;
+  in.measurements = &m;
+  Command cmd;
+  cmd.value.setZero(6);
+  c.start(in);
+  ASSERT_EQ(c.update(in, cmd), StepStatus::Ok);  // frame 0: a solve (allocates inside IPOPT)
+  ASSERT_TRUE(c.plan().valid);
+  PredictiveState st;
+  st.s = o.xy;
+  st.Z = o.Z;
+  st.q = setup.q0;
+  st.bMc = robot.bMc;
+  c.prepare(st);
+  const int n = c.variables(), mm = c.constraints();
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(n, 0.01), grad(n), g(mm), J(mm * n);
+  double f = 0.0;
+  std::size_t allocations;
+  {
+    AllocationGuard guard;
+    for (int k = 0; k < 3; ++k) {
+      x(0) += 1e-3;  // a new point each time (no cache hit)
+      EXPECT_TRUE(c.objective(x.data(), f, grad.data()));
+      EXPECT_TRUE(c.constraintValues(x.data(), g.data()));
+      EXPECT_TRUE(c.constraintJacobian(x.data(), J.data()));
+    }
+    in.measurements = nullptr;  // cycles between frames
+    for (int k = 1; k <= 30; ++k) {
+      in.time_s = k * 1e-3;
+      EXPECT_EQ(c.update(in, cmd), StepStatus::Ok);
+    }
+    in.measurements = &m;  // frame 1: no solve due (solve_every 2)
+    in.time_s = 1.0 / 30.0;
+    EXPECT_EQ(c.update(in, cmd), StepStatus::Ok);
+    allocations = guard.count();
+  }
+  EXPECT_EQ(c.lastFrameStatus(), PredictiveSolve::Held);
+  EXPECT_EQ(allocations, 0u);
 }

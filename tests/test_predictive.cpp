@@ -4,7 +4,9 @@
 // sends, the background solver, the settings it refuses.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -342,6 +344,45 @@ TEST(PredictiveRecedingHorizon, UnfinishedSolveAndLostPointGiveZeroCommands) {
   in.robot = nullptr;
   EXPECT_EQ(c.update(in, cmd), StepStatus::KinematicsFailed);
   EXPECT_TRUE(cmd.value.isZero(0.0));
+}
+
+// The background solve mode (for the wall clock): update() posts the frame and returns at once
+// with the current plan's command (zero before the first plan); the worker's plan is adopted at
+// the first cycle after it is ready, and the command is then that plan's twist.
+TEST(PredictiveRecedingHorizon, BackgroundSolverPlanIsAdoptedAtALaterCycle) {
+  const ArmSetup setup = testSetup(1);
+  PredictiveSettings st = defaults(setup);
+  st.solve_mode = PredictiveSolveMode::Background;
+  const PredictiveArmModel model = armModel(setup);
+  PredictiveController c(st, PointDepthSettings{}, &model);
+  c.setDesired(desiredPoints(setup));
+  const SerialArm arm(setup.arm);
+  RobotState robot;
+  robot.q = setup.q0;
+  robot.has_camera_pose = true;
+  robot.bMc = arm.fk(setup.q0) * setup.eMc;
+  Measurements m = framesAt(setup, robot.bMc, 0.0);
+  ControlInput in;
+  in.robot = &robot;
+  in.measurements = &m;
+  Command cmd;
+  c.start(in);
+  ASSERT_EQ(c.update(in, cmd), StepStatus::Ok);
+  EXPECT_EQ(c.lastFrameStatus(), PredictiveSolve::Held);  // posted, not solved inside update()
+  in.measurements = nullptr;
+  const auto t0 = std::chrono::steady_clock::now();
+  long cycles = 0;
+  while (!c.plan().valid && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
+    in.time_s = 1e-3 * static_cast<double>(++cycles);
+    ASSERT_EQ(c.update(in, cmd), StepStatus::Ok);
+    if (!c.plan().valid) EXPECT_TRUE(cmd.value.isZero(0.0));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_TRUE(c.plan().valid) << "no plan after 120 s";
+  EXPECT_EQ(c.plan().t0_s, 0.0);  // the plan of the frame that was posted
+  EXPECT_TRUE((cmd.value - c.plan().twistAt(in.time_s)).isZero(0.0));
+  EXPECT_GT(cmd.value.norm(), 1e-3);
+  EXPECT_EQ(c.stats().solved, 1);
 }
 
 // Settings that cannot work are refused by the constructor with the field named.
