@@ -4,9 +4,11 @@
 // sends, the background solver, the settings it refuses.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <thread>
+#include <vector>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -592,5 +594,49 @@ TEST(PredictiveScenarios, FourTestsConvergeWithEveryPointInView) {
     const nlohmann::json& cols = record[name]["trajectory"]["columns"];
     EXPECT_GE(cols["image_margin_px"]["min"].get<double>(), 0.0) << name;
     EXPECT_EQ(cols["in_view"]["min"].get<double>(), 1.0) << name;
+  }
+}
+
+// Bad predictive fields of a scenario are refused at load time with the file, line and field
+// named (exit status 2 from the command line), before anything runs.
+TEST(PredictiveScenarios, BadControllerFieldsAreRefusedNamingTheField) {
+  const std::string base = slurp(scenarioPath("predictive_test1.yaml"));
+  const auto refusal = [&](const std::string& from, const std::string& to) {
+    const std::size_t at = base.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    std::string text = base;
+    text.replace(at, from.size(), to);
+    try {
+      parseScenario(text, "bad.yaml");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::vector<std::array<std::string, 3>> cases = {
+      {"horizon_s: 2.0", "horizon_s: -2", "controller.horizon_s"},
+      {"horizon_s: 2.0", "horizon_s: 900", "controller.horizon_s"},
+      {"samples: 20", "samples: 0", "controller.samples"},
+      {"blocks: 1", "blocks: 9", "controller.blocks"},
+      {"blocks: 1", "blocks: 1\n  first_block_s: 0.5", "controller.first_block_s"},
+      {"point_weight: 10", "point_weight: -1", "controller.point_weight"},
+      {"max_twist: [0.1, 0.1, 0.1, 0.1, 0.1, 0.3]", "max_twist: [0.1, 0.1, 0.1, 0.1, 0.0, 0.3]", "controller.max_twist"},
+      {"visibility: {mode: hard, margin_px: 10}", "visibility: {mode: maybe, margin_px: 10}", "controller.constraints.visibility.mode"},
+      {"visibility: {mode: hard, margin_px: 10}", "visibility: {mode: hard, margin_px: 200}", "visibility.margin_px"},
+      {"joint_speeds: {mode: soft, fraction: 1.0, penalty: 100}", "joint_speeds: {mode: soft, fraction: 1.5, penalty: 100}",
+       "controller.constraints.joint_speeds.fraction"},
+      {"joint_speeds: {mode: soft, fraction: 1.0, penalty: 100}", "joint_speeds: {mode: soft, fraction: 1.0, penalty: 0}",
+       "controller.constraints.joint_speeds.penalty"},
+      {"workspace: {mode: hard, margin_m: 0.01}", "workspace: {mode: hard, margin_m: 0.01, extra: 1}",
+       "controller.constraints.workspace.extra"},
+      {"depth: true ", "depth: sometimes ", "controller.depth"},
+      {"blocks: 1", "blocks: 1\n  solver: {hessian: bfgs}", "controller.solver.hessian"},
+      {"blocks: 1", "blocks: 1\n  lambda: 0.5", "controller.lambda"},
+      {"stop:", "depth_estimate:\n  baseline_m: 0.1\nstop:", "depth_estimate"},
+  };
+  for (const auto& [from, to, field] : cases) {
+    const std::string why = refusal(from, to);
+    EXPECT_NE(why.find(field), std::string::npos) << to << " -> " << why;
+    EXPECT_NE(why.find("bad.yaml:"), std::string::npos) << why;
   }
 }
