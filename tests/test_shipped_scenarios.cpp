@@ -46,9 +46,13 @@ nlohmann::json stripped(const nlohmann::json& j) {
   return j;
 }
 
+/// Trajectory columns that measure the machine: the predictive controller's solve wall time.
+bool ignoredColumn(const std::string& c) { return c == "mpc_solve_ms"; }
+
 nlohmann::json trajectoryStats(const TrajectoryLog& log) {
   nlohmann::json cols = nlohmann::json::object();
   for (std::size_t c = 0; c < log.columns().size(); ++c) {
+    if (ignoredColumn(log.columns()[c])) continue;
     double sum = 0.0, sum_abs = 0.0, mn = INFINITY, mx = -INFINITY, first = NAN, last = NAN;
     long nans = 0;
     for (std::size_t r = 0; r < log.rows(); ++r) {
