@@ -160,7 +160,7 @@ double pxDistance(const CameraIntrinsics& cam, const Points4& a, const Points4& 
 
 /// A controllable wall clock for the late-solve path.
 double g_fake_clock = 0.0;
-double fakeClock() { return g_fake_clock += 10.0; }  // every reading ten seconds later
+double fakeClock() { return g_fake_clock += 100.0; }  // every reading 100 s later
 
 }  // namespace
 
@@ -241,14 +241,14 @@ TEST(PredictiveConstraints, HardBoundsHoldAlongThePredictedTrajectory) {
 
 // The receding horizon's statuses and the commands they give: a solved frame adopts the new plan;
 // a frame between solves (solve_every) holds it; a late solve (the fake clock makes every solve
-// take ten seconds against a 5 s deadline) and a failed one (a frame with a negative depth) keep
+// take 100 s against a 60 s deadline) and a failed one (a frame with a negative depth) keep
 // playing the last plan, with their status counted; once the plan has run out the command is
 // zero. Every command stays inside max_twist.
 TEST(PredictiveRecedingHorizon, LateAndFailedSolvesContinueTheLastPlan) {
   const ArmSetup setup = testSetup(1);
   PredictiveSettings st = defaults(setup);
   st.solve_every = 2;
-  st.deadline_s = 5.0;  // generous: only the fake clock makes a solve late
+  st.deadline_s = 60.0;  // generous (sanitizer builds): only the fake clock makes a solve late
   const PredictiveArmModel model = armModel(setup);
   PredictiveController c(st, PointDepthSettings{}, &model);
   c.setDesired(desiredPoints(setup));
@@ -275,7 +275,7 @@ TEST(PredictiveRecedingHorizon, LateAndFailedSolvesContinueTheLastPlan) {
   ASSERT_EQ(c.update(in, cmd), StepStatus::Ok);
   EXPECT_EQ(c.lastFrameStatus(), PredictiveSolve::Held);
   EXPECT_TRUE((cmd.value - plan.twistAt(in.time_s)).isZero(0.0));
-  // frame 2: late (every solve now takes ten seconds of "wall time")
+  // frame 2: late (every solve now takes 100 s of "wall time")
   c.setSolveClock(&fakeClock);
   in.time_s = 2.0 / 30.0;
   ASSERT_EQ(c.update(in, cmd), StepStatus::Ok);
