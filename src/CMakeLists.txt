@@ -83,6 +83,8 @@ vservo_library(vservo vservo
   experiments/point_ibvs.cpp
   experiments/i4r.cpp
   experiments/arm_common.cpp
+  experiments/arm_check.cpp
+  experiments/run_description.cpp
   experiments/arm_ibvs.cpp
   experiments/arm_predictive.cpp
   experiments/planning.cpp
