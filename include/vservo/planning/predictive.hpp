@@ -305,6 +305,9 @@ class PredictiveController final : public Controller {
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
   /// Forgets the plan (a new stage starts at rest); stats are kept.
   void start(const ControlInput& input) override;
+  /// One cycle (header comment): Ok (solved, held, late, failed frames and cycles between
+  /// frames), FeatureLost, NotFinite, KinematicsFailed, or InvalidInput (a frame that does not
+  /// have four points); every status but Ok with a zero command.
   StepStatus update(const ControlInput& input, Command& command) override;
   double errorNorm() const override { return error_norm_; }
 
