@@ -28,6 +28,7 @@ add_library(vservo SHARED
   planning/arm_constraints.cpp
   planning/plan_player.cpp
   vision/opencv_image.cpp
+  vision/image_lens.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
   vision/corner_tracker.cpp

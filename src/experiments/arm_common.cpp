@@ -265,7 +265,7 @@ ArmRecorder::ArmRecorder(const ArmSetup& setup, const SerialArm& arm)
 void ArmRecorder::setDesiredPixels(const Points4& uv) {
   uv_star_ = uv;
   const CameraIntrinsics model = setup_.modelCamera();
-  for (int i = 0; i < 4; ++i) xy_star_.col(i) = model.toNormalized(uv.col(i));
+  for (int i = 0; i < 4; ++i) xy_star_.col(i) = model.normalizedFromImage(uv.col(i));
   sn_star_ = sixFeatures(xy_star_);
 }
 
@@ -283,7 +283,7 @@ double ArmRecorder::featureError(const Measurements& obs) const {
   }
   const CameraIntrinsics model = setup_.modelCamera();
   double sq = 0.0;
-  for (int i = 0; i < 4; ++i) sq += (model.toNormalized(obs.uv.col(i)) - xy_star_.col(i)).squaredNorm();
+  for (int i = 0; i < 4; ++i) sq += (model.normalizedFromImage(obs.uv.col(i)) - xy_star_.col(i)).squaredNorm();
   return std::sqrt(sq);
 }
 
@@ -373,7 +373,7 @@ void ArmRecorder::row(std::string_view status, const ArmRowData& r) {
   Points4 xy = r.obs ? Points4(r.obs->xy) : Points4::Zero();
   if (r.obs && !setup_.intrinsics_error.isZero()) {
     const CameraIntrinsics model = setup_.modelCamera();
-    for (int i = 0; i < 4; ++i) xy.col(i) = model.toNormalized(r.obs->uv.col(i));
+    for (int i = 0; i < 4; ++i) xy.col(i) = model.normalizedFromImage(r.obs->uv.col(i));
   }
   if (r.obs && allInFront(*r.obs) && minEdgeLength(xy) > 0.0) {
     const Vector6d e6 = sixFeatureError(sixFeatures(xy), sn_star_);

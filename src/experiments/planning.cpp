@@ -308,7 +308,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     // tracker starts again from the image the plan predicted (a model-based prediction).
     {
       Points4 uv_pred;
-      for (int p = 0; p < 4; ++p) uv_pred.col(p) = setup.modelCamera().toPixel(plan.s_final.col(p));
+      for (int p = 0; p < 4; ++p) uv_pred.col(p) = setup.modelCamera().imagePixel(plan.s_final.col(p));
       parts.reinitialise(uv_pred);
     }
     parts.extraFrame(sim.time(), ob.obs);

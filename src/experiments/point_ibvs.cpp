@@ -53,7 +53,7 @@ class IbvsRecorder final : public LoopObserver {
     for (Eigen::Index i = 0; i < n_; ++i) {
       const Vector2d d = m.xy.col(i) - xy_star_.col(i);
       error_norm_ += d.squaredNorm();
-      error_px_max_ = std::max(error_px_max_, (m.uv.col(i) - task_.camera.toPixel(xy_star_.col(i))).norm());
+      error_px_max_ = std::max(error_px_max_, (m.uv.col(i) - task_.camera.imagePixel(xy_star_.col(i))).norm());
     }
     error_norm_ = std::sqrt(error_norm_);
     if (k == 0) initial_error_ = error_norm_;

@@ -29,6 +29,10 @@ std::optional<PnpResult> solvePnp(const CameraIntrinsics& cam, const Eigen::Matr
 
   cv::Mat K = (cv::Mat_<double>(3, 3) << cam.fx, 0, cam.u0, 0, cam.fy, cam.v0, 0, 0, 1);
   cv::Mat dist;
+  if (cam.hasDistortion()) {
+    const LensDistortion& d = cam.distortion;
+    dist = (cv::Mat_<double>(1, 5) << d.k1, d.k2, d.p1, d.p2, d.k3);
+  }
   std::vector<cv::Mat> rvecs, tvecs;
   bool ok = false;
   cv::Mat rvec, tvec;
@@ -51,7 +55,7 @@ std::optional<PnpResult> solvePnp(const CameraIntrinsics& cam, const Eigen::Matr
       for (Eigen::Index i = 0; i < n; ++i) {
         const Eigen::Vector3d cp = cMo * oP.col(i);
         if (cp.z() <= 0.0) front = false;
-        err2 += (cam.toPixel(cp.head<2>() / cp.z()) - uv.col(i)).squaredNorm();
+        err2 += (cam.imagePixel(cp.head<2>() / cp.z()) - uv.col(i)).squaredNorm();
       }
       if (front && err2 < best) {
         best = err2;
@@ -71,7 +75,7 @@ std::optional<PnpResult> solvePnp(const CameraIntrinsics& cam, const Eigen::Matr
   double err2 = 0.0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Eigen::Vector3d cp = res.cMo * oP.col(i);
-    err2 += (cam.toPixel(cp.head<2>() / cp.z()) - uv.col(i)).squaredNorm();
+    err2 += (cam.imagePixel(cp.head<2>() / cp.z()) - uv.col(i)).squaredNorm();
   }
   res.rms_reprojection_px = std::sqrt(err2 / static_cast<double>(n));
   return res;

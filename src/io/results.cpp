@@ -74,7 +74,7 @@ nlohmann::json ibvsJson(const PointIbvsTask& task, const RunSummary& r) {
   for (Eigen::Index i = 0; i < task.oP.cols(); ++i) {
     g["points_m"].push_back({task.oP(0, i), task.oP(1, i), task.oP(2, i)});
     const Projection p = project(task.camera, task.cdMo * Vector3d(task.oP.col(i)));
-    const Vector2d uv_star = task.camera.toPixel(p.xy);
+    const Vector2d uv_star = task.camera.imagePixel(p.xy);
     g["desired_px"].push_back({uv_star.x(), uv_star.y()});
   }
   g["camera"] = cameraJson(task.camera);

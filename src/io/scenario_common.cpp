@@ -13,7 +13,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 CameraIntrinsics parseCamera(const Field& f) {
   f.expectKeys({"fx_px", "fy_px", "u0_px", "v0_px", "width_px", "height_px", "focal_length_m",
-                "pixels_per_m"});
+                "pixels_per_m", "distortion"});
   CameraIntrinsics c;
   const bool metric = f.has("focal_length_m") || f.has("pixels_per_m");
   if (metric) {
@@ -33,8 +33,20 @@ CameraIntrinsics parseCamera(const Field& f) {
   c.v0 = f.at("v0_px").number();
   c.width = static_cast<int>(f.at("width_px").integerInRange(1, kMaxImageSidePx));
   c.height = static_cast<int>(f.at("height_px").integerInRange(1, kMaxImageSidePx));
+  if (const auto d = f.find("distortion")) c.distortion = parseDistortion(*d);
   if (const std::string why = c.validate(); !why.empty()) f.fail(why);
   return c;
+}
+
+LensDistortion parseDistortion(const Field& f) {
+  f.expectKeys({"k1", "k2", "p1", "p2", "k3"});
+  LensDistortion d;
+  double* v[5] = {&d.k1, &d.k2, &d.p1, &d.p2, &d.k3};
+  const char* names[5] = {"k1", "k2", "p1", "p2", "k3"};
+  for (int i = 0; i < 5; ++i)
+    if (const auto k = f.find(names[i])) *v[i] = k->inRange(-100.0, 100.0);
+  if (const std::string why = d.validate(); !why.empty()) f.fail(why);
+  return d;
 }
 
 Pose parsePose(const Field& f) {

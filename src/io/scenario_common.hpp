@@ -23,7 +23,11 @@ constexpr long kMaxLoggedSteps = 2000000;
 /// Largest joint or camera rate accepted (Hz).
 constexpr double kMaxRateHz = 100000.0;
 
+/// The `camera:` block: fx_px/fy_px or focal_length_m/pixels_per_m, u0_px, v0_px, width_px,
+/// height_px and, optionally, `distortion: {k1, k2, p1, p2, k3}` (OpenCV's model, each default 0).
 CameraIntrinsics parseCamera(const Field& f);
+/// `distortion: {k1, k2, p1, p2, k3}` (unitless, each optional, default 0).
+LensDistortion parseDistortion(const Field& f);
 /// {translation_m: [x,y,z], rpy_deg: [r,p,y]} or {translation_m, thetau_deg: [..]}.
 Pose parsePose(const Field& f);
 /// The `stop` block (control/stop_rule.hpp), the same keys for every kind: feature_error,

@@ -64,7 +64,7 @@ void PointCamera::observe(Measurements& m) {
       const double du = noise_(rng_), dv = noise_(rng_);
       m.uv.col(i) += s_.pixel_noise_px * Vector2d(du, dv);
     }
-    m.xy.col(i) = s_.model.toNormalized(m.uv.col(i));
+    m.xy.col(i) = s_.model.normalizedFromImage(m.uv.col(i));
     auto& st = m.point_status[static_cast<std::size_t>(i)];
     if (st == FeatureStatus::Ok && !s_.camera.contains(m.uv.col(i))) st = FeatureStatus::OutOfView;  // a real camera loses it
   }

@@ -103,7 +103,7 @@ RenderSettings atResolution(RenderSettings r, const CameraIntrinsics& c) {
 
 RenderedRodCamera::RenderedRodCamera(const RodCameraSettings& settings, const RenderSettings& render,
                                      const KinematicI4r& robot)
-    : s_(settings), robot_(robot), renderer_(atResolution(render, settings.camera)) {
+    : s_(settings), robot_(robot), renderer_(atResolution(render, settings.camera), settings.camera) {
   if (const std::string why = s_.validate(); !why.empty()) throw InvalidArgument("RenderedRodCamera: " + why);
 }
 

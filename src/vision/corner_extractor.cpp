@@ -14,6 +14,7 @@ CornerExtractor::CornerExtractor(const CornerTrackerSettings& settings, const Ca
     : tracker_(settings), model_(model) {
   if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("extraction." + why);
   if (const std::string why = model.validate(); !why.empty()) throw InvalidArgument("CornerExtractor: model." + why);
+  tracker_.setLens(model);
   for (auto& g : guess_) g.setZero();
 }
 
@@ -53,7 +54,7 @@ void CornerExtractor::extract(const Frame& frame, Measurements& out) {
     if (m->status[i] == CornerStatus::Ok && !behind) {
       st = FeatureStatus::Ok;
       out.uv.col(i) = m->uv[i];
-      out.xy.col(i) = model_.toNormalized(m->uv[i]);
+      out.xy.col(i) = model_.normalizedFromImage(m->uv[i]);
     } else {
       st = behind ? FeatureStatus::BehindCamera
                   : (m->status[i] == CornerStatus::OutOfView ? FeatureStatus::OutOfView : FeatureStatus::NotFound);

@@ -52,6 +52,8 @@ bool CornerMeasurement::allOk() const {
   return std::all_of(status.begin(), status.end(), [](CornerStatus s) { return s == CornerStatus::Ok; });
 }
 
+void CornerTracker::setLens(const CameraIntrinsics& camera) { lens_ = ImageLens(camera); }
+
 CornerTracker::CornerTracker(const CornerTrackerSettings& settings) : s_(settings) {
   last_.status.fill(CornerStatus::NotFound);
   for (auto& p : last_.uv) p.setZero();
@@ -152,7 +154,14 @@ void CornerTracker::refineByEdges(const cv::Mat& gray) {
   if (!s_.refine_by_edges) return;
   for (int i = 0; i < 4; ++i)
     if (last_.status[i] != CornerStatus::Ok && !near_border_[i]) return;
-  const EdgeImage ei(gray);
+  // With a lens the face edges are fitted in ideal pixels (straight there) and the
+  // intersections mapped back to the image.
+  const EdgeImage ei(gray, &lens_);
+  std::array<Vector2d, 4> corner;
+  for (int k = 0; k < 4; ++k) {
+    corner[k] = lens_.toIdeal(last_.uv[k]);
+    if (!corner[k].allFinite()) return;
+  }
   MovingEdgeSettings ms;
   ms.sample_step_px = 1.0;
   ms.search_range_px = 3.0;
@@ -160,7 +169,7 @@ void CornerTracker::refineByEdges(const cv::Mat& gray) {
   ms.min_points = 6;
   std::array<Vector3d, 4> lines;  // edge k joins corners k and k+1
   for (int k = 0; k < 4; ++k) {
-    const Vector2d a = last_.uv[k], b = last_.uv[(k + 1) % 4];
+    const Vector2d a = corner[k], b = corner[(k + 1) % 4];
     const double len = (b - a).norm();
     const double margin = s_.edge_corner_margin_px;
     if (len < 2.0 * margin + 6.0) return;
@@ -177,7 +186,7 @@ void CornerTracker::refineByEdges(const cv::Mat& gray) {
   for (int k = 0; k < 4; ++k) {
     const Vector3d x = lines[(k + 3) % 4].cross(lines[k]);  // edges k-1 and k meet at corner k
     if (!(std::abs(x.z()) > 1e-12)) return;
-    uv[k] = x.head<2>() / x.z();
+    uv[k] = lens_.toImage(x.head<2>() / x.z());
     const double tolerance = near_border_[k] ? s_.search_radius_px : 2.0;
     if (!uv[k].allFinite() || (uv[k] - last_.uv[k]).norm() > tolerance) return;
     if (uv[k].x() < 0.0 || uv[k].y() < 0.0 || uv[k].x() > gray.cols - 1 || uv[k].y() > gray.rows - 1) return;

@@ -20,11 +20,21 @@ inline double bilinear(const cv::Mat& img, double u, double v) {
   return (1 - fv) * ((1 - fu) * p0[c] + fu * p0[c + 1]) + fv * ((1 - fu) * p1[c] + fu * p1[c + 1]);
 }
 
-/// The along-line interval [t0, t1] of the line o + t d inside the image shrunk by `margin`.
-bool lineInImage(const Vector2d& o, const Vector2d& d, int w, int h, double margin, double& t0, double& t1) {
+/// The image's intensity at a point of the tracker's frame: the image pixel itself, or with a
+/// lens the image at the distorted position of an ideal pixel (NaN outside or beyond the fold).
+inline double sample(const EdgeImage& image, const Vector2d& q) {
+  if (!image.lens) return bilinear(image.gray, q.x(), q.y());
+  const Vector2d p = image.lens->toImage(q);
+  if (!p.allFinite()) return std::nan("");
+  return bilinear(image.gray, p.x(), p.y());
+}
+
+/// The along-line interval [t0, t1] of the line o + t d inside the box [lo, hi] shrunk by `margin`.
+bool lineInBox(const Vector2d& o, const Vector2d& d, const double box_lo[2], const double box_hi[2], double margin,
+               double& t0, double& t1) {
   t0 = -1e300;
   t1 = 1e300;
-  const double lo[2] = {margin, margin}, hi[2] = {w - 1 - margin, h - 1 - margin};
+  const double lo[2] = {box_lo[0] + margin, box_lo[1] + margin}, hi[2] = {box_hi[0] - margin, box_hi[1] - margin};
   for (int k = 0; k < 2; ++k) {
     if (std::abs(d(k)) < 1e-12) {
       if (o(k) < lo[k] || o(k) > hi[k]) return false;
@@ -36,6 +46,19 @@ bool lineInImage(const Vector2d& o, const Vector2d& d, int w, int h, double marg
     t1 = std::min(t1, b);
   }
   return t0 < t1;
+}
+
+/// The same for the tracker's frame of `image`: the image (pixel centres 0 .. w - 1), or with a
+/// lens the ideal bounds of the image.
+bool lineInImage(const Vector2d& o, const Vector2d& d, const EdgeImage& image, double margin, double& t0,
+                 double& t1) {
+  if (!image.lens) {
+    const double lo[2] = {0.0, 0.0}, hi[2] = {image.gray.cols - 1.0, image.gray.rows - 1.0};
+    return lineInBox(o, d, lo, hi, margin, t0, t1);
+  }
+  const Eigen::AlignedBox2d& b = image.lens->idealBounds();
+  const double lo[2] = {b.min().x(), b.min().y()}, hi[2] = {b.max().x(), b.max().y()};
+  return lineInBox(o, d, lo, hi, margin, t0, t1);
 }
 
 double median(std::vector<double> v) {
@@ -99,7 +122,7 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
 
 /// Searches along the normal n at p for the gradient extremum of the given polarity (0: either)
 /// within +-range; writes the sub-pixel edge point and the gradient sign.
-bool searchNormal(const cv::Mat& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
+bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
                   double min_gradient, Vector2d& edge, double& sign, bool fit_profile = false) {
   constexpr double h = 0.5;  // sampling step along the normal
   constexpr int kMax = 64;
@@ -107,7 +130,7 @@ bool searchNormal(const cv::Mat& img, const Vector2d& p, const Vector2d& n, doub
   double I[2 * kMax + 1], g[2 * kMax + 1];
   for (int k = -K; k <= K; ++k) {
     const Vector2d q = p + (k * h) * n;
-    I[k + K] = bilinear(img, q.x(), q.y());
+    I[k + K] = sample(img, q);
     if (!std::isfinite(I[k + K])) return false;
   }
   for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h);
@@ -154,9 +177,10 @@ std::string MovingEdgeSettings::validate() const {
   return {};
 }
 
-EdgeImage::EdgeImage(const cv::Mat& image) {
+EdgeImage::EdgeImage(const cv::Mat& image, const ImageLens* image_lens) {
   if (image.type() == CV_32F) gray = image;
   else image.convertTo(gray, CV_32F);
+  if (image_lens && !image_lens->identity()) lens = image_lens;
 }
 
 bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s, Vector3d& line,
@@ -224,7 +248,6 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   out = predicted;
   out.status = EdgeStatus::Lost;
   out.inliers = 0;
-  const cv::Mat& img = image.gray;
   Vector2d n = predicted.line.head<2>();
   const double nn = n.norm();
   if (!(nn > 0.0) || !predicted.line.allFinite()) return EdgeStatus::Lost;
@@ -235,7 +258,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   double ta = d.dot(predicted.p0), tb = d.dot(predicted.p1);
   if (ta > tb) std::swap(ta, tb);
   double ti0, ti1;
-  if (!lineInImage(o, d, img.cols, img.rows, s.search_range_px + 3.0, ti0, ti1)) return EdgeStatus::Lost;
+  if (!lineInImage(o, d, image, s.search_range_px + 3.0, ti0, ti1)) return EdgeStatus::Lost;
   const double t0 = std::max(ta + s.end_margin_px, ti0), t1 = std::min(tb - s.end_margin_px, ti1);
   if (!(t1 > t0)) return EdgeStatus::Lost;
 
@@ -245,7 +268,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   for (double t = t0; t <= t1 + 1e-9; t += s.sample_step_px) {
     Vector2d e;
     double sg;
-    if (searchNormal(img, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
+    if (searchNormal(image, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
                      s.profile_fit)) {
       pts.push_back(e);
       signs.push_back(sg);
@@ -272,7 +295,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   // Seek the extremities: follow the fitted line beyond the outermost inliers while edge points
   // keep being found on it (the object may have grown or moved along its length).
   double ti_lo, ti_hi;
-  if (lineInImage(on, nd, img.cols, img.rows, 2.0, ti_lo, ti_hi)) {
+  if (lineInImage(on, nd, image, 2.0, ti_lo, ti_hi)) {
     const Vector2d ln = line.head<2>();
     for (int dirn : {-1, 1}) {
       double& tend = dirn > 0 ? tmax : tmin;
@@ -282,7 +305,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
         if (t < ti_lo || t > ti_hi) break;
         Vector2d e;
         double sg;
-        if (searchNormal(img, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
+        if (searchNormal(image, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
             std::abs(ln.dot(e) + line.z()) < 1.0) {
           tend = t;
           misses = 0;
@@ -313,6 +336,18 @@ std::vector<cv::Vec4f> detectSegments(const cv::Mat& image) {
   const cv::Ptr<cv::LineSegmentDetector> lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
   lsd->detect(g8, segs);
   return segs;
+}
+
+void toIdealSegments(const ImageLens& lens, std::vector<cv::Vec4f>& segments) {
+  if (lens.identity()) return;
+  std::size_t k = 0;
+  for (const cv::Vec4f& sg : segments) {
+    const Vector2d a = lens.toIdeal(Vector2d(sg[0], sg[1])), b = lens.toIdeal(Vector2d(sg[2], sg[3]));
+    if (!a.allFinite() || !b.allFinite()) continue;
+    segments[k++] = cv::Vec4f(static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()),
+                              static_cast<float>(b.y()));
+  }
+  segments.resize(k);
 }
 
 EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& segments,

@@ -127,8 +127,59 @@ std::vector<Vector2d> rodPolygon(const RodSilhouette& rod) {
 
 SceneRenderer::SceneRenderer(const RenderSettings& settings) : settings_(settings), rng_(settings.seed) {
   if (std::string why = settings.validate(); !why.empty()) throw InvalidArgument("render settings: " + why);
-  background_.create(settings.height, settings.width, CV_32F);
-  cv::Mat noise(settings.height, settings.width, CV_32F);
+  buildBackground(settings.width, settings.height);
+}
+
+SceneRenderer::SceneRenderer(const RenderSettings& settings, const CameraIntrinsics& lens)
+    : settings_(settings), rng_(settings.seed) {
+  if (std::string why = settings.validate(); !why.empty()) throw InvalidArgument("render settings: " + why);
+  if (std::string why = lens.validate(); !why.empty()) throw InvalidArgument("render camera: " + why);
+  if (!lens.hasDistortion()) {
+    buildBackground(settings.width, settings.height);
+    return;
+  }
+  if (lens.width != settings.width || lens.height != settings.height)
+    throw InvalidArgument("render settings: the resolution must be the camera's with a lens distortion");
+  distort_ = true;
+  // The ideal position of every image pixel's centre; its bounding box is the canvas.
+  const int W = settings.width, H = settings.height;
+  map_x_.create(H, W, CV_32F);
+  map_y_.create(H, W, CV_32F);
+  double umin = 1e300, vmin = 1e300, umax = -1e300, vmax = -1e300;
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      const Vector2d p = lens.idealFromImage(Vector2d(c, r));
+      map_x_.at<float>(r, c) = static_cast<float>(p.x());
+      map_y_.at<float>(r, c) = static_cast<float>(p.y());
+      if (!p.allFinite()) continue;
+      umin = std::min(umin, p.x()), umax = std::max(umax, p.x());
+      vmin = std::min(vmin, p.y()), vmax = std::max(vmax, p.y());
+    }
+  if (!(umax >= umin)) throw InvalidArgument("render camera: distortion: no image pixel has an undistorted position");
+  // At most 4 times the image a side: a preimage farther out is resampled from the border.
+  umin = std::max(umin, -1.5 * W), umax = std::min(umax, 2.5 * W);
+  vmin = std::max(vmin, -1.5 * H), vmax = std::min(vmax, 2.5 * H);
+  offset_ = Vector2d(3.0 - std::floor(umin), 3.0 - std::floor(vmin));
+  const int cw = static_cast<int>(std::ceil(umax + offset_.x())) + 4;
+  const int ch = static_cast<int>(std::ceil(vmax + offset_.y())) + 4;
+  for (int r = 0; r < H; ++r)
+    for (int c = 0; c < W; ++c) {
+      float& mx = map_x_.at<float>(r, c);
+      float& my = map_y_.at<float>(r, c);
+      if (std::isfinite(mx) && std::isfinite(my)) {
+        mx += static_cast<float>(offset_.x());
+        my += static_cast<float>(offset_.y());
+      } else {
+        mx = my = -10.0f;  // no preimage: the border value (the flat background)
+      }
+    }
+  buildBackground(cw, ch);
+}
+
+void SceneRenderer::buildBackground(int width, int height) {
+  const RenderSettings& settings = settings_;
+  background_.create(height, width, CV_32F);
+  cv::Mat noise(height, width, CV_32F);
   std::normal_distribution<float> g(0.0f, 1.0f);
   for (int r = 0; r < noise.rows; ++r) {
     float* p = noise.ptr<float>(r);
@@ -195,6 +246,12 @@ void SceneRenderer::drawPolygon(cv::Mat& canvas, const std::vector<Vector2d>& po
 }
 
 cv::Mat SceneRenderer::finish(cv::Mat& canvas) {
+  if (distort_) {
+    cv::Mat image;
+    cv::remap(canvas, image, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+              cv::Scalar(settings_.background_level));
+    canvas = image;
+  }
   if (settings_.blur_sigma_px > 0.0) cv::GaussianBlur(canvas, canvas, cv::Size(), settings_.blur_sigma_px);
   if (settings_.gain != 1.0 || settings_.offset != 0.0) canvas = canvas * settings_.gain + settings_.offset;
   if (settings_.noise_std > 0.0) {
@@ -213,7 +270,18 @@ cv::Mat SceneRenderer::renderRods(const std::vector<RodSilhouette>& rods) {
   std::vector<const RodSilhouette*> order;
   for (const auto& r : rods) order.push_back(&r);
   std::sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->depth > b->depth; });
-  for (const RodSilhouette* r : order) drawPolygon(canvas, rodPolygon(*r), r->albedo, r);
+  for (const RodSilhouette* r : order) {
+    if (!distort_) {
+      drawPolygon(canvas, rodPolygon(*r), r->albedo, r);
+      continue;
+    }
+    // Ideal pixels -> canvas pixels: lines a u + b v + c = 0 become c - a ox - b oy.
+    RodSilhouette shifted = *r;
+    for (Vector3d& l : shifted.line) l.z() -= l.x() * offset_.x() + l.y() * offset_.y();
+    shifted.a_px += offset_;
+    shifted.b_px += offset_;
+    drawPolygon(canvas, rodPolygon(shifted), shifted.albedo, &shifted);
+  }
   return finish(canvas);
 }
 
@@ -222,7 +290,15 @@ cv::Mat SceneRenderer::renderPolygons(const std::vector<FlatPolygon>& polygons) 
   std::vector<const FlatPolygon*> order;
   for (const auto& p : polygons) order.push_back(&p);
   std::stable_sort(order.begin(), order.end(), [](auto* a, auto* b) { return a->depth > b->depth; });
-  for (const FlatPolygon* p : order) drawPolygon(canvas, p->vertices, p->level, nullptr);
+  for (const FlatPolygon* p : order) {
+    if (!distort_) {
+      drawPolygon(canvas, p->vertices, p->level, nullptr);
+      continue;
+    }
+    std::vector<Vector2d> shifted = p->vertices;
+    for (Vector2d& v : shifted) v += offset_;
+    drawPolygon(canvas, shifted, p->level, nullptr);
+  }
   return finish(canvas);
 }
 

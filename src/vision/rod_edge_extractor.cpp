@@ -11,7 +11,7 @@
 namespace vservo {
 
 RodEdgeExtractor::RodEdgeExtractor(const LegEdgeModel& model, const MovingEdgeSettings& settings, int rods)
-    : model_(model), settings_(settings), rods_(rods) {
+    : model_(model), settings_(settings), rods_(rods), lens_(model.camera) {
   if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("extraction." + why);
   if (rods != 1 && rods != 2) throw InvalidArgument("RodEdgeExtractor: rods must be 1 or 2");
 }
@@ -31,10 +31,14 @@ void RodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
     return;
   }
   const cv::Mat image = toMat(frame.image);
-  const EdgeImage ei(image);
+  const EdgeImage ei(image, &lens_);
   bool have_segments = false;
   auto segs = [&]() -> const std::vector<cv::Vec4f>& {
-    if (!have_segments) segments_ = detectSegments(image), have_segments = true;
+    if (!have_segments) {
+      segments_ = detectSegments(image);
+      toIdealSegments(lens_, segments_);
+      have_segments = true;
+    }
     return segments_;
   };
   const bool coarse = initialise_;
@@ -102,8 +106,19 @@ cv::Mat RodEdgeExtractor::overlay(const cv::Mat& grey) const {
     // extent minus the search margin).
     const Vector2d d = (e.p1 - e.p0).normalized();
     const Vector2d a = e.p0 + settings_.end_margin_px * d, b = e.p1 - settings_.end_margin_px * d;
-    cv::line(out, cv::Point(cvRound(a.x() * 16), cvRound(a.y() * 16)), cv::Point(cvRound(b.x() * 16), cvRound(b.y() * 16)),
-             colour, 1, cv::LINE_AA, 4);
+    if (lens_.identity()) {
+      cv::line(out, cv::Point(cvRound(a.x() * 16), cvRound(a.y() * 16)), cv::Point(cvRound(b.x() * 16), cvRound(b.y() * 16)),
+               colour, 1, cv::LINE_AA, 4);
+      continue;
+    }
+    // The straight ideal edge is a curve in the distorted image: a polyline through its image.
+    std::vector<cv::Point> curve;
+    const int steps = std::max(2, static_cast<int>((b - a).norm() / 8.0));
+    for (int k = 0; k <= steps; ++k) {
+      const Vector2d p = lens_.toImage(a + (b - a) * (static_cast<double>(k) / steps));
+      if (p.allFinite()) curve.emplace_back(cvRound(p.x() * 16), cvRound(p.y() * 16));
+    }
+    if (curve.size() >= 2) cv::polylines(out, curve, false, colour, 1, cv::LINE_AA, 4);
   }
   return out;
 }

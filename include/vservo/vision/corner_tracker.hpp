@@ -21,6 +21,7 @@
 
 #include "vservo/core/types.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/vision/image_lens.hpp"
 #include "vservo/vision/render.hpp"
 
 namespace vservo {
@@ -79,6 +80,10 @@ struct CornerMeasurement {
 class CornerTracker {
  public:
   explicit CornerTracker(const CornerTrackerSettings& settings);
+  /// The camera's lens: with distortion, the edge refinement fits the face edges in ideal
+  /// pixels (where they are straight) and maps the intersections back to the image. Corners are
+  /// always reported in image pixels. Throws InvalidArgument on an invalid camera.
+  void setLens(const CameraIntrinsics& camera);
 
   /// First frame (or after a loss): search around predicted pixel positions.
   const CornerMeasurement& initialise(const cv::Mat& image, const std::array<Vector2d, 4>& predicted);
@@ -95,6 +100,7 @@ class CornerTracker {
                                   bool set_threshold);
   void refineByEdges(const cv::Mat& gray);
   CornerTrackerSettings s_;
+  ImageLens lens_;
   bool refined_by_edges_ = false;
   CornerMeasurement last_;
   std::array<Vector2d, 4> previous_;

@@ -12,6 +12,12 @@
 // median absolute deviation). The fit reports its uncertainty (1-sigma direction and offset).
 // A global detector (OpenCV's LSD) initialises an edge near a coarse prediction, on the first
 // frame and after a loss.
+//
+// Lens distortion: an EdgeImage built with an ImageLens (vision/image_lens.hpp) makes every
+// function below work in IDEAL pixels (undistorted): lines, extents and edge points are ideal,
+// the samples read the image at their distorted positions, so the edge points are undistorted
+// before the line fit and a straight 3D edge gives a straight line. LSD segments are detected in
+// the image: map their ends with toIdealSegments() before initialiseEdge().
 #pragma once
 
 #include <string>
@@ -21,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include "vservo/core/types.hpp"
+#include "vservo/vision/image_lens.hpp"
 
 namespace vservo {
 
@@ -63,10 +70,12 @@ struct TrackedEdge {
   EdgeStatus status = EdgeStatus::Lost;
 };
 
-/// A grey image prepared once per frame for the trackers (CV_32F copy).
+/// A grey image prepared once per frame for the trackers (CV_32F copy), and the lens of its
+/// camera (nullptr, or an identity lens: the trackers work in image pixels).
 struct EdgeImage {
   cv::Mat gray;  ///< CV_32F
-  explicit EdgeImage(const cv::Mat& image);
+  const ImageLens* lens = nullptr;  ///< not owned; outlives the EdgeImage
+  explicit EdgeImage(const cv::Mat& image, const ImageLens* lens = nullptr);
 };
 
 /// Robust total-least-squares line through weighted points (IRLS with Tukey weights).
@@ -80,6 +89,8 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
 
 /// Line segments of the whole image from OpenCV's LSD detector (u0, v0, u1, v1 per segment).
 std::vector<cv::Vec4f> detectSegments(const cv::Mat& image);
+/// The segments' ends in ideal pixels (segments with an end beyond the lens' fold are dropped).
+void toIdealSegments(const ImageLens& lens, std::vector<cv::Vec4f>& segments);
 
 /// Initialises an edge near a coarse prediction: the LSD segments parallel to and near the
 /// predicted line, then moving-edge refinement (polarity measured from the image). Lost when no

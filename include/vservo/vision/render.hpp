@@ -10,6 +10,17 @@
 // Then: optical blur (Gaussian), illumination (gain, offset), sensor noise (Gaussian), 8-bit
 // quantisation. The background texture is fixed per renderer (from its seed); the noise is fresh
 // at each frame from the renderer's generator: the same seed gives the same image sequence.
+//
+// Lens distortion (geometry/camera.hpp): a renderer built with a camera that has distortion takes
+// its scenes in IDEAL pixels (undistorted, u = u0 + fx x), draws them area-exact on a canvas
+// that covers the ideal preimage of the whole image, and resamples the canvas into the image
+// through the distortion (cv::remap, bilinear: each image pixel reads the canvas at the ideal
+// position of its centre) before the blur, illumination and noise. The loss of exactness: the
+// bilinear resampling adds a little blur (a tent of one canvas pixel) and the pixel's area is
+// not integrated through the distortion (the local scale change within one pixel is ignored);
+// docs/real-images.md measures the trackers on such images. Image pixels beyond the fold of the
+// radial polynomial (LensDistortion::maxRadius) have no preimage and show the flat background.
+// Without distortion the renderer is exactly the one above (no canvas, no resampling).
 #pragma once
 
 #include <array>
@@ -20,6 +31,7 @@
 #include <opencv2/core.hpp>
 
 #include "vservo/core/types.hpp"
+#include "vservo/geometry/camera.hpp"
 
 namespace vservo {
 
@@ -63,6 +75,10 @@ class SceneRenderer {
  public:
   /// Builds the background texture once. Throws InvalidArgument on bad settings.
   explicit SceneRenderer(const RenderSettings& settings);
+  /// The same for a camera with lens distortion (see the header comment): scenes in ideal
+  /// pixels, images through the lens. Without distortion, the same as the constructor above.
+  /// Throws InvalidArgument on bad settings or a bad camera.
+  SceneRenderer(const RenderSettings& settings, const CameraIntrinsics& lens);
 
   /// Renders the rods (shaded cylinders, far to near) over the background.
   cv::Mat renderRods(const std::vector<RodSilhouette>& rods);
@@ -71,15 +87,21 @@ class SceneRenderer {
   cv::Mat renderPolygons(const std::vector<FlatPolygon>& polygons);
 
   const RenderSettings& settings() const { return settings_; }
+  /// Whether images go through a lens distortion.
+  bool distorts() const { return distort_; }
 
  private:
+  void buildBackground(int width, int height);
   cv::Mat finish(cv::Mat& canvas);  // blur, illumination, noise, 8-bit
   void drawPolygon(cv::Mat& canvas, const std::vector<Vector2d>& poly, double level,
                    const RodSilhouette* shading);
 
   RenderSettings settings_;
-  cv::Mat background_;  // CV_32F
+  cv::Mat background_;  // CV_32F (with distortion: the ideal canvas' size)
   std::mt19937_64 rng_;
+  bool distort_ = false;
+  Vector2d offset_ = Vector2d::Zero();  // canvas pixel = ideal pixel + offset_
+  cv::Mat map_x_, map_y_;               // CV_32F, image size: canvas position of each image pixel
 };
 
 /// The silhouette polygon of a rod: its band cut by the lines through the axis end points

@@ -11,6 +11,9 @@
 // re-detected near its last position after a loss. An edge that cannot be found is NotFound
 // (never replaced by a guess); two trackers of one rod that land on the same image edge are both
 // dropped. Each found line carries its 1-sigma direction uncertainty from the fit.
+// With lens distortion in the model's camera the lines are in ideal (undistorted) pixels: the
+// tracker samples the image through the lens (vision/image_lens.hpp), so the edge points are
+// undistorted before the line fit.
 #pragma once
 
 #include <array>
@@ -53,6 +56,7 @@ class RodEdgeExtractor final : public FeatureExtractor {
   std::array<bool, 16> tracking_{};
   bool initialise_ = false;
   I4rPose coarse_;
+  ImageLens lens_;
   std::vector<cv::Vec4f> segments_;
   int lost_ = 0;
   int reinit_ = 0;

@@ -1,0 +1,48 @@
+// vservo/vision/image_lens.hpp - the mapping between image pixels (distorted, where a detector
+// measures) and ideal pixels (undistorted, u = u0 + fx x) of one camera, for the trackers.
+//
+// Frames: see geometry/camera.hpp (image, ideal and normalised coordinates). The moving-edge
+// tracker (vision/edge_tracker.hpp) works in IDEAL pixels when given a lens: it samples the
+// predicted straight ideal line, reads the image at the distorted positions of its samples, so
+// each edge point is found directly in ideal (undistorted) pixels and the line fit is that of a
+// straight edge. Without distortion every mapping is the identity (and the trackers take the
+// plain code path).
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "vservo/core/types.hpp"
+#include "vservo/geometry/camera.hpp"
+
+namespace vservo {
+
+class ImageLens {
+ public:
+  /// The identity (no distortion; bounds unset: the image's own).
+  ImageLens() = default;
+  /// Precomputes the fold radius and the ideal bounds of the image. Throws InvalidArgument on an
+  /// invalid camera.
+  explicit ImageLens(const CameraIntrinsics& camera);
+
+  bool identity() const { return identity_; }
+  const CameraIntrinsics& camera() const { return camera_; }
+  /// Ideal pixel -> image pixel; NaN beyond the fold of the radial polynomial.
+  Vector2d toImage(const Vector2d& ideal) const {
+    if (identity_) return ideal;
+    const Vector2d xy = camera_.toNormalized(ideal);
+    if (!(xy.squaredNorm() < max_r2_)) return Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    return camera_.imagePixel(xy);
+  }
+  /// Image pixel -> ideal pixel; NaN where the model has no inverse.
+  Vector2d toIdeal(const Vector2d& image) const { return identity_ ? image : camera_.idealFromImage(image); }
+  /// The bounding box of the ideal positions of the image's pixel centres (distortion only).
+  const Eigen::AlignedBox2d& idealBounds() const { return bounds_; }
+
+ private:
+  CameraIntrinsics camera_;
+  bool identity_ = true;
+  double max_r2_ = 0.0;
+  Eigen::AlignedBox2d bounds_;
+};
+
+}  // namespace vservo
