@@ -421,6 +421,21 @@ std::vector<RebuiltTest> rebuildPlanningTests(const RebuildOptions& o) {
                    "simulation:\n  plant: mujoco  # the DENSO's dynamics, velocity servos, gravity (docs/mujoco.md)\n");
       return text;
     };
+    // Test 2 through a strongly distorting lens (barrel, k1 = -0.25; the controller knows it: a
+    // calibrated camera). The printed pixels are then image (distorted) pixels, so the poses
+    // solved by PnP differ slightly from the pinhole task's (docs/real-images.md).
+    if (r.number == 2) {
+      const std::string stem_d = stem_p + "_images_distorted";
+      r.planning_distorted_file = stem_d + ".yaml";
+      std::string text = r.planning_images_yaml;
+      const std::string from = "name: " + stem_p + "_images\n";
+      text.replace(text.find(from), from.size(), "name: " + stem_d + "\n");
+      const std::string cam_end = "  height_px: 240\n";
+      text.replace(text.find(cam_end), cam_end.size(),
+                   cam_end + "  distortion:  # OpenCV's model, strong barrel: a point seen at the far image corner is 40 px farther out in the pinhole image\n"
+                             "    k1: -0.25\n");
+      r.planning_distorted_yaml = text;
+    }
     r.planning_mujoco_yaml = mujocoVariant(r.planning_yaml, stem_p, r.planning_mujoco_file);
     r.ibvs_mujoco_yaml = mujocoVariant(r.ibvs_yaml, stem_i, r.ibvs_mujoco_file);
     out.push_back(std::move(r));

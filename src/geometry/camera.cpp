@@ -65,7 +65,7 @@ bool LensDistortion::undistort(const Vector2d& xd, Vector2d& xy) const {
   return converged;
 }
 
-double LensDistortion::maxRadius() const {
+double LensDistortion::maxRadius(double min_slope) const {
   // First positive root of d/dr [r (1 + k1 r^2 + k2 r^4 + k3 r^6)] = 1 + 3 k1 r^2 + 5 k2 r^4 + 7 k3 r^6.
   auto slope = [&](double r) {
     const double r2 = r * r;
@@ -75,11 +75,11 @@ double LensDistortion::maxRadius() const {
   constexpr double kStep = 1e-3, kFar = 20.0;  // no lens looks 87 deg off axis through this model
   double lo = 0.0;
   for (double r = kStep; r <= kFar; r += kStep) {
-    if (!(slope(r) > 0.0)) {
+    if (!(slope(r) > min_slope)) {
       double a = lo, b = r;
       for (int i = 0; i < 60; ++i) {
         const double m = 0.5 * (a + b);
-        (slope(m) > 0.0 ? a : b) = m;
+        (slope(m) > min_slope ? a : b) = m;
       }
       return a;
     }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Eigenvalues>
@@ -124,17 +125,28 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
 /// within +-range; writes the sub-pixel edge point and the gradient sign.
 bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
                   double min_gradient, Vector2d& edge, double& sign, bool fit_profile = false) {
-  constexpr double h = 0.5;  // sampling step along the normal
+  // The search samples every h_img = 0.5 IMAGE pixels along the normal; range, gradients and the
+  // profile fit are in image pixels. With a lens the normal is in ideal pixels: one image pixel
+  // along it is 1 / scale ideal pixels (scale: the lens' local stretch along n), so that the
+  // profile seen by the search and the fit is the one an undistorted camera would give.
+  constexpr double h_img = 0.5;
+  double scale = 1.0;
+  if (img.lens) {
+    const Vector2d a = img.lens->toImage(p - 0.5 * n), b = img.lens->toImage(p + 0.5 * n);
+    scale = (b - a).norm();
+    if (!(scale > 1e-3)) return false;
+  }
+  const double h = h_img / scale;  // the step in the tracker's frame
   constexpr int kMax = 64;
-  const int K = std::min(kMax - 2, static_cast<int>(std::ceil(range / h)) + 2);
+  const int K = std::min(kMax - 2, static_cast<int>(std::ceil(range / h_img)) + 2);
   double I[2 * kMax + 1], g[2 * kMax + 1];
   for (int k = -K; k <= K; ++k) {
     const Vector2d q = p + (k * h) * n;
     I[k + K] = sample(img, q);
     if (!std::isfinite(I[k + K])) return false;
   }
-  for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h);
-  const int kr = static_cast<int>(std::floor(range / h));
+  for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h_img);
+  const int kr = static_cast<int>(std::floor(range / h_img));
   int best = -1;
   double best_val = min_gradient;
   for (int k = K - kr; k <= K + kr; ++k) {
@@ -145,7 +157,7 @@ bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, do
   const double gm = g[best - 1], g0 = g[best], gp = g[best + 1];
   const double den = gm - 2 * g0 + gp;
   const double delta = den != 0.0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
-  double tpk = (best - K + delta) * h;
+  double tpk = (best - K + delta) * h_img;
   sign = g0 >= 0.0 ? 1.0 : -1.0;
   if (fit_profile) {
     // Samples within +-2.5 px of the peak; t measured outward (the object is at negative t).
@@ -153,14 +165,14 @@ bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, do
     int m = 0;
     for (int k = best - 5; k <= best + 5; ++k) {
       if (k < 0 || k > 2 * K) continue;
-      ts[m] = (k - K) * h;
+      ts[m] = (k - K) * h_img;
       Is[m] = I[k];
       ++m;
     }
     double t_fit = tpk;
     if (m >= 8 && fitEdgeProfile(ts, Is, m, t_fit)) tpk = t_fit;
   }
-  edge = p + tpk * n;
+  edge = p + (tpk / scale) * n;
   return true;
 }
 
@@ -340,14 +352,31 @@ std::vector<cv::Vec4f> detectSegments(const cv::Mat& image) {
 
 void toIdealSegments(const ImageLens& lens, std::vector<cv::Vec4f>& segments) {
   if (lens.identity()) return;
-  std::size_t k = 0;
+  // A straight ideal edge is curved in the image: LSD's segments follow it with small chords.
+  // Each segment is cut into pieces of at most 16 px whose ends are mapped; pieces beyond the
+  // lens' trusted radius (near a fold, where the undistortion is ill-conditioned) are dropped.
+  auto ideal = [&](const Vector2d& p, Vector2d& q) {
+    q = lens.toIdeal(p);
+    return q.allFinite();
+  };
+  std::vector<cv::Vec4f> out;
+  out.reserve(segments.size() * 2);
   for (const cv::Vec4f& sg : segments) {
-    const Vector2d a = lens.toIdeal(Vector2d(sg[0], sg[1])), b = lens.toIdeal(Vector2d(sg[2], sg[3]));
-    if (!a.allFinite() || !b.allFinite()) continue;
-    segments[k++] = cv::Vec4f(static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(b.x()),
-                              static_cast<float>(b.y()));
+    const Vector2d a(sg[0], sg[1]), b(sg[2], sg[3]);
+    const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 16.0)));
+    Vector2d prev;
+    bool prev_ok = ideal(a, prev);
+    for (int k = 1; k <= pieces; ++k) {
+      Vector2d q;
+      const bool ok = ideal(a + (b - a) * (static_cast<double>(k) / pieces), q);
+      if (ok && prev_ok)
+        out.emplace_back(static_cast<float>(prev.x()), static_cast<float>(prev.y()), static_cast<float>(q.x()),
+                         static_cast<float>(q.y()));
+      prev = q;
+      prev_ok = ok;
+    }
   }
-  segments.resize(k);
+  segments = std::move(out);
 }
 
 EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& segments,
@@ -402,7 +431,15 @@ EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& 
   if (trackEdge(image, seed, s, first) != EdgeStatus::Ok) return EdgeStatus::Lost;
   first.p0 = seed.p0;
   first.p1 = seed.p1;
-  return trackEdge(image, first, s, out);
+  if (!image.lens) return trackEdge(image, first, s, out);
+  // Through a lens the segments' ends are a poorer seed far from the axis (the LSD chords of a
+  // curved image edge), and the second pass still misses outer edge points; a third pass from
+  // the refined line brings them in, so that an initialised edge is measured as a tracked one
+  // (the edge points' residual bias scales with the lens' stretch, so the fitted direction
+  // depends on the extent: a teaching image must be measured as the tracking will be).
+  TrackedEdge second;
+  if (trackEdge(image, first, s, second) != EdgeStatus::Ok) return EdgeStatus::Lost;
+  return trackEdge(image, second, s, out);
 }
 
 }  // namespace vservo

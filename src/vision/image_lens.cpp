@@ -10,7 +10,7 @@ ImageLens::ImageLens(const CameraIntrinsics& camera) : camera_(camera) {
   if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("camera." + why);
   identity_ = !camera.hasDistortion();
   if (identity_) return;
-  const double rmax = camera.distortion.maxRadius();
+  const double rmax = camera.distortion.maxRadius(1.0 / 3.0);
   max_r2_ = std::isfinite(rmax) ? rmax * rmax : std::numeric_limits<double>::infinity();
   // The box of the ideal positions of the image's pixels: the border, and a 4 px grid inside
   // (with a strongly negative k1 part of the border may have no preimage, and the valid region's

@@ -87,14 +87,19 @@ struct RebuiltTest {
   /// planning_testN_mujoco.yaml, arm_ibvs_testN_mujoco.yaml.
   std::string planning_mujoco_file, planning_mujoco_yaml;
   std::string ibvs_mujoco_file, ibvs_mujoco_yaml;
+  /// Test 2 only (empty otherwise): the images twin through a strongly distorting lens
+  /// (camera.distortion.k1 = -0.25, docs/real-images.md): planning_test2_images_distorted.yaml.
+  std::string planning_distorted_file, planning_distorted_yaml;
   /// Every (file name, content) pair of this test.
   std::vector<std::pair<std::string, std::string>> files() const {
-    return {{planning_file, planning_yaml},
-            {ibvs_file, ibvs_yaml},
-            {planning_images_file, planning_images_yaml},
-            {ibvs_images_file, ibvs_images_yaml},
-            {planning_mujoco_file, planning_mujoco_yaml},
-            {ibvs_mujoco_file, ibvs_mujoco_yaml}};
+    std::vector<std::pair<std::string, std::string>> f = {{planning_file, planning_yaml},
+                                                          {ibvs_file, ibvs_yaml},
+                                                          {planning_images_file, planning_images_yaml},
+                                                          {ibvs_images_file, ibvs_images_yaml},
+                                                          {planning_mujoco_file, planning_mujoco_yaml},
+                                                          {ibvs_mujoco_file, ibvs_mujoco_yaml}};
+    if (!planning_distorted_file.empty()) f.emplace_back(planning_distorted_file, planning_distorted_yaml);
+    return f;
   }
 };
 

@@ -44,8 +44,9 @@ struct LensDistortion {
   /// fold of a strongly negative k1).
   bool undistort(const Vector2d& xd, Vector2d& xy) const;
   /// The largest undistorted radius r up to which r (1 + k1 r^2 + k2 r^4 + k3 r^6) increases
-  /// (infinity when it always does): points farther from the axis fold back into the image.
-  double maxRadius() const;
+  /// with a slope above min_slope (infinity when it always does). With min_slope = 0 (the fold):
+  /// points farther from the axis fold back into the image.
+  double maxRadius(double min_slope = 0.0) const;
 };
 
 /// Camera intrinsic parameters. Immutable description: validate once with validate().

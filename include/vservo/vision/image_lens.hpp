@@ -9,6 +9,9 @@
 // plain code path).
 #pragma once
 
+#include <cmath>
+#include <limits>
+
 #include <Eigen/Geometry>
 
 #include "vservo/core/types.hpp"
@@ -26,15 +29,24 @@ class ImageLens {
 
   bool identity() const { return identity_; }
   const CameraIntrinsics& camera() const { return camera_; }
-  /// Ideal pixel -> image pixel; NaN beyond the fold of the radial polynomial.
+  /// Ideal pixel -> image pixel; NaN where the lens compresses the image more than 3 times
+  /// radially (the radial slope of the distortion below 1/3: near the fold of a strongly negative
+  /// k1 an image pixel spans many ideal pixels and an edge position there is worth little).
   Vector2d toImage(const Vector2d& ideal) const {
     if (identity_) return ideal;
     const Vector2d xy = camera_.toNormalized(ideal);
     if (!(xy.squaredNorm() < max_r2_)) return Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
     return camera_.imagePixel(xy);
   }
-  /// Image pixel -> ideal pixel; NaN where the model has no inverse.
-  Vector2d toIdeal(const Vector2d& image) const { return identity_ ? image : camera_.idealFromImage(image); }
+  /// Image pixel -> ideal pixel; NaN where the model has no inverse or beyond toImage's radius.
+  Vector2d toIdeal(const Vector2d& image) const {
+    if (identity_) return image;
+    const Vector2d p = camera_.idealFromImage(image);
+    if (!(camera_.toNormalized(p).squaredNorm() < max_r2_)) return Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    return p;
+  }
+  /// The undistorted radius (normalised) beyond which toImage() and toIdeal() give NaN.
+  double trustedRadius() const { return std::sqrt(max_r2_); }
   /// The bounding box of the ideal positions of the image's pixel centres (distortion only).
   const Eigen::AlignedBox2d& idealBounds() const { return bounds_; }
 
