@@ -88,3 +88,8 @@ if(TARGET vservo_visp_bridge)
   target_include_directories(test_visp PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(test_visp PRIVATE vservo_visp_bridge)
 endif()
+
+# Real cameras and real images (docs/real-images.md): lens distortion in the model, the
+# renderer and the loops.
+vservo_add_test(test_distortion test_distortion.cpp)
+target_link_libraries(test_distortion PRIVATE opencv_calib3d)
