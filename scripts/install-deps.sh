@@ -8,6 +8,10 @@
 #                                      `node` is on PATH)
 #   scripts/install-deps.sh --browser  the same (kept for older instructions)
 #   scripts/install-deps.sh --visp     also ViSP 3.5 for the side-by-side benchmark
+#
+# Test data (real images nobody here made, docs/real-images.md): visp-images-data (ViSP's test
+# sequences: a line, a moving 4-dot target, AprilTags with ground truth, a circle grid) and
+# opencv-doc (OpenCV's sample chessboard views left01..14.jpg).
 set -euo pipefail
 
 want_browser=0
@@ -26,6 +30,8 @@ packages=(
   libeigen3-dev libopencv-dev coinor-libipopt-dev libyaml-cpp-dev nlohmann-json3-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev
+  libapriltag-dev
+  visp-images-data opencv-doc
   clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib
   chromium

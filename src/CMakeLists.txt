@@ -35,6 +35,7 @@ add_library(vservo SHARED
   vision/rod_edge_extractor.cpp
   vision/corner_extractor.cpp
   vision/threaded_camera.cpp
+  vision/image_sources.cpp
   loop/servo_loop.cpp
   simulation/free_camera.cpp
   simulation/arm_sim.cpp
@@ -82,7 +83,7 @@ target_include_directories(vservo PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vservo
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-  PRIVATE yaml-cpp opencv_calib3d opencv_imgcodecs PkgConfig::IPOPT)
+  PRIVATE yaml-cpp opencv_calib3d opencv_imgcodecs opencv_videoio PkgConfig::IPOPT)
 
 install(TARGETS vservo EXPORT vservoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

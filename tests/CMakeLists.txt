@@ -93,3 +93,6 @@ endif()
 # renderer and the loops.
 vservo_add_test(test_distortion test_distortion.cpp)
 target_link_libraries(test_distortion PRIVATE opencv_calib3d)
+# Camera sources of real images: files, folders, videos, the live camera's refusal.
+vservo_add_test(test_image_sources test_image_sources.cpp)
+target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio)
