@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "sweep_command.hpp"
+#include "vision_commands.hpp"
 #include "vservo/version.hpp"
 
 int main(int argc, char** argv) {
@@ -51,6 +52,9 @@ int main(int argc, char** argv) {
   CLI::App* sweep_cmd = addSweepCommand(app, sweep);
   MergeArgs merge;
   CLI::App* merge_cmd = addMergeCommand(app, merge);
+  // Real cameras and real images (app/vision_commands.hpp).
+  CalibrateArgs calibrate;
+  CLI::App* calibrate_cmd = addCalibrateCommand(app, calibrate);
 
   try {
     app.parse(argc, argv);
@@ -64,6 +68,7 @@ int main(int argc, char** argv) {
     if (*rebuild_cmd) return rebuildPlanningTestsCommand(rebuild);
     if (*sweep_cmd) return sweepCommand(sweep);
     if (*merge_cmd) return mergeCommand(merge);
+    if (*calibrate_cmd) return calibrateCommand(calibrate);
   } catch (const std::exception& e) {
     std::cerr << "vservo: internal error: " << e.what() << "\n";
     return kInternalError;

@@ -36,6 +36,7 @@ add_library(vservo SHARED
   vision/corner_extractor.cpp
   vision/threaded_camera.cpp
   vision/image_sources.cpp
+  vision/calibration.cpp
   loop/servo_loop.cpp
   simulation/free_camera.cpp
   simulation/arm_sim.cpp
@@ -63,6 +64,7 @@ add_library(vservo SHARED
   io/scenario_file.cpp
   io/results.cpp
   io/sweep_files.cpp
+  io/camera_files.cpp
 )
 add_library(vservo::vservo ALIAS vservo)
 # The MuJoCo physics plant of the arm (simulation/mujoco_arm.hpp), when libmujoco-dev is there.
