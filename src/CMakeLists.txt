@@ -37,6 +37,8 @@ add_library(vservo SHARED
   vision/threaded_camera.cpp
   vision/image_sources.cpp
   vision/calibration.cpp
+  vision/trackers.cpp
+  vision/apriltag_detector.cpp
   loop/servo_loop.cpp
   simulation/free_camera.cpp
   simulation/arm_sim.cpp
@@ -73,6 +75,9 @@ if(VSERVO_WITH_MUJOCO AND mujoco_FOUND)
   target_link_libraries(vservo PRIVATE $<BUILD_INTERFACE:vservo_mujoco>)
   target_compile_definitions(vservo PRIVATE VSERVO_HAVE_MUJOCO=1)
 endif()
+# AprilTag detection (vision/trackers.hpp): Debian's libapriltag-dev, linked privately.
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+target_link_libraries(vservo PRIVATE PkgConfig::APRILTAG)
 find_package(Threads REQUIRED)
 target_link_libraries(vservo PRIVATE Threads::Threads)
 set_target_properties(vservo PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
@@ -85,7 +90,7 @@ target_include_directories(vservo PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vservo
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json opencv_core opencv_imgproc
-  PRIVATE yaml-cpp opencv_calib3d opencv_imgcodecs opencv_videoio PkgConfig::IPOPT)
+  PRIVATE yaml-cpp opencv_calib3d opencv_imgcodecs opencv_videoio opencv_video PkgConfig::IPOPT)
 
 install(TARGETS vservo EXPORT vservoTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
