@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 add_executable(vservo_cli main.cpp run_command.cpp report_command.cpp rebuild_command.cpp sweep_command.cpp
-  calibrate_command.cpp)
+  calibrate_command.cpp track_command.cpp)
 set_target_properties(vservo_cli PROPERTIES OUTPUT_NAME vservo)
 target_compile_options(vservo_cli PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(vservo_cli PRIVATE vservo::vservo CLI11::CLI11 opencv_imgcodecs)

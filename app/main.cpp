@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
   // Real cameras and real images (app/vision_commands.hpp).
   CalibrateArgs calibrate;
   CLI::App* calibrate_cmd = addCalibrateCommand(app, calibrate);
+  TrackArgs track;
+  CLI::App* track_cmd = addTrackCommand(app, track);
 
   try {
     app.parse(argc, argv);
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
     if (*sweep_cmd) return sweepCommand(sweep);
     if (*merge_cmd) return mergeCommand(merge);
     if (*calibrate_cmd) return calibrateCommand(calibrate);
+    if (*track_cmd) return trackCommand(track);
   } catch (const std::exception& e) {
     std::cerr << "vservo: internal error: " << e.what() << "\n";
     return kInternalError;

@@ -67,6 +67,7 @@ add_library(vservo SHARED
   io/results.cpp
   io/sweep_files.cpp
   io/camera_files.cpp
+  io/tracking_file.cpp
 )
 add_library(vservo::vservo ALIAS vservo)
 # The MuJoCo physics plant of the arm (simulation/mujoco_arm.hpp), when libmujoco-dev is there.
