@@ -96,3 +96,7 @@ target_link_libraries(test_distortion PRIVATE opencv_calib3d)
 # Camera sources of real images: files, folders, videos, the live camera's refusal.
 vservo_add_test(test_image_sources test_image_sources.cpp)
 target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio)
+# The trackers on real images (visp-images-data): AprilTag ground truth, the line, the cube's dots
+# and corners, every n-th frame.
+vservo_add_test(test_real_trackers test_real_trackers.cpp)
+target_link_libraries(test_real_trackers PRIVATE opencv_imgcodecs opencv_calib3d)

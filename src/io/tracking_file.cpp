@@ -425,7 +425,7 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
             // The pose of this tag at its size (the detector ran without one).
             Eigen::Matrix3Xd oP(3, 4);
             const double h = 0.5 * f.tag_size_m;
-            oP << -h, h, h, -h, h, h, -h, -h, 0, 0, 0, 0;
+            oP << -h, h, h, -h, -h, -h, h, h, 0, 0, 0, 0;
             Eigen::Matrix2Xd uv(2, 4);
             for (int k = 0; k < 4; ++k) uv.col(k) = d->corners[k];
             posed = *d;

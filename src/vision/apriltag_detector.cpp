@@ -88,7 +88,7 @@ std::vector<AprilTagDetection> AprilTagDetector::detect(const cv::Mat& grey_in, 
   zarray_t* dets = apriltag_detector_detect(impl_->td, &im);
   const double h = 0.5 * tag_size_m;
   Eigen::Matrix3Xd oP(3, 4);
-  oP << -h, h, h, -h, h, h, -h, -h, 0, 0, 0, 0;
+  oP << -h, h, h, -h, -h, -h, h, h, 0, 0, 0, 0;
   for (int i = 0; i < zarray_size(dets); ++i) {
     apriltag_detection_t* d = nullptr;
     zarray_get(dets, i, &d);

@@ -18,6 +18,7 @@ std::string LineTrackerSettings::validate() const {
   if (!(wide_search_factor >= 1.0 && wide_search_factor <= 10.0)) return "wide_search_factor: in [1, 10]";
   if (!(reinit_distance_px > 0.0)) return "reinit_distance_px: must be > 0";
   if (!(reinit_angle_deg > 0.0 && reinit_angle_deg < 90.0)) return "reinit_angle_deg: in (0, 90)";
+  if (!(min_inlier_fraction >= 0.0 && min_inlier_fraction < 1.0)) return "min_inlier_fraction: in [0, 1)";
   if (edge.search_range_px * wide_search_factor > 30.0) return "search_range_px * wide_search_factor: at most 30 px";
   return {};
 }
@@ -38,6 +39,22 @@ bool LineTracker::refine(const EdgeImage& img, TrackedEdge seed, double range_fa
   m.search_range_px *= range_factor;
   TrackedEdge out;
   if (trackEdge(img, seed, m, out) != EdgeStatus::Ok) return false;
+  // Enough of the extent must be edge: at least min_inlier_fraction of the sample positions
+  // inside the image (a partial occlusion costs edge points; a few noise maxima in a flat
+  // region, which a wide search can collect, are not an edge).
+  {
+    const Vector2d d = seed.p1 - seed.p0;
+    const double len = d.norm();
+    int inside = 0;
+    const int n = std::max(1, static_cast<int>(len / s_.edge.sample_step_px));
+    for (int k = 0; k <= n; ++k) {
+      const Vector2d q = lens_.toImage(seed.p0 + d * (static_cast<double>(k) / n));
+      const double mgn = s_.edge.end_margin_px;
+      if (q.allFinite() && q.x() >= mgn && q.y() >= mgn && q.x() <= img.gray.cols - 1 - mgn && q.y() <= img.gray.rows - 1 - mgn)
+        ++inside;
+    }
+    if (out.inliers < s_.min_inlier_fraction * inside) return false;
+  }
   // A second pass at the normal range from the found line (the wide search's points are
   // coarser: the profile fit works within +-1.5 px of the gradient peak either way).
   if (range_factor > 1.0) {

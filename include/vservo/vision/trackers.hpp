@@ -6,8 +6,7 @@
 // Frames: image pixels (distorted, where the camera sees them) for every point; lines in ideal
 // pixels (undistorted, geometry/camera.hpp) a u + b v + c = 0 with (a, b) unit, the edge points
 // undistorted before the fit (vision/image_lens.hpp); normalised coordinates through the lens of
-// the camera each tracker is given. Poses cMo in metres (tag frame: its centre, x right and y up
-// the printed tag, z out of it towards the camera... see AprilTagDetector).
+// the camera each tracker is given. Poses cMo in metres (the tag frame: see AprilTagDetector).
 //
 // Every tracker: initialise() from the operator's hint (two points, a pixel, a tag id), track()
 // at each following frame. A frame where the feature cannot be measured makes it NotFound (never
@@ -44,6 +43,8 @@ struct LineTrackerSettings {
   double wide_search_factor = 3.0;    ///< the search range of the second try (after a miss)
   double reinit_distance_px = 20.0;   ///< LSD segments this close to the last line re-initialise it
   double reinit_angle_deg = 8.0;
+  /// A found line needs inliers at this fraction of its sample positions inside the image.
+  double min_inlier_fraction = 0.5;
   std::string validate() const;
 };
 
@@ -192,9 +193,11 @@ struct AprilTagSettings {
   std::string validate() const;
 };
 
-/// libapriltag's detector. Tag frame o (as ViSP's vpDetectorAprilTag): corner k at
-/// (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2) for k = 0..3, z = 0; the pose by PnP
-/// (IPPE + refinement, geometry/pnp.hpp) through the camera's lens.
+/// libapriltag's detector. Tag frame o (that of the ground-truth poses of visp-images-data's
+/// AprilTag/, made with ViSP; tested): origin at the
+/// tag's centre, z into the tag (away from a camera that sees it), corner k at (-s/2, -s/2),
+/// (s/2, -s/2), (s/2, s/2), (-s/2, s/2) for k = 0..3; the pose by PnP (IPPE + refinement,
+/// geometry/pnp.hpp) through the camera's lens.
 class AprilTagDetector {
  public:
   /// Throws InvalidArgument on an unknown family or bad settings.
