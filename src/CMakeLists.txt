@@ -39,6 +39,7 @@ add_library(vservo SHARED
   vision/calibration.cpp
   vision/trackers.cpp
   vision/apriltag_detector.cpp
+  vision/hand_eye.cpp
   loop/servo_loop.cpp
   simulation/free_camera.cpp
   simulation/arm_sim.cpp

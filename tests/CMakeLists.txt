@@ -100,3 +100,6 @@ target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio
 # and corners, every n-th frame.
 vservo_add_test(test_real_trackers test_real_trackers.cpp)
 target_link_libraries(test_real_trackers PRIVATE opencv_imgcodecs opencv_calib3d)
+# Camera calibration on real pattern images and rendered views, its refusals; hand-eye.
+vservo_add_test(test_calibration test_calibration.cpp)
+target_link_libraries(test_calibration PRIVATE opencv_imgcodecs)

@@ -41,14 +41,15 @@ bool detectPattern(const cv::Mat& grey, const CalibrationSettings& s, std::vecto
   bool found = false;
   try {
     if (s.pattern == CalibrationPattern::Chessboard) {
-      found = cv::findChessboardCornersSB(grey, size, pts, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE |
-                                                               cv::CALIB_CB_ACCURACY);
-      if (!found) {
-        found = cv::findChessboardCorners(grey, size, pts, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-        if (found)
-          cv::cornerSubPix(grey, pts, cv::Size(s.subpix_half_window, s.subpix_half_window), cv::Size(-1, -1),
-                           cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-3));
-      }
+      // The classic detector with cornerSubPix (15 ms a view), else the sector-based one
+      // (findChessboardCornersSB: finds harder views, 25 times slower).
+      found = cv::findChessboardCorners(grey, size, pts, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+      if (found)
+        cv::cornerSubPix(grey, pts, cv::Size(s.subpix_half_window, s.subpix_half_window), cv::Size(-1, -1),
+                         cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 60, 1e-3));
+      else
+        found = cv::findChessboardCornersSB(grey, size, pts, cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_EXHAUSTIVE |
+                                                                 cv::CALIB_CB_ACCURACY);
     } else {
       const int flags = s.pattern == CalibrationPattern::SymmetricCircles ? cv::CALIB_CB_SYMMETRIC_GRID
                                                                           : cv::CALIB_CB_ASYMMETRIC_GRID;
@@ -169,6 +170,11 @@ CalibrationResult calibrateFromPoints(std::vector<CalibrationView> views, int wi
   const std::string names = views[used.front()].file + " ... " + views[used.back()].file;
   if (!(std::isfinite(rms)) || !K.isContinuous() || !std::isfinite(c.fx) || !std::isfinite(c.fy))
     throw InvalidArgument("calibration: degenerate views (" + names + "): no finite solution");
+  const double side = std::max(width, height);
+  if (!(c.fx > 0.05 * side && c.fx < 50.0 * side && c.fy > 0.05 * side && c.fy < 50.0 * side))
+    throw InvalidArgument("calibration: degenerate views (" + names + "): the focal length found (" + std::to_string(c.fx) +
+                          " px) is not that of a camera for a " + std::to_string(width) + " x " + std::to_string(height) +
+                          " image: tilt the pattern in different directions between views");
   if (!(r.std_dev[0] <= s.max_focal_std_fraction * c.fx) || !(r.std_dev[1] <= s.max_focal_std_fraction * c.fy))
     throw InvalidArgument("calibration: degenerate views (" + names + "): the focal length is not determined (fx = " +
                           std::to_string(c.fx) + " +- " + std::to_string(r.std_dev[0]) +

@@ -76,8 +76,8 @@ struct CalibrationResult {
                                                                  "k2",    "p1",    "p2",    "k3"};
 };
 
-/// Detects the pattern in one grey image (OpenCV: findChessboardCornersSB, else
-/// findChessboardCorners + cornerSubPix; findCirclesGrid with the blob detector). True when
+/// Detects the pattern in one grey image (OpenCV: findChessboardCorners + cornerSubPix, else
+/// findChessboardCornersSB; findCirclesGrid with the blob detector). True when
 /// every point was found; uv in the pattern's order.
 bool detectPattern(const cv::Mat& grey, const CalibrationSettings& settings, std::vector<Vector2d>& uv);
 

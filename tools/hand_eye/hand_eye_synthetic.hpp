@@ -1,0 +1,51 @@
+// Synthetic hand-eye stations with a known eMc (tests/test_calibration.cpp and
+// tools/hand_eye/hand_eye_curves.cpp): the flange around a nominal pose above a fixed target,
+// rotated up to +-30 deg about random axes and moved up to +-10 cm; the target seen from each
+// station, its pose perturbed by Gaussian rotation (random axis, angle ~ N(0, rot_deg)) and
+// translation (each axis ~ N(0, trans_m)) noise, as PnP on a real pattern would be.
+#pragma once
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "vservo/geometry/se3.hpp"
+
+namespace vservo::synthetic {
+
+struct Stations {
+  std::vector<Pose> bMe, cMo;
+};
+
+inline Pose trueEmc() {
+  // The planning scenarios' camera 6 cm in front of the flange, turned a little (a real mount).
+  return poseFromTranslationRotationVector(Vector3d(0.012, -0.008, 0.06), Vector3d(0.03, -0.05, 0.4));
+}
+inline Pose trueBmo() { return poseFromTranslationRotationVector(Vector3d(0.45, 0.05, 0.02), Vector3d(M_PI, 0.0, 0.0)); }
+
+inline Stations makeStations(int n, double rot_deg, double trans_m, unsigned long seed, const Pose& eMc = trueEmc(),
+                             const Pose& bMo = trueBmo()) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  // Nominal flange: 40 cm above the target, camera looking down at it.
+  const Pose bMe0 = bMo * poseFromTranslationRotationVector(Vector3d(0.0, 0.0, -0.4), Vector3d::Zero()) * eMc.inverse();
+  Stations s;
+  for (int i = 0; i < n; ++i) {
+    Vector3d axis(u(rng), u(rng), u(rng));
+    axis.normalize();
+    const Pose d = poseFromTranslationRotationVector(Vector3d(u(rng), u(rng), u(rng)) * 0.1, axis * (u(rng) * 30.0 * M_PI / 180.0));
+    const Pose bMe = bMe0 * d;
+    Pose cMo = (bMe * eMc).inverse() * bMo;
+    Vector3d na(g(rng), g(rng), g(rng));
+    na.normalize();
+    const Pose noise = poseFromTranslationRotationVector(Vector3d(g(rng), g(rng), g(rng)) * trans_m,
+                                                         na * (g(rng) * rot_deg * M_PI / 180.0));
+    cMo = noise * cMo;
+    s.bMe.push_back(bMe);
+    s.cMo.push_back(cMo);
+  }
+  return s;
+}
+
+}  // namespace vservo::synthetic
