@@ -93,6 +93,9 @@ endif()
 # renderer and the loops.
 vservo_add_test(test_distortion test_distortion.cpp)
 target_link_libraries(test_distortion PRIVATE opencv_calib3d)
+# The I4R and planning loops through a distorting lens (12 s; label shipped: not under the
+# sanitizers, whose run covers the same distortion code in test_distortion).
+vservo_add_test(test_distortion_loops test_distortion_loops.cpp LABEL shipped)
 # Camera sources of real images: files, folders, videos, the live camera's refusal.
 vservo_add_test(test_image_sources test_image_sources.cpp)
 target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio)
@@ -103,3 +106,6 @@ target_link_libraries(test_real_trackers PRIVATE opencv_imgcodecs opencv_calib3d
 # Camera calibration on real pattern images and rendered views, its refusals; hand-eye.
 vservo_add_test(test_calibration test_calibration.cpp)
 target_link_libraries(test_calibration PRIVATE opencv_imgcodecs)
+# Bad input for vservo track and vservo calibrate (tests/data/bad_tracking/), the two commands.
+vservo_add_test(test_bad_tracking test_bad_tracking.cpp)
+target_link_libraries(test_bad_tracking PRIVATE opencv_imgcodecs)

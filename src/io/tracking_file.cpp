@@ -506,12 +506,12 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
     std::error_code ec;
     fs::rename(video_tmp, out / "overlay.avi", ec);
   }
-  result.frames = frames;
+  result.frames = frames + failed;  // every frame the source gave, failed ones included
   result.failed_frames = failed;
   nlohmann::json s;
   s["tracking_file"] = cfg.file;
   s["source"] = cfg.source;
-  s["frames"] = frames;
+  s["frames"] = frames + failed;
   s["failed_frames"] = failed;
   s["interrupted"] = result.interrupted;
   s["camera"] = {{"fx_px", cfg.camera.fx}, {"fy_px", cfg.camera.fy}, {"u0_px", cfg.camera.u0}, {"v0_px", cfg.camera.v0},

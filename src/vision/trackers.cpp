@@ -228,6 +228,7 @@ std::string DotTrackerSettings::validate() const {
   if (!(min_area_px >= 1.0) || !(max_area_px > min_area_px)) return "min_area_px, max_area_px: 1 <= min < max";
   if (!(size_precision > 0.0 && size_precision <= 1.0)) return "size_precision: in (0, 1]";
   if (!(reinit_window_factor >= 1.0 && reinit_window_factor <= 50.0)) return "reinit_window_factor: in [1, 50]";
+  if (!(min_contrast_grey > 0.0 && min_contrast_grey < 255.0)) return "min_contrast_grey: in (0, 255)";
   return {};
 }
 
@@ -303,6 +304,9 @@ bool DotTracker::segment(const cv::Mat& grey, const cv::Rect& window_in, const V
   const cv::Mat ring = dil & ~full_mask(ring_box);
   const double inside = cv::mean(grey(ring_box), full_mask(ring_box))[0];
   const double outside = cv::countNonZero(ring) > 0 ? cv::mean(grey(ring_box), ring)[0] : threshold;
+  // A blob is a dot only with contrast against its surroundings (a flat region's noise makes
+  // tiny components at any threshold).
+  if (std::abs(inside - outside) < s_.min_contrast_grey) return false;
   threshold_ = 0.5 * (inside + outside);
   return true;
 }
@@ -312,7 +316,9 @@ bool DotTracker::initialise(const cv::Mat& grey, const Vector2d& seed) {
   const cv::Rect win(static_cast<int>(std::lround(seed.x())) - h, static_cast<int>(std::lround(seed.y())) - h, 2 * h + 1, 2 * h + 1);
   ref_area_ = 0.0;
   has_previous_ = false;
-  const bool ok = segment(grey, win, seed, 0.0, true, false);
+  bool ok = segment(grey, win, seed, 0.0, true, false);
+  // The dot is the one under the seed, or next to it (the operator's pixel may miss a small dot).
+  if (ok && (c_ - seed).norm() > std::max(8.0, 2.0 * std::sqrt(m00_ / std::numbers::pi))) ok = false;
   if (ok) ref_area_ = m00_;
   status_ = ok ? FeatureStatus::Ok : FeatureStatus::NotFound;
   return ok;

@@ -16,3 +16,17 @@ if(VSERVO_FUZZ)
   target_link_libraries(fuzz_scenario PRIVATE vservo::vservo)
   target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer)
 endif()
+
+# The tracking-file parser (vservo track) the same way: fuzz_tracking_replay replays the bad
+# tracking corpus and the example tracking files (CTest fuzz_tracking_regressions);
+# VSERVO_FUZZ=ON builds the libFuzzer binary fuzz_tracking (scripts/fuzz.sh, VSERVO_FUZZ_TARGET=tracking).
+add_executable(fuzz_tracking_replay fuzz_tracking.cpp replay_main.cpp)
+target_link_libraries(fuzz_tracking_replay PRIVATE vservo::vservo)
+add_test(NAME fuzz_tracking_regressions
+  COMMAND fuzz_tracking_replay ${PROJECT_SOURCE_DIR}/tests/data/bad_tracking ${PROJECT_SOURCE_DIR}/examples/tracking)
+set_tests_properties(fuzz_tracking_regressions PROPERTIES LABELS unit TIMEOUT 300)
+if(VSERVO_FUZZ)
+  add_executable(fuzz_tracking fuzz_tracking.cpp)
+  target_link_libraries(fuzz_tracking PRIVATE vservo::vservo)
+  target_link_options(fuzz_tracking PRIVATE -fsanitize=fuzzer)
+endif()

@@ -24,7 +24,7 @@
 //                 line_c (ideal-pixel line), status, sigma (px for points, rad for lines),
 //                 area_px2, mu20_px2, mu11_px2, mu02_px2 (dots), tx_m, ty_m, tz_m,
 //                 rx_rad, ry_rad, rz_rad (tags with a size: cMo, theta u)
-//   summary.json  frames (read, failed), per feature: frames measured, losses,
+//   summary.json  frames (every frame of the source, failed ones included), failed_frames, per feature: frames measured, losses,
 //                 re-initialisations; time per frame p50, p99, max (ms); the source
 //   overlay/      frame_NNNNNN.png (overlay: png) or overlay.avi (overlay: video, MJPG)
 #pragma once

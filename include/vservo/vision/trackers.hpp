@@ -86,6 +86,7 @@ struct DotTrackerSettings {
   double max_area_px = 1e5;
   double size_precision = 0.5;   ///< area ratio to the last frame within [p, 1/p] (vpDot2's idea)
   double reinit_window_factor = 4.0;  ///< the re-initialisation window, in dot sizes
+  double min_contrast_grey = 15.0;    ///< mean inside vs the surrounding ring, grey levels
   std::string validate() const;
 };
 

@@ -1,0 +1,19 @@
+# expect: camera.distortion.k4: unknown field (did you mean 'k1'?)
+# expect-line: 15
+source:
+  path: /usr/share/visp-images-data/ViSP-images/line/image.%04d.pgm
+  first: 1
+camera:
+  fx_px: 600
+  fy_px: 600
+  u0_px: 182
+  v0_px: 128
+  width_px: 365
+  height_px: 256
+  distortion:
+    k1: -0.2
+    k4: 0.1
+features:
+  - name: edge
+    type: line
+    points_px: [[140, 30], [290, 220]]

@@ -1,0 +1,16 @@
+# expect: camera.fx_px: must be a finite number, got NaN
+# expect-line: 7
+source:
+  path: /usr/share/visp-images-data/ViSP-images/line/image.%04d.pgm
+  first: 1
+camera:
+  fx_px: .nan
+  fy_px: 600
+  u0_px: 182
+  v0_px: 128
+  width_px: 365
+  height_px: 256
+features:
+  - name: edge
+    type: line
+    points_px: [[140, 30], [290, 220]]

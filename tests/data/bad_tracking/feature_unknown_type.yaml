@@ -1,0 +1,16 @@
+# expect: features[0].type: must be one of line, rod, dot, corner, tag; got 'blob'
+# expect-line: 15
+source:
+  path: /usr/share/visp-images-data/ViSP-images/line/image.%04d.pgm
+  first: 1
+camera:
+  fx_px: 600
+  fy_px: 600
+  u0_px: 182
+  v0_px: 128
+  width_px: 365
+  height_px: 256
+features:
+  - name: x
+    type: blob
+    at_px: [10, 10]

@@ -1,0 +1,223 @@
+// Bad input for `vservo track` and `vservo calibrate` (docs/robustness.md): the corpus of bad
+// tracking files tests/data/bad_tracking/*.yaml (each starts with "# expect: <fragment>" and
+// "# expect-line: <line>", as the scenario corpus), features not in the first frame, a corrupt
+// first frame, and calibration inputs (bad pattern size, unreadable or mixed-size images, no
+// pattern): a clear message naming the file and the field, exit status 2, nothing written.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli_helpers.hpp"
+#include "real_data.hpp"
+#include "vservo/core/error.hpp"
+#include "vservo/io/tracking_file.hpp"
+
+namespace fs = std::filesystem;
+using vservo::testing::runCli;
+using namespace vservo;
+
+namespace {
+const fs::path kCorpus = fs::path(VSERVO_SOURCE_DIR) / "tests" / "data" / "bad_tracking";
+
+struct BadCase {
+  std::string name;
+  fs::path path;
+  std::string expect;
+  int line = -1;
+  std::string file;  ///< "# expect-file: NAME": the message names this file of the corpus instead
+};
+std::ostream& operator<<(std::ostream& os, const BadCase& c) { return os << c.path.string(); }
+
+std::vector<BadCase> corpus() {
+  std::vector<BadCase> out;
+  for (const auto& e : fs::directory_iterator(kCorpus)) {
+    if (e.path().extension() != ".yaml") continue;
+    BadCase c{e.path().stem().string(), e.path(), "", -1, ""};
+    std::ifstream in(e.path());
+    std::string l;
+    while (std::getline(in, l) && l.rfind("# expect", 0) == 0) {
+      if (l.rfind("# expect: ", 0) == 0) c.expect = l.substr(10);
+      if (l.rfind("# expect-line: ", 0) == 0) c.line = std::stoi(l.substr(15));
+      if (l.rfind("# expect-file: ", 0) == 0) c.file = (kCorpus / l.substr(15)).string();
+    }
+    out.push_back(c);
+  }
+  std::sort(out.begin(), out.end(), [](const BadCase& a, const BadCase& b) { return a.name < b.name; });
+  return out;
+}
+
+std::string location(const BadCase& c) {
+  const std::string f = c.file.empty() ? c.path.string() : c.file;
+  return c.line > 0 ? f + ":" + std::to_string(c.line) + ":" : f + ": ";
+}
+
+fs::path scratch(const std::string& name) { return vservo::testing::scratchPath("vservo_bad_track", name); }
+
+/// A tracking file on ViSP's line sequence with `features` (YAML list items).
+std::string lineTrackingFile(const std::string& source, const std::string& features) {
+  return "source:\n  path: " + source +
+         "\n  first: 1\ncamera:\n  fx_px: 600\n  fy_px: 600\n  u0_px: 182\n  v0_px: 128\n  width_px: 365\n"
+         "  height_px: 256\nfeatures:\n" +
+         features + "output:\n  overlay: none\n";
+}
+}  // namespace
+
+class BadTrackingFile : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadTrackingFile, TheParserNamesTheFileTheLineTheFieldAndTheReason) {
+  const BadCase& c = GetParam();
+  ASSERT_GE(c.line, 0) << c.path << ": no '# expect-line: N'";
+  try {
+    loadTrackingFile(c.path);
+    FAIL() << c.path << " was accepted";
+  } catch (const ScenarioError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(e.line(), c.line) << msg;
+    EXPECT_EQ(msg.rfind(location(c), 0), 0u) << msg;
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << "message: " << msg << "\nexpected: " << c.expect;
+  }
+}
+
+TEST_P(BadTrackingFile, TrackExitsWithTwoAndWritesNothing) {
+  const BadCase& c = GetParam();
+  const fs::path out = scratch(c.name);
+  const auto o = runCli("track '" + c.path.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(o.status, 2) << o.text;
+  EXPECT_EQ(o.text.rfind("vservo: " + location(c), 0), 0u) << o.text;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+INSTANTIATE_TEST_SUITE_P(Corpus, BadTrackingFile, ::testing::ValuesIn(corpus()),
+                         [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
+
+TEST(BadTrackingRun, AFeatureNotInTheFirstFrameIsRefusedByNameAndNothingIsWritten) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const fs::path dir = scratch("not_in_first_frame");
+  fs::create_directories(dir);
+  const std::string src = vservo::testing::vispImages() + "/line/image.%04d.pgm";
+  // A dot in the flat bright half of the line sequence, and a line across no edge.
+  std::ofstream(dir / "dot.yaml") << lineTrackingFile(src, "  - {name: ghost, type: dot, at_px: [40, 200]}\n");
+  std::ofstream(dir / "line.yaml") << lineTrackingFile(src, "  - {name: flat, type: line, points_px: [[10, 150], [80, 240]]}\n");
+  for (const char* f : {"dot.yaml", "line.yaml"}) {
+    const fs::path out = dir / (std::string(f) + ".out");
+    const auto o = runCli("track '" + (dir / f).string() + "' --out '" + out.string() + "'");
+    EXPECT_EQ(o.status, 2) << o.text;
+    EXPECT_NE(o.text.find("not found in the first frame (image.0001.pgm)"), std::string::npos) << o.text;
+    EXPECT_NE(o.text.find(std::string(f) == "dot.yaml" ? "features[0] (dot 'ghost')" : "features[0] (line 'flat')"),
+              std::string::npos)
+        << o.text;
+    EXPECT_FALSE(fs::exists(out)) << "output written";
+  }
+  // A corrupt first frame: the source's message names the file.
+  fs::create_directories(dir / "frames");
+  std::ofstream(dir / "frames" / "f_0001.pgm") << "P5\n365 256\n255\n" << std::string(64, 'x');
+  std::ofstream(dir / "corrupt.yaml") << lineTrackingFile((dir / "frames" / "f_%04d.pgm").string(),
+                                                          "  - {name: d, type: dot, at_px: [40, 200]}\n");
+  const auto o = runCli("track '" + (dir / "corrupt.yaml").string() + "' --out '" + (dir / "c.out").string() + "'");
+  EXPECT_EQ(o.status, 2) << o.text;
+  EXPECT_NE(o.text.find("f_0001.pgm: cannot be read as an image"), std::string::npos) << o.text;
+  EXPECT_FALSE(fs::exists(dir / "c.out"));
+  fs::remove_all(dir);
+}
+
+TEST(BadTrackingRun, AMissingFrameLaterIsAFailedFrameAndTheRunGoesOn) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const fs::path dir = scratch("gap");
+  fs::create_directories(dir / "frames");
+  for (int k : {1, 2, 4, 5})
+    fs::copy_file(cv::format("%s/mire-2/image.%04d.pgm", vservo::testing::vispImages().c_str(), k),
+                  dir / "frames" / cv::format("image.%04d.pgm", k));
+  std::ofstream(dir / "frames" / "image.0003.pgm") << "garbage";
+  std::ofstream(dir / "t.yaml") << "source:\n  path: frames/image.%04d.pgm\n  first: 1\ncamera:\n  fx_px: 600\n  fy_px: 600\n"
+                                   "  u0_px: 192\n  v0_px: 144\n  width_px: 384\n  height_px: 288\nfeatures:\n"
+                                   "  - {name: dot1, type: dot, at_px: [85, 179]}\noutput:\n  overlay: none\n";
+  const auto o = runCli("track '" + (dir / "t.yaml").string() + "' --out '" + (dir / "out").string() + "' --no-progress");
+  EXPECT_EQ(o.status, 1) << o.text;  // ran, one failed frame
+  EXPECT_NE(o.text.find("5 frames (1 failed)"), std::string::npos) << o.text;
+  const std::string csv = vservo::testing::slurp(dir / "out" / "features.csv");
+  EXPECT_NE(csv.find(",dot1,dot,0,nan,nan,nan,nan,nan,nan,nan,not_found"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n2,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n4,"), std::string::npos);  // tracked after the failed frame
+  fs::remove_all(dir);
+}
+
+TEST(BadCalibrationInput, RefusalsNameTheImageAndWriteNothing) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::opencvSamples());
+  const fs::path dir = scratch("calibrate");
+  fs::create_directories(dir);
+  const std::string d = vservo::testing::opencvSamples();
+  const std::string views = d + "/left01.jpg " + d + "/left02.jpg " + d + "/left03.jpg";
+  std::ofstream(dir / "broken.png") << "\x89PNG\r\n\x1a\n broken";
+  struct Case {
+    std::string args, expect;
+  } cases[] = {
+      {views + " --size 9by6 --spacing-mm 25", "--size: '9by6' is not COLSxROWS"},
+      {views + " --size 1x6 --spacing-mm 25", "pattern size: columns and rows must be in [2, 200]"},
+      {views + " --size 9x6", "--spacing-mm is required"},
+      {d + "/left01.jpg " + (dir / "broken.png").string() + " --size 9x6 --spacing-mm 25", "broken.png: cannot be read as an image"},
+      {views + " --size 8x6 --spacing-mm 25", "left01.jpg: pattern not found"},
+      {d + "/left01.jpg " + d + "/left02.jpg --size 9x6 --spacing-mm 25", "2 usable view(s), at least 3 needed"},
+      {(dir / "none_%03d.png").string() + " --size 9x6 --spacing-mm 25", "no file matches the pattern"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const fs::path out = dir / ("out" + std::to_string(k++));
+    const auto o = runCli("calibrate " + c.args + " --out '" + out.string() + "'");
+    EXPECT_EQ(o.status, 2) << c.args << "\n" << o.text;
+    EXPECT_NE(o.text.find(c.expect), std::string::npos) << c.args << "\n" << o.text;
+    EXPECT_FALSE(fs::exists(out / "camera.yaml")) << c.args;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(CalibrateCommand, WritesTheCameraBlockThatATrackingFileReads) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const fs::path dir = scratch("calibrate_ok");
+  const auto o = runCli("calibrate '" + vservo::testing::vispImages() +
+                        "/calibration/grid36-%02d.pgm' --pattern circles --size 6x6 --spacing-mm 30 --radial 2 "
+                        "--no-tangential --out '" + (dir / "cal").string() + "'");
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("calibrated from 4 views"), std::string::npos) << o.text;
+  const nlohmann::json j = nlohmann::json::parse(vservo::testing::slurp(dir / "cal" / "calibration.json"));
+  EXPECT_EQ(j["views"].size(), 4u);
+  EXPECT_LT(j["rms_px"].get<double>(), 0.35);
+  EXPECT_GT(j["parameters"]["fx_px"]["std"].get<double>(), 0.0);
+  // A tracking file takes it as camera_file (relative to the tracking file).
+  std::ofstream(dir / "t.yaml") << "source:\n  path: " << vservo::testing::vispImages()
+                                << "/calibration/grid36-%02d.pgm\n  first: 1\ncamera_file: cal/camera.yaml\nfeatures:\n"
+                                   "  - {name: dot, type: dot, at_px: [140, 72]}\noutput:\n  overlay: none\n";
+  const TrackingConfig cfg = loadTrackingFile(dir / "t.yaml");
+  EXPECT_NEAR(cfg.camera.fx, j["parameters"]["fx_px"]["value"].get<double>(), 1e-6);
+  // Again into the same folder: refused without --overwrite.
+  const auto again = runCli("calibrate '" + vservo::testing::vispImages() +
+                            "/calibration/grid36-%02d.pgm' --pattern circles --size 6x6 --spacing-mm 30 --out '" +
+                            (dir / "cal").string() + "'");
+  EXPECT_EQ(again.status, 2);
+  EXPECT_NE(again.text.find("already holds results (camera.yaml)"), std::string::npos) << again.text;
+  fs::remove_all(dir);
+}
+
+TEST(TrackCommand, TracksVispsFourDotsWritesTheOutputsAndExitsZero) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const fs::path out = scratch("track_ok");
+  const fs::path cfg = fs::path(VSERVO_SOURCE_DIR) / "examples" / "tracking" / "visp_mire2_dots.yaml";
+  // The first 60 frames (source.max_frames via a copy of the example).
+  std::string text = vservo::testing::slurp(cfg);
+  text.replace(text.find("  fps: 25\n"), 10, "  fps: 25\n  max_frames: 60\n");
+  fs::create_directories(out);
+  std::ofstream(out / "t.yaml") << text;
+  const auto o = runCli("track '" + (out / "t.yaml").string() + "' --out '" + (out / "r").string() + "' --no-progress");
+  ASSERT_EQ(o.status, 0) << o.text;
+  const nlohmann::json s = nlohmann::json::parse(vservo::testing::slurp(out / "r" / "summary.json"));
+  EXPECT_EQ(s["frames"].get<long>(), 60);
+  EXPECT_EQ(s["losses"].get<long>(), 0);
+  EXPECT_GT(s["time_per_frame_ms"]["p50"].get<double>(), 0.0);
+  const std::string csv = vservo::testing::slurp(out / "r" / "features.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 60 * 4);
+  EXPECT_TRUE(fs::exists(out / "r" / "overlay" / "frame_000050.png"));
+  fs::remove_all(out);
+}
