@@ -15,6 +15,9 @@
 #include "real_data.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/io/tracking_file.hpp"
+#include "vservo/vision/image_sources.hpp"
+
+#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 using vservo::testing::runCli;
@@ -219,5 +222,45 @@ TEST(TrackCommand, TracksVispsFourDotsWritesTheOutputsAndExitsZero) {
   const std::string csv = vservo::testing::slurp(out / "r" / "features.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 60 * 4);
   EXPECT_TRUE(fs::exists(out / "r" / "overlay" / "frame_000050.png"));
+  fs::remove_all(out);
+}
+
+TEST(TrackCommand, WritesAnOverlayVideoOfEveryFrame) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const fs::path out = scratch("track_video");
+  fs::create_directories(out);
+  std::string text = vservo::testing::slurp(fs::path(VSERVO_SOURCE_DIR) / "examples" / "tracking" / "visp_line.yaml");
+  text.replace(text.find("  overlay: png\n  overlay_every: 8\n"), 34, "  overlay: video\n");
+  std::ofstream(out / "t.yaml") << text;
+  const auto o = runCli("track '" + (out / "t.yaml").string() + "' --out '" + (out / "r").string() + "' --no-progress");
+  ASSERT_EQ(o.status, 0) << o.text;
+  ASSERT_TRUE(fs::exists(out / "r" / "overlay.avi"));
+  EXPECT_FALSE(fs::exists(out / "r" / ".overlay.avi.part"));
+  VideoFileSource video((out / "r" / "overlay.avi").string());
+  Frame f;
+  int frames = 0;
+  while (video.grab({}, f) == FrameStatus::New) ++frames;
+  EXPECT_EQ(frames, 33);
+  fs::remove_all(out);
+}
+
+TEST(TrackCommand, SigintEndsTheRunAndWritesTheFramesSoFar) {
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const fs::path out = scratch("track_sigint");
+  fs::create_directories(out);
+  std::string text = vservo::testing::slurp(fs::path(VSERVO_SOURCE_DIR) / "examples" / "tracking" / "visp_mire2_dots.yaml");
+  text.replace(text.find("  overlay_every: 50\n"), 20, "  overlay_every: 1\n");  // slow enough to interrupt
+  std::ofstream(out / "t.yaml") << text;
+  const std::string cmd = "timeout -s INT 0.6 " + std::string(VSERVO_CLI) + " track '" + (out / "t.yaml").string() +
+                          "' --out '" + (out / "r").string() + "' --no-progress > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  const nlohmann::json s = nlohmann::json::parse(vservo::testing::slurp(out / "r" / "summary.json"));
+  if (s["frames"].get<long>() < 501) {  // interrupted before the end (the usual case)
+    EXPECT_EQ(WEXITSTATUS(rc), 1);
+    EXPECT_TRUE(s["interrupted"].get<bool>());
+  }
+  const std::string csv = vservo::testing::slurp(out / "r" / "features.csv");
+  EXPECT_EQ(static_cast<long>(std::count(csv.begin(), csv.end(), '\n')), 1 + 4 * s["frames"].get<long>());
   fs::remove_all(out);
 }

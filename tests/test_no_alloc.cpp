@@ -395,4 +395,24 @@ TEST_F(NoAllocation, ServoLoopCyclesWithPointIbvsOnTheFreeCameraAndTheArmDoNotAl
     EXPECT_EQ(probe.cycles, 1001);
     EXPECT_EQ(probe.allocations, 0u) << "allocations in 950 loop cycles";
   }
+  {  // a camera with lens distortion: projection and undistortion of every point at every cycle
+    CameraIntrinsics lens = cam;
+    lens.distortion = {-0.25, 0.05, 1e-3, -5e-4, 0.0};
+    const Pose cMo = poseFromTranslationRotationVector({0.03, -0.02, 0.9}, {0.1, -0.05, 0.4});
+    FreeCameraRobot robot(cMo.inverse(), 0.01);
+    PointCameraSettings cs;
+    cs.camera = lens;
+    cs.model = lens;
+    PointCamera camera(cs, P, [&] { return robot.wMc(); });
+    PassThroughExtractor ex(4, 0);
+    ServoLoop loop(robot, camera, ex);
+    LoopAllocationProbe probe(5);
+    LoopRun run;
+    run.controller = &ibvs;
+    run.stop.max_time_s = 1.0;
+    run.observer = &probe;
+    loop.run(run);
+    EXPECT_EQ(probe.cycles, 101);
+    EXPECT_EQ(probe.allocations, 0u) << "allocations in 95 loop cycles with distortion";
+  }
 }

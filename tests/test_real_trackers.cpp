@@ -366,3 +366,29 @@ TEST(RealDots, EveryFifthAndTenthFrameOfTheMovingTargetGivesTheEveryFrameCentroi
     EXPECT_LT(worst, 0.3) << "step " << step;
   }
 }
+
+TEST(RealLine, APartialOcclusionCostsEdgePointsNotTheLine) {
+  // A grey block over 40 % of the edge's visible length in every frame of the first 16.
+  VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const LineTrack clear = trackLine(1);
+  LineTracker lt({}, nominal(365, 256));
+  long lost = 0;
+  double worst = 0.0;
+  int fewer = 0;
+  for (long k = 0; k < 16; ++k) {
+    cv::Mat g = grey(cv::format("%s/line/image.%04ld.pgm", vispImages().c_str(), k + 1));
+    const auto& [p0, p1] = clear.ends.at(k);
+    const Vector2d a = p0 + 0.3 * (p1 - p0), b = p0 + 0.7 * (p1 - p0);
+    cv::line(g, cv::Point(cvRound(a.x()), cvRound(a.y())), cv::Point(cvRound(b.x()), cvRound(b.y())), cv::Scalar(128), 14);
+    const bool ok = k == 0 ? lt.initialise(g, {140, 30}, {290, 220}) : lt.track(g);
+    if (!ok) {
+      ++lost;
+      continue;
+    }
+    worst = std::max(worst, distanceOver(clear.lines.at(k), lt.edge().line, p0, p1));
+    if (lt.edge().inliers < 85) ++fewer;  // about 104 without the block
+  }
+  EXPECT_EQ(lost, 0);
+  EXPECT_EQ(fewer, 16);
+  EXPECT_LT(worst, 0.5);
+}

@@ -229,8 +229,10 @@ VideoFileSource::VideoFileSource(const std::string& path, const ImageSourceSetti
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InvalidArgument(path + ": no such video file");
   bool opened = false;
+  // FFmpeg, Debian's OpenCV's video back end for files (GStreamer's, tried by CAP_ANY after it,
+  // leaks its initialisation and prints for every file it cannot type).
   try {
-    opened = impl_->cap.open(path, cv::CAP_ANY);
+    opened = impl_->cap.open(path, cv::CAP_FFMPEG);
   } catch (const cv::Exception&) {
     opened = false;
   }

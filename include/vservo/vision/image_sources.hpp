@@ -77,8 +77,8 @@ void naturalSort(std::vector<std::string>& names);
 /// InvalidArgument when the pattern has none or several.
 std::string formatFramePattern(const std::string& pattern, long index);
 
-/// A video file read with OpenCV's VideoCapture (whatever Debian's OpenCV reads: FFmpeg and
-/// GStreamer back ends). A frame the decoder cannot return before the container's frame count is
+/// A video file read with OpenCV's VideoCapture through its FFmpeg back end (whatever Debian's
+/// FFmpeg decodes: MP4/H.264, AVI/MJPG, MKV, WebM, ...). A frame the decoder cannot return before the container's frame count is
 /// reached is Failed (a truncated file: at most 10 in a row, then Ended).
 class VideoFileSource final : public CameraSource {
  public:
