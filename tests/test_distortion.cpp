@@ -11,7 +11,7 @@
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/experiments/scenario.hpp"
 #include "vservo/features/cylinder_edge.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/corner_tracker.hpp"

@@ -14,7 +14,7 @@
 
 #include "scenario_common.hpp"
 #include "vservo/core/error.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/camera_files.hpp"

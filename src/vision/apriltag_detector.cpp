@@ -13,7 +13,7 @@
 #include <apriltag/tagStandard52h13.h>
 
 #include "vservo/core/error.hpp"
-#include "vservo/geometry/pnp.hpp"
+#include "vservo/vision/pnp.hpp"
 #include "vservo/vision/trackers.hpp"
 
 namespace vservo {

@@ -198,7 +198,7 @@ struct AprilTagSettings {
 /// AprilTag/, made with ViSP; tested): origin at the
 /// tag's centre, z into the tag (away from a camera that sees it), corner k at (-s/2, -s/2),
 /// (s/2, -s/2), (s/2, s/2), (-s/2, s/2) for k = 0..3; the pose by PnP (IPPE + refinement,
-/// geometry/pnp.hpp) through the camera's lens.
+/// vision/pnp.hpp) through the camera's lens.
 class AprilTagDetector {
  public:
   /// Throws InvalidArgument on an unknown family or bad settings.
