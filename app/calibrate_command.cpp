@@ -28,8 +28,8 @@ CLI::App* addCalibrateCommand(CLI::App& app, CalibrateArgs& a) {
   c->add_option("--spacing-mm", a.spacing_mm, "Square side, or circle spacing centre to centre, in millimetres")
       ->required()
       ->check(CLI::Range(1e-3, 1e4));
-  c->add_option("--radial", a.radial, "Radial terms estimated: 2 (k1, k2) or 3 (k1, k2, k3; default)")
-      ->check(CLI::IsMember({2, 3}));
+  c->add_option("--radial", a.radial, "Radial terms estimated: 1 (k1: the model of ViSP's calibration), 2 (k1, k2) or 3 (k1, k2, k3; default)")
+      ->check(CLI::IsMember({1, 2, 3}));
   c->add_flag("--no-tangential", a.no_tangential, "Keep p1 = p2 = 0");
   c->add_flag("--fix-aspect", a.fix_aspect, "Estimate one focal length (fx = fy)");
   c->add_flag("--skip-unusable", a.skip_unusable, "Leave out images without the pattern (listed in calibration.json) instead of refusing them");

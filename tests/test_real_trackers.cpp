@@ -392,3 +392,112 @@ TEST(RealLine, APartialOcclusionCostsEdgePointsNotTheLine) {
   EXPECT_EQ(fewer, 16);
   EXPECT_LT(worst, 0.5);
 }
+
+// ---------------------------------------------------------------------------------------------
+// A feature lost in one frame (the frame blanked: a dropped or black frame) is NotFound there,
+// never a guess, and is re-initialised through the detector path in the next real frame,
+// counted, at the place the uninterrupted track has it.
+
+namespace {
+cv::Mat blank(const cv::Mat& like) { return cv::Mat(like.size(), CV_8UC1, cv::Scalar(cv::mean(like)[0])); }
+}  // namespace
+
+TEST(RealReinitialisation, DotsLostInABlankFrameAreFoundAgainByTheDetectorAndCounted) {
+  VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const std::vector<Vector2d> seeds = {{85, 179}, {215, 166}, {242, 247}, {93, 265}};
+  const long kBlank = 12, kFrames = 24;
+  auto run = [&](bool with_blank, std::vector<std::vector<Vector2d>>& c, std::vector<std::vector<FeatureStatus>>& st) {
+    std::vector<DotTracker> dots;
+    for (long k = 0; k < kFrames; ++k) {
+      cv::Mat g = grey(cv::format("%s/mire-2/image.%04ld.pgm", vispImages().c_str(), k + 1));
+      if (with_blank && k == kBlank) g = blank(g);
+      if (k == 0)
+        for (const auto& p : seeds) {
+          dots.emplace_back(DotTrackerSettings{}, nominal(g.cols, g.rows));
+          EXPECT_TRUE(dots.back().initialise(g, p));
+        }
+      std::vector<Vector2d> ck;
+      std::vector<FeatureStatus> sk;
+      for (auto& d : dots) {
+        if (k > 0) d.track(g);
+        ck.push_back(d.centroid());
+        sk.push_back(d.status());
+      }
+      c.push_back(ck);
+      st.push_back(sk);
+    }
+    long reinit = 0;
+    for (auto& d : dots) reinit += d.reinitialisations();
+    return reinit;
+  };
+  std::vector<std::vector<Vector2d>> clear, cut;
+  std::vector<std::vector<FeatureStatus>> clear_st, cut_st;
+  const long clear_reinit = run(false, clear, clear_st);
+  const long cut_reinit = run(true, cut, cut_st);
+  EXPECT_EQ(cut_reinit, clear_reinit + 4) << "each of the four dots re-initialised once";
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    EXPECT_EQ(cut_st[kBlank][i], FeatureStatus::NotFound) << "dot " << i;
+    for (long k = kBlank + 1; k < kFrames; ++k) {
+      ASSERT_EQ(cut_st[k][i], FeatureStatus::Ok) << "dot " << i << " frame " << k;
+      EXPECT_LT((cut[k][i] - clear[k][i]).norm(), 0.3) << "dot " << i << " frame " << k;
+    }
+  }
+}
+
+TEST(RealReinitialisation, TheLineLostInABlankFrameIsFoundAgainByLsdAndCounted) {
+  VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const LineTrack clear = trackLine(1);
+  LineTracker lt({}, nominal(365, 256));
+  const long kBlank = 8, kFrames = 16;
+  long lost = 0;
+  double worst = 0.0;
+  for (long k = 0; k < kFrames; ++k) {
+    cv::Mat g = grey(cv::format("%s/line/image.%04ld.pgm", vispImages().c_str(), k + 1));
+    if (k == kBlank) g = blank(g);
+    const bool ok = k == 0 ? lt.initialise(g, {140, 30}, {290, 220}) : lt.track(g);
+    if (!ok) ++lost;
+    if (k == kBlank) EXPECT_EQ(lt.status(), FeatureStatus::NotFound);
+    if (k > kBlank) {
+      ASSERT_TRUE(ok) << "frame " << k;
+      const auto& [p0, p1] = clear.ends.at(k);
+      worst = std::max(worst, distanceOver(clear.lines.at(k), lt.edge().line, p0, p1));
+    }
+  }
+  EXPECT_EQ(lost, 1);
+  EXPECT_GE(lt.reinitialisations(), 1);
+  EXPECT_LT(worst, 0.6);
+}
+
+TEST(RealReinitialisation, CornersLostInABlankFrameAreFoundAgainByTheCornerDetectorAndCounted) {
+  VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const long kBlank = 6, kFrames = 12;
+  std::vector<CornerPointTracker> clear, cut;
+  double worst = 0.0;
+  long cut_lost = 0;
+  for (long k = 0; k < kFrames; ++k) {
+    const cv::Mat g = grey(cv::format("%s/cube/image.%04ld.pgm", vispImages().c_str(), k));
+    const cv::Mat b = k == kBlank ? blank(g) : g;
+    if (k == 0)
+      for (const auto& p : kCubeCorners) {
+        clear.emplace_back(CornerPointTrackerSettings{}, nominal(g.cols, g.rows));
+        cut.emplace_back(CornerPointTrackerSettings{}, nominal(g.cols, g.rows));
+        ASSERT_TRUE(clear.back().initialise(g, p));
+        ASSERT_TRUE(cut.back().initialise(g, p));
+      }
+    for (std::size_t i = 0; i < kCubeCorners.size(); ++i) {
+      if (k == 0) continue;
+      clear[i].track(g);
+      if (!cut[i].track(b)) ++cut_lost;
+      if (k == kBlank) EXPECT_EQ(cut[i].status(), FeatureStatus::NotFound) << "corner " << i;
+      if (k > kBlank) {
+        ASSERT_EQ(cut[i].status(), FeatureStatus::Ok) << "corner " << i << " frame " << k;
+        worst = std::max(worst, (cut[i].position() - clear[i].position()).norm());
+      }
+    }
+  }
+  EXPECT_EQ(cut_lost, 4);
+  long reinit = 0, clear_reinit = 0;
+  for (std::size_t i = 0; i < cut.size(); ++i) reinit += cut[i].reinitialisations(), clear_reinit += clear[i].reinitialisations();
+  EXPECT_EQ(reinit, clear_reinit + 4);
+  EXPECT_LT(worst, 0.5);
+}

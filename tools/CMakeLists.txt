@@ -7,7 +7,7 @@ target_link_libraries(hand_eye_curves PRIVATE vservo::vservo)
 # vservo's trackers side by side with ViSP 3.5's on visp-images-data (docs/real-images.md); only
 # with ViSP (scripts/install-deps.sh --visp). ViSP's headers are C++17: a small bridge library.
 if(VSERVO_WITH_VISP)
-  find_package(VISP QUIET COMPONENTS visp_core visp_io visp_me visp_blob visp_detection)
+  find_package(VISP QUIET COMPONENTS visp_core visp_io visp_me visp_blob visp_detection visp_vision)
 endif()
 if(VSERVO_WITH_VISP AND VISP_FOUND)
   add_library(vservo_visp_trackers STATIC visp_compare/visp_trackers.cpp)

@@ -421,15 +421,24 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
             if (e.id == f.tag_id) d = &e;
           ok = d != nullptr;
           std::optional<AprilTagDetection> posed;
-          if (d && f.tag_size_m > 0.0) {
+          // The corners' uncertainty: their reprojection RMS from the tag's pose, i.e. how far
+          // they are from a square seen through this lens (it does not depend on the tag's size:
+          // a unit square when the size is not given). NaN when no pose fits.
+          double tag_sigma = std::nan("");
+          if (d) {
             // The pose of this tag at its size (the detector ran without one).
             Eigen::Matrix3Xd oP(3, 4);
-            const double h = 0.5 * f.tag_size_m;
+            const double h = 0.5 * (f.tag_size_m > 0.0 ? f.tag_size_m : 1.0);
             oP << -h, h, h, -h, -h, -h, h, h, 0, 0, 0, 0;
             Eigen::Matrix2Xd uv(2, 4);
             for (int k = 0; k < 4; ++k) uv.col(k) = d->corners[k];
-            posed = *d;
-            if (const auto p = solvePnp(cfg.camera, oP, uv)) posed->has_pose = true, posed->cMo = p->cMo, posed->pose_rms_px = p->rms_reprojection_px;
+            if (const auto p = solvePnp(cfg.camera, oP, uv)) {
+              tag_sigma = p->rms_reprojection_px;
+              if (f.tag_size_m > 0.0) {
+                posed = *d;
+                posed->has_pose = true, posed->cMo = p->cMo, posed->pose_rms_px = p->rms_reprojection_px;
+              }
+            }
           }
           if (ok && !l.was_ok) ++l.reinit;  // found again through the detector
           for (int k = 0; k < 4; ++k) {
@@ -437,7 +446,7 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
             const Pose* pose = posed && posed->has_pose ? &posed->cMo : nullptr;
             row.add(f.name, "tag", k, ok ? d->corners[k] : nan2, ok ? cfg.camera.normalizedFromImage(d->corners[k]) : nan2,
                     Vector3d::Constant(std::nan("")), ok ? FeatureStatus::Ok : FeatureStatus::NotFound,
-                    ok ? (pose ? std::max(posed->pose_rms_px, 0.05) : 0.1) : std::nan(""), nullptr, pose);
+                    ok ? tag_sigma : std::nan(""), nullptr, pose);
           }
           if (ok) l.tag = *d;
           break;

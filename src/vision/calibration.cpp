@@ -16,7 +16,7 @@ std::string CalibrationSettings::validate() const {
   if (pattern == CalibrationPattern::Chessboard && columns == rows)
     ;  // allowed: a square chessboard's orientation is ambiguous, which intrinsics do not mind
   if (!(spacing_m > 0.0) || !std::isfinite(spacing_m) || spacing_m > 10.0) return "spacing_m: must be in (0, 10] m";
-  if (radial_terms != 2 && radial_terms != 3) return "radial_terms: 2 (k1, k2) or 3 (k1, k2, k3)";
+  if (radial_terms < 1 || radial_terms > 3) return "radial_terms: 1 (k1), 2 (k1, k2) or 3 (k1, k2, k3)";
   if (min_views < 3) return "min_views: at least 3";
   if (!(max_focal_std_fraction > 0.0)) return "max_focal_std_fraction: must be > 0";
   if (subpix_half_window < 2 || subpix_half_window > 30) return "subpix_half_window: in [2, 30] px";
@@ -142,7 +142,8 @@ CalibrationResult calibrateFromPoints(std::vector<CalibrationView> views, int wi
                           std::to_string(s.min_views) + " needed" + (names.empty() ? "" : "; not usable: " + names));
   }
   int flags = 0;
-  if (s.radial_terms == 2) flags |= cv::CALIB_FIX_K3;
+  if (s.radial_terms <= 2) flags |= cv::CALIB_FIX_K3;
+  if (s.radial_terms == 1) flags |= cv::CALIB_FIX_K2;  // one term: the model of ViSP's vpCalibration
   if (!s.tangential) flags |= cv::CALIB_ZERO_TANGENT_DIST;
   cv::Mat K = cv::Mat::eye(3, 3, CV_64F), D = cv::Mat::zeros(1, 5, CV_64F);
   if (s.fix_aspect_ratio) flags |= cv::CALIB_FIX_ASPECT_RATIO;

@@ -1,6 +1,6 @@
 // vservo's trackers side by side with ViSP 3.5's on the real sequences of visp-images-data
 // (docs/real-images.md): vpMeLine on line/, vpDot2 on mire-2/, vpDetectorAprilTag and the ground
-// truth on AprilTag/. Prints the tables (markdown) and writes overlay pictures into the folder
+// truth on AprilTag/, vpCalibration on calibration/grid36-0*.pgm. Prints the tables (markdown) and writes overlay pictures into the folder
 // given as the first argument (default docs/figures/real). Every frame of each sequence; the same
 // initial pixels for both libraries. Built only when ViSP is found.
 #include <algorithm>
@@ -17,6 +17,7 @@
 
 #include "visp_trackers.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/vision/calibration.hpp"
 #include "vservo/vision/trackers.hpp"
 
 using namespace vservo;
@@ -219,6 +220,65 @@ int main(int argc, char** argv) {
                   cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 240), 1, cv::LINE_AA);
     }
     cv::imwrite((figs / "apriltag_vservo.png").string(), o);
+  }
+  // ------------------------------------------------------------ calibration (the 6 x 6 grid)
+  {
+    CalibrationSettings s;
+    s.pattern = CalibrationPattern::SymmetricCircles;
+    s.columns = s.rows = 6;
+    s.spacing_m = 0.03;
+    s.radial_terms = 1;  // ViSP's model: one radial term, no tangential
+    s.tangential = false;
+    std::vector<CalibrationView> views;
+    std::vector<vispcmp::CalibView> vviews;
+    const std::vector<Vector3d> model = patternPoints(s);
+    int w = 0, h = 0;
+    for (int k = 1; k <= 4; ++k) {
+      CalibrationView v;
+      v.file = cv::format("%s/calibration/grid36-%02d.pgm", kData.c_str(), k);
+      const cv::Mat g = cv::imread(v.file, cv::IMREAD_GRAYSCALE);
+      w = g.cols, h = g.rows;
+      if (!detectPattern(g, s, v.uv)) {
+        std::printf("grid not found in %s\n", v.file.c_str());
+        return 1;
+      }
+      vispcmp::CalibView vv;
+      for (std::size_t i = 0; i < model.size(); ++i) {
+        vv.oP.push_back({model[i].x(), model[i].y(), model[i].z()});
+        vv.uv.push_back({v.uv[i].x(), v.uv[i].y()});
+      }
+      views.push_back(v);
+      vviews.push_back(vv);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const CalibrationResult ours = calibrateFromPoints(views, w, h, s);
+    const double our_ms = ms(t0);
+    const vispcmp::CalibRun visp = vispcmp::vpCalibrate(vviews, w, h);
+    CameraIntrinsics vcam{visp.px, visp.py, visp.u0, visp.v0, w, h};
+    vcam.distortion.k1 = visp.kud;  // the same form as OpenCV's k1 (undistorted to distorted)
+    // Agreement of the two calibrated cameras in pixels: the ray of each image pixel through
+    // each model, the difference taken at vservo's focal length. Over the detected points (where
+    // the data are) and over the whole image every 8 px (extrapolated).
+    auto gap = [&](const Vector2d& uv) {
+      const Vector2d a = ours.camera.normalizedFromImage(uv), b = vcam.normalizedFromImage(uv);
+      return Vector2d(ours.camera.fx * (a.x() - b.x()), ours.camera.fy * (a.y() - b.y())).norm();
+    };
+    std::vector<double> on_points, on_image;
+    for (const auto& v : views)
+      for (const auto& p : v.uv) on_points.push_back(gap(p));
+    for (int v = 0; v < h; v += 8)
+      for (int u = 0; u < w; u += 8) on_image.push_back(gap(Vector2d(u, v)));
+    std::printf("\n### calibration/grid36-01..04 (6 x 6 circles, 30 mm): vservo calibrateCamera vs ViSP vpCalibration, "
+                "the same detected centres, one radial term\n\n");
+    std::printf("| | fx | fy | u0 | v0 | k1 (ViSP kud) | RMS px | time ms |\n|---|---|---|---|---|---|---|---|\n");
+    std::printf("| vservo | %.2f +- %.2f | %.2f +- %.2f | %.2f +- %.2f | %.2f +- %.2f | %.4f +- %.4f | %.3f | %.1f |\n",
+                ours.camera.fx, ours.std_dev[0], ours.camera.fy, ours.std_dev[1], ours.camera.u0, ours.std_dev[2],
+                ours.camera.v0, ours.std_dev[3], ours.camera.distortion.k1, ours.std_dev[4], ours.rms_px, our_ms);
+    std::printf("| ViSP | %.2f | %.2f | %.2f | %.2f | %.4f (kdu %.4f) | %.3f | %.1f |\n", visp.px, visp.py, visp.u0,
+                visp.v0, visp.kud, visp.kdu, visp.rms_px, visp.ms);
+    std::printf("\n| what | samples | median | p90 | max | unit |\n|---|---|---|---|---|---|\n");
+    row("the two cameras' rays at the detected centres", stats(on_points), "px");
+    row("the two cameras' rays over the whole image (every 8 px)", stats(on_image), "px");
   }
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "visp_trackers.hpp"
 
 #include <chrono>
+#include <cmath>
 
 #include <visp3/blob/vpDot2.h>
 #include <visp3/core/vpCameraParameters.h>
@@ -10,6 +11,7 @@
 #include <visp3/io/vpImageIo.h>
 #include <visp3/me/vpMe.h>
 #include <visp3/me/vpMeLine.h>
+#include <visp3/vision/vpCalibration.h>
 
 namespace vispcmp {
 
@@ -121,6 +123,50 @@ std::vector<Tag> aprilTags(const std::string& file, const std::string& family, d
     out.push_back(t);
   }
   return out;
+}
+
+CalibRun vpCalibrate(const std::vector<CalibView>& views, int width, int height) {
+  CalibRun r;
+  std::vector<vpCalibration> table;
+  for (const CalibView& v : views) {
+    vpCalibration c;
+    c.clearPoint();
+    for (std::size_t k = 0; k < v.oP.size(); ++k) {
+      vpImagePoint ip(v.uv[k].v, v.uv[k].u);
+      c.addPoint(v.oP[k][0], v.oP[k][1], v.oP[k][2], ip);
+    }
+    table.push_back(c);
+  }
+  vpCameraParameters cam;
+  cam.initPersProjWithoutDistortion(600.0, 600.0, width / 2.0, height / 2.0);
+  double err = 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  vpCalibration::computeCalibrationMulti(vpCalibration::CALIB_VIRTUAL_VS, table, cam, err, false);
+  vpCalibration::computeCalibrationMulti(vpCalibration::CALIB_VIRTUAL_VS_DIST, table, cam, err, false);
+  r.ms = since(t0);
+  r.px = cam.get_px();
+  r.py = cam.get_py();
+  r.u0 = cam.get_u0();
+  r.v0 = cam.get_v0();
+  r.kud = cam.get_kud();
+  r.kdu = cam.get_kdu();
+  double ss = 0.0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const vpHomogeneousMatrix& M = table[i].cMo_dist;
+    for (std::size_t k = 0; k < views[i].oP.size(); ++k) {
+      const auto& P = views[i].oP[k];
+      const double X = M[0][0] * P[0] + M[0][1] * P[1] + M[0][2] * P[2] + M[0][3];
+      const double Y = M[1][0] * P[0] + M[1][1] * P[1] + M[1][2] * P[2] + M[1][3];
+      const double Z = M[2][0] * P[0] + M[2][1] * P[1] + M[2][2] * P[2] + M[2][3];
+      const double x = X / Z, y = Y / Z, d = 1.0 + r.kud * (x * x + y * y);
+      const double du = r.u0 + r.px * x * d - views[i].uv[k].u, dv = r.v0 + r.py * y * d - views[i].uv[k].v;
+      ss += du * du + dv * dv;
+      ++n;
+    }
+  }
+  r.rms_px = n ? std::sqrt(ss / static_cast<double>(n)) : 0.0;
+  return r;
 }
 
 }  // namespace vispcmp

@@ -37,4 +37,19 @@ struct Tag {
 std::vector<Tag> aprilTags(const std::string& file, const std::string& family, double fx, double fy, double u0,
                            double v0, double tag_size_m, double* ms);
 
+struct CalibView {
+  std::vector<std::array<double, 3>> oP;  ///< the pattern's points (metres, pattern frame)
+  std::vector<Pt> uv;                     ///< where they were detected (image pixels)
+};
+struct CalibRun {
+  double px = 0.0, py = 0.0, u0 = 0.0, v0 = 0.0;  ///< pixels
+  double kud = 0.0;  ///< ViSP's undistorted-to-distorted term: u = u0 + px x (1 + kud r^2)
+  double kdu = 0.0;  ///< its distorted-to-undistorted term
+  double rms_px = 0.0;  ///< reprojection RMS of the kud model over every point, ViSP's poses
+  double ms = 0.0;      ///< time of computeCalibrationMulti
+};
+/// vpCalibration (CALIB_VIRTUAL_VS then CALIB_VIRTUAL_VS_DIST, as ViSP's calibration example)
+/// on the given views, from px = py = 600 and the image centre.
+CalibRun vpCalibrate(const std::vector<CalibView>& views, int width, int height);
+
 }  // namespace vispcmp

@@ -44,7 +44,7 @@ struct CalibrationSettings {
   int columns = 9;           ///< inner corners (chessboard) or circles per row
   int rows = 6;              ///< inner corners or circles per column
   double spacing_m = 0.025;  ///< square side, or circle spacing (centre to centre), metres
-  /// Distortion terms estimated: 2 (k1, k2), 3 (+ k3), with or without the tangential p1, p2.
+  /// Distortion terms estimated: 1 (k1), 2 (+ k2), 3 (+ k3), with or without the tangential p1, p2.
   int radial_terms = 3;
   bool tangential = true;
   bool fix_aspect_ratio = false;  ///< fx = fy
