@@ -8,6 +8,9 @@
 #include "vservo/experiments/scenario.hpp"
 #include "vservo/io/scenario_file.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 using namespace vservo;
@@ -63,11 +66,24 @@ Scenario withLens(const std::string& name, const LensDistortion& lens) {
 
 }  // namespace
 
-TEST(DistortionInEveryLoop, FreeCameraPointIbvsReachesTheDesiredPoseThroughTheLens) {
+TEST(DistortionInEveryLoop, FreeCameraPointIbvsSeesDistortedPixelsButRunsOnTheSameUndistortedFeatures) {
+  // Exact measurements: the lens moves every measured pixel, and undistortion must give back the
+  // pinhole run's normalised features, so the whole run is the pinhole run's.
+  const RunResult pin = runScenario(withLens("ibvs_4pts", LensDistortion{}));
   const RunResult r = runScenario(withLens("ibvs_4pts", kStrongLens));
   EXPECT_EQ(r.summary.status, RunStatus::Converged) << r.summary.message;
   EXPECT_LT(r.summary.final_position_error_m, 1e-6);
   EXPECT_LT(r.summary.final_rotation_error_deg, 1e-4);
+  ASSERT_EQ(r.trajectory.rows(), pin.trajectory.rows());
+  double pixel_shift = 0.0, feature_gap = 0.0;
+  for (std::size_t k = 0; k < r.trajectory.rows(); k += 50)
+    for (const char* c : {"u1_px", "v1_px", "u2_px", "v2_px", "u3_px", "v3_px", "u4_px", "v4_px"})
+      pixel_shift = std::max(pixel_shift, std::abs(r.trajectory.at(k, c) - pin.trajectory.at(k, c)));
+  for (std::size_t k = 0; k < r.trajectory.rows(); k += 50)
+    for (const char* c : {"x1", "y1", "x2", "y2", "x3", "y3", "x4", "y4"})
+      feature_gap = std::max(feature_gap, std::abs(r.trajectory.at(k, c) - pin.trajectory.at(k, c)));
+  EXPECT_GT(pixel_shift, 1.0) << "the lens must move the measured pixels";
+  EXPECT_LT(feature_gap, 1e-9) << "the controller must see the undistorted features";
 }
 
 TEST(DistortionInEveryLoop, ArmIbvsWithExactProjectionReachesTheDesiredPoseThroughTheLens) {
@@ -90,16 +106,16 @@ TEST(DistortionInEveryLoop, ArmIbvsThroughRenderedImagesConvergesNearTheDesiredP
   EXPECT_LT(r.summary.final_rotation_error_deg, 1.0);
 }
 
-TEST(DistortionInEveryLoop, PlanningWithExactProjectionConvergesThroughTheLens) {
+TEST(DistortionInEveryLoop, PlanningWithExactProjectionEndsWhereThePinholeRunEnds) {
   const RunResult pin = runScenario(withLens("planning_test1", LensDistortion{}));
   const RunResult r = runScenario(withLens("planning_test1", kStrongLens));
   EXPECT_EQ(r.summary.status, RunStatus::Converged) << r.summary.message;
   ASSERT_TRUE(r.summary.arm);
   for (double e : r.summary.arm->final_pixel_error_px) EXPECT_LT(e, 1.0);
-  // The stage-1 depths, the plan and AIBVS all see the lens: the run ends where the pinhole run
-  // of the same task does, to a few millimetres (both stop at 1 px).
-  EXPECT_LT(r.summary.final_position_error_m, pin.summary.final_position_error_m + 5e-3);
-  EXPECT_LT(r.summary.final_rotation_error_deg, pin.summary.final_rotation_error_deg + 1.0);
+  // Exact measurements: the stage-1 depths, the plan and AIBVS get the pinhole run's undistorted
+  // features back from the distorted pixels, so the run ends where the pinhole run ends.
+  EXPECT_NEAR(r.summary.final_position_error_m, pin.summary.final_position_error_m, 1e-6);
+  EXPECT_NEAR(r.summary.final_rotation_error_deg, pin.summary.final_rotation_error_deg, 1e-4);
 }
 
 TEST(DistortionInEveryLoop, I4rWithGeometricEdgesIsUnchangedByTheLens) {

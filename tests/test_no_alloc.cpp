@@ -403,7 +403,7 @@ TEST_F(NoAllocation, ServoLoopCyclesWithPointIbvsOnTheFreeCameraAndTheArmDoNotAl
     PointCameraSettings cs;
     cs.camera = lens;
     cs.model = lens;
-    PointCamera camera(cs, P, [&] { return robot.wMc(); });
+    PointCamera camera(cs, P, [&] { return robot.bMc(); });
     PassThroughExtractor ex(4, 0);
     ServoLoop loop(robot, camera, ex);
     LoopAllocationProbe probe(5);
