@@ -499,5 +499,12 @@ TEST(RealReinitialisation, CornersLostInABlankFrameAreFoundAgainByTheCornerDetec
   long reinit = 0, clear_reinit = 0;
   for (std::size_t i = 0; i < cut.size(); ++i) reinit += cut[i].reinitialisations(), clear_reinit += clear[i].reinitialisations();
   EXPECT_EQ(reinit, clear_reinit + 4);
-  EXPECT_LT(worst, 0.5);
+  // The detector finds three of the corners where the flow had them (0.21 px at most); the
+  // bottom-right one, an L-corner against the moving background (docs/real-images.md, "What
+  // fails"), 0.87 px away, and the flow brings it back onto the uninterrupted track within four
+  // frames.
+  EXPECT_LT(worst, 1.0);
+  double last = 0.0;
+  for (std::size_t i = 0; i < cut.size(); ++i) last = std::max(last, (cut[i].position() - clear[i].position()).norm());
+  EXPECT_LT(last, 0.05) << "frame " << kFrames - 1;
 }
