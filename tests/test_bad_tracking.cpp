@@ -235,7 +235,7 @@ TEST(TrackCommand, WritesAnOverlayVideoOfEveryFrame) {
   const auto o = runCli("track '" + (out / "t.yaml").string() + "' --out '" + (out / "r").string() + "' --no-progress");
   ASSERT_EQ(o.status, 0) << o.text;
   ASSERT_TRUE(fs::exists(out / "r" / "overlay.avi"));
-  EXPECT_FALSE(fs::exists(out / "r" / ".overlay.avi.part"));
+  EXPECT_FALSE(fs::exists(out / "r" / ".overlay.part.avi"));
   VideoFileSource video((out / "r" / "overlay.avi").string());
   Frame f;
   int frames = 0;
@@ -251,7 +251,7 @@ TEST(TrackCommand, SigintEndsTheRunAndWritesTheFramesSoFar) {
   std::string text = vservo::testing::slurp(fs::path(VSERVO_SOURCE_DIR) / "examples" / "tracking" / "visp_mire2_dots.yaml");
   text.replace(text.find("  overlay_every: 50\n"), 20, "  overlay_every: 1\n");  // slow enough to interrupt
   std::ofstream(out / "t.yaml") << text;
-  const std::string cmd = "timeout -s INT 0.6 " + std::string(VSERVO_CLI) + " track '" + (out / "t.yaml").string() +
+  const std::string cmd = "timeout --preserve-status -s INT 0.6 " + std::string(VSERVO_CLI) + " track '" + (out / "t.yaml").string() +
                           "' --out '" + (out / "r").string() + "' --no-progress > /dev/null 2>&1";
   const int rc = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(rc));

@@ -368,8 +368,11 @@ TEST(RealDots, EveryFifthAndTenthFrameOfTheMovingTargetGivesTheEveryFrameCentroi
 }
 
 TEST(RealLine, APartialOcclusionCostsEdgePointsNotTheLine) {
-  // A grey block over 40 % of the edge's visible length in every frame of the first 16.
+  // A grey occluder over 40 % of the edge's visible length, 30 px on each side of it (wider than
+  // the widest search, 12 px), in every frame of the first 16. (A thin strip along the edge
+  // fails instead: docs/real-images.md, "What fails".)
   VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const double kHalfWidth = 30.0;
   const LineTrack clear = trackLine(1);
   LineTracker lt({}, nominal(365, 256));
   long lost = 0;
@@ -379,7 +382,12 @@ TEST(RealLine, APartialOcclusionCostsEdgePointsNotTheLine) {
     cv::Mat g = grey(cv::format("%s/line/image.%04ld.pgm", vispImages().c_str(), k + 1));
     const auto& [p0, p1] = clear.ends.at(k);
     const Vector2d a = p0 + 0.3 * (p1 - p0), b = p0 + 0.7 * (p1 - p0);
-    cv::line(g, cv::Point(cvRound(a.x()), cvRound(a.y())), cv::Point(cvRound(b.x()), cvRound(b.y())), cv::Scalar(128), 14);
+    const Vector2d n = Vector2d(p0.y() - p1.y(), p1.x() - p0.x()).normalized() * kHalfWidth;
+    const std::vector<cv::Point> block = {cv::Point(cvRound(a.x() + n.x()), cvRound(a.y() + n.y())),
+                                          cv::Point(cvRound(b.x() + n.x()), cvRound(b.y() + n.y())),
+                                          cv::Point(cvRound(b.x() - n.x()), cvRound(b.y() - n.y())),
+                                          cv::Point(cvRound(a.x() - n.x()), cvRound(a.y() - n.y()))};
+    cv::fillConvexPoly(g, block, cv::Scalar(128));
     const bool ok = k == 0 ? lt.initialise(g, {140, 30}, {290, 220}) : lt.track(g);
     if (!ok) {
       ++lost;

@@ -342,7 +342,9 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
   long failed = 0;
   fs::path overlay_dir = out / "overlay";
   cv::VideoWriter video;
-  const fs::path video_tmp = out / ".overlay.avi.part";
+  // The writer picks its container from the extension: the temporary name keeps ".avi".
+  const fs::path video_tmp = out / ".overlay.part.avi";
+  std::string video_error;
   if (cfg.overlay == OverlayKind::Png) fs::create_directories(overlay_dir);
   long frames = 0;
   bool first = true;
@@ -500,9 +502,17 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
         std::snprintf(name, sizeof name, "frame_%06ld.png", frame.index);
         writeFileAtomically(overlay_dir / name, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       } else {
-        if (!video.isOpened())
-          video.open(video_tmp.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                     cfg.source_settings.fps > 0.0 ? cfg.source_settings.fps : 25.0, o.size(), true);
+        if (!video.isOpened() && video_error.empty()) {
+          bool opened = false;
+          try {
+            opened = video.open(video_tmp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                                cfg.source_settings.fps > 0.0 ? cfg.source_settings.fps : 25.0, o.size(), true);
+          } catch (const cv::Exception&) {
+            opened = false;
+          }
+          // Tried once: a writer that cannot open is reported in summary.json, not retried.
+          if (!opened) video_error = "OpenCV's FFmpeg writer could not open an MJPG AVI at " + video_tmp.string();
+        }
         if (video.isOpened()) video.write(o);
       }
     }
@@ -527,6 +537,7 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
                  {"width_px", cfg.camera.width}, {"height_px", cfg.camera.height},
                  {"distortion", {cfg.camera.distortion.k1, cfg.camera.distortion.k2, cfg.camera.distortion.p1,
                                  cfg.camera.distortion.p2, cfg.camera.distortion.k3}}};
+  if (cfg.overlay == OverlayKind::Video) s["overlay_video"] = video_error.empty() ? "overlay.avi" : "not written: " + video_error;
   s["time_per_frame_ms"] = {{"p50", percentile(times_ms, 0.5)}, {"p99", percentile(times_ms, 0.99)},
                             {"max", times_ms.empty() ? std::nan("") : *std::max_element(times_ms.begin(), times_ms.end())}};
   nlohmann::json feats = nlohmann::json::array();
