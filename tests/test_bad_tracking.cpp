@@ -85,7 +85,25 @@ TEST_P(BadTrackingFile, TheParserNamesTheFileTheLineTheFieldAndTheReason) {
   }
 }
 
-TEST_P(BadTrackingFile, TrackExitsWithTwoAndWritesNothing) {
+// The command line's refusal is one code path for every parser error (the message, exit status
+// 2, no folder): it is run on a representative few of the corpus (a YAML syntax error, an
+// unknown field, the wrong top level, an impossible lens, a bad camera file), every file's
+// message being checked in-process above. Each run starts the whole CLI (1.5 s under a loaded
+// CI machine), so the subset keeps the suite fast.
+class BadTrackingCli : public ::testing::TestWithParam<BadCase> {};
+
+std::vector<BadCase> cliSubset() {
+  std::vector<BadCase> out;
+  for (const BadCase& c : corpus())
+    for (const char* n : {"yaml_unclosed_bracket", "unknown_top_level_field", "top_level_list",
+                          "camera_impossible_distortion", "camera_file_bad_content"})
+      if (c.name == n) out.push_back(c);
+  return out;
+}
+
+TEST(BadTrackingCliSubset, HoldsTheFiveChosenFiles) { EXPECT_EQ(cliSubset().size(), 5u); }
+
+TEST_P(BadTrackingCli, TrackExitsWithTwoAndWritesNothing) {
   const BadCase& c = GetParam();
   const fs::path out = scratch(c.name);
   const auto o = runCli("track '" + c.path.string() + "' --out '" + out.string() + "'");
@@ -95,6 +113,8 @@ TEST_P(BadTrackingFile, TrackExitsWithTwoAndWritesNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, BadTrackingFile, ::testing::ValuesIn(corpus()),
+                         [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
+INSTANTIATE_TEST_SUITE_P(Corpus, BadTrackingCli, ::testing::ValuesIn(cliSubset()),
                          [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 
 TEST(BadTrackingRun, AFeatureNotInTheFirstFrameIsRefusedByNameAndNothingIsWritten) {
