@@ -271,15 +271,21 @@ TEST(TrackCommand, SigintEndsTheRunAndWritesTheFramesSoFar) {
   std::string text = vservo::testing::slurp(fs::path(VSERVO_SOURCE_DIR) / "examples" / "tracking" / "visp_mire2_dots.yaml");
   text.replace(text.find("  overlay_every: 50\n"), 20, "  overlay_every: 1\n");  // slow enough to interrupt
   std::ofstream(out / "t.yaml") << text;
-  const std::string cmd = "timeout --preserve-status -s INT 0.6 " + std::string(VSERVO_CLI) + " track '" + (out / "t.yaml").string() +
-                          "' --out '" + (out / "r").string() + "' --no-progress > /dev/null 2>&1";
+  // SIGINT once the run is under way (its third overlay frame is written), whatever the load of
+  // the machine; the shell's status is the command's.
+  const std::string r = (out / "r").string();
+  const std::string cmd = "bash -c '" + std::string(VSERVO_CLI) + " track \"" + (out / "t.yaml").string() +
+                          "\" --out \"" + r + "\" --no-progress > /dev/null 2>&1 & pid=$!; for i in $(seq 600); do "
+                          "[ -e \"" + r + "/overlay/frame_000002.png\" ] && break; kill -0 $pid 2>/dev/null || break; "
+                          "sleep 0.05; done; kill -INT $pid 2>/dev/null; wait $pid'";
   const int rc = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(rc));
   const nlohmann::json s = nlohmann::json::parse(vservo::testing::slurp(out / "r" / "summary.json"));
-  if (s["frames"].get<long>() < 501) {  // interrupted before the end (the usual case)
-    EXPECT_EQ(WEXITSTATUS(rc), 1);
-    EXPECT_TRUE(s["interrupted"].get<bool>());
-  }
+  // Interrupted within 50 ms of its third frame, a frame (with its PNG) taking milliseconds.
+  EXPECT_LT(s["frames"].get<long>(), 501);
+  EXPECT_GE(s["frames"].get<long>(), 3);
+  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  EXPECT_TRUE(s["interrupted"].get<bool>());
   const std::string csv = vservo::testing::slurp(out / "r" / "features.csv");
   EXPECT_EQ(static_cast<long>(std::count(csv.begin(), csv.end(), '\n')), 1 + 4 * s["frames"].get<long>());
   fs::remove_all(out);
