@@ -31,16 +31,26 @@ inline Stations makeStations(int n, double rot_deg, double trans_m, unsigned lon
   // Nominal flange: 40 cm above the target, camera looking down at it.
   const Pose bMe0 = bMo * poseFromTranslationRotationVector(Vector3d(0.0, 0.0, -0.4), Vector3d::Zero()) * eMc.inverse();
   Stations s;
+  // Every draw in its own statement: the order in which a function's arguments are evaluated is
+  // unspecified (GCC right to left, clang left to right), and the sets must be the same for both
+  // compilers. This is GCC's order, in which the documented curves were made.
+  auto draw3 = [&](auto& dist) {
+    const double z = dist(rng), y = dist(rng), x = dist(rng);
+    return Vector3d(x, y, z);
+  };
   for (int i = 0; i < n; ++i) {
-    Vector3d axis(u(rng), u(rng), u(rng));
+    Vector3d axis = draw3(u);
     axis.normalize();
-    const Pose d = poseFromTranslationRotationVector(Vector3d(u(rng), u(rng), u(rng)) * 0.1, axis * (u(rng) * 30.0 * M_PI / 180.0));
+    const double angle = u(rng) * 30.0 * M_PI / 180.0;
+    const Vector3d t = draw3(u) * 0.1;
+    const Pose d = poseFromTranslationRotationVector(t, axis * angle);
     const Pose bMe = bMe0 * d;
     Pose cMo = (bMe * eMc).inverse() * bMo;
-    Vector3d na(g(rng), g(rng), g(rng));
+    Vector3d na = draw3(g);
     na.normalize();
-    const Pose noise = poseFromTranslationRotationVector(Vector3d(g(rng), g(rng), g(rng)) * trans_m,
-                                                         na * (g(rng) * rot_deg * M_PI / 180.0));
+    const double noise_angle = g(rng) * rot_deg * M_PI / 180.0;
+    const Vector3d noise_t = draw3(g) * trans_m;
+    const Pose noise = poseFromTranslationRotationVector(noise_t, na * noise_angle);
     cMo = noise * cMo;
     s.bMe.push_back(bMe);
     s.cMo.push_back(cMo);
