@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "sweep_command.hpp"
+#include "vision_commands.hpp"
 #include "vservo/version.hpp"
 
 int main(int argc, char** argv) {
@@ -56,6 +57,11 @@ int main(int argc, char** argv) {
   CLI::App* sweep_cmd = addSweepCommand(app, sweep);
   MergeArgs merge;
   CLI::App* merge_cmd = addMergeCommand(app, merge);
+  // Real cameras and real images (app/vision_commands.hpp).
+  CalibrateArgs calibrate;
+  CLI::App* calibrate_cmd = addCalibrateCommand(app, calibrate);
+  TrackArgs track;
+  CLI::App* track_cmd = addTrackCommand(app, track);
 
   try {
     app.parse(argc, argv);
@@ -70,6 +76,8 @@ int main(int argc, char** argv) {
     if (*rebuild_cmd) return rebuildPlanningTestsCommand(rebuild);
     if (*sweep_cmd) return sweepCommand(sweep);
     if (*merge_cmd) return mergeCommand(merge);
+    if (*calibrate_cmd) return calibrateCommand(calibrate);
+    if (*track_cmd) return trackCommand(track);
   } catch (const std::exception& e) {
     std::cerr << "vservo: internal error: " << e.what() << "\n";
     return kInternalError;

@@ -62,13 +62,23 @@ target_link_libraries(vservo_planning PUBLIC vservo_core PRIVATE PkgConfig::IPOP
 vservo_library(vservo_vision vision
   vision/opencv_image.cpp
   vision/pnp.cpp
+  vision/image_lens.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
   vision/corner_tracker.cpp
   vision/rod_edge_extractor.cpp
   vision/corner_extractor.cpp
+  vision/image_sources.cpp
+  vision/calibration.cpp
+  vision/trackers.cpp
+  vision/apriltag_detector.cpp
+  vision/hand_eye.cpp
 )
-target_link_libraries(vservo_vision PUBLIC vservo_core opencv_core opencv_imgproc PRIVATE opencv_calib3d)
+# Real images (issue 13): image/video/camera sources (imgcodecs, videoio), the trackers (video: LK),
+# calibration and hand-eye (calib3d), AprilTag (Debian's libapriltag-dev), all linked privately.
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+target_link_libraries(vservo_vision PUBLIC vservo_core opencv_core opencv_imgproc
+  PRIVATE opencv_calib3d opencv_imgcodecs opencv_videoio opencv_video PkgConfig::APRILTAG)
 
 vservo_library(vservo vservo
   simulation/free_camera.cpp
@@ -101,6 +111,8 @@ vservo_library(vservo vservo
   io/scenario_file.cpp
   io/results.cpp
   io/sweep_files.cpp
+  io/camera_files.cpp
+  io/tracking_file.cpp
 )
 target_link_libraries(vservo
   PUBLIC vservo_core vservo_planning vservo_vision nlohmann_json::nlohmann_json
