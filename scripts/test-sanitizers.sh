@@ -20,5 +20,7 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$root/test
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 # The shipped-results regression (label shipped) runs in the Release suite only: the scenarios
 # it runs are run under the sanitizers by the other tests too.
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1500 -LE shipped
+# consumer_find_package only compiles three projects against the installed library (minutes under
+# clang with ASan, nothing for the sanitizers to find that the examples' own tests do not run).
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1500 -LE shipped -E '^consumer_find_package$'
 echo "test-sanitizers: the whole suite passed under ASan + UBSan ($build_dir)"

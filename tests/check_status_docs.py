@@ -53,6 +53,15 @@ CANNOT_PARSE = {
                                            "(SerialArm::ikNearest with IkLimits::Ignore): its comment lists them",
     "MujocoArm::refuse": "private: returns its argument; the callers' arguments (refuse(StepStatus::X)) "
                          "are collected at the call",
+    "LineTracker::status": "returns the member status_ set by initialise() and track(), whose comments say when it is not Ok",
+    "DotTracker::status": "returns the member status_ set by initialise() and track(), whose comments say when it is not Ok",
+    "CornerPointTracker::status": "returns the member status_ set by initialise() and track(), whose comments say when it is not Ok",
+}
+
+# Classes that may share a name across files, with the reason (their members produce no status).
+SAME_NAME_CLASSES = {
+    "Impl": "pimpl structs nested in VideoFileSource, LiveCameraSource and AprilTagDetector: they hold "
+            "OpenCV / libapriltag objects and return no vservo status",
 }
 
 # Statuses the parser attributes to a function that it cannot produce, with the reason:
@@ -63,6 +72,7 @@ NOT_PRODUCED = {
 # Calls the parser cannot resolve to one function (they then contribute nothing), with the reason:
 #   ("Class::caller", "callee name"): "why"                               (none at present)
 UNRESOLVED_CALLS = {
+    ("VideoFileSource::grab", "grab"): "impl_->cap.grab() is OpenCV's VideoCapture::grab (a bool), not vservo's",
 }
 
 ARGS = [a for a in sys.argv[1:] if not a.startswith("--")]
@@ -350,7 +360,7 @@ def main():
         fs, cs = parse_file(p)
         funcs += fs
         for c in cs:
-            if c["name"] in classes and classes[c["name"]]["body"] != c["body"]:
+            if c["name"] in classes and classes[c["name"]]["body"] != c["body"] and c["name"] not in SAME_NAME_CLASSES:
                 dup.append(f"{c['file']}: class {c['name']} has the name of another one in "
                            f"{classes[c['name']]['file']}: calls on its members cannot be resolved by name")
             classes.setdefault(c["name"], c)

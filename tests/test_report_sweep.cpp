@@ -143,7 +143,7 @@ TEST(ReportSweep, RunsCsvPutsTheScenariosOwnCalibrationErrorAndNoiseBesideThePer
             0);
   const Csv a = readCsv(dir / "arm" / "runs.csv");
   ASSERT_EQ(a.rows.size(), 1u);
-  EXPECT_EQ(column(a, "scenario_dfx_px"), column(a, "pixel_noise_px") + 1);
+  EXPECT_EQ(column(a, "scenario_dfx_px"), column(a, "hand_eye_rot_deg") + 1);  // after the last perturbation
   EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("scenario_dfx_px")), 3.0);
   EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("scenario_dfy_px")), 0.0);
   EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("scenario_dv0_px")), -2.0);

@@ -51,6 +51,8 @@ class ImageFileSource final : public CameraSource {
   /// no image, or the settings are bad.
   ImageFileSource(const std::string& pattern_or_folder, const ImageSourceSettings& settings = {});
   std::string_view name() const override { return "image_files"; }
+  /// New: the next file's image; Failed: a missing, unreadable or wrong-size file (lastError()
+  /// says why; the source goes on to the next); Ended: after the last file.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
 
   /// The files in order (a pattern: those that exist, up to the first gap of 10).
@@ -86,6 +88,8 @@ class VideoFileSource final : public CameraSource {
   VideoFileSource(const std::string& path, const ImageSourceSettings& settings = {});
   ~VideoFileSource() override;
   std::string_view name() const override { return "video_file"; }
+  /// New: the next decoded frame; Failed: a frame the decoder could not return (lastError());
+  /// Ended: the end of the file, or 10 failures in a row.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
   double fileFps() const { return file_fps_; }
   long frameCount() const { return frame_count_; }  ///< as the container says (-1: unknown)
@@ -112,7 +116,8 @@ class LiveCameraSource final : public CameraSource {
   LiveCameraSource(const std::string& device, const ImageSourceSettings& settings = {});
   ~LiveCameraSource() override;
   std::string_view name() const override { return "v4l2_camera"; }
-  /// Waits for the driver's next frame (see the header comment).
+  /// Waits for the driver's next frame (see the header comment): New, or Failed when the driver
+  /// returns none (lastError() says why).
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
   /// The same as a ThreadedCamera capture function (true: a frame; false: a failed one).
   bool capture(Frame& frame);

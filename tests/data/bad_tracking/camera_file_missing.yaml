@@ -1,4 +1,4 @@
-# expect: camera_file: '/work/wt13/tests/data/bad_tracking/no_such_camera.yaml': no such camera file
+# expect: tests/data/bad_tracking/no_such_camera.yaml': no such camera file
 # expect-line: 6
 source:
   path: /usr/share/visp-images-data/ViSP-images/line/image.%04d.pgm
