@@ -375,7 +375,9 @@ TEST(PredictiveRecedingHorizon, BackgroundSolverPlanIsAdoptedAtALaterCycle) {
   const auto t0 = std::chrono::steady_clock::now();
   long cycles = 0;
   while (!c.plan().valid && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120)) {
-    in.time_s = 1e-3 * static_cast<double>(++cycles);
+    // 1 us of simulated time per polling cycle: however long the solve takes in wall time (5.8 s
+    // under ASan on a loaded machine), the plan is adopted well inside its horizon.
+    in.time_s = 1e-6 * static_cast<double>(++cycles);
     ASSERT_EQ(c.update(in, cmd), StepStatus::Ok);
     if (!c.plan().valid) EXPECT_TRUE(cmd.value.isZero(0.0));
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
