@@ -1,4 +1,4 @@
-// The output-folder checks of `vservo calibrate` and `vservo track` (the same rules as `run`:
+// The output-folder checks of `vservo run`, `vservo calibrate` and `vservo track` (one rule:
 // refuse a folder with results or other files unless --overwrite; prove it writable before the
 // work starts).
 #pragma once

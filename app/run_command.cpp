@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
+#include "output_folder.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/results.hpp"
@@ -69,53 +70,6 @@ void catchSignals() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
-/// Checks (without creating anything) that `out` can receive results. Empty string when fine.
-std::string checkOutputFolder(const std::filesystem::path& out, bool overwrite) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) return "'" + out.string() + "' exists and is not a folder";
-    if (!overwrite) {
-      for (const char* f : {"summary.json", "trajectory.csv"})
-        if (fs::exists(out / f, ec))
-          return "'" + out.string() + "' already holds results (" + f +
-                 "); pass --overwrite to replace them";
-      // Anything else there (a typo such as --out . or --out ~): refuse too.
-      for (const auto& e : fs::directory_iterator(out, ec))
-        return "'" + out.string() + "' is not empty (it holds '" + e.path().filename().string() +
-               "'); pass --overwrite to write the results into it";
-    }
-    return {};
-  }
-  // The nearest existing ancestor must be a folder.
-  fs::path p = out.has_parent_path() ? out.parent_path() : fs::path(".");
-  while (!p.empty() && !fs::exists(p, ec)) p = p.parent_path();
-  if (!p.empty() && !fs::is_directory(p, ec)) return "'" + p.string() + "' is not a folder";
-  return {};
-}
-
-/// Creates `out` (and its parents) and proves it writable by creating and removing a file in
-/// it, before the run: a folder that cannot take the results must not cost a whole run (root
-/// passes permission checks; this catches read-only and immutable folders, /proc, /sys, ...).
-/// `created` says whether the folder is new. Empty string when fine.
-std::string prepareOutputFolder(const std::filesystem::path& out, bool& created) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  created = !fs::exists(out, ec);
-  if (created && !fs::create_directories(out, ec) && ec)
-    return "cannot create '" + out.string() + "': " + ec.message();
-  std::string probe = (out / ".vservo-write-test.XXXXXX").string();
-  const int fd = ::mkstemp(probe.data());
-  if (fd < 0) {
-    const std::string why = std::strerror(errno);
-    if (created) fs::remove(out, ec);
-    return "'" + out.string() + "' is not writable: " + why;
-  }
-  ::close(fd);
-  ::unlink(probe.c_str());
-  return {};
-}
-
 /// Removes a folder this run created when it is still empty (nothing to show for the run).
 void removeIfCreatedAndEmpty(const std::filesystem::path& out, bool created) {
   std::error_code ec;
@@ -131,7 +85,7 @@ int runCommand(const RunArgs& args) {
     std::cerr << "vservo: " << e.what() << "\n";
     return kBadInput;
   }
-  if (const std::string why = checkOutputFolder(args.out, args.overwrite); !why.empty()) {
+  if (const std::string why = checkOutputFolder(args.out, args.overwrite, {"summary.json", "trajectory.csv"}); !why.empty()) {
     std::cerr << "vservo: --out: " << why << "\n";
     return kBadInput;
   }
