@@ -21,5 +21,7 @@ export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppres
 # The shipped-results regression (label shipped) runs in the Release suite only: the scenarios
 # it runs are run under the sanitizers by the other tests too. So does the GNU parallel sweep
 # (label cluster): the sharding and merging it runs are tested under the sanitizers by test_sweep.
-ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1500 -LE 'shipped|cluster'
+# consumer_find_package only compiles three projects against the installed library (minutes under
+# clang with ASan, nothing for the sanitizers to find that the examples' own tests do not run).
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 1500 -LE 'shipped|cluster' -E '^consumer_find_package$'
 echo "test-sanitizers: the whole suite passed under ASan + UBSan ($build_dir)"

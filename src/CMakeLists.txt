@@ -54,19 +54,31 @@ vservo_library(vservo_planning planning
   planning/planner.cpp
   planning/arm_constraints.cpp
   planning/plan_player.cpp
+  planning/ipopt_common.cpp
+  planning/predictive.cpp
 )
 target_link_libraries(vservo_planning PUBLIC vservo_core PRIVATE PkgConfig::IPOPT)
 
 vservo_library(vservo_vision vision
   vision/opencv_image.cpp
   vision/pnp.cpp
+  vision/image_lens.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
   vision/corner_tracker.cpp
   vision/rod_edge_extractor.cpp
   vision/corner_extractor.cpp
+  vision/image_sources.cpp
+  vision/calibration.cpp
+  vision/trackers.cpp
+  vision/apriltag_detector.cpp
+  vision/hand_eye.cpp
 )
-target_link_libraries(vservo_vision PUBLIC vservo_core opencv_core opencv_imgproc PRIVATE opencv_calib3d)
+# Real images (issue 13): image/video/camera sources (imgcodecs, videoio), the trackers (video: LK),
+# calibration and hand-eye (calib3d), AprilTag (Debian's libapriltag-dev), all linked privately.
+pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
+target_link_libraries(vservo_vision PUBLIC vservo_core opencv_core opencv_imgproc
+  PRIVATE opencv_calib3d opencv_imgcodecs opencv_videoio opencv_video PkgConfig::APRILTAG)
 
 vservo_library(vservo vservo
   simulation/free_camera.cpp
@@ -84,6 +96,7 @@ vservo_library(vservo vservo
   experiments/arm_check.cpp
   experiments/run_description.cpp
   experiments/arm_ibvs.cpp
+  experiments/arm_predictive.cpp
   experiments/planning.cpp
   experiments/scenario.cpp
   experiments/sweep.cpp
@@ -94,9 +107,12 @@ vservo_library(vservo vservo
   io/scenario_ibvs.cpp
   io/scenario_i4r.cpp
   io/scenario_arm.cpp
+  io/scenario_predictive.cpp
   io/scenario_file.cpp
   io/results.cpp
   io/sweep_files.cpp
+  io/camera_files.cpp
+  io/tracking_file.cpp
 )
 target_link_libraries(vservo
   PUBLIC vservo_core vservo_planning vservo_vision nlohmann_json::nlohmann_json

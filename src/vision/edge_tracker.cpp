@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Eigenvalues>
@@ -20,11 +21,21 @@ inline double bilinear(const cv::Mat& img, double u, double v) {
   return (1 - fv) * ((1 - fu) * p0[c] + fu * p0[c + 1]) + fv * ((1 - fu) * p1[c] + fu * p1[c + 1]);
 }
 
-/// The along-line interval [t0, t1] of the line o + t d inside the image shrunk by `margin`.
-bool lineInImage(const Vector2d& o, const Vector2d& d, int w, int h, double margin, double& t0, double& t1) {
+/// The image's intensity at a point of the tracker's frame: the image pixel itself, or with a
+/// lens the image at the distorted position of an ideal pixel (NaN outside or beyond the fold).
+inline double sample(const EdgeImage& image, const Vector2d& q) {
+  if (!image.lens) return bilinear(image.gray, q.x(), q.y());
+  const Vector2d p = image.lens->toImage(q);
+  if (!p.allFinite()) return std::nan("");
+  return bilinear(image.gray, p.x(), p.y());
+}
+
+/// The along-line interval [t0, t1] of the line o + t d inside the box [lo, hi] shrunk by `margin`.
+bool lineInBox(const Vector2d& o, const Vector2d& d, const double box_lo[2], const double box_hi[2], double margin,
+               double& t0, double& t1) {
   t0 = -1e300;
   t1 = 1e300;
-  const double lo[2] = {margin, margin}, hi[2] = {w - 1 - margin, h - 1 - margin};
+  const double lo[2] = {box_lo[0] + margin, box_lo[1] + margin}, hi[2] = {box_hi[0] - margin, box_hi[1] - margin};
   for (int k = 0; k < 2; ++k) {
     if (std::abs(d(k)) < 1e-12) {
       if (o(k) < lo[k] || o(k) > hi[k]) return false;
@@ -36,6 +47,19 @@ bool lineInImage(const Vector2d& o, const Vector2d& d, int w, int h, double marg
     t1 = std::min(t1, b);
   }
   return t0 < t1;
+}
+
+/// The same for the tracker's frame of `image`: the image (pixel centres 0 .. w - 1), or with a
+/// lens the ideal bounds of the image.
+bool lineInImage(const Vector2d& o, const Vector2d& d, const EdgeImage& image, double margin, double& t0,
+                 double& t1) {
+  if (!image.lens) {
+    const double lo[2] = {0.0, 0.0}, hi[2] = {image.gray.cols - 1.0, image.gray.rows - 1.0};
+    return lineInBox(o, d, lo, hi, margin, t0, t1);
+  }
+  const Eigen::AlignedBox2d& b = image.lens->idealBounds();
+  const double lo[2] = {b.min().x(), b.min().y()}, hi[2] = {b.max().x(), b.max().y()};
+  return lineInBox(o, d, lo, hi, margin, t0, t1);
 }
 
 double median(std::vector<double> v) {
@@ -121,19 +145,30 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
 
 /// Searches along the normal n at p for the gradient extremum of the given polarity (0: either)
 /// within +-range; writes the sub-pixel edge point and the gradient sign.
-bool searchNormal(const cv::Mat& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
+bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
                   double min_gradient, Vector2d& edge, double& sign, bool fit_profile = false) {
-  constexpr double h = 0.5;  // sampling step along the normal
+  // The search samples every h_img = 0.5 IMAGE pixels along the normal; range, gradients and the
+  // profile fit are in image pixels. With a lens the normal is in ideal pixels: one image pixel
+  // along it is 1 / scale ideal pixels (scale: the lens' local stretch along n), so that the
+  // profile seen by the search and the fit is the one an undistorted camera would give.
+  constexpr double h_img = 0.5;
+  double scale = 1.0;
+  if (img.lens) {
+    const Vector2d a = img.lens->toImage(p - 0.5 * n), b = img.lens->toImage(p + 0.5 * n);
+    scale = (b - a).norm();
+    if (!(scale > 1e-3)) return false;
+  }
+  const double h = h_img / scale;  // the step in the tracker's frame
   constexpr int kMax = 64;
-  const int K = std::min(kMax - 2, static_cast<int>(std::ceil(range / h)) + 2);
+  const int K = std::min(kMax - 2, static_cast<int>(std::ceil(range / h_img)) + 2);
   double I[2 * kMax + 1], g[2 * kMax + 1];
   for (int k = -K; k <= K; ++k) {
     const Vector2d q = p + (k * h) * n;
-    I[k + K] = bilinear(img, q.x(), q.y());
+    I[k + K] = sample(img, q);
     if (!std::isfinite(I[k + K])) return false;
   }
-  for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h);
-  const int kr = static_cast<int>(std::floor(range / h));
+  for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h_img);
+  const int kr = static_cast<int>(std::floor(range / h_img));
   int best = -1;
   double best_val = min_gradient;
   for (int k = K - kr; k <= K + kr; ++k) {
@@ -144,7 +179,7 @@ bool searchNormal(const cv::Mat& img, const Vector2d& p, const Vector2d& n, doub
   const double gm = g[best - 1], g0 = g[best], gp = g[best + 1];
   const double den = gm - 2 * g0 + gp;
   const double delta = den != 0.0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
-  double tpk = (best - K + delta) * h;
+  double tpk = (best - K + delta) * h_img;
   sign = g0 >= 0.0 ? 1.0 : -1.0;
   if (fit_profile) {
     // Samples within +-2.5 px of the peak; t measured outward (the object is at negative t).
@@ -152,14 +187,14 @@ bool searchNormal(const cv::Mat& img, const Vector2d& p, const Vector2d& n, doub
     int m = 0;
     for (int k = best - 5; k <= best + 5; ++k) {
       if (k < 0 || k > 2 * K) continue;
-      ts[m] = (k - K) * h;
+      ts[m] = (k - K) * h_img;
       Is[m] = I[k];
       ++m;
     }
     double t_fit = tpk;
     if (m >= 8 && fitEdgeProfile(ts, Is, m, t_fit)) tpk = t_fit;
   }
-  edge = p + tpk * n;
+  edge = p + (tpk / scale) * n;
   return true;
 }
 
@@ -176,9 +211,10 @@ std::string MovingEdgeSettings::validate() const {
   return {};
 }
 
-EdgeImage::EdgeImage(const cv::Mat& image) {
+EdgeImage::EdgeImage(const cv::Mat& image, const ImageLens* image_lens) {
   if (image.type() == CV_32F) gray = image;
   else image.convertTo(gray, CV_32F);
+  if (image_lens && !image_lens->identity()) lens = image_lens;
 }
 
 bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s, Vector3d& line,
@@ -246,7 +282,6 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   out = predicted;
   out.status = EdgeStatus::Lost;
   out.inliers = 0;
-  const cv::Mat& img = image.gray;
   Vector2d n = predicted.line.head<2>();
   const double nn = n.norm();
   if (!(nn > 0.0) || !predicted.line.allFinite()) return EdgeStatus::Lost;
@@ -257,7 +292,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   double ta = d.dot(predicted.p0), tb = d.dot(predicted.p1);
   if (ta > tb) std::swap(ta, tb);
   double ti0, ti1;
-  if (!lineInImage(o, d, img.cols, img.rows, s.search_range_px + 3.0, ti0, ti1)) return EdgeStatus::Lost;
+  if (!lineInImage(o, d, image, s.search_range_px + 3.0, ti0, ti1)) return EdgeStatus::Lost;
   const double t0 = std::max(ta + s.end_margin_px, ti0), t1 = std::min(tb - s.end_margin_px, ti1);
   if (!(t1 > t0)) return EdgeStatus::Lost;
 
@@ -267,7 +302,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   for (double t = t0; t <= t1 + 1e-9; t += s.sample_step_px) {
     Vector2d e;
     double sg;
-    if (searchNormal(img, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
+    if (searchNormal(image, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
                      s.profile_fit)) {
       pts.push_back(e);
       signs.push_back(sg);
@@ -294,7 +329,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   // Seek the extremities: follow the fitted line beyond the outermost inliers while edge points
   // keep being found on it (the object may have grown or moved along its length).
   double ti_lo, ti_hi;
-  if (lineInImage(on, nd, img.cols, img.rows, 2.0, ti_lo, ti_hi)) {
+  if (lineInImage(on, nd, image, 2.0, ti_lo, ti_hi)) {
     const Vector2d ln = line.head<2>();
     for (int dirn : {-1, 1}) {
       double& tend = dirn > 0 ? tmax : tmin;
@@ -304,7 +339,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
         if (t < ti_lo || t > ti_hi) break;
         Vector2d e;
         double sg;
-        if (searchNormal(img, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
+        if (searchNormal(image, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
             std::abs(ln.dot(e) + line.z()) < 1.0) {
           tend = t;
           misses = 0;
@@ -335,6 +370,35 @@ std::vector<cv::Vec4f> detectSegments(const cv::Mat& image) {
   const cv::Ptr<cv::LineSegmentDetector> lsd = cv::createLineSegmentDetector(cv::LSD_REFINE_STD);
   lsd->detect(g8, segs);
   return segs;
+}
+
+void toIdealSegments(const ImageLens& lens, std::vector<cv::Vec4f>& segments) {
+  if (lens.identity()) return;
+  // A straight ideal edge is curved in the image: LSD's segments follow it with small chords.
+  // Each segment is cut into pieces of at most 16 px whose ends are mapped; pieces beyond the
+  // lens' trusted radius (near a fold, where the undistortion is ill-conditioned) are dropped.
+  auto ideal = [&](const Vector2d& p, Vector2d& q) {
+    q = lens.toIdeal(p);
+    return q.allFinite();
+  };
+  std::vector<cv::Vec4f> out;
+  out.reserve(segments.size() * 2);
+  for (const cv::Vec4f& sg : segments) {
+    const Vector2d a(sg[0], sg[1]), b(sg[2], sg[3]);
+    const int pieces = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 16.0)));
+    Vector2d prev;
+    bool prev_ok = ideal(a, prev);
+    for (int k = 1; k <= pieces; ++k) {
+      Vector2d q;
+      const bool ok = ideal(a + (b - a) * (static_cast<double>(k) / pieces), q);
+      if (ok && prev_ok)
+        out.emplace_back(static_cast<float>(prev.x()), static_cast<float>(prev.y()), static_cast<float>(q.x()),
+                         static_cast<float>(q.y()));
+      prev = q;
+      prev_ok = ok;
+    }
+  }
+  segments = std::move(out);
 }
 
 EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& segments,
@@ -389,7 +453,15 @@ EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& 
   if (trackEdge(image, seed, s, first) != EdgeStatus::Ok) return EdgeStatus::Lost;
   first.p0 = seed.p0;
   first.p1 = seed.p1;
-  return trackEdge(image, first, s, out);
+  if (!image.lens) return trackEdge(image, first, s, out);
+  // Through a lens the segments' ends are a poorer seed far from the axis (the LSD chords of a
+  // curved image edge), and the second pass still misses outer edge points; a third pass from
+  // the refined line brings them in, so that an initialised edge is measured as a tracked one
+  // (the edge points' residual bias scales with the lens' stretch, so the fitted direction
+  // depends on the extent: a teaching image must be measured as the tracking will be).
+  TrackedEdge second;
+  if (trackEdge(image, first, s, second) != EdgeStatus::Ok) return EdgeStatus::Lost;
+  return trackEdge(image, second, s, out);
 }
 
 }  // namespace vservo
