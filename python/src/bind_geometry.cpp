@@ -1,6 +1,7 @@
 // python/src/bind_geometry.cpp - SE(3), twist transforms, the pinhole camera, and the image
 // features: points and their interaction matrix, cylinder edges, the six planning features.
 #include "common.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/features/six_features.hpp"
@@ -54,17 +55,60 @@ void bindGeometry(py::module_& m) {
         py::arg("xi"), "SE(3) right Jacobian J_r(xi) (6x6), xi = (rho, phi): exp(xi + d) = exp(xi) exp(J_r d + O(|d|^2)).");
 
   // ---- camera ----
+  py::class_<LensDistortion>(m, "LensDistortion",
+                             "OpenCV's radial-tangential lens model on normalised coordinates (geometry/camera.hpp):\n"
+                             "x_d = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2), y_d likewise\n"
+                             "(r^2 = x^2 + y^2; x, y undistorted normalised). All zero: an ideal pinhole.")
+      .def(py::init([](double k1, double k2, double p1, double p2, double k3) { return LensDistortion{k1, k2, p1, p2, k3}; }),
+           py::arg("k1") = 0.0, py::arg("k2") = 0.0, py::arg("p1") = 0.0, py::arg("p2") = 0.0, py::arg("k3") = 0.0,
+           "The coefficients in OpenCV's order (k1, k2, p1, p2, k3); not validated here (validate()).")
+      .def_readwrite("k1", &LensDistortion::k1, "radial, r^2")
+      .def_readwrite("k2", &LensDistortion::k2, "radial, r^4")
+      .def_readwrite("p1", &LensDistortion::p1, "tangential")
+      .def_readwrite("p2", &LensDistortion::p2, "tangential")
+      .def_readwrite("k3", &LensDistortion::k3, "radial, r^6")
+      .def("is_zero", &LensDistortion::isZero, "True for the ideal pinhole (every coefficient 0)")
+      .def("validate", &LensDistortion::validate, "'' when every coefficient is finite, else 'k1: ...' naming the first bad one")
+      .def("distort", [](const LensDistortion& d, Arr xy) {
+             const Eigen::MatrixXd p = readMatrix(xy, "xy", 2, -1);
+             Eigen::MatrixXd out(2, p.cols());
+             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = d.distort(p.col(i));
+             return out;
+           }, py::arg("xy"), "Undistorted normalised (2 x n) -> distorted normalised (2 x n).")
+      .def("undistort", [](const LensDistortion& d, Arr xd) {
+             const Eigen::MatrixXd p = readMatrix(xd, "xd", 2, -1);
+             Eigen::MatrixXd out(2, p.cols());
+             for (Eigen::Index i = 0; i < p.cols(); ++i) {
+               Vector2d xy;
+               d.undistort(p.col(i), xy);
+               out.col(i) = xy;
+             }
+             return out;
+           }, py::arg("xd"),
+           "Distorted normalised (2 x n) -> undistorted (2 x n), Newton's method to 1e-14; NaN columns where\n"
+           "the model has no inverse (beyond the fold of a strongly negative k1).")
+      .def("jacobian", [](const LensDistortion& d, Arr xy) { return Eigen::Matrix2d(d.jacobian(readFixed<2, 1>(xy, "xy"))); },
+           py::arg("xy"), "d(distort)/d(xy) at one undistorted normalised point (2,): 2 x 2.")
+      .def("max_radius", &LensDistortion::maxRadius, py::arg("min_slope") = 0.0,
+           "The largest undistorted radius up to which the radial map increases with a slope above min_slope\n"
+           "(inf when it always does); beyond it (min_slope = 0) points fold back into the image.")
+      .def("__repr__", [](const LensDistortion& d) {
+        return "LensDistortion(k1=" + formatNumber(d.k1) + ", k2=" + formatNumber(d.k2) + ", p1=" + formatNumber(d.p1) +
+               ", p2=" + formatNumber(d.p2) + ", k3=" + formatNumber(d.k3) + ")";
+      });
   py::class_<CameraIntrinsics>(m, "CameraIntrinsics",
                                "Pinhole intrinsics. Camera frame c: z along the optical axis, x right, y down.\n"
                                "Pixel frame: origin at the top-left corner, u right, v down (pixels).\n"
                                "u = u0 + fx x, v = v0 + fy y with x = X/Z, y = Y/Z.")
-      .def(py::init([](double fx, double fy, double u0, double v0, int width, int height) {
+      .def(py::init([](double fx, double fy, double u0, double v0, int width, int height, const LensDistortion& distortion) {
              CameraIntrinsics k{fx, fy, u0, v0, width, height};
+             k.distortion = distortion;
              return k;
            }),
            py::arg("fx") = 0.0, py::arg("fy") = 0.0, py::arg("u0") = 0.0, py::arg("v0") = 0.0,
-           py::arg("width") = 0, py::arg("height") = 0,
-           "fx, fy: focal lengths (px); u0, v0: principal point (px); width, height: image size (px).\n"
+           py::arg("width") = 0, py::arg("height") = 0, py::arg("distortion") = LensDistortion{},
+           "fx, fy: focal lengths (px); u0, v0: principal point (px); width, height: image size (px);\n"
+           "distortion: the lens (LensDistortion; default: none, an ideal pinhole).\n"
            "Not validated here: call validate() (or any vservo setup that takes a camera does).")
       .def_readwrite("fx", &CameraIntrinsics::fx, "focal length along u, px")
       .def_readwrite("fy", &CameraIntrinsics::fy, "focal length along v, px")
@@ -72,6 +116,9 @@ void bindGeometry(py::module_& m) {
       .def_readwrite("v0", &CameraIntrinsics::v0, "principal point v, px")
       .def_readwrite("width", &CameraIntrinsics::width, "image width, px")
       .def_readwrite("height", &CameraIntrinsics::height, "image height, px")
+      .def_readwrite("distortion", &CameraIntrinsics::distortion,
+                     "the lens (LensDistortion; a copy: assign camera.distortion = ... to change it)")
+      .def("has_distortion", &CameraIntrinsics::hasDistortion, "False for the ideal pinhole")
       .def_static("from_metric", &CameraIntrinsics::fromMetric, py::arg("focal_m"), py::arg("px_per_m_x"),
                   py::arg("px_per_m_y"), py::arg("u0"), py::arg("v0"), py::arg("width"), py::arg("height"),
                   "fx = focal_m px_per_m_x, fy = focal_m px_per_m_y (the papers' Table I style).")
@@ -90,13 +137,41 @@ void bindGeometry(py::module_& m) {
              for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.toPixel(p.col(i));
              return out;
            }, py::arg("xy"), "Normalised coordinates (2 x n) -> pixels (2 x n).")
+      .def("image_pixel", [](const CameraIntrinsics& k, Arr xy) {
+             const Eigen::MatrixXd p = readMatrix(xy, "xy", 2, -1);
+             Eigen::MatrixXd out(2, p.cols());
+             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.imagePixel(p.col(i));
+             return out;
+           }, py::arg("xy"), "Undistorted normalised (2 x n) -> image pixels (2 x n), through the lens (where the camera sees them).")
+      .def("normalized_from_image", [](const CameraIntrinsics& k, Arr uv) {
+             const Eigen::MatrixXd p = readMatrix(uv, "uv", 2, -1);
+             Eigen::MatrixXd out(2, p.cols());
+             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.normalizedFromImage(p.col(i));
+             return out;
+           }, py::arg("uv"), "Measured image pixels (2 x n) -> undistorted normalised (2 x n); NaN where the lens has no inverse.")
+      .def("ideal_from_image", [](const CameraIntrinsics& k, Arr uv) {
+             const Eigen::MatrixXd p = readMatrix(uv, "uv", 2, -1);
+             Eigen::MatrixXd out(2, p.cols());
+             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.idealFromImage(p.col(i));
+             return out;
+           }, py::arg("uv"), "Image pixels (2 x n) -> ideal (undistorted) pixels (2 x n).")
+      .def("image_from_ideal", [](const CameraIntrinsics& k, Arr uv) {
+             const Eigen::MatrixXd p = readMatrix(uv, "uv_ideal", 2, -1);
+             Eigen::MatrixXd out(2, p.cols());
+             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.imageFromIdeal(p.col(i));
+             return out;
+           }, py::arg("uv_ideal"), "Ideal pixels (2 x n) -> image pixels (2 x n), through the lens.")
       .def("contains", [](const CameraIntrinsics& k, Arr uv, double margin) {
              return k.contains(readFixed<2, 1>(uv, "uv"), margin);
            }, py::arg("uv"), py::arg("margin") = 0.0, "True when the pixel (u, v) is inside the image shrunk by margin px.")
       .def("__repr__", [](const CameraIntrinsics& k) {
         return "CameraIntrinsics(fx=" + std::to_string(k.fx) + ", fy=" + std::to_string(k.fy) + ", u0=" +
                std::to_string(k.u0) + ", v0=" + std::to_string(k.v0) + ", width=" + std::to_string(k.width) +
-               ", height=" + std::to_string(k.height) + ")";
+               ", height=" + std::to_string(k.height) +
+               (k.hasDistortion() ? ", distortion=LensDistortion(k1=" + formatNumber(k.distortion.k1) + ", k2=" +
+                                        formatNumber(k.distortion.k2) + ", p1=" + formatNumber(k.distortion.p1) + ", p2=" +
+                                        formatNumber(k.distortion.p2) + ", k3=" + formatNumber(k.distortion.k3) + "))"
+                                  : std::string(")"));
       });
 
   py::class_<Projection>(m, "Projection", "Projection of one 3D point.")

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include "common.hpp"
+#include "images.hpp"
 #include "long_call.hpp"
 #include "vservo/vision/corner_extractor.hpp"
 #include "vservo/vision/corner_tracker.hpp"
@@ -15,10 +16,8 @@
 
 namespace vservo::python {
 
-namespace {
-
 /// A cv::Mat view of a numpy uint8 image (no copy; valid while the array lives).
-cv::Mat matView(py::handle obj, const char* name, bool grey_only = true) {
+cv::Mat matView(py::handle obj, const char* name, bool grey_only) {
   if (!py::isinstance<py::array>(obj)) throwType(std::string(name) + ": expected a numpy uint8 array (H, W)");
   py::array a = py::reinterpret_borrow<py::array>(obj);
   if (!a.dtype().is(py::dtype::of<std::uint8_t>()))
@@ -40,6 +39,8 @@ py::array matArray(const cv::Mat& mat) {
   if (owned->channels() > 1) shape.push_back(owned->channels());
   return py::array_t<std::uint8_t>(shape, owned->data, base);
 }
+
+namespace {
 
 std::array<Vector2d, 4> corners(py::handle obj, const char* name) {
   const Eigen::Matrix<double, 2, 4> P = readFixed<2, 4>(obj, name);

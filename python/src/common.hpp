@@ -80,6 +80,7 @@ void bindPlanning(py::module_& m);
 void bindLoop(py::module_& m);
 void bindExperiments(py::module_& m);
 void bindVision(py::module_& m);
+void bindRealImages(py::module_& m);
 
 }  // namespace vservo::python
 

@@ -133,4 +133,5 @@ PYBIND11_MODULE(_vservo, m) {
   bindLoop(m);
   bindExperiments(m);
   bindVision(m);
+  bindRealImages(m);
 }

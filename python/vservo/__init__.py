@@ -27,7 +27,7 @@ from ._vservo import __version__  # noqa: F401
 from . import _vservo
 
 __all__ = [n for n in dir(_vservo) if not n.startswith("_")] + [
-    "run", "scenario", "sweep", "RunResult", "SweepResult", "trajectory_array",
+    "run", "scenario", "sweep", "RunResult", "SweepResult", "trajectory_array", "frames",
 ]
 
 
@@ -47,6 +47,29 @@ def scenario(source, name: str | None = None) -> "_vservo.Scenario":
     if isinstance(source, (str, _os.PathLike)):
         return _vservo.load_scenario(_os.fspath(source))
     raise TypeError(f"scenario: expected a path, a dict or a Scenario, got {type(source).__name__}")
+
+
+def frames(source, skip_failed: bool = True):
+    """The New frames of an image source (ImageFileSource, VideoFileSource, LiveCameraSource, or
+    the result of open_image_source), in order, until it ends: each a Frame with ``.image`` (uint8
+    numpy array), ``.index`` and ``.capture_time_s``.
+
+    A Failed frame (a missing, unreadable or wrong-size file, a frame the decoder could not
+    return) is skipped when ``skip_failed`` (``source.last_error`` says why), else raises
+    ``RuntimeError`` with that reason. A source with nothing new (``FrameStatus.NoFrame``) is polled
+    again.
+
+        for f in vservo.frames(vservo.ImageFileSource("seq/image.%04d.pgm")):
+            tracker.track(f.image)
+    """
+    while True:
+        status, frame = source.grab_next()
+        if status == _vservo.FrameStatus.New:
+            yield frame
+        elif status == _vservo.FrameStatus.Ended:
+            return
+        elif status == _vservo.FrameStatus.Failed and not skip_failed:
+            raise RuntimeError(f"{source.name()}: frame failed: {source.last_error}")
 
 
 def trajectory_array(columns, data, text_column, text):

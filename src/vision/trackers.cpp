@@ -26,6 +26,7 @@ std::string LineTrackerSettings::validate() const {
 LineTracker::LineTracker(const LineTrackerSettings& s, const CameraIntrinsics& camera)
     : s_(s), camera_(camera), lens_(camera) {
   if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("line tracker: " + why);
+  if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("line tracker: camera." + why);
 }
 
 Vector2d LineTracker::endImage(int k) const {
@@ -234,6 +235,7 @@ std::string DotTrackerSettings::validate() const {
 
 DotTracker::DotTracker(const DotTrackerSettings& s, const CameraIntrinsics& camera) : s_(s), camera_(camera) {
   if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("dot tracker: " + why);
+  if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("dot tracker: camera." + why);
 }
 
 bool DotTracker::segment(const cv::Mat& grey, const cv::Rect& window_in, const Vector2d& near, double threshold,
@@ -382,6 +384,7 @@ std::string CornerPointTrackerSettings::validate() const {
 CornerPointTracker::CornerPointTracker(const CornerPointTrackerSettings& s, const CameraIntrinsics& camera)
     : s_(s), camera_(camera) {
   if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("corner tracker: " + why);
+  if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("corner tracker: camera." + why);
 }
 
 bool CornerPointTracker::detectNear(const cv::Mat& grey, const Vector2d& near, double radius) {

@@ -18,6 +18,8 @@
 // dot: a window growing with the speed; the corner: 3 pyramid levels of optical flow) so that
 // 10 px and more between frames are followed.
 // Every measurement carries its 1-sigma uncertainty (see each tracker).
+// Every tracker's constructor throws InvalidArgument on bad settings or an invalid camera (the
+// message names the tracker and the field).
 #pragma once
 
 #include <array>
