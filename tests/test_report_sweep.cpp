@@ -135,8 +135,9 @@ TEST(ReportSweep, RunsCsvPutsTheScenariosOwnCalibrationErrorAndNoiseBesideThePer
   }
   // Arm: the controller's intrinsics error and the pixel noise of the file.
   const fs::path arm = variant("arm_ibvs_test1.yaml", dir / "arm_calib.yaml",
-                               {{"\nsimulation:\n", "\ncalibration_error:\n  camera: {fx_px: 3, v0_px: -2}\nsimulation:\n"
-                                                    "  pixel_noise_px: 0.05\n"}});
+                               {{"\nsimulation:\n", "\ncalibration_error:\n  camera: {fx_px: 3, v0_px: -2}\n"
+                                                    "  hand_eye: {translation_mm: [1, -2, 0.5], thetau_deg: [0, 0, 3]}\n"
+                                                    "simulation:\n  pixel_noise_px: 0.05\n"}});
   ASSERT_EQ(runCli("sweep " + arm.string() + " --runs 1 --intrinsics-pct 1 --out " + (dir / "arm").string() +
                    " --no-progress --quiet")
                 .status,
@@ -148,6 +149,13 @@ TEST(ReportSweep, RunsCsvPutsTheScenariosOwnCalibrationErrorAndNoiseBesideThePer
   EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("scenario_dfy_px")), 0.0);
   EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("scenario_dv0_px")), -2.0);
   EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("scenario_pixel_noise_px")), 0.05);
+  // the file's hand-eye error beside the sweep's hand_eye_* columns (zero here: not perturbed)
+  EXPECT_NEAR(std::stod(a.rows[0].at("scenario_hand_eye_dx_mm")), 1.0, 1e-9);
+  EXPECT_NEAR(std::stod(a.rows[0].at("scenario_hand_eye_dy_mm")), -2.0, 1e-9);
+  EXPECT_NEAR(std::stod(a.rows[0].at("scenario_hand_eye_dz_mm")), 0.5, 1e-9);
+  EXPECT_NEAR(std::stod(a.rows[0].at("scenario_hand_eye_rot_deg")), 3.0, 1e-9);
+  EXPECT_DOUBLE_EQ(std::stod(a.rows[0].at("hand_eye_rot_deg")), 0.0);
+  EXPECT_EQ(column(a, "scenario_hand_eye_rot_deg") + 1, column(a, "status"));
   EXPECT_NE(std::stod(a.rows[0].at("dfx_px")), 0.0);  // the sweep's 1 % draw, beside the file's 3 px
 }
 

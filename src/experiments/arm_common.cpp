@@ -120,6 +120,12 @@ namespace detail {
 
 JointVector degrees(const JointVector& q) { return q * kRadToDeg; }
 
+ArmRun::ArmRun(const ArmSetup& setup, double max_time_s, FrameSink* frames, const std::vector<std::string>& extra_columns)
+    : arm(setup.arm), plant(makeArmPlant(setup)), sim(*plant), rec(setup, arm, extra_columns), parts(setup, sim, frames) {
+  rec.log().reserve(static_cast<std::size_t>(max_time_s * setup.sim.camera_fps) + 64);
+  rec.setDesiredPixels(parts.desiredPixels());
+}
+
 bool allInView(const Measurements& m) { return m.allPointsOk(); }
 double imageMargin(const CameraIntrinsics& camera, const Measurements& m) {
   double best = std::numeric_limits<double>::infinity();

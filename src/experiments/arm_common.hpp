@@ -1,12 +1,18 @@
-// Private: what the arm experiments (arm_ibvs, planning) share - the camera parts for a setup, the
+// Private: what the arm experiments (arm_ibvs, planning, arm_predictive) share - the parts every run
+// builds first, the camera parts for a setup, the
 // trajectory.csv columns, the per-step statistics (joint-limit margins, camera travel, depths,
 // visibility) and the common summary fields.
 #pragma once
 
+#include <algorithm>
 #include <limits>
+#include <memory>
+#include <string>
+#include <vector>
 #include <optional>
 #include <string_view>
 
+#include "vservo/control/stop_rule.hpp"
 #include "vservo/experiments/arm.hpp"
 #include "vservo/simulation/point_camera.hpp"
 #include "vservo/simulation/target_camera.hpp"
@@ -151,6 +157,26 @@ class ArmRecorder {
   std::size_t extra_offset_ = 0;
   bool first_frame_ = true;
 };
+
+/// What every arm run builds first, in this order: the arm, its plant at q0, the recorder
+/// (trajectory.csv's shared columns plus `extra_columns`, the log reserved for the run's frames),
+/// and the camera parts, whose desired pixels the recorder takes (extracted from an image of the
+/// desired view in images mode).
+struct ArmRun {
+  ArmRun(const ArmSetup& setup, double max_time_s, FrameSink* frames, const std::vector<std::string>& extra_columns = {});
+  SerialArm arm;
+  std::unique_ptr<ArmPlant> plant;
+  ArmPlant& sim;
+  ArmRecorder rec;
+  ArmCameraParts parts;
+};
+
+/// A stage's stop rule with the time left of the run's budget (budget_cycles from the start,
+/// `cycle` done, at least one cycle) as its max_time_s.
+inline StopRule withBudgetLeft(StopRule rule, long budget_cycles, long cycle, double period_s) {
+  rule.max_time_s = static_cast<double>(std::max(1L, budget_cycles - cycle)) * period_s;
+  return rule;
+}
 
 /// The joint vector in degrees.
 JointVector degrees(const JointVector& q);

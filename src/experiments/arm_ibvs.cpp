@@ -111,13 +111,10 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   if (task.type == ArmControllerType::Predictive) return runArmPredictive(task, control);
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const ArmSetup& setup = task.setup;
-  const SerialArm arm(setup.arm);
-  const std::unique_ptr<ArmPlant> plant = makeArmPlant(setup);
-  ArmPlant& sim = *plant;
-  detail::ArmRecorder rec(setup, arm);
-  rec.log().reserve(static_cast<std::size_t>(task.stop.max_time_s * setup.sim.camera_fps) + 16);
-  detail::ArmCameraParts parts(setup, sim, control.frames);
-  rec.setDesiredPixels(parts.desiredPixels());
+  detail::ArmRun arm_run(setup, task.stop.max_time_s, control.frames);
+  ArmPlant& sim = arm_run.sim;
+  detail::ArmRecorder& rec = arm_run.rec;
+  detail::ArmCameraParts& parts = arm_run.parts;
 
   PointDepthSettings depth;
   depth.source = task.depth;

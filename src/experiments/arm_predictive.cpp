@@ -152,13 +152,10 @@ RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   if (task.type != ArmControllerType::Predictive) throw InvalidArgument("controller.type: must be predictive");
   const ArmSetup& setup = task.setup;
-  const SerialArm arm(setup.arm);
-  const std::unique_ptr<ArmPlant> plant = makeArmPlant(setup);
-  ArmPlant& sim = *plant;
-  detail::ArmRecorder rec(setup, arm, kExtraColumns);
-  rec.log().reserve(static_cast<std::size_t>(task.stop.max_time_s * setup.sim.camera_fps) + 64);
-  detail::ArmCameraParts parts(setup, sim, control.frames);
-  rec.setDesiredPixels(parts.desiredPixels());
+  detail::ArmRun arm_run(setup, task.stop.max_time_s, control.frames, kExtraColumns);
+  ArmPlant& sim = arm_run.sim;
+  detail::ArmRecorder& rec = arm_run.rec;
+  detail::ArmCameraParts& parts = arm_run.parts;
   const double period = sim.period_s();
 
   PredictiveSettings ps = task.predictive;
@@ -183,10 +180,7 @@ RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
   parts.truth(ob.obs);
 
   const long budget_cycles = std::lround(task.stop.max_time_s / period);
-  auto stageRule = [&](StopRule r) {
-    r.max_time_s = static_cast<double>(std::max(1L, budget_cycles - loop.cycle())) * period;
-    return r;
-  };
+  auto stageRule = [&](const StopRule& r) { return detail::withBudgetLeft(r, budget_cycles, loop.cycle(), period); };
   auto runStage = [&](Controller& c, const StopRule& rule, const Eigen::Matrix2Xd& desired = Eigen::Matrix2Xd()) {
     LoopRun r;
     r.controller = &c;

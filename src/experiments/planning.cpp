@@ -149,14 +149,12 @@ std::string PlanningArmTask::validate() const {
 RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control) {
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const ArmSetup& setup = task.setup;
-  const SerialArm arm(setup.arm);
-  const std::unique_ptr<ArmPlant> plant = makeArmPlant(setup);
-  ArmPlant& sim = *plant;
-  detail::ArmRecorder rec(setup, arm);
-  detail::ArmCameraParts parts(setup, sim, control.frames);
-  rec.setDesiredPixels(parts.desiredPixels());
+  detail::ArmRun arm_run(setup, task.stop.max_time_s, control.frames);
+  const SerialArm& arm = arm_run.arm;
+  ArmPlant& sim = arm_run.sim;
+  detail::ArmRecorder& rec = arm_run.rec;
+  detail::ArmCameraParts& parts = arm_run.parts;
   const double period = sim.period_s();
-  rec.log().reserve(static_cast<std::size_t>(task.stop.max_time_s * setup.sim.camera_fps) + 64);
 
   const detail::FaultInjection fault = detail::faultInjection();
   const bool faulty = fault.kind != detail::FaultInjection::Kind::None;
@@ -168,10 +166,7 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
 
   // The run's time budget, in loop cycles from the start; each stage gets what is left.
   const long budget_cycles = std::lround(task.stop.max_time_s / period);
-  auto stageRule = [&](StopRule r) {
-    r.max_time_s = static_cast<double>(std::max(1L, budget_cycles - loop.cycle())) * period;
-    return r;
-  };
+  auto stageRule = [&](const StopRule& r) { return detail::withBudgetLeft(r, budget_cycles, loop.cycle(), period); };
   std::optional<RunStatus> stop;
   std::string message;
   PlanningRunDetails pd;

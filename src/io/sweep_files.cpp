@@ -117,6 +117,17 @@ std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) 
   constexpr double kMm = 1e3, kDeg = 180.0 / 3.14159265358979323846;
   std::vector<std::pair<std::string, double>> c;
   auto add = [&c](const std::string& name, double v) { c.emplace_back("scenario_" + name, v); };
+  // An arm's intrinsics error, pixel noise and hand-eye error (calibration_error.hand_eye), as
+  // the sweep's own columns of the same names (hand_eye_d*_mm, hand_eye_rot_deg) count them.
+  auto addArm = [&](const ArmSetup& a) {
+    add("dfx_px", a.intrinsics_error.fx);
+    add("dfy_px", a.intrinsics_error.fy);
+    add("du0_px", a.intrinsics_error.u0);
+    add("dv0_px", a.intrinsics_error.v0);
+    add("pixel_noise_px", a.pixel_noise_px);
+    for (int k = 0; k < 3; ++k) add(std::string("hand_eye_d") + "xyz"[k] + "_mm", a.hand_eye_error.translation()(k) * kMm);
+    add("hand_eye_rot_deg", Eigen::AngleAxisd(a.hand_eye_error.linear()).angle() * kDeg);
+  };
   std::visit(Overloaded{[&](const I4rTask& t) {
                           const I4rCalibrationError& e = t.calibration_error;
                           add("dl_mm", e.l * kMm);
@@ -139,20 +150,8 @@ std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) 
                           add("cam_rot_deg", Eigen::AngleAxisd(e.camera_pose.linear()).angle() * kDeg);
                           add("noise_deg", t.edge_noise_max_rad * kDeg);
                         },
-                        [&](const ArmIbvsTask& t) {
-                          add("dfx_px", t.setup.intrinsics_error.fx);
-                          add("dfy_px", t.setup.intrinsics_error.fy);
-                          add("du0_px", t.setup.intrinsics_error.u0);
-                          add("dv0_px", t.setup.intrinsics_error.v0);
-                          add("pixel_noise_px", t.setup.pixel_noise_px);
-                        },
-                        [&](const PlanningArmTask& t) {
-                          add("dfx_px", t.setup.intrinsics_error.fx);
-                          add("dfy_px", t.setup.intrinsics_error.fy);
-                          add("du0_px", t.setup.intrinsics_error.u0);
-                          add("dv0_px", t.setup.intrinsics_error.v0);
-                          add("pixel_noise_px", t.setup.pixel_noise_px);
-                        },
+                        [&](const ArmIbvsTask& t) { addArm(t.setup); },
+                        [&](const PlanningArmTask& t) { addArm(t.setup); },
                         [&](const PointIbvsTask& t) { add("pixel_noise_px", t.pixel_noise_px); },
                         [&](const auto&) {}},
              base.task);
