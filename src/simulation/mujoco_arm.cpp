@@ -62,16 +62,18 @@ MujocoArm::MujocoArm(SerialArm arm, const Pose& eMc, const JointVector& q0, cons
     throw InvalidArgument("simulation.mujoco.timestep_s: must divide the joint period " + num(dt_) + " s");
 
   mjcf_ = mjcfFromDh(arm_, eMc_, s_.inertia, s_.timestep_s);
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
+  // MuJoCo 2.2's mjVFS holds 2000 file names of 1000 characters: 2 MB, too much for a stack
+  // (a worker thread's, or valgrind's 2 MB frame limit), so it lives on the heap.
+  const auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
   const char* name = "arm.xml";
-  if (mj_makeEmptyFileVFS(&vfs, name, static_cast<int>(mjcf_.size())) != 0)
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(mjcf_.size())) != 0)
     throw InvalidArgument("MujocoArm: cannot hold the model in MuJoCo's virtual file system");
-  const int f = mj_findFileVFS(&vfs, name);
-  std::memcpy(vfs.filedata[f], mjcf_.data(), mjcf_.size());
+  const int f = mj_findFileVFS(vfs.get(), name);
+  std::memcpy(vfs->filedata[f], mjcf_.data(), mjcf_.size());
   char error[1000] = {0};
-  mj_->m = mj_loadXML(name, &vfs, error, sizeof error);
-  mj_deleteVFS(&vfs);
+  mj_->m = mj_loadXML(name, vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
   if (!mj_->m) throw InvalidArgument(std::string("MujocoArm: MuJoCo refused the generated model: ") + error);
   mj_->d = mj_makeData(mj_->m);
   mj_->camera_site = mj_name2id(mj_->m, mjOBJ_SITE, "camera");
