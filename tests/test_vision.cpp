@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "test_helpers.hpp"
+#include "vservo/core/error.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/experiments/i4r.hpp"
@@ -70,6 +71,36 @@ TEST(Render, CoverageOverAllPixelsSumsToThePolygonArea) {
   for (int v = 0; v < 20; ++v)
     for (int u = 0; u < 25; ++u) sum += pixelCoverage(quad, u, v);
   EXPECT_NEAR(sum, std::abs(area), 1e-10);
+}
+
+TEST(Render, APolygonOfTwoHundredVerticesIsDrawnWholeAndOneOfTooManyIsRefused) {
+  // A regular 200-gon (a disc of radius 9 px): every vertex counts (the clipping once kept the
+  // first 24 and drew a sliver).
+  RenderSettings s;
+  s.width = 60;
+  s.height = 50;
+  s.noise_std = 0.0;
+  s.blur_sigma_px = 0.0;
+  s.background_texture = 0.0;
+  s.background_level = 200.0;
+  SceneRenderer renderer(s);
+  FlatPolygon disc;
+  disc.level = 0.0;
+  const int n = 200;
+  const double r = 9.0;
+  for (int k = 0; k < n; ++k)
+    disc.vertices.emplace_back(30.3 + r * std::cos(2 * M_PI * k / n), 24.6 + r * std::sin(2 * M_PI * k / n));
+  const cv::Mat img = renderer.renderPolygons({disc});
+  const double area = 0.5 * n * r * r * std::sin(2 * M_PI / n);
+  const double darkness = (200.0 * img.rows * img.cols - cv::sum(img)[0]) / 200.0;  // covered pixels
+  EXPECT_NEAR(darkness, area, 0.01 * area);  // 8-bit rounding of the edge pixels
+  disc.vertices.resize(kMaxPolygonVertices + 1, Vector2d(30, 24));
+  try {
+    renderer.renderPolygons({disc});
+    ADD_FAILURE() << "drew a polygon of " << disc.vertices.size() << " vertices";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("polygon 0 has 257 vertices"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Render, SameSeedSameImageOtherSeedOtherImage) {

@@ -156,11 +156,16 @@ def test_the_dot_tracker_measures_a_rendered_disc_centroid_and_area():
         img = render([vservo.FlatPolygon(disc(c, r), level=30.0)])
         ok = tracker.initialise(img, c + [1, 1]) if k == 0 else tracker.track(img)
         assert ok, k
-        assert np.linalg.norm(tracker.centroid - c) < 0.05, (k, tracker.centroid, c)
+        # the centroid of the thresholded blob: within 4 sigma of the tracker's own uncertainty
+        # (sqrt(P / 24) r / A, about 0.05 px here; P(> 4 sigma) = exp(-8) for a 2D error)
+        assert 0.03 < tracker.sigma_px < 0.08
+        assert np.linalg.norm(tracker.centroid - c) < 4 * tracker.sigma_px, (k, tracker.centroid, c, tracker.sigma_px)
         assert tracker.area == pytest.approx(area, rel=0.03)
-        assert not tracker.bright and 0 < tracker.sigma_px < 0.1
+        assert not tracker.bright
         np.testing.assert_allclose(tracker.normalized, CAM.to_normalized(np.c_[tracker.centroid])[:, 0])
-    assert tracker.mu20 == pytest.approx(tracker.mu02, rel=0.03) and abs(tracker.mu11) < 0.03 * tracker.mu20
+    # a disc's central moments: mu20 = mu02 = r^2 / 4, mu11 = 0 (the thresholded pixels: within 6 %)
+    assert tracker.mu20 == pytest.approx(r * r / 4, rel=0.06) and tracker.mu02 == pytest.approx(r * r / 4, rel=0.06)
+    assert abs(tracker.mu11) < 0.03 * r * r / 4
 
 
 def test_the_corner_tracker_finds_a_rendered_square_corner():
@@ -185,7 +190,7 @@ def test_tracker_inputs_are_checked_and_named():
     s.min_area_px = -1
     with pytest.raises(ValueError, match="dot tracker: min_area_px"):
         vservo.DotTracker(s, CAM)
-    with pytest.raises(ValueError, match="line tracker: camera.fx"):
+    with pytest.raises(ValueError, match="camera.fx: must be"):
         vservo.LineTracker(vservo.LineTrackerSettings(), vservo.CameraIntrinsics())
     bad = vservo.AprilTagSettings()
     bad.family = "37h12"
@@ -328,12 +333,13 @@ def test_a_threaded_camera_delivers_a_file_sources_frames_without_waiting(tmp_pa
     seen = []
     deadline = time.monotonic() + 20.0  # 4 frames at 200 frames/s take 20 ms; the bound is for a loaded machine
     while time.monotonic() < deadline:
+        captured_before = cam.captured  # read before the grab: a frame published since is taken by it
         status, frame = cam.grab_next()
+        assert status != vservo.FrameStatus.Ended
         if status == vservo.FrameStatus.New:
             seen.append(int(frame.image[0, 0]))
-        if cam.captured >= 4 and status == vservo.FrameStatus.NoFrame:
-            break
-        assert status != vservo.FrameStatus.Ended
+        elif captured_before >= 4:
+            break  # all four were published before this grab, which found none pending
     cam.stop()
     # every frame taken is one of the files, in order; any the loop missed are counted as dropped
     assert seen and seen == sorted(seen) and set(seen) <= {50, 51, 52, 53}

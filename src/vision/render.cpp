@@ -12,7 +12,9 @@ namespace vservo {
 
 namespace {
 
-constexpr int kMaxClip = 32;
+// Clipping buffers: a polygon of up to kMaxPolygonVertices vertices, plus the vertices that
+// clipping against a strip (two half-planes) adds.
+constexpr int kMaxClip = kMaxPolygonVertices + 8;
 
 /// Sutherland-Hodgman: keeps the part of `in` with n.p + c <= 0.
 int clipHalfPlane(const Vector2d* in, int n_in, const Vector2d& n, double c, Vector2d* out) {
@@ -286,6 +288,14 @@ cv::Mat SceneRenderer::renderRods(const std::vector<RodSilhouette>& rods) {
 }
 
 cv::Mat SceneRenderer::renderPolygons(const std::vector<FlatPolygon>& polygons) {
+  for (std::size_t k = 0; k < polygons.size(); ++k) {
+    const std::size_t n = polygons[k].vertices.size();
+    if (n < 3 || n > static_cast<std::size_t>(kMaxPolygonVertices))
+      throw InvalidArgument("renderPolygons: polygon " + std::to_string(k) + " has " + std::to_string(n) +
+                            " vertices (3 to " + std::to_string(kMaxPolygonVertices) + ")");
+    for (const Vector2d& v : polygons[k].vertices)
+      if (!v.allFinite()) throw InvalidArgument("renderPolygons: polygon " + std::to_string(k) + " has a non-finite vertex");
+  }
   cv::Mat canvas = background_.clone();
   std::vector<const FlatPolygon*> order;
   for (const auto& p : polygons) order.push_back(&p);

@@ -65,6 +65,10 @@ struct RodSilhouette {
 };
 
 /// A planar polygon seen in the image (vertices in pixels, convex) with a uniform grey level.
+/// The most vertices a FlatPolygon may have (a disc drawn as a 256-gon has 99.99 % of the disc's
+/// area).
+constexpr int kMaxPolygonVertices = 256;
+
 struct FlatPolygon {
   std::vector<Vector2d> vertices;
   double level = 200.0;
@@ -83,7 +87,8 @@ class SceneRenderer {
   /// Renders the rods (shaded cylinders, far to near) over the background.
   cv::Mat renderRods(const std::vector<RodSilhouette>& rods);
 
-  /// Renders flat polygons (far to near) over the background.
+  /// Renders flat polygons (far to near) over the background. Throws InvalidArgument for a
+  /// polygon with fewer than 3 or more than kMaxPolygonVertices vertices, or a non-finite one.
   cv::Mat renderPolygons(const std::vector<FlatPolygon>& polygons);
 
   const RenderSettings& settings() const { return settings_; }
