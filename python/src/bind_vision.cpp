@@ -85,7 +85,9 @@ void bindVision(py::module_& m) {
              p.depth = depth;
              return p;
            }),
-           py::arg("vertices"), py::arg("level") = 200.0, py::arg("depth") = 1.0, "vertices: 2 x n pixels");
+           py::arg("vertices"), py::arg("level") = 200.0, py::arg("depth") = 1.0,
+           "vertices: 2 x n pixels, 3 <= n <= 256 (more is refused when rendered); level: grey level; depth: for the\n"
+           "far-to-near order");
   py::class_<RodSilhouette>(m, "RodSilhouette", "A rod for the renderer: two edge lines (px), its axis end points, depth.")
       .def(py::init([](Arr line0, Arr line1, Arr a_px, Arr b_px, double depth, double albedo) {
              RodSilhouette r;

@@ -358,3 +358,11 @@ def test_a_threaded_camera_refuses_a_python_source():
         vservo.ThreadedCamera(Mine(), fps=30.0)
     with pytest.raises(ValueError, match="fps"):
         vservo.ThreadedCamera(vservo.ImageFileSource(str(VISP / "line/image.%04d.pgm")), fps=0.0)
+
+
+def test_a_polygon_of_too_many_vertices_is_refused_when_rendered():
+    many = vservo.FlatPolygon(disc([100, 80], 20, 257), level=10.0)
+    with pytest.raises(ValueError, match="polygon 0 has 257 vertices"):
+        render([many])
+    whole = render([vservo.FlatPolygon(disc([100, 80], 20, 256), level=10.0)])
+    assert abs(int((whole < 35).sum()) - np.pi * 400) < 0.01 * np.pi * 400  # background 60, disc 10: half way
