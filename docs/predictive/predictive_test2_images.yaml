@@ -1,10 +1,16 @@
 # scenarios/predictive_test2.yaml on rendered images: the 320x240 images and corner extraction of
 # scenarios/arm_ibvs_test2_images.yaml (docs/vision.md), with the visual predictive controller
-# (docs/predictive.md, "On rendered images").
+# (docs/predictive.md, "On rendered images"), with a wider corner search (below).
 kind: arm_ibvs
 name: predictive_test2_images
 vision: images  # rendered 320x240 images, corners extracted (docs/vision.md)
 seed: 1
+extraction:
+  # The corner tracker's search radius around each corner's last position, 15 px instead of the
+  # default 10: at its twist bound the predictive controller moves a point up to 9 px in one
+  # frame (Test 4's first frame: 8.9 px), which the default radius does not find
+  # (docs/predictive.md, "On rendered images").
+  search_radius_px: 15
 rendering:
   blur_sigma_px: 0.8
   noise_std_grey: 1.0
