@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "vservo/core/error.hpp"
+#include "vservo/io/atomic_file.hpp"
 #include "vservo/io/sweep_files.hpp"
 
 namespace vservo::app {
@@ -16,14 +17,6 @@ namespace vservo::app {
 namespace {
 namespace fs = std::filesystem;
 constexpr std::size_t kWorstRuns = 10;  ///< runs listed under "worst runs"
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InvalidArgument("cannot read '" + p.string() + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// The shortest text that reads back as exactly `v` (so a replayed spec hashes the same).
 std::string shortest(double v) {
@@ -115,19 +108,19 @@ nlohmann::json loadSweep(const fs::path& dir, const std::string& name) {
   if (!fs::is_regular_file(csv, ec)) throw InvalidArgument("'" + dir.string() + "': no runs.csv");
   nlohmann::json meta, agg;
   try {
-    meta = nlohmann::json::parse(readText(sweep_json));
+    meta = nlohmann::json::parse(readTextFile(sweep_json));
   } catch (const nlohmann::json::parse_error& e) {
     throw InvalidArgument(sweep_json.string() + ": malformed JSON: " + e.what());
   }
   try {
-    agg = nlohmann::json::parse(readText(agg_path));
+    agg = nlohmann::json::parse(readTextFile(agg_path));
   } catch (const nlohmann::json::parse_error& e) {
     throw InvalidArgument(agg_path.string() + ": malformed JSON: " + e.what());
   }
   if (!agg.is_object() || agg.value("spec_hash", std::string()) != sw.hash() || !agg.contains("points") ||
       !agg["points"].is_array())
     throw InvalidArgument(agg_path.string() + ": not the aggregate of this sweep (spec " + sw.hash() + ")");
-  const std::vector<sweep::RunRecord> records = sweep::parseRunsCsv(sw, readText(csv), csv.string());
+  const std::vector<sweep::RunRecord> records = sweep::parseRunsCsv(sw, readTextFile(csv), csv.string());
 
   const sweep::SweepSpec& spec = sw.spec();
   const std::vector<std::string> pcols = sw.perturbationColumns(), mcols = sw.metricColumns();
@@ -163,7 +156,7 @@ nlohmann::json loadSweep(const fs::path& dir, const std::string& name) {
     path_status = "missing";
   } else {
     try {
-      if (readText(scenario_path) != spec.scenario_text) path_status = "changed";
+      if (readTextFile(scenario_path) != spec.scenario_text) path_status = "changed";
     } catch (const InvalidArgument&) {
       path_status = "missing";
     }

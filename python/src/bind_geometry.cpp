@@ -69,21 +69,13 @@ void bindGeometry(py::module_& m) {
       .def_readwrite("k3", &LensDistortion::k3, "radial, r^6")
       .def("is_zero", &LensDistortion::isZero, "True for the ideal pinhole (every coefficient 0)")
       .def("validate", &LensDistortion::validate, "'' when every coefficient is finite, else 'k1: ...' naming the first bad one")
-      .def("distort", [](const LensDistortion& d, Arr xy) {
-             const Eigen::MatrixXd p = readMatrix(xy, "xy", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = d.distort(p.col(i));
-             return out;
-           }, py::arg("xy"), "Undistorted normalised (2 x n) -> distorted normalised (2 x n).")
+      .def("distort", [](const LensDistortion& d, Arr xy) { return mapPoints(xy, "xy", [&](const Vector2d& q) { return d.distort(q); }); }, py::arg("xy"), "Undistorted normalised (2 x n) -> distorted normalised (2 x n).")
       .def("undistort", [](const LensDistortion& d, Arr xd) {
-             const Eigen::MatrixXd p = readMatrix(xd, "xd", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) {
+             return mapPoints(xd, "xd", [&](const Vector2d& q) {
                Vector2d xy;
-               d.undistort(p.col(i), xy);
-               out.col(i) = xy;
-             }
-             return out;
+               d.undistort(q, xy);
+               return xy;
+             });
            }, py::arg("xd"),
            "Distorted normalised (2 x n) -> undistorted (2 x n), Newton's method to 1e-14; NaN columns where\n"
            "the model has no inverse (beyond the fold of a strongly negative k1).")
@@ -125,42 +117,12 @@ void bindGeometry(py::module_& m) {
       .def("validate", &CameraIntrinsics::validate, "'' when valid, else 'field: reason'.")
       .def_property_readonly("K", &CameraIntrinsics::K, "3x3 intrinsic matrix")
       .def_property_readonly("Kinv", &CameraIntrinsics::Kinv, "its inverse")
-      .def("to_normalized", [](const CameraIntrinsics& k, Arr uv) {
-             const Eigen::MatrixXd p = readMatrix(uv, "uv", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.toNormalized(p.col(i));
-             return out;
-           }, py::arg("uv"), "Pixels (2 x n) -> normalised coordinates (2 x n).")
-      .def("to_pixel", [](const CameraIntrinsics& k, Arr xy) {
-             const Eigen::MatrixXd p = readMatrix(xy, "xy", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.toPixel(p.col(i));
-             return out;
-           }, py::arg("xy"), "Normalised coordinates (2 x n) -> pixels (2 x n).")
-      .def("image_pixel", [](const CameraIntrinsics& k, Arr xy) {
-             const Eigen::MatrixXd p = readMatrix(xy, "xy", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.imagePixel(p.col(i));
-             return out;
-           }, py::arg("xy"), "Undistorted normalised (2 x n) -> image pixels (2 x n), through the lens (where the camera sees them).")
-      .def("normalized_from_image", [](const CameraIntrinsics& k, Arr uv) {
-             const Eigen::MatrixXd p = readMatrix(uv, "uv", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.normalizedFromImage(p.col(i));
-             return out;
-           }, py::arg("uv"), "Measured image pixels (2 x n) -> undistorted normalised (2 x n); NaN where the lens has no inverse.")
-      .def("ideal_from_image", [](const CameraIntrinsics& k, Arr uv) {
-             const Eigen::MatrixXd p = readMatrix(uv, "uv", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.idealFromImage(p.col(i));
-             return out;
-           }, py::arg("uv"), "Image pixels (2 x n) -> ideal (undistorted) pixels (2 x n).")
-      .def("image_from_ideal", [](const CameraIntrinsics& k, Arr uv) {
-             const Eigen::MatrixXd p = readMatrix(uv, "uv_ideal", 2, -1);
-             Eigen::MatrixXd out(2, p.cols());
-             for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = k.imageFromIdeal(p.col(i));
-             return out;
-           }, py::arg("uv_ideal"), "Ideal pixels (2 x n) -> image pixels (2 x n), through the lens.")
+      .def("to_normalized", [](const CameraIntrinsics& k, Arr uv) { return mapPoints(uv, "uv", [&](const Vector2d& q) { return k.toNormalized(q); }); }, py::arg("uv"), "Pixels (2 x n) -> normalised coordinates (2 x n).")
+      .def("to_pixel", [](const CameraIntrinsics& k, Arr xy) { return mapPoints(xy, "xy", [&](const Vector2d& q) { return k.toPixel(q); }); }, py::arg("xy"), "Normalised coordinates (2 x n) -> pixels (2 x n).")
+      .def("image_pixel", [](const CameraIntrinsics& k, Arr xy) { return mapPoints(xy, "xy", [&](const Vector2d& q) { return k.imagePixel(q); }); }, py::arg("xy"), "Undistorted normalised (2 x n) -> image pixels (2 x n), through the lens (where the camera sees them).")
+      .def("normalized_from_image", [](const CameraIntrinsics& k, Arr uv) { return mapPoints(uv, "uv", [&](const Vector2d& q) { return k.normalizedFromImage(q); }); }, py::arg("uv"), "Measured image pixels (2 x n) -> undistorted normalised (2 x n); NaN where the lens has no inverse.")
+      .def("ideal_from_image", [](const CameraIntrinsics& k, Arr uv) { return mapPoints(uv, "uv", [&](const Vector2d& q) { return k.idealFromImage(q); }); }, py::arg("uv"), "Image pixels (2 x n) -> ideal (undistorted) pixels (2 x n).")
+      .def("image_from_ideal", [](const CameraIntrinsics& k, Arr uv) { return mapPoints(uv, "uv_ideal", [&](const Vector2d& q) { return k.imageFromIdeal(q); }); }, py::arg("uv_ideal"), "Ideal pixels (2 x n) -> image pixels (2 x n), through the lens.")
       .def("contains", [](const CameraIntrinsics& k, Arr uv, double margin) {
              return k.contains(readFixed<2, 1>(uv, "uv"), margin);
            }, py::arg("uv"), py::arg("margin") = 0.0, "True when the pixel (u, v) is inside the image shrunk by margin px.")

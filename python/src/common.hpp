@@ -54,6 +54,15 @@ Eigen::Matrix<double, R, C> readFixed(py::handle obj, const char* name) {
   }
 }
 
+/// Applies f (a 2-vector to a 2-vector) to every column of a 2 x n float64 array `obj`.
+template <typename F>
+Eigen::MatrixXd mapPoints(py::handle obj, const char* name, F&& f) {
+  const Eigen::MatrixXd p = readMatrix(obj, name, 2, -1);
+  Eigen::MatrixXd out(2, p.cols());
+  for (Eigen::Index i = 0; i < p.cols(); ++i) out.col(i) = f(Vector2d(p.col(i)));
+  return out;
+}
+
 /// A joint vector (1-D, 1..kMaxArmJoints values, or exactly n when n > 0).
 JointVector readJoints(py::handle obj, const char* name, int n = -1);
 

@@ -1,5 +1,7 @@
 #include "vservo/io/atomic_file.hpp"
 
+#include "vservo/core/error.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -7,6 +9,8 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 namespace vservo {
@@ -47,6 +51,14 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
     ::unlink(tmpl.c_str());
     throw std::runtime_error("cannot rename into '" + path.string() + "': " + reason);
   }
+}
+
+std::string readTextFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InvalidArgument("cannot read '" + path.string() + "'");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace vservo

@@ -71,14 +71,6 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
   return out;
 }
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw InvalidArgument("cannot read '" + p.string() + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string fnv1a64(std::string_view text) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char ch : text) {
@@ -418,7 +410,7 @@ std::pair<Sweep, Shard> readSweepJson(const fs::path& dir) {
     throw InvalidArgument("'" + dir.string() + "': no sweep.json (not the output of vservo sweep)");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(readText(p));
+    j = nlohmann::json::parse(readTextFile(p));
   } catch (const nlohmann::json::parse_error& e) {
     throw InvalidArgument(p.string() + ": malformed JSON: " + e.what());
   }
@@ -452,7 +444,7 @@ std::pair<Sweep, Shard> readSweepJson(const fs::path& dir) {
 
 fs::path readScenarioPath(const fs::path& dir) {
   try {
-    const nlohmann::json j = nlohmann::json::parse(readText(dir / "sweep.json"));
+    const nlohmann::json j = nlohmann::json::parse(readTextFile(dir / "sweep.json"));
     if (j.is_object() && j.contains("scenario_path") && j["scenario_path"].is_string())
       return j["scenario_path"].get<std::string>();
   } catch (const std::exception&) {
@@ -510,7 +502,7 @@ MergedSweep merge(const std::vector<fs::path>& dirs) {
     const fs::path csv = dir / "runs.csv";
     std::error_code ec;
     if (!fs::is_regular_file(csv, ec)) throw InvalidArgument("'" + dir.string() + "': no runs.csv");
-    all.push_back(parseRunsCsv(sw, readText(csv), csv.string()));
+    all.push_back(parseRunsCsv(sw, readTextFile(csv), csv.string()));
     long expected = 0;
     for (long i = 0; i < sw.totalRuns(); ++i) expected += sh.contains(i) ? 1 : 0;
     for (const RunRecord& r : all.back()) {

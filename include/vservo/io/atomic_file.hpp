@@ -1,7 +1,8 @@
-// vservo/io/atomic_file.hpp - result files are written whole or not at all.
+// vservo/io/atomic_file.hpp - result files are written whole or not at all, and read whole.
 #pragma once
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace vservo {
@@ -10,5 +11,8 @@ namespace vservo {
 /// it over `path`: a reader (or an interrupted run) never sees a half-written file.
 /// Throws std::runtime_error naming the path on failure; the temporary is removed.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
+
+/// The whole content of a file (bytes as they are). Throws InvalidArgument "cannot read 'PATH'".
+std::string readTextFile(const std::filesystem::path& path);
 
 }  // namespace vservo
