@@ -7,7 +7,6 @@
 #include <iostream>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "commands.hpp"
 #include "output_folder.hpp"
@@ -15,6 +14,7 @@
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/results.hpp"
 #include "vservo/io/scenario_file.hpp"
+#include "vservo/vision/image_files.hpp"
 #include "vservo/vision/opencv_image.hpp"
 
 namespace vservo::app {
@@ -31,10 +31,9 @@ class PngFrameSink : public FrameSink {
       std::filesystem::create_directories(dir_);
       char name[64];
       const std::string stem = index < 0 ? std::string("desired") : (std::snprintf(name, sizeof name, "frame_%06ld", index), std::string(name));
-      std::vector<unsigned char> buf;
-      cv::imencode(".png", image, buf);
+      std::vector<unsigned char> buf = encodePng(image);
       writeFileAtomically(dir_ / (stem + ".png"), std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
-      cv::imencode(".png", overlay, buf);
+      buf = encodePng(overlay);
       writeFileAtomically(dir_ / (stem + "_overlay.png"), std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
       ++written_;
     } catch (const std::exception& e) {

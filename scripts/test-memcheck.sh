@@ -7,7 +7,7 @@
 # budget; docs/robustness.md).
 #   scripts/test-memcheck.sh            after scripts/test.sh (uses build/)
 # Environment: VSERVO_BUILD_DIR (default build), VSERVO_JOBS (default: number of cores).
-# Wall-clock tests are left out (ServoLoopWallClock: valgrind runs threads one at a time and
+# Only programs that load no image codec (tests/memcheck_tests.txt). Wall-clock tests are left out (ServoLoopWallClock: valgrind runs threads one at a time and
 # 20-50 times slower, so their timing bounds cannot hold); the command line's own memory is
 # checked by the sanitizer suite, not here (child processes are not traced).
 set -euo pipefail
@@ -16,24 +16,31 @@ cd "$root"
 build_dir="${VSERVO_BUILD_DIR:-build}"
 jobs="${VSERVO_JOBS:-$(nproc)}"
 command -v valgrind >/dev/null || { echo "test-memcheck: valgrind is not installed (apt-get install valgrind)" >&2; exit 2; }
-# executable  gtest filter (the longest first; a few slow tests of whole scenarios or many files
-# are left out: under valgrind they cost minutes, and the sanitizer suite runs them)
-tests=(
-  "test_planning -Planner.TaskWhoseOnlySolutionViolatesARollLimitIsNotReached:Planner.GaussNewtonAndLimitedMemoryHessiansGiveTheSamePlan:Planner.SameInputGivesTheSamePlan"
-  "test_arm -ArmScenario.*:ArmMeasurement.*"
-  "test_distortion -LensDistortion.RodEdgesThroughAStrongLensWithinATenthOfADegree"
-  "test_real_trackers -RealDots.EveryFifthAndTenthFrameOfTheMovingTargetGivesTheEveryFrameCentroids"
-  "test_calibration -Calibration.RefusesBadImagesByName:Calibration.OpenCvsChessboardViewsGiveTheShippedIntrinsics"
-  "test_i4r *"
-  "test_mujoco_arm *"
-  "test_image_sources *"
-  "test_control *"
-  "test_servo_loop -ServoLoopWallClock.*"
-  "test_geometry *"
-  "test_api_boundary *"
-  "test_features *"
-)
-[ -f "$build_dir/tests/test_fast_numerics" ] && tests+=("test_fast_numerics *")
+# The programs and their gtest filters: tests/memcheck_tests.txt (why these: the file's header).
+tests=()
+while IFS= read -r line; do
+  case "$line" in ''|'#'*) continue ;; esac
+  tests+=("$line")
+done <"$root/tests/memcheck_tests.txt"
+[ "${#tests[@]}" -gt 0 ] || { echo "test-memcheck: tests/memcheck_tests.txt lists no program" >&2; exit 2; }
+# Can valgrind run here at all? It emulates the CPU it finds: on a CPU it does not support it
+# stops at the first instruction it cannot decode. Checked on a program of the suite before its
+# libraries' code runs any test, so that such a failure says what it is rather than failing 13
+# programs with exit 132.
+probe="$build_dir/tests/test_geometry"
+[ -x "$probe" ] || { echo "test-memcheck: $probe is missing: run scripts/test.sh first" >&2; exit 2; }
+probe_log="$(mktemp)"
+if ! valgrind --tool=none --error-exitcode=99 "$probe" --gtest_list_tests >"$probe_log" 2>&1; then
+  echo "test-memcheck: valgrind cannot run the test programs on this machine's CPU, so memory checking with" >&2
+  echo "  valgrind is impossible here (its report: $(grep -m1 -E 'unhandled instruction|SIGILL|valgrind: ' "$probe_log" || tail -n 1 "$probe_log"))." >&2
+  echo "  What to do: look at which library runs the instruction (the report's stack, $probe_log); if a test" >&2
+  echo "  program links a library it does not need, make it link only what it tests (tests/CMakeLists.txt)." >&2
+  exit 1
+fi
+rm -f "$probe_log"
+# A program under memcheck that reaches the image codecs at run time fails on every machine alike
+# (vision/image_files.hpp), not only on the CPUs whose codec start-up code valgrind cannot run.
+export VSERVO_IMAGE_CODECS=off
 log_dir="$build_dir/memcheck"
 rm -rf "$log_dir" && mkdir -p "$log_dir"
 for t in "${tests[@]}"; do

@@ -73,18 +73,41 @@ vservo_library(vservo_vision vision
   vision/trackers.cpp
   vision/apriltag_detector.cpp
   vision/hand_eye.cpp
+  vision/image_files.cpp
 )
-# Real images (issue 13): image/video/camera sources (imgcodecs, videoio), the trackers (video: LK),
-# calibration and hand-eye (calib3d), AprilTag (Debian's libapriltag-dev), all linked privately.
+# Real images: the trackers (video: LK), calibration and hand-eye (calib3d), AprilTag (Debian's
+# libapriltag-dev), all linked privately. Not the image codecs and video back ends (imgcodecs,
+# videoio: about 240 shared libraries, among them libjxl and libhwy, whose load-time code valgrind
+# cannot run on every CPU): they are the plugin below, loaded on first use (vision/image_files.hpp).
 pkg_check_modules(APRILTAG REQUIRED IMPORTED_TARGET apriltag)
 target_link_libraries(vservo_vision PUBLIC vservo_core opencv_core opencv_imgproc
-  PRIVATE opencv_calib3d opencv_imgcodecs opencv_videoio opencv_video PkgConfig::APRILTAG)
+  PRIVATE opencv_calib3d opencv_video PkgConfig::APRILTAG ${CMAKE_DL_LIBS})
 
-vservo_library(vservo vservo
+# libvservo_image_codecs.so: OpenCV's imgcodecs and videoio behind vision/image_codec_backend.hpp,
+# dlopen()ed by libvservo_vision from its own directory the first time an image file or a video is
+# read or written. Built and installed with the vision library, next to it.
+add_library(vservo_image_codecs MODULE vision/image_codecs_plugin.cpp)
+target_compile_features(vservo_image_codecs PRIVATE cxx_std_20)
+target_compile_options(vservo_image_codecs PRIVATE -Wall -Wextra -Wpedantic)
+target_include_directories(vservo_image_codecs PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_BINARY_DIR}/include)
+target_link_libraries(vservo_image_codecs PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
+add_dependencies(vservo_vision vservo_image_codecs)
+install(TARGETS vservo_image_codecs LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# The kinematic simulators (the free camera, the arm, the I4R, the point camera): Eigen and core
+# only, compiled once into libvservo and linked as objects by the core tests that need a plant
+# (tests/CMakeLists.txt), which thus load no OpenCV.
+add_library(vservo_kinematic_sim OBJECT
   simulation/free_camera.cpp
   simulation/arm_sim.cpp
   simulation/i4r_robot.cpp
-  simulation/point_camera.cpp
+  simulation/point_camera.cpp)
+set_target_properties(vservo_kinematic_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(vservo_kinematic_sim PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(vservo_kinematic_sim PUBLIC vservo_core)
+
+vservo_library(vservo vservo
+  $<TARGET_OBJECTS:vservo_kinematic_sim>
   simulation/rod_cameras.cpp
   simulation/target_camera.cpp
   simulation/mujoco_model.cpp
@@ -116,7 +139,7 @@ vservo_library(vservo vservo
 )
 target_link_libraries(vservo
   PUBLIC vservo_core vservo_planning vservo_vision nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp opencv_imgcodecs)
+  PRIVATE yaml-cpp)
 # The MuJoCo physics plant of the arm (simulation/mujoco_arm.hpp), when libmujoco-dev is there.
 if(VSERVO_WITH_MUJOCO AND mujoco_FOUND)
   target_sources(vservo PRIVATE simulation/mujoco_arm.cpp)

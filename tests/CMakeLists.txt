@@ -1,15 +1,38 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# vservo_add_test(<name> <sources...> [LABEL <label>]): one GoogleTest executable, its tests
-# registered in CTest with the label (default unit).
+# vservo_add_test(<name> <sources...> [LABEL <label>] [LINK <targets...>]): one GoogleTest
+# executable linking only what it tests (LINK, default vservo::vservo), its tests registered in
+# CTest with the label (default unit). The tests of vservo::core link vservo::core alone: they
+# load no OpenCV and no image codec (CTest test_links, tests/check_test_links.py).
+#
+# Which builds build a test (SETS, default sanitizers): scripts/test.sh runs each test once, in the
+# build it checks best (docs/robustness.md, "What CI runs"):
+#   release     the Release build users get: allocation counts, shipped results, the command line's
+#               tests, the package, and the core tests (valgrind memcheck runs them)
+#   sanitizers  the ASan + UBSan build: every unit test of the numerical, vision, loop and parser code
+# VSERVO_TESTS (all, release, sanitizers) chooses; a developer's single build (all) has every test.
+set(VSERVO_TESTS "all" CACHE STRING "Which tests to build: all, release or sanitizers (tests/CMakeLists.txt)")
+set_property(CACHE VSERVO_TESTS PROPERTY STRINGS all release sanitizers)
+if(NOT VSERVO_TESTS MATCHES "^(all|release|sanitizers)$")
+  message(FATAL_ERROR "VSERVO_TESTS must be all, release or sanitizers, not '${VSERVO_TESTS}'")
+endif()
 function(vservo_add_test name)
-  cmake_parse_arguments(T "" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "LINK;SETS" ${ARGN})
+  if(NOT T_SETS)
+    set(T_SETS sanitizers)
+  endif()
+  if(NOT VSERVO_TESTS STREQUAL "all" AND NOT VSERVO_TESTS IN_LIST T_SETS)
+    return()
+  endif()
   if(NOT T_LABEL)
     set(T_LABEL unit)
   endif()
+  if(NOT T_LINK)
+    set(T_LINK vservo::vservo)
+  endif()
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE vservo::vservo GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -17,42 +40,55 @@ function(vservo_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
 endfunction()
 
-vservo_add_test(test_geometry test_geometry.cpp)
+# The tests of vservo::core (geometry, features, robots, control, the loop): core alone, plus the
+# kinematic simulators (src/simulation, Eigen only) where a test needs a plant.
+vservo_add_test(test_geometry test_geometry.cpp LINK vservo::core SETS release sanitizers)
+vservo_add_test(test_features test_point_feature.cpp LINK vservo::core SETS release sanitizers)
+vservo_add_test(test_robots test_arm.cpp LINK vservo::core SETS release sanitizers)
+vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp LINK vservo::core SETS release sanitizers)
+# The servo loop: simulated time, the wall clock and its watchdog.
+vservo_add_test(test_loop test_servo_loop.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
 # No silent wrong answers at the API boundary (sizes, models, cameras).
 vservo_add_test(test_api_boundary test_api_boundary.cpp)
-vservo_add_test(test_features test_point_feature.cpp)
-vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp)
-# The servo loop: simulated time, the wall clock and its watchdog.
-vservo_add_test(test_servo_loop test_servo_loop.cpp)
+# Point IBVS runs of the free camera (experiments/point_ibvs.hpp).
+vservo_add_test(test_experiments test_point_ibvs_runs.cpp)
 vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
 vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_cli_robustness.cpp)
 # The scenario parser's fuzz target (libFuzzer with VSERVO_FUZZ) and, in every build, its
 # regression inputs replayed (tests/fuzz/).
-add_subdirectory(fuzz)
-vservo_add_test(test_arm test_arm.cpp test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
+if(NOT VSERVO_TESTS STREQUAL "release")
+  add_subdirectory(fuzz)
+endif()
+vservo_add_test(test_arm test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
 vservo_add_test(test_planning_arm test_planning_arm.cpp)
 # The visual predictive controller (planning/predictive.hpp) and its arm runs.
 vservo_add_test(test_predictive test_predictive.cpp)
 # The MuJoCo plant (skipped when vservo is built without MuJoCo).
 vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp)
 vservo_add_test(test_i4r test_i4r.cpp)
-vservo_add_test(test_vision test_vision.cpp)
+vservo_add_test(test_vision test_vision.cpp test_pnp.cpp)
 vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp)
 # Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
 vservo_add_test(test_sweep test_sweep.cpp)
 # Every shipped scenario against its recorded result (tests/data/shipped_results.json). Not run
 # under the sanitizers (label shipped): the same code paths run there in the other tests.
-vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped)
+vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped SETS release)
 # The allocation guard replaces global operator new: keep it in its own executable.
-vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp)
+vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp SETS release)
 # The numerics written out for speed against their Eigen references (docs/performance.md).
-vservo_add_test(test_fast_numerics test_fast_numerics.cpp)
+vservo_add_test(test_fast_numerics test_fast_numerics.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
 
 # No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(layering PROPERTIES LABELS unit)
+# Each test program links only what it tests: the core tests load no OpenCV, no program but the
+# image-file tests loads an image codec, memcheck's programs none (tests/check_test_links.py).
+add_test(NAME test_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_test_links.py ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(test_links PROPERTIES LABELS unit)
+# The checks of the sources, the package, the figures and the report run in the Release build.
+if(NOT VSERVO_TESTS STREQUAL "sanitizers")
 # The code the docs show (`<!-- excerpt: PATH -->` blocks, docs/tutorial.md) is the examples' code.
 add_test(NAME docs_excerpts COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_docs_examples.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(docs_excerpts PROPERTIES LABELS unit)
@@ -82,7 +118,6 @@ set_tests_properties(consumer_find_package PROPERTIES LABELS integration TIMEOUT
 # The figures and the report (docs/report.md): the plotting module on real runs, `vservo report`
 # bad input and output, the report's JavaScript geometry against the simulators, and the browser
 # test (headless Chromium through playwright-core; report/test/run-browser-test.sh).
-vservo_add_test(test_report_cli test_report_cli.cpp test_report_sweep.cpp)
 if(VSERVO_NODE)
   set(vservo_node ${VSERVO_NODE})
 else()
@@ -112,10 +147,14 @@ if(VSERVO_TEST_SLURM)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_sweep.sh $<TARGET_FILE:vservo_cli>)
   set_tests_properties(cluster_slurm_sweep PROPERTIES LABELS cluster TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
+endif()
+
+# `vservo report` and the sweep pages, through the command line.
+vservo_add_test(test_report_cli test_report_cli.cpp test_report_sweep.cpp SETS release)
 
 # Only with ViSP (scripts/install-deps.sh --visp): the same twist as ViSP, allocation counts.
-if(TARGET vservo_visp_bridge)
-  vservo_add_test(test_visp test_visp.cpp alloc_counter.cpp)
+if(TARGET vservo_visp_bridge AND NOT VSERVO_TESTS STREQUAL "sanitizers")
+  vservo_add_test(test_visp test_visp.cpp alloc_counter.cpp SETS release)
   target_include_directories(test_visp PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(test_visp PRIVATE vservo_visp_bridge)
 endif()
@@ -123,20 +162,30 @@ endif()
 # Real cameras and real images (docs/real-images.md): lens distortion in the model, the
 # renderer and the loops.
 vservo_add_test(test_distortion test_distortion.cpp)
-target_link_libraries(test_distortion PRIVATE opencv_calib3d)
+if(TARGET test_distortion)
+  target_link_libraries(test_distortion PRIVATE opencv_calib3d)
+endif()
 # The I4R and planning loops through a distorting lens (12 s; label shipped: not under the
 # sanitizers, whose run covers the same distortion code in test_distortion).
-vservo_add_test(test_distortion_loops test_distortion_loops.cpp LABEL shipped)
+vservo_add_test(test_distortion_loops test_distortion_loops.cpp LABEL shipped SETS release)
 # Camera sources of real images: files, folders, videos, the live camera's refusal.
 vservo_add_test(test_image_sources test_image_sources.cpp)
-target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio)
+if(TARGET test_image_sources)
+  target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio)
+endif()
 # The trackers on real images (visp-images-data): AprilTag ground truth, the line, the cube's dots
 # and corners, every n-th frame.
 vservo_add_test(test_real_trackers test_real_trackers.cpp)
-target_link_libraries(test_real_trackers PRIVATE opencv_imgcodecs opencv_calib3d)
+if(TARGET test_real_trackers)
+  target_link_libraries(test_real_trackers PRIVATE opencv_imgcodecs opencv_calib3d)
+endif()
 # Camera calibration on real pattern images and rendered views, its refusals; hand-eye.
 vservo_add_test(test_calibration test_calibration.cpp)
-target_link_libraries(test_calibration PRIVATE opencv_imgcodecs)
+if(TARGET test_calibration)
+  target_link_libraries(test_calibration PRIVATE opencv_imgcodecs)
+endif()
 # Bad input for vservo track and vservo calibrate (tests/data/bad_tracking/), the two commands.
 vservo_add_test(test_bad_tracking test_bad_tracking.cpp)
-target_link_libraries(test_bad_tracking PRIVATE opencv_imgcodecs)
+if(TARGET test_bad_tracking)
+  target_link_libraries(test_bad_tracking PRIVATE opencv_imgcodecs)
+endif()

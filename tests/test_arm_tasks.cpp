@@ -12,11 +12,19 @@
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/experiments/arm.hpp"
 #include "vservo/experiments/arm_check.hpp"
+#include "vservo/io/results.hpp"
 
 using namespace vservo;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
+
+/// summary.json's content of a run of `task` (io/results.hpp), to check the written keys.
+nlohmann::json summaryJsonOf(const ExperimentTask& task, const RunResult& r) {
+  Scenario sc;
+  sc.task = task;
+  return summaryJson(sc, r);
+}
 constexpr double kDeg = kPi / 180.0;
 
 /// A target 0.4 m in front of the camera at q0, seen as a centred square; the desired pose is
@@ -55,7 +63,7 @@ TEST(ArmIbvs, NominalTaskConvergesBelowOnePixelWithinJointLimits) {
   const ArmIbvsTask t = simpleTask(kQ0, motion(0.03, -0.02, 0.05, 20.0));
   ASSERT_EQ(t.validate(), "");
   const RunResult r = runArmIbvs(t);
-  const nlohmann::json s = vservo::testing::summaryJsonOf(t, r);
+  const nlohmann::json s = summaryJsonOf(t, r);
   EXPECT_EQ(s["status"], "converged");
   EXPECT_LT(s["final_feature_error_px_max"].get<double>(), 1.0);
   for (double e : s["final_pixel_error_px"]) EXPECT_LT(e, 1.0);

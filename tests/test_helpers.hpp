@@ -1,4 +1,5 @@
-// Shared helpers for the tests: finite differences and random poses.
+// Shared helpers for the tests: finite differences and random poses (core only: the tests of
+// vservo::core use them and link nothing else).
 #pragma once
 
 #include <random>
@@ -7,16 +8,8 @@
 
 #include "vservo/core/types.hpp"
 #include "vservo/geometry/se3.hpp"
-#include "vservo/io/results.hpp"
 
 namespace vservo::testing {
-
-/// summary.json's content of a run of `task` (io/results.hpp), to check the written keys.
-inline nlohmann::json summaryJsonOf(const ExperimentTask& task, const RunResult& r) {
-  Scenario sc;
-  sc.task = task;
-  return summaryJson(sc, r);
-}
 
 /// Central finite-difference Jacobian of f: R^m -> R^k at x (k x m), step h.
 template <typename F, typename Vec>

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "test_helpers.hpp"
+#include "vservo/io/results.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/experiments/planning_tests.hpp"
 #include "vservo/io/scenario_file.hpp"

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "test_helpers.hpp"
+#include "vservo/io/results.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/experiments/arm.hpp"
 #include "vservo/io/scenario_file.hpp"

@@ -8,12 +8,11 @@
 #include <optional>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "scenario_common.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/vision/image_files.hpp"
 #include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/atomic_file.hpp"
@@ -341,7 +340,7 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
   TrackingResult result;
   long failed = 0;
   fs::path overlay_dir = out / "overlay";
-  cv::VideoWriter video;
+  std::unique_ptr<VideoWriter> video;  // opened at the first overlay frame
   // The writer picks its container from the extension: the temporary name keeps ".avi".
   const fs::path video_tmp = out / ".overlay.part.avi";
   std::string video_error;
@@ -496,32 +495,26 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
         }
       }
       if (cfg.overlay == OverlayKind::Png) {
-        std::vector<unsigned char> png;
-        cv::imencode(".png", o, png);
+        const std::vector<unsigned char> png = encodePng(o);
         char name[64];
         std::snprintf(name, sizeof name, "frame_%06ld.png", frame.index);
         writeFileAtomically(overlay_dir / name, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       } else {
-        if (!video.isOpened() && video_error.empty()) {
-          bool opened = false;
-          try {
-            opened = video.open(video_tmp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                                cfg.source_settings.fps > 0.0 ? cfg.source_settings.fps : 25.0, o.size(), true);
-          } catch (const cv::Exception&) {
-            opened = false;
-          }
+        if (!video && video_error.empty()) {
+          video = std::make_unique<VideoWriter>();
           // Tried once: a writer that cannot open is reported in summary.json, not retried.
-          if (!opened) video_error = "OpenCV's FFmpeg writer could not open an MJPG AVI at " + video_tmp.string();
+          if (!video->openMjpg(video_tmp.string(), cfg.source_settings.fps > 0.0 ? cfg.source_settings.fps : 25.0, o.cols, o.rows, true))
+            video_error = "OpenCV's FFmpeg writer could not open an MJPG AVI at " + video_tmp.string();
         }
-        if (video.isOpened()) video.write(o);
+        if (video && video->isOpened()) video->write(o);
       }
     }
     ++frames;
     first = false;
     if (progress) progress({frames, total});
   }
-  if (video.isOpened()) {
-    video.release();
+  if (video && video->isOpened()) {
+    video->release();
     std::error_code ec;
     fs::rename(video_tmp, out / "overlay.avi", ec);
   }

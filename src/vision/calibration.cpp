@@ -3,10 +3,10 @@
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "vservo/core/error.hpp"
+#include "vservo/vision/image_files.hpp"
 #include "vservo/geometry/se3.hpp"
 
 namespace vservo {
@@ -71,12 +71,7 @@ CalibrationResult calibrateFromImages(const std::vector<std::string>& files, con
   int width = 0, height = 0;
   std::string size_from;
   for (const std::string& f : files) {
-    cv::Mat grey;
-    try {
-      grey = cv::imread(f, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception&) {
-      grey.release();
-    }
+    const cv::Mat grey = readImageFile(f, true);
     if (grey.empty()) throw InvalidArgument(f + ": cannot be read as an image (missing, unreadable or corrupt)");
     if (width == 0) {
       width = grey.cols, height = grey.rows, size_from = f;

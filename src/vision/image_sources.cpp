@@ -7,12 +7,11 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "vservo/core/clock.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/vision/image_files.hpp"
 #include "vservo/vision/opencv_image.hpp"
 
 namespace fs = std::filesystem;
@@ -196,12 +195,7 @@ FrameStatus ImageFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
       frame.capture_time_s = secs - t0_;
     }
   }
-  cv::Mat img;
-  try {
-    img = cv::imread(files_[k], s_.colour == ImageColour::Grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    img.release();
-  }
+  const cv::Mat img = readImageFile(files_[k], s_.colour == ImageColour::Grey);
   cv::Mat out;
   if (!toColour(img, s_.colour, out)) {
     error_ = files_[k] + ": cannot be read as an image (unreadable, corrupt or truncated)";
@@ -220,7 +214,7 @@ FrameStatus ImageFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
 // ------------------------------------------------------------------ video file
 
 struct VideoFileSource::Impl {
-  cv::VideoCapture cap;
+  VideoReader cap;
 };
 
 VideoFileSource::VideoFileSource(const std::string& path, const ImageSourceSettings& settings)
@@ -228,19 +222,11 @@ VideoFileSource::VideoFileSource(const std::string& path, const ImageSourceSetti
   if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("source." + why);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InvalidArgument(path + ": no such video file");
-  bool opened = false;
-  // FFmpeg, Debian's OpenCV's video back end for files (GStreamer's, tried by CAP_ANY after it,
-  // leaks its initialisation and prints for every file it cannot type).
-  try {
-    opened = impl_->cap.open(path, cv::CAP_FFMPEG);
-  } catch (const cv::Exception&) {
-    opened = false;
-  }
-  if (!opened || !impl_->cap.isOpened())
+  if (!impl_->cap.openFile(path))
     throw InvalidArgument(path + ": cannot be opened as a video (not a video, or a format this OpenCV cannot decode)");
-  file_fps_ = impl_->cap.get(cv::CAP_PROP_FPS);
+  file_fps_ = impl_->cap.get(VideoProperty::Fps);
   if (!(file_fps_ > 0.0) || !std::isfinite(file_fps_)) file_fps_ = 0.0;
-  const double n = impl_->cap.get(cv::CAP_PROP_FRAME_COUNT);
+  const double n = impl_->cap.get(VideoProperty::FrameCount);
   frame_count_ = n > 0.0 && std::isfinite(n) ? static_cast<long>(n) : -1;
 }
 
@@ -276,7 +262,7 @@ FrameStatus VideoFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
   }
   failures_in_row_ = 0;
   ++delivered_;
-  const double pos_ms = impl_->cap.get(cv::CAP_PROP_POS_MSEC);
+  const double pos_ms = impl_->cap.get(VideoProperty::PositionMs);
   if (s_.fps > 0.0) frame.capture_time_s = static_cast<double>(k) / s_.fps;
   else if (std::isfinite(pos_ms) && pos_ms >= 0.0 && (k == 0 || pos_ms > 0.0)) frame.capture_time_s = pos_ms / 1000.0;
   else frame.capture_time_s = file_fps_ > 0.0 ? static_cast<double>(k) / file_fps_ : std::nan("");
@@ -298,7 +284,7 @@ FrameStatus VideoFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
 // ------------------------------------------------------------------ live camera
 
 struct LiveCameraSource::Impl {
-  cv::VideoCapture cap;
+  VideoReader cap;
 };
 
 LiveCameraSource::LiveCameraSource(const std::string& device, const ImageSourceSettings& settings)
@@ -316,17 +302,11 @@ LiveCameraSource::LiveCameraSource(const std::string& device, const ImageSourceS
   std::error_code ec;
   if (!fs::exists(path, ec))
     throw InvalidArgument("no camera at " + path + ": the device does not exist (is a camera plugged in? `ls /dev/video*`)");
-  bool opened = false;
-  try {
-    opened = impl_->cap.open(number, cv::CAP_V4L2);
-  } catch (const cv::Exception&) {
-    opened = false;
-  }
-  if (!opened || !impl_->cap.isOpened())
+  if (!impl_->cap.openCamera(number))
     throw InvalidArgument("camera " + path + ": cannot be opened through V4L2 (busy, no permission: is the user in "
                           "the 'video' group?, or not a capture device)");
-  if (s_.width > 0) impl_->cap.set(cv::CAP_PROP_FRAME_WIDTH, s_.width), impl_->cap.set(cv::CAP_PROP_FRAME_HEIGHT, s_.height);
-  if (s_.fps > 0.0) impl_->cap.set(cv::CAP_PROP_FPS, s_.fps);
+  if (s_.width > 0) impl_->cap.set(VideoProperty::FrameWidth, s_.width), impl_->cap.set(VideoProperty::FrameHeight, s_.height);
+  if (s_.fps > 0.0) impl_->cap.set(VideoProperty::Fps, s_.fps);
   device_ = path;
 }
 

@@ -1,0 +1,83 @@
+#!/usr/bin/env python3
+"""Each test program links only what it tests (CTest test_links).
+
+Lists the shared libraries every test program of the build loads (ldd) and fails when
+  - a test of vservo::core (geometry, features, robots, control, the loop, the fast numerics)
+    loads any OpenCV library, an image codec, or a vservo library other than libvservo_core;
+  - any other test program, the vservo libraries or the command line load an image codec or a
+    video back end (OpenCV's imgcodecs and videoio, libjxl, libhwy, GDAL, FFmpeg's codecs), except
+    the image-file tests, which read image files themselves;
+  - a program listed in tests/memcheck_tests.txt is an image-file test or loads an image codec
+    (valgrind cannot run the codecs' load-time code on every CPU: docs/robustness.md).
+Usage: check_test_links.py SOURCE_DIR BUILD_DIR
+"""
+import os
+import re
+import subprocess
+import sys
+
+CORE_TESTS = ["test_geometry", "test_features", "test_robots", "test_control", "test_loop", "test_fast_numerics"]
+IMAGE_FILE_TESTS = {"test_image_sources", "test_real_trackers", "test_calibration", "test_bad_tracking"}
+CODEC = re.compile(r"lib(opencv_imgcodecs|opencv_videoio|jxl|hwy|gdal|avcodec|avformat|gst)[^ ]*\.so")
+OPENCV = re.compile(r"libopencv_[a-z0-9_]+\.so")
+VSERVO_NON_CORE = re.compile(r"libvservo(_planning|_vision)?\.so")
+
+
+def libraries(path):
+    out = subprocess.run(["ldd", path], capture_output=True, text=True, check=False).stdout
+    return [line.split()[0] for line in out.splitlines() if "=>" in line or line.strip().startswith("/")]
+
+
+def is_elf_program(path):
+    if not os.path.isfile(path) or not os.access(path, os.X_OK):
+        return False
+    with open(path, "rb") as f:
+        return f.read(4) == b"\x7fELF"
+
+
+def main():
+    source, build = sys.argv[1], sys.argv[2]
+    tests_dir = os.path.join(build, "tests")
+    programs = sorted(p for p in os.listdir(tests_dir) if p.startswith("test_") and is_elf_program(os.path.join(tests_dir, p)))
+    failures = []
+    for name in CORE_TESTS:
+        if name not in programs:
+            failures.append(f"{name}: the core test program is missing from {tests_dir} (renamed? update {__file__})")
+    memcheck = []
+    with open(os.path.join(source, "tests", "memcheck_tests.txt")) as f:
+        for line in f:
+            line = line.strip()
+            if line and not line.startswith("#"):
+                memcheck.append(line.split()[0])
+    checked = [(os.path.join(tests_dir, p), p) for p in programs]
+    for extra in ["app/vservo", "src/libvservo_core.so", "src/libvservo_planning.so", "src/libvservo_vision.so", "src/libvservo.so"]:
+        path = os.path.join(build, extra)
+        if os.path.exists(path):
+            checked.append((path, extra))
+        else:
+            failures.append(f"{extra}: missing from the build")
+    for path, name in checked:
+        libs = libraries(path)
+        codecs = sorted({l for l in libs if CODEC.search(l)})
+        print(f"{name}: {len(libs)} shared libraries" + (f", image codecs: {' '.join(codecs)}" if codecs else ""))
+        if name in CORE_TESTS:
+            bad = sorted({l for l in libs if OPENCV.search(l) or CODEC.search(l) or VSERVO_NON_CORE.search(l)})
+            if bad:
+                failures.append(f"{name}: a test of vservo::core loads {' '.join(bad)}")
+        elif codecs and name not in IMAGE_FILE_TESTS:
+            failures.append(f"{name}: loads the image codecs ({' '.join(codecs)}) though it reads no image file "
+                            "(they belong in the plugin libvservo_image_codecs.so, loaded on first use)")
+        if name in memcheck and (codecs or name in IMAGE_FILE_TESTS):
+            failures.append(f"{name}: listed in tests/memcheck_tests.txt but loads or reads image files")
+    for name in memcheck:
+        if name not in programs:
+            failures.append(f"{name}: listed in tests/memcheck_tests.txt but not built")
+    if failures:
+        print("\n".join(["", "test_links: FAILED"] + failures))
+        return 1
+    print(f"test_links: {len(checked)} programs and libraries checked; core tests load no OpenCV, none but the image-file tests load a codec")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
