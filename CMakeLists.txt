@@ -46,7 +46,13 @@ if(VSERVO_WITH_MUJOCO)
 endif()
 
 if(VSERVO_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # UBSan without its null, alignment and object-size checks: on Eigen-heavy code they nearly
+  # double clang's compile time (control/leg_edge_ibvs.cpp at -O1: 28 s with them, 18.5 s without),
+  # and each is covered otherwise: a null dereference is a SEGV that ASan reports with its stack,
+  # Eigen checks its own alignment (assertions are on in this build), and ASan's bounds checks are
+  # stricter than object-size's (docs/robustness.md).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=null,alignment,object-size
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(VSERVO_FUZZ)

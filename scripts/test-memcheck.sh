@@ -1,15 +1,13 @@
 #!/usr/bin/env bash
-# Valgrind memcheck on the Release build's unit tests of the numerical, vision and loop code:
-# the binaries users get, checked for invalid reads and writes, uses of uninitialised values,
-# mismatched or double frees, and definite leaks, with no second build. What CI runs after the
-# README's test command (.ci/run); the whole suite under ASan + UBSan is
-# scripts/test-sanitizers.sh (a second, instrumented build: 35 min on 2 cores, too long for CI's
-# budget; docs/robustness.md).
+# Valgrind memcheck on the Release build's tests of vservo::core (tests/memcheck_tests.txt): the
+# binaries users get, checked for invalid reads and writes, uses of uninitialised values,
+# mismatched or double frees, and definite leaks. What CI runs after the README's test command
+# (.ci/run), whose second half runs every unit test under ASan + UBSan (scripts/test-sanitizers.sh);
+# memcheck adds what ASan does not see (uninitialised values). Only programs that load no image
+# codec: valgrind cannot run the codecs' load-time code on every CPU (docs/robustness.md).
 #   scripts/test-memcheck.sh            after scripts/test.sh (uses build/)
 # Environment: VSERVO_BUILD_DIR (default build), VSERVO_JOBS (default: number of cores).
-# Only programs that load no image codec (tests/memcheck_tests.txt). Wall-clock tests are left out (ServoLoopWallClock: valgrind runs threads one at a time and
-# 20-50 times slower, so their timing bounds cannot hold); the command line's own memory is
-# checked by the sanitizer suite, not here (child processes are not traced).
+# A machine whose CPU valgrind cannot run fails here with the reason, before any test.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

@@ -20,9 +20,9 @@ struct CliOutput {
   std::string text;
 };
 
-/// Runs `vservo ARGS` through the shell (ARGS is shell syntax) and waits for it.
-inline CliOutput runCli(const std::string& args) {
-  const std::string cmd = std::string(VSERVO_CLI) + " " + args + " 2>&1";
+/// Runs a shell command line (its last command's stderr joined to stdout) and waits for it.
+inline CliOutput runShell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return {-1, "popen failed"};
   std::string text;
@@ -31,6 +31,9 @@ inline CliOutput runCli(const std::string& args) {
   const int rc = pclose(p);
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, text};
 }
+
+/// Runs `vservo ARGS` through the shell (ARGS is shell syntax) and waits for it.
+inline CliOutput runCli(const std::string& args) { return runShell(std::string(VSERVO_CLI) + " " + args); }
 
 /// A path in the temporary folder, unique to this process and test, removed if it exists.
 inline std::filesystem::path scratchPath(const std::string& prefix, const std::string& name) {

@@ -290,3 +290,33 @@ TEST(TrackCommand, SigintEndsTheRunAndWritesTheFramesSoFar) {
   EXPECT_EQ(static_cast<long>(std::count(csv.begin(), csv.end(), '\n')), 1 + 4 * s["frames"].get<long>());
   fs::remove_all(out);
 }
+
+// The image codecs (vision/image_files.hpp) are a plugin loaded the first time an image file is
+// read: a command that reads none never loads them, and with VSERVO_IMAGE_CODECS=off the first
+// read fails with a message naming the switch (what scripts/test-memcheck.sh relies on).
+TEST(ImageCodecs, LoadedOnlyWhenAnImageFileIsReadAndASwitchedOffCodecIsNamed) {
+  const fs::path dir = scratch("codecs");
+  fs::create_directories(dir);
+  std::ofstream(dir / "a.png") << "\x89PNG\r\n\x1a\n not an image";
+  const std::string images = (dir / "a.png").string() + " " + (dir / "a.png").string() + " " + (dir / "a.png").string();
+  const auto help = vservo::testing::runShell("LD_DEBUG=libs " + std::string(VSERVO_CLI) + " --help");
+  EXPECT_EQ(help.status, 0) << help.text;
+  EXPECT_NE(help.text.find("libvservo_vision"), std::string::npos) << "LD_DEBUG printed nothing?\n" << help.text;
+  EXPECT_EQ(help.text.find("libvservo_image_codecs"), std::string::npos) << help.text;
+  EXPECT_EQ(help.text.find("libopencv_imgcodecs"), std::string::npos) << help.text;
+  const auto run = vservo::testing::runShell("LD_DEBUG=libs " + std::string(VSERVO_CLI) + " run '" +
+                          vservo::testing::shippedScenario("ibvs_4pts.yaml") + "' --out '" + (dir / "run").string() + "'");
+  EXPECT_EQ(run.status, 0) << run.text;
+  EXPECT_EQ(run.text.find("libvservo_image_codecs"), std::string::npos);
+  const auto read = vservo::testing::runShell("LD_DEBUG=libs " + std::string(VSERVO_CLI) + " calibrate " + images +
+                           " --size 9x6 --spacing-mm 25 --out '" + (dir / "cal").string() + "'");
+  EXPECT_EQ(read.status, 2) << read.text;
+  EXPECT_NE(read.text.find("libvservo_image_codecs"), std::string::npos) << read.text;
+  EXPECT_NE(read.text.find("a.png: cannot be read as an image"), std::string::npos) << read.text;
+  const auto off = vservo::testing::runShell("VSERVO_IMAGE_CODECS=off " + std::string(VSERVO_CLI) + " calibrate " + images +
+                          " --size 9x6 --spacing-mm 25 --out '" + (dir / "cal_off").string() + "'");
+  EXPECT_NE(off.status, 0) << off.text;
+  EXPECT_NE(off.text.find("VSERVO_IMAGE_CODECS=off"), std::string::npos) << off.text;
+  EXPECT_FALSE(fs::exists(dir / "cal_off" / "camera.yaml"));
+  fs::remove_all(dir);
+}
