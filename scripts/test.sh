@@ -2,10 +2,10 @@
 # The whole test suite: installs what is missing, builds, runs every test through CTest, each test
 # once, in the build that checks it best (docs/robustness.md, "What CI runs"):
 #   1. the Release build users get (build/, gcc): the allocation counts, the shipped results, the
-#      command line's and the report's tests, the package and its consumers, Python, the checks of
+#      report's tests, the package and its consumers, Python, the checks of
 #      the sources, and the core tests (which valgrind memcheck also runs: scripts/test-memcheck.sh);
 #   2. the AddressSanitizer + UndefinedBehaviorSanitizer build (build-san/, clang): every unit test
-#      of the numerical, vision, loop and parser code (scripts/test-sanitizers.sh).
+#      of the numerical, vision, loop and parser code and of the command line (scripts/test-sanitizers.sh).
 #   scripts/test.sh
 # Environment: VSERVO_BUILD_DIR (default build), VSERVO_SAN_BUILD_DIR (default build-san),
 # VSERVO_JOBS (default: number of cores).

@@ -8,7 +8,7 @@ include(GoogleTest)
 #
 # Which builds build a test (SETS, default sanitizers): scripts/test.sh runs each test once, in the
 # build it checks best (docs/robustness.md, "What CI runs"):
-#   release     the Release build users get: allocation counts, shipped results, the command line's
+#   release     the Release build users get: allocation counts, shipped results, the report's
 #               tests, the package, and the core tests (valgrind memcheck runs them)
 #   sanitizers  the ASan + UBSan build: every unit test of the numerical, vision, loop and parser code
 # VSERVO_TESTS (all, release, sanitizers) chooses; a developer's single build (all) has every test.
