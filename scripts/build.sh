@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing, then configures and builds vservo in build/ (Release).
 #   scripts/build.sh [extra cmake -D options]
-# Environment: VSERVO_BUILD_DIR (default build), VSERVO_JOBS (default: number of cores).
+# Environment: VSERVO_BUILD_DIR (default build), VSERVO_JOBS (default: number of cores),
+# VSERVO_BUILD_TARGETS (default: everything; e.g. "vservo_cli vservo_report_bundle", what
+# scripts/run-all.sh needs).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -11,4 +13,6 @@ jobs="${VSERVO_JOBS:-$(nproc)}"
 generator=()
 if command -v ninja >/dev/null 2>&1 && [ ! -f "$build_dir/Makefile" ]; then generator=(-G Ninja); fi
 cmake -S . -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-cmake --build "$build_dir" -j "$jobs"
+targets=()
+for t in ${VSERVO_BUILD_TARGETS:-}; do targets+=(--target "$t"); done
+cmake --build "$build_dir" -j "$jobs" "${targets[@]}"

@@ -6,7 +6,11 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-"$root/scripts/build.sh"
+# Only what this job runs: the command line (with its libraries and the image-codec plugin) and
+# the report's bundle, not the tests, benchmarks, tools or Python bindings.
+targets="vservo_cli"
+if [ -f "$root/report/package.json" ]; then targets+=" vservo_report_bundle"; fi
+VSERVO_BUILD_TARGETS="$targets" "$root/scripts/build.sh"
 build_dir="${VSERVO_BUILD_DIR:-build}"
 vservo="$build_dir/app/vservo"
 results="${VSERVO_RESULTS:-results}"

@@ -643,3 +643,43 @@ TEST(PredictiveScenarios, BadControllerFieldsAreRefusedNamingTheField) {
     EXPECT_NE(why.find("bad.yaml:"), std::string::npos) << why;
   }
 }
+
+// No oracle: under a hand-eye calibration error the controller side of both eye-in-hand methods
+// that estimate the target (the planned method and the predictive controller) places the target
+// from the camera pose the robot reports, bMe eMc_model, never from the plant's true pose. With a
+// pure translation error d (camera frame) the lateral motion of the depth estimate is unchanged
+// (a linear camera velocity maps to the same flange velocity whatever the lever arm), so the
+// depths are exact and the believed points are the true ones moved by bRc d: 2.2 cm here. The
+// planned method read the plant's true bMc and true eMc until this test (its points came out
+// true to 1e-6 m).
+TEST(NoOracle, UnderAHandEyeErrorBothMethodsPlaceTheTargetFromTheReportedCameraPose) {
+  const Vector3d d(0.02, -0.01, 0.0);
+  const Pose error = poseFromTranslationRotationVector(d, Vector3d::Zero());
+  auto expectBelieved = [&](const ArmSetup& setup, const DepthEstimateReport& de, const char* method) {
+    ASSERT_TRUE(de.attempted && de.ok) << method;
+    const Points3x4 truth = setup.target.pointsInBase();
+    const Vector3d shift = setup.bMc0().linear() * d;
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_LT((de.bP_estimated_m.col(i) - (truth.col(i) + shift)).norm(), 1e-3)
+          << method << ", point " << i << ": believed " << de.bP_estimated_m.col(i).transpose() << ", true "
+          << truth.col(i).transpose() << ", expected true + bRc d";
+      EXPECT_GT((de.bP_estimated_m.col(i) - truth.col(i)).norm(), 0.02) << method << " read the plant's true pose";
+    }
+  };
+  {
+    PlanningArmTask task = std::get<PlanningArmTask>(loadScenario(scenarioPath("planning_test1.yaml")).task);
+    task.setup.hand_eye_error = error;
+    const RunResult r = runPlanningArm(task);
+    ASSERT_TRUE(r.summary.planning.has_value());
+    expectBelieved(task.setup, r.summary.planning->depth_estimate, "planned method");
+  }
+  {
+    ArmIbvsTask task = std::get<ArmIbvsTask>(loadScenario(scenarioPath("predictive_test1.yaml")).task);
+    task.setup.hand_eye_error = error;
+    task.depth = DepthSource::BasePoints;  // a stage-1 depth estimate, then the points follow the robot's pose
+    task.stop.max_time_s = 3.0;            // the depth estimate is at the start
+    const RunResult r = runArmPredictive(task);
+    ASSERT_TRUE(r.summary.predictive.has_value() && r.summary.predictive->depth_estimate.has_value());
+    expectBelieved(task.setup, *r.summary.predictive->depth_estimate, "predictive controller");
+  }
+}

@@ -311,9 +311,10 @@ TEST(ServoLoopWallClock, KeepsTheRateUsesFramesWhenTheyArriveAndReportsTheTiming
   EXPECT_EQ(r.cycles, 250);
   EXPECT_GT(wall, 0.45);  // the budget is wall time: 250 cycles of 2 ms
   EXPECT_LT(wall, 1.5);
-  // About 50 frames at 100 Hz, each used once; their age below a camera period and a cycle.
+  // About one frame per camera period of the run's wall time (100 Hz: 50 in 0.5 s; more when a
+  // loaded machine stretches the run), each used once; their age below a camera period and a cycle.
   EXPECT_GT(r.frames, 25);
-  EXPECT_LT(r.frames, 60);
+  EXPECT_LT(static_cast<double>(r.frames), wall * 100.0 * 1.2 + 5.0) << "in " << wall << " s of wall time";
   EXPECT_EQ(r.timing.image_age.count, static_cast<std::uint64_t>(r.frames));
   EXPECT_LT(r.timing.image_age.p50_s, 0.012);
   EXPECT_GT(r.timing.compute.count, 200u);

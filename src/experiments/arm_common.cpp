@@ -126,6 +126,12 @@ ArmRun::ArmRun(const ArmSetup& setup, double max_time_s, FrameSink* frames, cons
   rec.setDesiredPixels(parts.desiredPixels());
 }
 
+Pose reportedCameraPose(ArmPlant& sim) {
+  RobotState st;
+  sim.state(st);
+  return st.bMc;
+}
+
 bool allInView(const Measurements& m) { return m.allPointsOk(); }
 double imageMargin(const CameraIntrinsics& camera, const Measurements& m) {
   double best = std::numeric_limits<double>::infinity();

@@ -89,6 +89,10 @@ struct ArmRowData {
 };
 
 bool allInView(const Measurements& m);
+/// The camera pose the robot reports (its model: forward kinematics of the measured joints and the
+/// model's hand-eye transform), what every controller-side computation uses; sim.bMc() is the
+/// plant's truth, for the camera and the reported errors only.
+Pose reportedCameraPose(ArmPlant& sim);
 /// Smallest distance of the measured points to the image border (px, negative outside; -inf for
 /// a point behind the camera or not measured).
 double imageMargin(const CameraIntrinsics& camera, const Measurements& m);

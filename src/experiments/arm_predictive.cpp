@@ -140,12 +140,6 @@ class PredictiveObserver final : public LoopObserver {
   double frame_period_;
 };
 
-/// The camera pose the robot reports (its model's forward kinematics).
-Pose reportedCameraPose(ArmPlant& sim) {
-  RobotState st;
-  sim.state(st);
-  return st.bMc;
-}
 }  // namespace
 
 RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
@@ -254,7 +248,8 @@ RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
           message = "depth estimate: the disparity has the wrong sign or is too small";
         } else {
           // The estimated points in the base frame, from the pose the robot reports.
-          ds.bP = reportedCameraPose(sim) * backProject(Points4(after.xy), depth.Z);
+          ds.bP = detail::reportedCameraPose(sim) * backProject(Points4(after.xy), depth.Z);
+          de.bP_estimated_m = ds.bP;
         }
       }
     }

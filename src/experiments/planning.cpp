@@ -252,12 +252,15 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
 
   // ---------------------------------------------------------------- stage 2: planning
   PlanResult plan;
-  const Pose bMc_plan = sim.bMc();
+  // The controller side knows the camera pose the robot reports and its model of the hand-eye
+  // transform, not the plant's truth (they differ under a hand-eye calibration error).
+  const Pose bMc_plan = detail::reportedCameraPose(sim);
   const Points3x4 bP_est = bMc_plan * backProject(xy_after, depth.Z);
+  if (de.attempted && de.ok) de.bP_estimated_m = bP_est;
   if (!stop) {
     PlannerSettings ps = task.planner;
     ps.camera = setup.modelCamera();
-    ArmJointLimitConstraint joints(arm, setup.eMc, sim.q(), task.joint_margin_rad);
+    ArmJointLimitConstraint joints(arm, setup.modelHandEye(), sim.q(), task.joint_margin_rad);
     WorkspaceConstraint workspace(setup.workspace);
     PlanningProblem problem = PlanningProblem::fromImage(xy_after, depth.Z, rec.desiredPoints(), bMc_plan);
     if (task.joint_limit_constraint) problem.constraints.push_back(&joints);

@@ -141,6 +141,11 @@ struct DepthEstimateReport {
   Vector4d Z_estimated_m = Vector4d::Zero();
   double mean_Z_m = 0.0;
   double max_abs_error_m = 0.0;
+  /// The target's points where the controller believes they are (base frame, m): the estimated
+  /// depths back-projected from the camera pose the robot reports (its model's forward
+  /// kinematics and hand-eye transform), never the plant's true pose. NaN until estimated. Not in
+  /// summary.json.
+  Eigen::Matrix<double, 3, 4> bP_estimated_m = Eigen::Matrix<double, 3, 4>::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 struct PlanStageReport {
