@@ -11,6 +11,7 @@
 #include "vservo/io/camera_files.hpp"
 #include "vservo/vision/calibration.hpp"
 #include "vservo/vision/image_sources.hpp"
+#include "vservo/vision/image_files.hpp"
 
 namespace fs = std::filesystem;
 
@@ -88,6 +89,9 @@ int calibrateCommand(const CalibrateArgs& a) {
   } catch (const InvalidArgument& e) {
     std::cerr << "vservo calibrate: " << e.what() << "\n";
     return kBadInput;
+  } catch (const ImageCodecsUnavailable& e) {
+    std::cerr << "vservo calibrate: " << e.what() << "\n";
+    return kInternalError;
   }
   bool created = false;
   if (const std::string why = prepareOutputFolder(a.out, created); !why.empty()) {

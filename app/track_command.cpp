@@ -10,6 +10,7 @@
 #include "vision_commands.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/io/tracking_file.hpp"
+#include "vservo/vision/image_files.hpp"
 
 namespace vservo::app {
 
@@ -76,6 +77,12 @@ int trackCommand(const TrackArgs& a) {
     std::error_code ec;
     if (created) std::filesystem::remove_all(a.out, ec);
     return kBadInput;
+  } catch (const ImageCodecsUnavailable& e) {
+    if (bar) std::fprintf(stderr, "\n");
+    std::cerr << "vservo track: " << e.what() << "\n";
+    std::error_code ec;
+    if (created) std::filesystem::remove_all(a.out, ec);
+    return kInternalError;
   }
   if (bar) std::fprintf(stderr, "\n");
   const long losses = r.summary.value("losses", 0L);

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Fuzzes the scenario parser (tests/fuzz/fuzz_scenario.cpp) with libFuzzer under ASan + UBSan.
-#   scripts/fuzz.sh                 60 s (what CI runs)
+#   scripts/fuzz.sh                 60 s (CI runs VSERVO_FUZZ_SEED=1 scripts/fuzz.sh 30 on each target)
 #   scripts/fuzz.sh 3600            an hour; or VSERVO_FUZZ_SECONDS=3600 scripts/fuzz.sh
 #   scripts/fuzz.sh 0               until stopped (Ctrl-C) or a crash
 # VSERVO_FUZZ_TARGET=tracking fuzzes the tracking-file parser (tests/fuzz/fuzz_tracking.cpp; seeds

@@ -16,8 +16,11 @@ jobs="${VSERVO_JOBS:-$(nproc)}"
 command -v valgrind >/dev/null || { echo "test-memcheck: valgrind is not installed (apt-get install valgrind)" >&2; exit 2; }
 # The programs and their gtest filters: tests/memcheck_tests.txt (why these: the file's header).
 tests=()
-while IFS= read -r line; do
+while IFS= read -r line || [ -n "$line" ]; do
+  line="${line%$'\r'}"
+  line="$(printf '%s' "$line" | sed -e 's/^[[:space:]]*//' -e 's/[[:space:]]*$//')"
   case "$line" in ''|'#'*) continue ;; esac
+  case "$line" in *' '*) ;; *) line="$line *" ;; esac  # no filter: every test
   tests+=("$line")
 done <"$root/tests/memcheck_tests.txt"
 [ "${#tests[@]}" -gt 0 ] || { echo "test-memcheck: tests/memcheck_tests.txt lists no program" >&2; exit 2; }
@@ -53,6 +56,10 @@ run_one() {
     --suppressions="$root/tests/sanitizers/valgrind.supp" \
     "$build_dir/tests/$exe" --gtest_filter="$filter" --gtest_brief=1 >"$log" 2>&1 || rc=$?
   end=$(date +%s)
+  if [ "$rc" -eq 0 ] && ! grep -qE '^\[  PASSED  \] [1-9][0-9]* test' "$log"; then
+    echo "memcheck: $exe ran no test (filter '$filter' matches none: tests/memcheck_tests.txt; log $log)"
+    return 1
+  fi
   if [ "$rc" -eq 0 ]; then
     echo "memcheck: $exe passed ($((end - start)) s)"
   else

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what is missing, builds, runs every test through CTest, each test
-# once, in the build that checks it best (docs/robustness.md, "What CI runs"):
+# The whole test suite: installs what is missing, builds, runs every test through CTest, each in
+# the build that checks it best (the core tests in both; docs/robustness.md, "What CI runs"):
 #   1. the Release build users get (build/, gcc): the allocation counts, the shipped results, the
 #      report's tests, the package and its consumers, Python, the checks of
 #      the sources, and the core tests (which valgrind memcheck also runs: scripts/test-memcheck.sh);

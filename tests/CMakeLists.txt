@@ -6,11 +6,13 @@ include(GoogleTest)
 # CTest with the label (default unit). The tests of vservo::core link vservo::core alone: they
 # load no OpenCV and no image codec (CTest test_links, tests/check_test_links.py).
 #
-# Which builds build a test (SETS, default sanitizers): scripts/test.sh runs each test once, in the
-# build it checks best (docs/robustness.md, "What CI runs"):
+# Which builds build a test (SETS, default sanitizers): scripts/test.sh runs each test in the build
+# that checks it best, the core tests in both (docs/robustness.md, "What CI runs"):
 #   release     the Release build users get: allocation counts, shipped results, the report's
 #               tests, the package, and the core tests (valgrind memcheck runs them)
 #   sanitizers  the ASan + UBSan build: every unit test of the numerical, vision, loop and parser code
+#   memcheck    (with sanitizers) also built, not run, by the Release build: valgrind memcheck runs
+#               it there (tests/memcheck_tests.txt)
 # VSERVO_TESTS (all, release, sanitizers) chooses; a developer's single build (all) has every test.
 set(VSERVO_TESTS "all" CACHE STRING "Which tests to build: all, release or sanitizers (tests/CMakeLists.txt)")
 set_property(CACHE VSERVO_TESTS PROPERTY STRINGS all release sanitizers)
@@ -22,7 +24,12 @@ function(vservo_add_test name)
   if(NOT T_SETS)
     set(T_SETS sanitizers)
   endif()
-  if(NOT VSERVO_TESTS STREQUAL "all" AND NOT VSERVO_TESTS IN_LIST T_SETS)
+  # memcheck: also built in the Release build for scripts/test-memcheck.sh, but registered in CTest
+  # only by the sanitizer build, where it runs under ASan + UBSan.
+  set(register ON)
+  if(VSERVO_TESTS STREQUAL "release" AND "memcheck" IN_LIST T_SETS AND NOT "release" IN_LIST T_SETS)
+    set(register OFF)
+  elseif(NOT VSERVO_TESTS STREQUAL "all" AND NOT VSERVO_TESTS IN_LIST T_SETS)
     return()
   endif()
   if(NOT T_LABEL)
@@ -37,7 +44,9 @@ function(vservo_add_test name)
   target_compile_definitions(${name} PRIVATE
     VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VSERVO_CLI="$<TARGET_FILE:vservo_cli>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  if(register)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
+  endif()
 endfunction()
 
 # The tests of vservo::core (geometry, features, robots, control, the loop): core alone, plus the
@@ -61,15 +70,15 @@ vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_
 if(NOT VSERVO_TESTS STREQUAL "release")
   add_subdirectory(fuzz)
 endif()
-vservo_add_test(test_arm test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp)
+vservo_add_test(test_arm test_arm_constraints.cpp test_arm_sim.cpp test_arm_tasks.cpp SETS sanitizers memcheck)
 vservo_add_test(test_planning_arm test_planning_arm.cpp)
 # The visual predictive controller (planning/predictive.hpp) and its arm runs.
 vservo_add_test(test_predictive test_predictive.cpp)
 # The MuJoCo plant (skipped when vservo is built without MuJoCo).
-vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp)
-vservo_add_test(test_i4r test_i4r.cpp)
+vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp SETS sanitizers memcheck)
+vservo_add_test(test_i4r test_i4r.cpp SETS sanitizers memcheck)
 vservo_add_test(test_vision test_vision.cpp test_pnp.cpp)
-vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp)
+vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp SETS sanitizers memcheck)
 # Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
 vservo_add_test(test_sweep test_sweep.cpp)
 # Every shipped scenario against its recorded result (tests/data/shipped_results.json). Not run

@@ -11,6 +11,7 @@ Lists the shared libraries every test program of the build loads (ldd) and fails
     (valgrind cannot run the codecs' load-time code on every CPU: docs/robustness.md).
 Usage: check_test_links.py SOURCE_DIR BUILD_DIR
 """
+import json
 import os
 import re
 import subprocess
@@ -38,19 +39,35 @@ def is_elf_program(path):
 def main():
     source, build = sys.argv[1], sys.argv[2]
     tests_dir = os.path.join(build, "tests")
-    programs = sorted(p for p in os.listdir(tests_dir) if p.startswith("test_") and is_elf_program(os.path.join(tests_dir, p)))
+    # The programs this build's CTest runs (not leftovers of another configuration), and those
+    # built for memcheck only.
+    listing = subprocess.run(["ctest", "--test-dir", build, "--show-only=json-v1"], capture_output=True, text=True, check=True)
+    registered = set()
+    for t in json.loads(listing.stdout).get("tests", []):
+        cmd = t.get("command") or []
+        if cmd and os.path.dirname(os.path.abspath(cmd[0])) == os.path.abspath(tests_dir):
+            registered.add(os.path.basename(cmd[0]))
+    memcheck_built = set()
     failures = []
-    for name in CORE_TESTS:
-        if name not in programs:
-            failures.append(f"{name}: the core test program is missing from {tests_dir} (renamed? update {__file__})")
     memcheck = []
     with open(os.path.join(source, "tests", "memcheck_tests.txt")) as f:
         for line in f:
             line = line.strip()
             if line and not line.startswith("#"):
                 memcheck.append(line.split()[0])
+    for name in memcheck:
+        if is_elf_program(os.path.join(tests_dir, name)):
+            memcheck_built.add(name)
+    programs = sorted(p for p in registered | memcheck_built if p.startswith("test_") and is_elf_program(os.path.join(tests_dir, p)))
+    for name in CORE_TESTS:
+        if name not in programs:
+            failures.append(f"{name}: the core test program is missing from {tests_dir} (renamed? update {__file__})")
     checked = [(os.path.join(tests_dir, p), p) for p in programs]
-    for extra in ["app/vservo", "src/libvservo_core.so", "src/libvservo_planning.so", "src/libvservo_vision.so", "src/libvservo.so"]:
+    extras = ["app/vservo", "src/libvservo_core.so", "src/libvservo_planning.so", "src/libvservo_vision.so", "src/libvservo.so"]
+    python_dir = os.path.join(build, "python", "vservo")
+    if os.path.isdir(python_dir):
+        extras += [os.path.join("python", "vservo", f) for f in sorted(os.listdir(python_dir)) if f.startswith("_vservo") and f.endswith(".so")]
+    for extra in extras:
         path = os.path.join(build, extra)
         if os.path.exists(path):
             checked.append((path, extra))

@@ -315,8 +315,16 @@ TEST(ImageCodecs, LoadedOnlyWhenAnImageFileIsReadAndASwitchedOffCodecIsNamed) {
   EXPECT_NE(read.text.find("a.png: cannot be read as an image"), std::string::npos) << read.text;
   const auto off = vservo::testing::runShell("VSERVO_IMAGE_CODECS=off " + std::string(VSERVO_CLI) + " calibrate " + images +
                           " --size 9x6 --spacing-mm 25 --out '" + (dir / "cal_off").string() + "'");
-  EXPECT_NE(off.status, 0) << off.text;
+  EXPECT_EQ(off.status, 3) << off.text;
   EXPECT_NE(off.text.find("VSERVO_IMAGE_CODECS=off"), std::string::npos) << off.text;
   EXPECT_FALSE(fs::exists(dir / "cal_off" / "camera.yaml"));
+  // vservo track: the same message, exit 3 (not bad input: an installation problem), no output.
+  VSERVO_REQUIRE_REAL_DATA(vservo::testing::vispImages());
+  const auto track = vservo::testing::runShell("VSERVO_IMAGE_CODECS=off " + std::string(VSERVO_CLI) + " track '" +
+                                               std::string(VSERVO_SOURCE_DIR) + "/examples/tracking/visp_line.yaml' --out '" +
+                                               (dir / "track_off").string() + "'");
+  EXPECT_EQ(track.status, 3) << track.text;
+  EXPECT_NE(track.text.find("VSERVO_IMAGE_CODECS=off"), std::string::npos) << track.text;
+  EXPECT_FALSE(fs::exists(dir / "track_off"));
   fs::remove_all(dir);
 }

@@ -318,7 +318,8 @@ RunResult runPlanningArm(const PlanningArmTask& task, const RunControl& control)
     ex.final_pixel_error_px = e;
     ex.final_max_pixel_error_px = e.maxCoeff();
     ex.final_in_view = detail::allInView(ob.obs);
-    ex.final_position_error_m = (sim.bMc().translation() - plan.bMc_final.translation()).norm();
+    // Both in the model's frame: where the robot reports the camera against where the plan put it.
+    ex.final_position_error_m = (detail::reportedCameraPose(sim).translation() - plan.bMc_final.translation()).norm();
     rec.stateRow(toString(ob.last), sim, 3, -1, &ob.obs, Twist::Zero(), nullptr, kNaN);
     if (!stop) {
       if (!ex.final_in_view) {

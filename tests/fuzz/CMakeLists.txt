@@ -1,5 +1,5 @@
 # The scenario parser under libFuzzer (docs/robustness.md). fuzz_scenario.cpp is the target.
-#  - every build: fuzz_scenario_replay feeds it the regression inputs (crashes the fuzzer found,
+#  - every build with the sanitizer test set (VSERVO_TESTS all or sanitizers): fuzz_scenario_replay feeds it the regression inputs (crashes the fuzzer found,
 #    regressions/), the bad-scenario corpus and one shipped scenario per kind (the seeds; every
 #    shipped scenario is loaded by other tests): CTest fuzz_regressions.
 #  - VSERVO_FUZZ=ON (clang, sanitizers): fuzz_scenario, the libFuzzer binary (scripts/fuzz.sh).

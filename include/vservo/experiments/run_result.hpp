@@ -184,6 +184,8 @@ struct ExecutionReport {
   Vector4d final_pixel_error_px = Vector4d::Zero();
   double final_max_pixel_error_px = 0.0;
   bool final_in_view = false;
+  /// Where the robot reports the camera at the end of the motion against where the plan put it,
+  /// both in the controller's model (m): how well the motion followed the plan.
   double final_position_error_m = 0.0;
   double time_out_of_view_s = 0.0;
 };

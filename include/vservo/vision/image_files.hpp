@@ -6,15 +6,16 @@
 // clients). They live in the plugin libvservo_image_codecs.so, installed next to
 // libvservo_vision, which is loaded the first time one of the functions or classes below is used
 // and stays loaded. A program that never reads or writes an image file or a video never loads it.
-// When the plugin cannot be loaded, the first use throws std::runtime_error naming the file it looked
-// for and the loader's reason. With the environment variable VSERVO_IMAGE_CODECS=off it is never
-// loaded and the first use throws (scripts/test-memcheck.sh sets it: docs/robustness.md).
+// When the plugin cannot be loaded, the first use throws ImageCodecsUnavailable naming the file it
+// looked for and the loader's reason. With the environment variable VSERVO_IMAGE_CODECS=off it is
+// never loaded and the first use throws (scripts/test-memcheck.sh sets it: docs/robustness.md).
 //
 // Images are OpenCV matrices, pixels as in opencv_image.hpp (row r, column c centred on
 // (u, v) = (c, r)); colour images are BGR.
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -22,19 +23,26 @@
 
 namespace vservo {
 
+/// The image codecs cannot be used: the plugin is missing or broken, or VSERVO_IMAGE_CODECS=off.
+/// An installation problem, not bad input: the message names the file and the reason.
+class ImageCodecsUnavailable : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 namespace detail {
 struct VideoReaderBackend;
 struct VideoWriterBackend;
 }  // namespace detail
 
 /// Reads an image file as 8-bit grey (`grey`) or 8-bit BGR: an empty matrix when the file is
-/// missing, unreadable, truncated or not an image (never an exception from the decoder).
-/// Throws std::runtime_error when the image codecs cannot be loaded.
+/// missing, unreadable, truncated or not an image (OpenCV's decoder errors are caught).
+/// Throws ImageCodecsUnavailable when the image codecs cannot be loaded.
 cv::Mat readImageFile(const std::string& path, bool grey);
 
-/// Encodes an 8-bit grey or BGR image as PNG. Throws InvalidArgument when the image cannot be
-/// encoded (empty, or a depth or channel count PNG cannot hold), std::runtime_error when the image
-/// codecs cannot be loaded.
+/// Encodes an image of 8- or 16-bit pixels with 1 (grey), 3 (BGR) or 4 (BGRA) channels as PNG.
+/// Throws InvalidArgument when the image cannot be encoded (empty, another depth or channel
+/// count), ImageCodecsUnavailable when the image codecs cannot be loaded.
 std::vector<unsigned char> encodePng(const cv::Mat& image);
 
 /// Whether this process has loaded the image codecs yet (for tests and start-up measurements).
@@ -43,7 +51,8 @@ bool imageCodecsLoaded();
 /// A property of an open video (OpenCV's CAP_PROP_* of the same name).
 enum class VideoProperty { Fps, FrameCount, PositionMs, FrameWidth, FrameHeight };
 
-/// A video file (FFmpeg back end) or a V4L2 camera, frame by frame.
+/// A video file (FFmpeg back end) or a V4L2 camera, frame by frame. The codecs are loaded by the
+/// first openFile()/openCamera(); before a successful open every other call returns false/0.
 class VideoReader {
  public:
   VideoReader();
@@ -69,7 +78,7 @@ class VideoReader {
   std::unique_ptr<detail::VideoReaderBackend> impl_;
 };
 
-/// An MJPG AVI video written with FFmpeg.
+/// An MJPG AVI video written with FFmpeg. The codecs are loaded by the first openMjpg().
 class VideoWriter {
  public:
   VideoWriter();
