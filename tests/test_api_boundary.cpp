@@ -7,12 +7,17 @@
 #include <cmath>
 #include <numbers>
 
+#include "vservo/control/aibvs.hpp"
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/point_controllers.hpp"
+#include "vservo/control/stop_rule.hpp"
 #include "vservo/control/leg_edge_controller.hpp"
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/vision/opencv_image.hpp"
 #include "vservo/vision/pnp.hpp"
+#include "vservo/vision/rod_edge_extractor.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/robots/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
@@ -322,4 +327,179 @@ TEST(ApiBoundary, ObservePointsWithAnInvalidCameraSeesNoPointInsteadOfAllInTheIm
   EXPECT_FALSE(none.all_in_image);
   EXPECT_FALSE(none.all_in_front);
   EXPECT_TRUE(none.uv.array().isNaN().all());
+}
+
+// ------------------------------------------------------------------ 6. misuse as a new user tried it (issue 25)
+
+// C2: a law used before setDesired() must not servo to s* = 0.
+TEST(ApiBoundary, PointIbvsBeforeSetDesiredIsInvalidInputNotAServoToTheOrigin) {
+  PointIbvs law(PointIbvsSettings{}, 4);
+  Eigen::Matrix2Xd xy(2, 4);
+  xy << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1;
+  Twist cV = Twist::Ones();
+  EXPECT_EQ(law.step(xy, Eigen::VectorXd::Constant(4, 0.5), cV), StepStatus::InvalidInput);
+  EXPECT_TRUE(cV.isZero());
+  law.setDesired(0.5 * xy, Eigen::VectorXd::Constant(4, 0.5));
+  EXPECT_EQ(law.step(xy, Eigen::VectorXd::Constant(4, 0.5), cV), StepStatus::Ok);
+}
+
+TEST(ApiBoundary, PointControllersAndAibvsBeforeSetDesiredAreInvalidInput) {
+  Eigen::Matrix2Xd xy(2, 4);
+  xy << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1;
+  Measurements m(4, 0);
+  m.xy = xy;
+  m.depth_m.setConstant(0.5);
+  for (auto& st : m.point_status) st = FeatureStatus::Ok;
+  RobotState rs;
+  rs.has_camera_twist = true;
+  rs.cV.setZero();
+  ControlInput in{0, 0.0, &m, &rs};
+  PointIbvsController ibvs(PointIbvsSettings{}, 4);
+  Command c;
+  EXPECT_EQ(ibvs.update(in, c), StepStatus::InvalidInput);
+  EXPECT_TRUE(c.value.isZero());
+  AibvsController aibvs(AibvsSettings{}, 4);
+  Command a = Command::zero(CommandKind::CameraAcceleration);
+  EXPECT_EQ(aibvs.update(in, a), StepStatus::InvalidInput);
+  EXPECT_TRUE(a.value.isZero());
+  PointAibvs law(AibvsSettings{}, 4);
+  Twist cA = Twist::Ones();
+  EXPECT_EQ(law.step(xy, Eigen::VectorXd::Constant(4, 0.5), Twist::Zero(), cA), StepStatus::InvalidInput);
+  EXPECT_TRUE(cA.isZero());
+}
+
+// C4: an Image whose buffer is shorter than its stated size.
+TEST(ApiBoundary, AnImageBufferShorterThanItsSizeIsRefusedNotReadOutOfBounds) {
+  Image img;
+  img.width = 1024;
+  img.height = 768;
+  img.pixels.resize(10);
+  EXPECT_THROW(toMat(img), InvalidArgument);
+  img.resize(1024, 768);
+  EXPECT_NO_THROW(toMat(img));
+  img.channels = 2;
+  EXPECT_THROW(toMat(img), InvalidArgument);  // 1 (grey) or 3 (BGR) only
+}
+
+TEST(ApiBoundary, RodEdgeExtractorRefusesAFrameWhoseImageBufferIsShorterThanItsSize) {
+  const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  RodEdgeExtractor ex({I4rModel{}, cam, i4rCameraLookingDown()}, MovingEdgeSettings{}, 2);
+  Frame f;
+  f.has_image = true;
+  f.image.width = 1024;
+  f.image.height = 768;
+  f.image.pixels.resize(10);
+  Measurements m(0, 16);
+  try {
+    ex.extract(f, m);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("pixels"), std::string::npos) << e.what();
+  }
+}
+
+// C8: a camera model of another size than the images.
+TEST(ApiBoundary, RodEdgeExtractorRefusesImagesOfAnotherSizeThanItsCameraModel) {
+  const CameraIntrinsics cam{600, 600, 320, 240, 640, 480};
+  RodEdgeExtractor ex({I4rModel{}, cam, i4rCameraLookingDown()}, MovingEdgeSettings{}, 2);
+  Frame f;
+  f.has_image = true;
+  f.image.resize(1024, 768);
+  std::fill(f.image.pixels.begin(), f.image.pixels.end(), std::uint8_t{60});
+  Measurements m(0, 16);
+  try {
+    ex.extract(f, m);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("1024 x 768"), std::string::npos) << what;
+    EXPECT_NE(what.find("640 x 480"), std::string::npos) << what;
+  }
+}
+
+// C5: a command with fewer values than its kind needs.
+TEST(ApiBoundary, AShortCameraCommandHasANaNTwistNotStaleValues) {
+  Command c = Command::cameraTwist(Twist::Constant(7.0));
+  c.value = CommandVector::Constant(3, 0.1);
+  EXPECT_TRUE(c.twist().array().isNaN().all());
+  EXPECT_FALSE(Command::cameraTwist(Twist::Constant(0.1)).twist().array().isNaN().any());
+}
+
+// C6 / P1: index accessors state and check their preconditions.
+TEST(ApiBoundary, SerialArmJointOutOfRangeThrowsNotAGarbageJoint) {
+  const SerialArm arm = densoVs6556g();
+  EXPECT_NO_THROW(arm.joint(5));
+  EXPECT_THROW(arm.joint(6), std::out_of_range);
+  EXPECT_THROW(arm.joint(40), std::out_of_range);
+  EXPECT_THROW(arm.joint(-1), std::out_of_range);
+}
+
+TEST(ApiBoundary, LegEdgeIbvsEdgeAndMotorIndicesOutOfRangeThrowNotReadOutOfBounds) {
+  const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  LegEdgeSettings one;
+  one.rods = RodsUsed::One;
+  const LegEdgeIbvs law({I4rModel{}, cam, i4rCameraLookingDown()}, one);
+  EXPECT_NO_THROW(law.edgeError(7));
+  EXPECT_NO_THROW(law.usedEdge(7));
+  EXPECT_THROW(law.edgeError(8), std::out_of_range);  // 8 edges used with one rod per leg
+  EXPECT_THROW(law.usedEdge(8), std::out_of_range);
+  EXPECT_THROW(law.edgeError(40), std::out_of_range);
+  EXPECT_THROW(law.edgeError(-1), std::out_of_range);
+  EXPECT_THROW(law.usedEdge(1000000), std::out_of_range);
+  EXPECT_THROW(law.usedEdge(-1), std::out_of_range);
+  EXPECT_NO_THROW(law.motorPointCamera(3));
+  EXPECT_THROW(law.motorPointCamera(4), std::out_of_range);
+  EXPECT_THROW(law.motorAxisCamera(-1), std::out_of_range);
+}
+
+TEST(ApiBoundary, LegEdgeMeasurementIndexOutOfRangeThrowsNotAnotherEdge) {
+  EXPECT_EQ(LegEdgeMeasurement::index(3, 1, 1), 15);
+  EXPECT_THROW(LegEdgeMeasurement::index(5, 0, 0), std::out_of_range);
+  EXPECT_THROW(LegEdgeMeasurement::index(0, 2, 0), std::out_of_range);
+  EXPECT_THROW(LegEdgeMeasurement::index(0, 0, -1), std::out_of_range);
+  EXPECT_THROW(LegEdgeMeasurement::index(7, 5, 3), std::out_of_range);
+}
+
+TEST(ApiBoundary, RodEdgeExtractorTrackingOutOfRangeThrows) {
+  const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
+  const RodEdgeExtractor ex({I4rModel{}, cam, i4rCameraLookingDown()}, MovingEdgeSettings{}, 2);
+  EXPECT_NO_THROW(ex.tracking(15));
+  EXPECT_THROW(ex.tracking(16), std::out_of_range);
+  EXPECT_THROW(ex.tracking(99), std::out_of_range);
+  EXPECT_THROW(ex.tracking(-1), std::out_of_range);
+}
+
+// C7: NaN in, NaN out, never "converged".
+TEST(ApiBoundary, I4rForwardKinematicsOfNaNJointsOrANaNGuessDoesNotConverge) {
+  const I4rModel m;
+  const JointVector4 q(0.3, 0.3, 0.3, 0.3);
+  ASSERT_TRUE(forwardKinematics(m, q).converged);
+  const FkResult nan_q = forwardKinematics(m, JointVector4(NAN, 0.3, 0.3, 0.3));
+  EXPECT_FALSE(nan_q.converged);
+  EXPECT_FALSE(nan_q.working());
+  I4rPose guess = workingModeGuess(m, q);
+  guess.E.x() = NAN;
+  EXPECT_FALSE(forwardKinematics(m, q, guess).converged);
+  guess = workingModeGuess(m, q);
+  guess.theta = INFINITY;
+  EXPECT_FALSE(forwardKinematics(m, q, guess).converged);
+}
+
+// P2: a stop rule that can never end a run.
+TEST(ApiBoundary, AStopRuleWithNoToleranceAndNoBudgetDoesNotValidate) {
+  const std::string why = StopRule{}.validate();
+  EXPECT_FALSE(why.empty());
+  EXPECT_NE(why.find("max_time_s"), std::string::npos) << why;
+  StopRule tol;
+  tol.feature_error = 1e-6;
+  EXPECT_EQ(tol.validate(), "");
+  StopRule time;
+  time.max_time_s = 1.0;
+  EXPECT_EQ(time.validate(), "");
+  StopRule frames;
+  frames.max_iterations = 10;
+  EXPECT_EQ(frames.validate(), "");
+  StopRule pixels;
+  pixels.pixel_error_px = 0.5;
+  EXPECT_EQ(pixels.validate(), "");
 }

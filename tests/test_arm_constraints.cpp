@@ -168,6 +168,61 @@ TEST(Workspace, BadBoundsThrowNamingTheField) {
   EXPECT_NE(w.validate().find("azimuth_max"), std::string::npos);
 }
 
+// Issue 25, C3: with the default azimuth [-180, 180] deg (every direction) a path across the
+// back of the base (azimuth +-180 deg) met a wall there.
+TEST(Workspace, AFullCircleOfAzimuthHasNoSeamAtPlusMinus180Degrees) {
+  const WorkspaceBounds w;  // azimuth [-180, 180] deg
+  WorkspaceConstraint c(w);
+  Eigen::VectorXd lo(3), up(3), g_left(3), g_right(3);
+  c.bounds(lo, up);
+  Pose a = Pose::Identity(), b = Pose::Identity();
+  a.translation() << 0.5 * std::cos(179.9 * kDeg), 0.5 * std::sin(179.9 * kDeg), 0.3;
+  b.translation() << 0.5 * std::cos(-179.9 * kDeg), 0.5 * std::sin(-179.9 * kDeg), 0.3;
+  ASSERT_TRUE(c.evaluate(a, g_left));
+  ASSERT_TRUE(c.evaluate(b, g_right));
+  // Both points are far inside the azimuth bounds (no wall 0.1 deg away).
+  for (const Eigen::VectorXd* g : {&g_left, &g_right}) {
+    EXPECT_GT((*g)(2) - lo(2), 1.0) << (*g)(2);
+    EXPECT_GT(up(2) - (*g)(2), 1.0) << (*g)(2);
+  }
+  // The margin is the elevation's or the radius's, not the azimuth's.
+  for (const Pose* p : {&a, &b}) {
+    const WorkspacePosition pos = workspacePosition(w, p->translation());
+    EXPECT_NE(pos.nearest, WorkspaceBound::AzimuthMin);
+    EXPECT_NE(pos.nearest, WorkspaceBound::AzimuthMax);
+    EXPECT_GT(workspaceMargin(w, p->translation()), 0.1);
+  }
+}
+
+TEST(Workspace, APartialAzimuthRangeAcrossTheBackOfTheBaseIsOneInterval) {
+  WorkspaceBounds w;
+  w.azimuth_min = 90 * kDeg;  // 90 .. 180 .. 270 (= -90) deg
+  w.azimuth_max = 270 * kDeg;
+  ASSERT_EQ(w.validate(), "");
+  WorkspaceConstraint c(w);
+  Eigen::VectorXd lo(3), up(3), g1(3), g2(3);
+  c.bounds(lo, up);
+  auto at = [](double az_deg) {
+    Pose p = Pose::Identity();
+    p.translation() << 0.5 * std::cos(az_deg * kDeg), 0.5 * std::sin(az_deg * kDeg), 0.3;
+    return p;
+  };
+  ASSERT_TRUE(c.evaluate(at(179.9), g1));
+  ASSERT_TRUE(c.evaluate(at(-179.9), g2));
+  EXPECT_NEAR(g2(2) - g1(2), 0.2 * kDeg, 1e-9);  // continuous across +-180 deg
+  EXPECT_GT(g1(2), lo(2));
+  EXPECT_LT(g2(2), up(2));
+  EXPECT_GT(workspaceMargin(w, at(-170).translation()), 0.0);  // inside (190 deg)
+  EXPECT_GT(workspaceMargin(w, at(100).translation()), 0.0);
+  const WorkspacePosition out = workspacePosition(w, at(0).translation());
+  EXPECT_FALSE(out.inside());
+  EXPECT_TRUE(out.nearest == WorkspaceBound::AzimuthMin || out.nearest == WorkspaceBound::AzimuthMax);
+  EXPECT_NEAR(out.nearestMargin(), -90 * kDeg, 1e-9);
+  // More than a full circle is refused.
+  w.azimuth_max = w.azimuth_min + 361 * kDeg;
+  EXPECT_NE(w.validate().find("azimuth_max"), std::string::npos);
+}
+
 namespace {
 /// Central differences of a constraint's values along camera body twists at bMc.
 Eigen::Matrix<double, Eigen::Dynamic, 6> fdAlongBodyTwists(TrajectoryConstraint& c, const Pose& bMc) {

@@ -273,6 +273,178 @@ TEST(ServoLoop, ARobotThatFallsSilentEndsTheRunWithRobotSilent) {
   EXPECT_EQ(robot.sends, 19);  // the state read at the first run() plus 19 cycles
 }
 
+// ------------------------------------------------------------------ misuse (issue 25)
+
+namespace {
+/// An extractor that throws at its n-th frame (a user's extractor calling a tracker on a colour
+/// image: cv::Exception).
+class ThrowingExtractor final : public FeatureExtractor {
+ public:
+  std::string_view name() const override { return "throwing"; }
+  int pointCount() const override { return 4; }
+  int lineCount() const override { return 0; }
+  void extract(const Frame& f, Measurements& m) override {
+    if (++calls > throw_at) throw std::runtime_error("extractor failed");
+    m = f.features;
+  }
+  long calls = 0, throw_at = 3;
+};
+
+/// A controller whose command has three values for a six-value kind.
+class ShortCommandController final : public Controller {
+ public:
+  std::string_view name() const override { return "short"; }
+  CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
+  StepStatus update(const ControlInput&, Command& c) override {
+    c.kind = CommandKind::CameraTwist;
+    c.value = CommandVector::Constant(3, 0.1);
+    return StepStatus::Ok;
+  }
+  double errorNorm() const override { return 1.0; }
+};
+}  // namespace
+
+TEST(ServoLoop, AnExceptionFromAPartStopsTheRobotBeforeItLeavesTheLoop) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  ThrowingExtractor ex;
+  ServoLoop loop(robot, camera, ex);
+  ScriptedController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = budget(10.0);
+  EXPECT_THROW(loop.run(run), std::runtime_error);
+  EXPECT_EQ(robot.sends, 3);
+  EXPECT_EQ(robot.stops, 1);
+  EXPECT_EQ(robot.stopped_after_sends, 3);
+}
+
+TEST(ServoLoop, AnExceptionFromTheControllerOrTheRobotAlsoStopsTheRobotFirst) {
+  struct ThrowingController final : public Controller {
+    std::string_view name() const override { return "throws"; }
+    CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
+    StepStatus update(const ControlInput&, Command& c) override {
+      if (++n > 2) throw std::logic_error("law failed");
+      c = Command::cameraTwist(Twist::Constant(0.01));
+      return StepStatus::Ok;
+    }
+    double errorNorm() const override { return 1.0; }
+    int n = 0;
+  };
+  ProbeRobot robot;
+  FixedCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  ThrowingController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = budget(10.0);
+  EXPECT_THROW(loop.run(run), std::logic_error);
+  EXPECT_EQ(robot.sends, 2);
+  EXPECT_EQ(robot.stops, 1);
+}
+
+TEST(ServoLoop, ACommandShorterThanItsKindIsNeverSentAndEndsWithInvalidInputAndAMessage) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  ShortCommandController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = budget(10.0);
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::Failed);
+  EXPECT_EQ(r.last_step, StepStatus::InvalidInput);
+  EXPECT_EQ(robot.sends, 0);
+  EXPECT_EQ(robot.stops, 1);
+  EXPECT_NE(r.message.find("3 values"), std::string::npos) << r.message;
+}
+
+TEST(ServoLoop, AStopRuleWithNoToleranceAndNoBudgetIsRefusedAtSetup) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  ScriptedController ctl;
+  std::atomic<bool> flag{false};
+  // (a safety net so that today's loop, which runs for ever, ends the test)
+  struct Interrupter final : public LoopObserver {
+    std::atomic<bool>* flag;
+    long n = 0;
+    void onCycle(const CycleInfo&) override {
+      if (++n > 1000) *flag = true;
+    }
+  } obs;
+  obs.flag = &flag;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = StopRule{};
+  run.observer = &obs;
+  run.interrupt = &flag;
+  try {
+    loop.run(run);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_time_s"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(robot.sends, 0);
+}
+
+TEST(ServoLoop, ALawForAnotherPointCountThanTheExtractorsIsRefusedAtSetup) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  PointIbvsController three(PointIbvsSettings{}, 3);
+  Eigen::Matrix2Xd xy = Eigen::Matrix2Xd::Zero(2, 3);
+  xy << -0.1, 0.1, 0.1, -0.1, -0.1, 0.1;
+  three.setDesired(xy, Eigen::VectorXd::Constant(3, 0.6));
+  LoopRun run;
+  run.controller = &three;
+  run.stop = budget(1.0);
+  try {
+    loop.run(run);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("3 points"), std::string::npos) << what;
+    EXPECT_NE(what.find("4"), std::string::npos) << what;
+  }
+  EXPECT_EQ(robot.sends, 0);
+}
+
+TEST(ServoLoop, AControllersInvalidInputEndsTheRunWithAMessageNamingTheController) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  PointIbvsController ibvs(PointIbvsSettings{}, 4);  // no setDesired()
+  LoopRun run;
+  run.controller = &ibvs;
+  run.stop = budget(1.0);
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.last_step, StepStatus::InvalidInput);
+  EXPECT_EQ(robot.sends, 0);
+  EXPECT_NE(r.message.find("point_ibvs"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("invalid_input"), std::string::npos) << r.message;
+}
+
+TEST(ServoLoop, MaxIterationsNGivesNPlusOneControllerUpdatesAsDocumented) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  ScriptedController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop.max_iterations = 10;
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::MaxIterations);
+  EXPECT_EQ(ctl.updates, 11);  // frames 0..10 of the run (stop_rule.hpp)
+  EXPECT_EQ(robot.sends, 10);  // the last update's command is not sent: the run stops there
+}
+
 // ------------------------------------------------------------------ wall clock
 
 namespace {

@@ -11,6 +11,9 @@
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
+#include "vservo/vision/trackers.hpp"
+
+#include <opencv2/imgproc.hpp>
 
 using namespace vservo;
 
@@ -340,4 +343,85 @@ TEST(PlanningImageLoop, FourPlanningTestsInImageModeConvergeWithTheTrueErrorNear
     for (double e : r.summary.arm->final_pixel_error_px) EXPECT_LT(e, 1.5) << file;
     EXPECT_LT(r.summary.arm->max_corner_extraction_error_px, 1.5) << file;
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Trackers misused as a new user tried them (issue 25).
+
+namespace {
+/// A 384 x 288 grey image with a dark dot of radius 8 px at (190, 140).
+cv::Mat dotImage() {
+  cv::Mat grey(288, 384, CV_8UC1, cv::Scalar(200));
+  cv::circle(grey, cv::Point(190, 140), 8, cv::Scalar(30), cv::FILLED);
+  return grey;
+}
+const CameraIntrinsics kSmallCam{400, 400, 192, 144, 384, 288};
+}  // namespace
+
+TEST(TrackerMisuse, ADotTrackerGivenAColourImageThrowsInvalidArgumentNamingTheTracker) {
+  DotTracker dot(DotTrackerSettings{}, kSmallCam);
+  const cv::Mat grey = dotImage();
+  ASSERT_TRUE(dot.initialise(grey, {190, 140}));
+  cv::Mat colour;
+  cv::cvtColor(grey, colour, cv::COLOR_GRAY2BGR);
+  try {
+    dot.track(colour);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("DotTracker"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(DotTracker(DotTrackerSettings{}, kSmallCam).initialise(colour, {190, 140}), InvalidArgument);
+  CornerPointTracker corner(CornerPointTrackerSettings{}, kSmallCam);
+  EXPECT_THROW(corner.initialise(colour, {190, 140}), InvalidArgument);
+  LineTracker line(LineTrackerSettings{}, kSmallCam);
+  EXPECT_THROW(line.initialise(colour, {100, 100}, {200, 100}), InvalidArgument);
+}
+
+TEST(TrackerMisuse, ADotTrackerSeededAtNaNFindsNoDot) {
+  DotTracker dot(DotTrackerSettings{}, kSmallCam);
+  EXPECT_FALSE(dot.initialise(dotImage(), {std::nan(""), 100}));
+  EXPECT_EQ(dot.status(), FeatureStatus::NotFound);
+  EXPECT_FALSE(dot.initialise(dotImage(), {190, INFINITY}));
+  EXPECT_TRUE(dot.initialise(dotImage(), {190, 140}));
+}
+
+TEST(TrackerMisuse, ATrackerWhoseCameraModelHasAnotherSizeThanTheImageThrows) {
+  const CameraIntrinsics big{800, 800, 512, 384, 1024, 768};
+  DotTracker dot(DotTrackerSettings{}, big);
+  try {
+    dot.initialise(dotImage(), {190, 140});
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("384 x 288"), std::string::npos) << what;
+    EXPECT_NE(what.find("1024 x 768"), std::string::npos) << what;
+  }
+  DotTracker ok(DotTrackerSettings{}, kSmallCam);
+  ASSERT_TRUE(ok.initialise(dotImage(), {190, 140}));
+  cv::Mat bigger(768, 1024, CV_8UC1, cv::Scalar(200));
+  EXPECT_THROW(ok.track(bigger), InvalidArgument);
+  CornerPointTracker corner(CornerPointTrackerSettings{}, big);
+  EXPECT_THROW(corner.initialise(dotImage(), {190, 140}), InvalidArgument);
+}
+
+TEST(RenderedRodCameraSize, RenderSettingsOfAnotherSizeThanTheCameraAreRefusedNotIgnored) {
+  const I4rView v;
+  const KinematicI4r robot(v.m, {Vector3d(0, 0, -0.95), 0.0}, 1000.0);
+  RodCameraSettings cs;
+  cs.camera = v.cam;  // 1024 x 768
+  cs.cMb = v.cMb;
+  RenderSettings r;
+  r.width = 640;
+  r.height = 480;
+  try {
+    RenderedRodCamera camera(cs, r, robot);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("640 x 480"), std::string::npos) << what;
+    EXPECT_NE(what.find("1024 x 768"), std::string::npos) << what;
+  }
+  r.width = 1024;
+  r.height = 768;
+  EXPECT_NO_THROW(RenderedRodCamera(cs, r, robot));
 }
