@@ -20,6 +20,16 @@ std::string formatScenarioError(const std::string& file, int line, int column,
 }
 }  // namespace
 
+void throwIndexError(const char* what, const char* name, long i, long n) {
+  std::ostringstream msg;
+  msg << what << ": " << name << " = " << i << " is not in ";
+  if (n > 0)
+    msg << "0.." << n - 1;
+  else
+    msg << "the empty range";
+  throw IndexError(msg.str());
+}
+
 ScenarioError::ScenarioError(std::string file, int line, int column, std::string field,
                              std::string reason)
     : std::runtime_error(formatScenarioError(file, line, column, field, reason)),

@@ -24,6 +24,7 @@
 #include <string_view>
 
 #include "vservo/control/least_squares.hpp"
+#include "vservo/core/error.hpp"
 #include "vservo/core/status.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/robots/i4r.hpp"
@@ -53,7 +54,14 @@ constexpr std::string_view toString(RodsUsed v) {
 /// labelled by the convention), and whether it was measured.
 struct LegEdgeMeasurement {
   static constexpr int kEdges = 16;
-  static constexpr int index(int leg, int rod, int edge) { return (leg * 2 + rod) * 2 + edge; }
+  /// The line of edge `edge` (0..1) of rod `rod` (0..1) of leg `leg` (0..3): 0..15. Throws
+  /// IndexError (core/error.hpp) when an index is outside its range.
+  static constexpr int index(int leg, int rod, int edge) {
+    if (leg < 0 || leg > 3) throwIndexError("LegEdgeMeasurement::index", "leg", leg, 4);
+    if (rod < 0 || rod > 1) throwIndexError("LegEdgeMeasurement::index", "rod", rod, 2);
+    if (edge < 0 || edge > 1) throwIndexError("LegEdgeMeasurement::index", "edge", edge, 2);
+    return (leg * 2 + rod) * 2 + edge;
+  }
   std::array<Vector3d, kEdges> pixel_lines;
   std::array<bool, kEdges> valid{};
 };
@@ -125,15 +133,26 @@ class LegEdgeIbvs {
   StepStatus lastStatus() const { return status_; }        ///< of the last step()
   const Eigen::Matrix4d& inverseDifferential() const { return Dinv_; }
   const InverseReport& inverseReport() const { return solver_.report(); }
-  /// e^T e of used edge number k (0 .. edgesUsed()-1), in the order of usedEdge(k).
-  double edgeError(int k) const { return e_.segment<3>(3 * k).squaredNorm(); }
-  /// Measurement index (LegEdgeMeasurement::index) of used edge number k.
-  int usedEdge(int k) const { return used_[k]; }
+  /// e^T e of used edge number k (0 .. settings().edgesUsed() - 1), in the order of usedEdge(k).
+  /// Throws IndexError (core/error.hpp) for another k.
+  double edgeError(int k) const {
+    return e_.segment<3>(3 * checkedIndex("LegEdgeIbvs::edgeError", "k", k, n_edges_)).squaredNorm();
+  }
+  /// Measurement index (LegEdgeMeasurement::index) of used edge number k (0 ..
+  /// settings().edgesUsed() - 1). Throws IndexError (core/error.hpp) for another k.
+  int usedEdge(int k) const {
+    return used_[static_cast<std::size_t>(checkedIndex("LegEdgeIbvs::usedEdge", "k", k, n_edges_))];
+  }
 
-  /// The camera-frame model quantities (from cMb and the kinematic parameters).
+  /// The camera-frame model quantities (from cMb and the kinematic parameters), of leg i = 0..3
+  /// (IndexError, core/error.hpp, for another i).
   const Vector3d& xbCamera() const { return x_b_; }
-  const Vector3d& motorPointCamera(int i) const { return P_[i]; }
-  const Vector3d& motorAxisCamera(int i) const { return z_p_[i]; }
+  const Vector3d& motorPointCamera(int i) const {
+    return P_[static_cast<std::size_t>(checkedIndex("LegEdgeIbvs::motorPointCamera", "i", i, 4))];
+  }
+  const Vector3d& motorAxisCamera(int i) const {
+    return z_p_[static_cast<std::size_t>(checkedIndex("LegEdgeIbvs::motorAxisCamera", "i", i, 4))];
+  }
 
  private:
   StepStatus readNormals(const LegEdgeMeasurement& m, std::array<Vector3d, 16>& c_n,

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "vservo/core/error.hpp"
+
 namespace vservo {
 
 class TrajectoryLog {
@@ -25,9 +27,19 @@ class TrajectoryLog {
   const std::vector<std::string>& columns() const { return columns_; }
   std::size_t rows() const { return text_.size(); }
   std::size_t columnIndex(std::string_view name) const;  ///< throws std::out_of_range
-  double at(std::size_t row, std::size_t col) const { return data_[row * columns_.size() + col]; }
+  /// The value at row (0 .. rows() - 1) and column (0 .. columns().size() - 1, or a name);
+  /// IndexError (a std::out_of_range, core/error.hpp) outside.
+  double at(std::size_t row, std::size_t col) const {
+    checkedIndex("TrajectoryLog::at", "row", static_cast<long>(row), static_cast<long>(rows()));
+    checkedIndex("TrajectoryLog::at", "col", static_cast<long>(col), static_cast<long>(columns_.size()));
+    return data_[row * columns_.size() + col];
+  }
   double at(std::size_t row, std::string_view col) const { return at(row, columnIndex(col)); }
-  std::string_view text(std::size_t row) const { return text_[row]; }
+  /// The text of row 0 .. rows() - 1; IndexError outside.
+  std::string_view text(std::size_t row) const {
+    return text_[static_cast<std::size_t>(
+        checkedIndex("TrajectoryLog::text", "row", static_cast<long>(row), static_cast<long>(rows())))];
+  }
   const std::string& textColumn() const { return text_column_; }
 
  private:

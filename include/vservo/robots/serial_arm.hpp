@@ -29,6 +29,7 @@
 #include <string_view>
 #include <vector>
 
+#include "vservo/core/error.hpp"
 #include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
 
@@ -111,7 +112,11 @@ class SerialArm {
 
   const std::string& name() const { return p_.name; }
   int dof() const { return n_; }
-  const DhJoint& joint(int i) const { return p_.joints[static_cast<std::size_t>(i)]; }
+  /// Joint i = 0 .. dof() - 1 (the first joint is 0). Throws IndexError (core/error.hpp) for
+  /// another i.
+  const DhJoint& joint(int i) const {
+    return p_.joints[static_cast<std::size_t>(checkedIndex("SerialArm::joint", "i", i, n_))];
+  }
   const SerialArmParameters& parameters() const { return p_; }
 
   const JointVector& lowerLimits() const { return q_min_; }
