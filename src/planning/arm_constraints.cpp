@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/LU>
@@ -37,13 +38,17 @@ std::string WorkspaceConstraint::name(int i) const {
 void WorkspaceConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
   lower << 0.0, w_.elevation_min, w_.azimuth_min;
   upper << w_.radius_max, w_.elevation_max, w_.azimuth_max;
+  if (w_.fullAzimuth()) {  // every direction: no azimuth bound, no seam at +-180 deg
+    lower(2) = -std::numeric_limits<double>::infinity();
+    upper(2) = std::numeric_limits<double>::infinity();
+  }
 }
 
 bool WorkspaceConstraint::evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) {
   const Vector3d p = bMc.translation();
   has_last_ = false;
   if (!p.allFinite()) return false;
-  g = polarCoordinates(p, w_.centre);
+  g = workspaceCoordinates(w_, p);
   last_ = bMc;
   has_last_ = true;
   return true;

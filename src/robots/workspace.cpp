@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "vservo/core/error.hpp"
@@ -22,9 +23,12 @@ std::string WorkspaceBounds::validate() const {
   if (!std::isfinite(elevation_max) || elevation_max > kPi / 2 + kAngleTol)
     return "elevation_max: must be <= 90 deg";
   if (!(elevation_min < elevation_max)) return "elevation_min: must be below elevation_max";
-  if (!std::isfinite(azimuth_min) || azimuth_min < -kPi - kAngleTol) return "azimuth_min: must be >= -180 deg";
-  if (!std::isfinite(azimuth_max) || azimuth_max > kPi + kAngleTol) return "azimuth_max: must be <= 180 deg";
+  if (!std::isfinite(azimuth_min) || azimuth_min < -kPi - kAngleTol || azimuth_min > kPi + kAngleTol)
+    return "azimuth_min: must be in [-180, 180] deg";
+  if (!std::isfinite(azimuth_max)) return "azimuth_max: must be finite";
   if (!(azimuth_min < azimuth_max)) return "azimuth_min: must be below azimuth_max";
+  if (azimuth_max - azimuth_min > 2 * kPi + kAngleTol)
+    return "azimuth_max: at most 360 deg above azimuth_min (a range may cross 180 deg, e.g. [90, 270])";
   return {};
 }
 
@@ -37,6 +41,19 @@ WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc) {
   return w;
 }
 
+bool WorkspaceBounds::fullAzimuth() const { return azimuth_max - azimuth_min >= 2 * kPi - 1e-9; }
+
+Vector3d workspaceCoordinates(const WorkspaceBounds& w, const Vector3d& p) {
+  Vector3d g = polarCoordinates(p, w.centre);
+  if (g(0) == 0.0) return g;
+  const double mid = 0.5 * (w.azimuth_min + w.azimuth_max);
+  double a = g(2) - mid;  // in (-3 pi, 3 pi): into (-pi, pi]
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  g(2) = mid + a;
+  return g;
+}
+
 Vector3d polarCoordinates(const Vector3d& p, const Vector3d& centre) {
   const Vector3d d = p - centre;
   const double R = d.norm();
@@ -44,18 +61,18 @@ Vector3d polarCoordinates(const Vector3d& p, const Vector3d& centre) {
   return {R, std::atan2(d.z(), std::hypot(d.x(), d.y())), std::atan2(d.y(), d.x())};
 }
 
-double workspaceMargin(const WorkspaceBounds& w, const Vector3d& p) {
-  const Vector3d g = polarCoordinates(p, w.centre);
-  return std::min({w.radius_max - g(0), g(1) - w.elevation_min, w.elevation_max - g(1),
-                   g(2) - w.azimuth_min, w.azimuth_max - g(2)});
-}
+double workspaceMargin(const WorkspaceBounds& w, const Vector3d& p) { return workspacePosition(w, p).nearestMargin(); }
 
 WorkspacePosition workspacePosition(const WorkspaceBounds& w, const Vector3d& p) {
   WorkspacePosition r;
-  r.polar = polarCoordinates(p, w.centre);
+  r.polar = workspaceCoordinates(w, p);
   const Vector3d& g = r.polar;
   r.margin = {w.radius_max - g(0), g(1) - w.elevation_min, w.elevation_max - g(1), g(2) - w.azimuth_min,
               w.azimuth_max - g(2)};
+  if (w.fullAzimuth()) {
+    r.margin[static_cast<std::size_t>(WorkspaceBound::AzimuthMin)] = std::numeric_limits<double>::infinity();
+    r.margin[static_cast<std::size_t>(WorkspaceBound::AzimuthMax)] = std::numeric_limits<double>::infinity();
+  }
   std::size_t k = 0;
   for (std::size_t i = 1; i < r.margin.size(); ++i)
     if (r.margin[i] < r.margin[k]) k = i;

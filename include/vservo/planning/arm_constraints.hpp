@@ -16,7 +16,9 @@
 // pose out of reach makes evaluate() return false.
 //
 // Workspace (WorkspaceConstraint): eq 18 (robots/workspace.hpp) around a centre point p0 in b.
-// Values g = (R, theta, alpha) of the camera position p_c.
+// Values g = (R, theta, alpha) of the camera position p_c (workspaceCoordinates: alpha continuous
+// across +-180 deg inside a range that crosses the back of the base); a full circle of azimuth
+// has no azimuth bound (-inf, +inf).
 #pragma once
 
 #include <string>
