@@ -41,6 +41,7 @@ void PointAibvs::setDesired(const Eigen::Matrix2Xd& xy_star) {
   if (!xy_star.allFinite())
     throw InvalidArgument("PointAibvs::setDesired: desired features must be finite");
   xy_star_ = xy_star;
+  has_desired_ = true;
 }
 
 StepStatus PointAibvs::step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
@@ -52,6 +53,7 @@ StepStatus PointAibvs::step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z
 StepStatus PointAibvs::stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                          const Twist& cV, Twist& cA) {
   cA.setZero();
+  if (!has_desired_) return StepStatus::InvalidInput;  // no goal: setDesired() was not called
   if (xy.cols() != n_ || Z.size() != n_) return StepStatus::InvalidInput;  // a programming error
   if (!xy.allFinite() || !Z.allFinite() || !cV.allFinite()) return StepStatus::NotFinite;
   if ((Z.array() <= 0.0).any()) return StepStatus::FeatureLost;  // behind the camera

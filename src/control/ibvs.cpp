@@ -52,6 +52,7 @@ void PointIbvs::setDesired(const Eigen::Matrix2Xd& xy_star, const Eigen::VectorX
     throw InvalidArgument("PointIbvs::setDesired: desired depths must be > 0");
   xy_star_ = xy_star;
   Z_star_ = Z_star;
+  has_desired_ = true;
   stackPointInteraction(xy_star_, Z_star_, L_star_);
 }
 
@@ -64,6 +65,7 @@ StepStatus PointIbvs::step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
 StepStatus PointIbvs::stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                         Twist& cV) {
   cV.setZero();
+  if (!has_desired_) return StepStatus::InvalidInput;  // no goal: setDesired() was not called
   if (xy.cols() != n_ || Z.size() != n_) return StepStatus::InvalidInput;  // a programming error
   if (!xy.allFinite() || !Z.allFinite()) return StepStatus::NotFinite;
   if ((Z.array() <= 0.0).any()) return StepStatus::FeatureLost;  // behind the camera

@@ -95,7 +95,7 @@ StepStatus PointIbvsController::update(const ControlInput& in, Command& command)
   const Measurements& m = *in.measurements;
   const Eigen::Index n = law_.size();
   saturation_scale_ = 1.0;
-  StepStatus st = readPoints(m, n, xy_);
+  StepStatus st = law_.hasDesired() ? readPoints(m, n, xy_) : StepStatus::InvalidInput;
   if (st == StepStatus::Ok) {
     error_norm_ = pointErrorNorm(xy_, law_.desired());
     if (!depth_->depths(in, m, Z_)) st = StepStatus::NotFinite;
@@ -136,7 +136,7 @@ StepStatus AibvsController::update(const ControlInput& in, Command& command) {
     return StepStatus::Ok;
   }
   const Measurements& m = *in.measurements;
-  StepStatus st = readPoints(m, law_.size(), xy_);
+  StepStatus st = law_.hasDesired() ? readPoints(m, law_.size(), xy_) : StepStatus::InvalidInput;
   error_norm_ = st == StepStatus::Ok ? pointErrorNorm(xy_, law_.desired()) : std::numeric_limits<double>::quiet_NaN();
   if (st == StepStatus::Ok) {
     if (in.robot && in.robot->has_camera_twist) cV_ = in.robot->cV;

@@ -295,7 +295,7 @@ class PredictiveController::Problem {
         case kWorkspace: {
           lo_.segment(o, 3) << -kInf, ws_->elevation_min, ws_->azimuth_min;
           up_.segment(o, 3) << ws_->radius_max - s.workspace_margin_m, ws_->elevation_max, ws_->azimuth_max;
-          if (ws_->azimuth_max - ws_->azimuth_min >= 2.0 * std::numbers::pi - 1e-9) lo_(o + 2) = -kInf, up_(o + 2) = kInf;
+          if (ws_->fullAzimuth()) lo_(o + 2) = -kInf, up_(o + 2) = kInf;
           break;
         }
       }
@@ -423,7 +423,7 @@ class PredictiveController::Problem {
     if (mode_[kJointLimits] != ConstraintMode::Off) g0.segment(off_[kJointLimits], 6) = q0_;
     if (mode_[kJointSpeeds] != ConstraintMode::Off) g0.segment(off_[kJointSpeeds], 6).setZero();
     if (mode_[kWorkspace] != ConstraintMode::Off)
-      g0.segment(off_[kWorkspace], 3) = polarCoordinates(bMc0_.translation(), ws_->centre);
+      g0.segment(off_[kWorkspace], 3) = workspaceCoordinates(*ws_, bMc0_.translation());
     // The smooth maximum of N equal samples exceeds them by exactly log(N) / beta: a bound within
     // that of the current value is moved out to it, so that zero motion is feasible.
     for (int j = 0; j < V_; ++j) {
@@ -811,7 +811,7 @@ class PredictiveController::Problem {
         }
         if (mode_[kWorkspace] != ConstraintMode::Off) {
           const Vector3d p = bMc.translation();
-          graw_.block<3, 1>(off_[kWorkspace], k) = polarCoordinates(p, ws_->centre);
+          graw_.block<3, 1>(off_[kWorkspace], k) = workspaceCoordinates(*ws_, p);
           if (derivs) {
             const Vector3d d = p - ws_->centre;
             const double rho2 = d.x() * d.x() + d.y() * d.y(), rho = std::sqrt(rho2), R2 = rho2 + d.z() * d.z();
@@ -1066,10 +1066,16 @@ PredictiveController::PredictiveController(const PredictiveSettings& settings, c
 
 PredictiveController::~PredictiveController() { worker_.reset(); }
 
-void PredictiveController::setDesired(const Points4& s_star) { s_star_ = s_star; }
+void PredictiveController::setDesired(const Points4& s_star) {
+  if (!s_star.allFinite()) throw InvalidArgument("PredictiveController::setDesired: s_star: must be finite");
+  s_star_ = s_star;
+  has_desired_ = true;
+}
 void PredictiveController::setDepth(PointDepth* depth) { depth_ = depth ? depth : &standard_depth_; }
 void PredictiveController::setSolveClock(double (*clock)()) { clock_ = clock; }
-ConstraintMode PredictiveController::mode(int c) const { return problem_->mode(c); }
+ConstraintMode PredictiveController::mode(int c) const {
+  return problem_->mode(checkedIndex("PredictiveController::mode", "c", c, kPredictiveConstraints));
+}
 int PredictiveController::variables() const { return problem_->n(); }
 int PredictiveController::constraints() const { return problem_->m(); }
 
@@ -1256,7 +1262,11 @@ StepStatus PredictiveController::update(const ControlInput& in, Command& command
   if (in.measurements) {
     const Measurements& m = *in.measurements;
     ++stats_.frames;
-    if (m.xy.cols() != 4 || m.point_status.size() != 4) return StepStatus::InvalidInput;
+    if (m.xy.cols() != 4 || m.point_status.size() != 4 || !has_desired_) {  // a programming error
+      error_norm_ = kNaN;
+      last_command_.setZero();
+      return StepStatus::InvalidInput;
+    }
     for (FeatureStatus fs : m.point_status)
       if (fs != FeatureStatus::Ok) {
         error_norm_ = kNaN;

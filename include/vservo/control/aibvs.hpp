@@ -55,10 +55,13 @@ class PointAibvs {
   ///   NotFinite     a NaN or Inf in xy, Z or cV, or in the result
   ///   FeatureLost   a depth Z_i <= 0 (the point is behind the camera)
   ///   Singular      L has rank < min(2n, 6), or a condition number above inverse.max_condition
-  ///   InvalidInput  xy or Z does not have n columns / entries (a programming error)
+  ///   InvalidInput  setDesired() was never called, or xy or Z does not have n columns /
+  ///                 entries (a programming error)
   /// and a zero cA whenever it is not Ok.
   StepStatus step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                const Twist& cV, Twist& cA);
+  /// Whether setDesired() was called (step() refuses to run before: there is no goal).
+  bool hasDesired() const { return has_desired_; }
 
   const AibvsSettings& settings() const { return settings_; }
   Eigen::Index size() const { return n_; }
@@ -74,6 +77,7 @@ class PointAibvs {
   StepStatus stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, const Twist& cV, Twist& cA);
   AibvsSettings settings_;
   StepStatus status_ = StepStatus::Ok;
+  bool has_desired_ = false;
   double kv_;
   Eigen::Index n_;
   Eigen::Matrix2Xd xy_star_;

@@ -60,6 +60,11 @@ class Controller {
   virtual StepStatus update(const ControlInput& input, Command& command) = 0;
   /// |e| at the last update with measurements (NaN when none).
   virtual double errorNorm() const = 0;
+  /// The number of points and of lines the law reads from the measurements, or -1 when it does
+  /// not depend on them (the default). The servo loop refuses, at setup, a law whose count
+  /// differs from the extractor's (FeatureExtractor::pointCount(), lineCount()).
+  virtual int pointCount() const { return -1; }
+  virtual int lineCount() const { return -1; }
   /// The pseudo-inverse's report of the last update, when the law has one.
   virtual const InverseReport* inverseReport() const { return nullptr; }
   /// Open-loop laws (a planned trajectory, a scripted motion) end: true once their last command

@@ -56,9 +56,12 @@ class PointIbvs {
   ///   FeatureLost   a depth Z_i <= 0 (the point is behind the camera)
   ///   Singular      L has rank < min(2n, 6), or a condition number above inverse.max_condition
   ///                 (not with DampedLeastSquares)
-  ///   InvalidInput  xy or Z does not have n columns / entries (a programming error)
+  ///   InvalidInput  setDesired() was never called, or xy or Z does not have n columns /
+  ///                 entries (a programming error)
   /// and a zero cV whenever it is not Ok.
   StepStatus step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, Twist& cV);
+  /// Whether setDesired() was called (step() refuses to run before: there is no goal).
+  bool hasDesired() const { return has_desired_; }
 
   const PointIbvsSettings& settings() const { return settings_; }
   Eigen::Index size() const { return n_; }
@@ -73,6 +76,7 @@ class PointIbvs {
   PointIbvsSettings settings_;
   Eigen::Index n_;
   StepStatus status_ = StepStatus::Ok;
+  bool has_desired_ = false;
   Eigen::Matrix2Xd xy_star_;
   Eigen::VectorXd Z_star_;
   StackedL L_;

@@ -31,6 +31,7 @@ class LegEdgeController final : public Controller {
 
   std::string_view name() const override { return "leg_edge_ibvs"; }
   CommandKinds produces() const override { return {CommandKind::JointVelocity}; }
+  int lineCount() const override { return LegEdgeMeasurement::kEdges; }
   void start(const ControlInput& in) override;
   /// At a frame, the joint velocity q_dot. Returns
   ///   Ok

@@ -35,10 +35,12 @@ class PointIbvsController final : public Controller {
 
   std::string_view name() const override { return "point_ibvs"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
+  int pointCount() const override { return static_cast<int>(law_.size()); }
   void start(const ControlInput& in) override;
   /// At a frame, the camera twist cV. Returns
   ///   Ok
-  ///   InvalidInput  measurements without n points (a programming error)
+  ///   InvalidInput  setDesired() was never called, or measurements without n points (a
+  ///                 programming error)
   ///   FeatureLost   a point is not Ok, or its depth is <= 0 (behind the camera)
   ///   NotFinite     a NaN or Inf in the points, the depths or the result, or no depth (the
   ///                 BasePoints rule without the robot's camera pose)
@@ -79,11 +81,13 @@ class AibvsController final : public Controller {
 
   std::string_view name() const override { return "aibvs"; }
   CommandKinds produces() const override { return {CommandKind::CameraAcceleration}; }
+  int pointCount() const override { return static_cast<int>(law_.size()); }
   void start(const ControlInput& in) override;
   /// At a frame, the camera acceleration cA; needs the robot's camera twist
   /// (RobotState::has_camera_twist). Returns
   ///   Ok
-  ///   InvalidInput  measurements without n points (a programming error)
+  ///   InvalidInput  setDesired() was never called, or measurements without n points (a
+  ///                 programming error)
   ///   FeatureLost   a point is not Ok, or its depth is <= 0 (behind the camera)
   ///   NotFinite     no camera twist from the robot, no depth (the BasePoints rule without the
   ///                 robot's camera pose), or a NaN or Inf in the points, depths, twist or result

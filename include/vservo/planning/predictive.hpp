@@ -293,7 +293,8 @@ class PredictiveController final : public Controller {
   PredictiveController(const PredictiveController&) = delete;
   PredictiveController& operator=(const PredictiveController&) = delete;
 
-  /// The desired normalised points s* (the controller's camera model), same order.
+  /// The desired normalised points s* (the controller's camera model), same order. Throws
+  /// InvalidArgument when one is not finite.
   void setDesired(const Points4& s_star);
   /// Replaces the depth rule (not owned; null restores the settings' rule).
   void setDepth(PointDepth* depth);
@@ -303,11 +304,12 @@ class PredictiveController final : public Controller {
   // Controller
   std::string_view name() const override { return "predictive"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
+  int pointCount() const override { return 4; }
   /// Forgets the plan (a new stage starts at rest); stats are kept.
   void start(const ControlInput& input) override;
   /// One cycle (header comment): Ok (solved, held, late, failed frames and cycles between
   /// frames), FeatureLost, NotFinite, KinematicsFailed, or InvalidInput (a frame that does not
-  /// have four points); every status but Ok with a zero command.
+  /// have four points, or setDesired() never called); every status but Ok with a zero command.
   StepStatus update(const ControlInput& input, Command& command) override;
   double errorNorm() const override { return error_norm_; }
 
@@ -323,7 +325,8 @@ class PredictiveController final : public Controller {
   const PredictiveStats& stats() const { return stats_; }
   void resetStats() { stats_ = PredictiveStats{}; }
   const PredictiveSettings& settings() const { return s_; }
-  /// Which classes are active (settings and arm model together).
+  /// Which classes are active (settings and arm model together); c a PredictiveConstraint
+  /// (0 .. kPredictiveConstraints - 1), IndexError (core/error.hpp) otherwise.
   ConstraintMode mode(int c) const;
 
   /// The prediction of the last solved plan from the state it was solved from: normalised points
@@ -354,6 +357,7 @@ class PredictiveController final : public Controller {
   StandardPointDepth standard_depth_;
   PointDepth* depth_;
   Points4 s_star_ = Points4::Zero();
+  bool has_desired_ = false;
   Eigen::VectorXd Z_;
   PredictivePlan plan_;
   PredictiveState state_;   ///< the last solve's start state
