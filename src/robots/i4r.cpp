@@ -103,6 +103,11 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
                            double tolerance, int max_iter) {
   FkResult res;
   res.pose = guess;
+  // NaN in, no solution out (std::max below would drop a NaN residual and call it converged).
+  if (!q.allFinite() || !guess.E.allFinite() || !std::isfinite(guess.theta)) {
+    res.residual = std::numeric_limits<double>::quiet_NaN();
+    return res;
+  }
   Vector3d A[4];
   for (int i = 0; i < 4; ++i) A[i] = armTip(m, i, q(i));
   const Vector3d xb = Vector3d::UnitX();
@@ -113,7 +118,8 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
     for (int i = 0; i < 4; ++i) {
       const Vector3d d = plateAttachment(m, i, res.pose) - A[i];
       f(i) = d.squaredNorm() - m.L * m.L;
-      worst = std::max(worst, std::abs(d.norm() - m.L));
+      const double r = std::abs(d.norm() - m.L);
+      worst = std::isnan(worst) || std::isnan(r) ? std::numeric_limits<double>::quiet_NaN() : std::max(worst, r);
       J.block<1, 3>(i, 0) = 2.0 * d.transpose();
       J(i, 3) = -2.0 * m.legs[i].eps * m.K * d.dot(xb);
     }

@@ -126,8 +126,9 @@ struct FkResult {
 /// (warm start, as the simulation does at every joint step) or workingModeGuess(); a guess above
 /// the arm tips (I4rPose{}: E at the motor plane's centre is between the two modes) may converge
 /// to the mirrored assembly, which FkResult::assembly reports: Below (the working mode) or Above
-/// (mirrored: treat it as a failure, FkResult::working()); not meaningful unless converged. The
-/// model must validate (not checked here: this runs at every joint step).
+/// (mirrored: treat it as a failure, FkResult::working()); not meaningful unless converged. A NaN
+/// or Inf in q or in the guess, or a residual that becomes non-finite, is a failure (converged =
+/// false). The model must validate (not checked here: this runs at every joint step).
 FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPose& guess,
                            double tolerance = 1e-12, int max_iter = 50);
 
