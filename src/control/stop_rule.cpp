@@ -1,6 +1,7 @@
 #include "vservo/control/stop_rule.hpp"
 
 #include <cmath>
+#include <limits>
 
 namespace vservo {
 
@@ -13,6 +14,9 @@ std::string StopRule::validate() const {
   if (!(divergence_error > feature_error)) return "divergence_error: must be larger than feature_error";
   if (!(max_depth_m > 0.0)) return "max_depth_m: must be > 0";
   if (run_full_time && !std::isfinite(max_time_s)) return "run_full_time: needs a finite max_time_s";
+  if (!hasTolerance() && !std::isfinite(max_time_s) && max_iterations == std::numeric_limits<long>::max())
+    return "max_time_s: no tolerance (feature_error, pixel_error_px) and no budget (max_time_s, max_iterations): "
+           "the run would never end";
   return {};
 }
 

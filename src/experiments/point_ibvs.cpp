@@ -190,6 +190,7 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   s.seed = task.seed;
   s.max_condition = rec.cond_max_;
   s.message = describeFullTimeRun(task.stop, lr);
+  if (s.message.empty() && lr.status != RunStatus::Converged) s.message = lr.message;  // what the loop said
   s.initial_feature_error = rec.initial_error_;
   s.final_feature_error = rec.error_norm_;
   s.final_position_error_m = (oMc.translation() - oMcd.translation()).norm();

@@ -71,10 +71,34 @@ LoopResult ServoLoop::run(const LoopRun& r) {
     throw InvalidArgument("ServoLoop::run: controller '" + std::string(ctl.name()) +
                           "' produces a command kind that robot '" + std::string(robot_.name()) + "' does not accept");
   if (const std::string why = r.stop.validate(); !why.empty()) throw InvalidArgument("stop rule: " + why);
+  if (ctl.pointCount() >= 0 && ctl.pointCount() != extractor_.pointCount())
+    throw InvalidArgument("ServoLoop::run: controller '" + std::string(ctl.name()) + "' reads " +
+                          std::to_string(ctl.pointCount()) + " points, extractor '" +
+                          std::string(extractor_.name()) + "' measures " + std::to_string(extractor_.pointCount()));
+  if (ctl.lineCount() >= 0 && ctl.lineCount() != extractor_.lineCount())
+    throw InvalidArgument("ServoLoop::run: controller '" + std::string(ctl.name()) + "' reads " +
+                          std::to_string(ctl.lineCount()) + " lines, extractor '" +
+                          std::string(extractor_.name()) + "' measures " + std::to_string(extractor_.lineCount()));
   if (r.stop.pixel_error_px > 0.0 && r.desired_uv.cols() != extractor_.pointCount())
     throw InvalidArgument("ServoLoop::run: stop.pixel_error_px needs the desired pixels of the " +
                           std::to_string(extractor_.pointCount()) + " points");
 
+  // Whatever a part (the robot, the camera, the extractor, the controller, the observer) throws,
+  // the robot is stopped with a zero command before the exception leaves the loop.
+  try {
+    return runCycles(r);
+  } catch (...) {
+    command_.setZero();
+    try {
+      robot_.stop();
+    } catch (...) {  // the original exception says more than a failing stop()
+    }
+    throw;
+  }
+}
+
+LoopResult ServoLoop::runCycles(const LoopRun& r) {
+  Controller& ctl = *r.controller;
   const bool wall = settings_.timing == LoopTiming::WallClock;
   LoopResult res;
   if (wall && settings_.realtime) {
@@ -167,6 +191,12 @@ LoopResult ServoLoop::run(const LoopRun& r) {
       c.control = ctl.update(in, command_);
       c.control_ran = true;
       if (c.control == StepStatus::Ok && !command_.allFinite()) c.control = StepStatus::NotFinite;  // never sent
+      if (c.control == StepStatus::Ok && (!command_.sizeValid() || !ctl.produces().contains(command_.kind))) {
+        c.control = StepStatus::InvalidInput;  // never sent
+        res.message = "controller '" + std::string(ctl.name()) + "' wrote a " + std::string(toString(command_.kind)) +
+                      " command of " + std::to_string(command_.value.size()) + " values" +
+                      (ctl.produces().contains(command_.kind) ? "" : ", a kind it does not declare in produces()");
+      }
       // 5 after the law
       if (c.new_frame) {
         stop = monitor.afterControl(meas_, c.control, ctl.errorNorm());
@@ -180,6 +210,12 @@ LoopResult ServoLoop::run(const LoopRun& r) {
       stop = StopDecision{RunStatus::Interrupted, StepStatus::Ok};
 
     // 6 stop, or send
+    if (stop && stop->step != StepStatus::Ok && c.control_ran && c.control == stop->step && res.message.empty())
+      res.message = "controller '" + std::string(ctl.name()) + "' returned " + std::string(toString(c.control)) +
+                    (c.control == StepStatus::InvalidInput
+                         ? " (measurements of the wrong size for the law, or a law used before its setup, e.g. "
+                           "setDesired())"
+                         : "");
     if (stop) {
       command_.setZero();
       robot_.stop();
@@ -217,6 +253,9 @@ LoopResult ServoLoop::run(const LoopRun& r) {
       res.last_step = c.robot_status;
       if (c.robot_status == StepStatus::RobotSilent)
         res.message = "robot '" + std::string(robot_.name()) + "' did not acknowledge the command";
+      else
+        res.message = "robot '" + std::string(robot_.name()) + "' refused the command: " +
+                      std::string(toString(c.robot_status));
       break;
     }
     if (wall && consecutive_misses > settings_.max_deadline_misses) {

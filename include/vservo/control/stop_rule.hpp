@@ -9,8 +9,10 @@
 // run_full_time the run goes on to max_time_s anyway and ends Converged if it is converged then.
 // Divergence: |e| above divergence_error, or a measured depth (Measurements::depth_m) beyond
 // max_depth_m. Budget: max_time_s of loop time (checked at every cycle: the run ends at cycle
-// lround(max_time_s / period)) and max_iterations frames used by the control law (the frame index
-// within the run, checked after the law).
+// lround(max_time_s / period)) and max_iterations, a bound on the frame index within the run
+// (0, 1, ...), checked after the law: with max_iterations = N the run ends at frame N, after the
+// law's (N + 1)-th update at a frame, whose command is not sent (N commands computed at frames are
+// sent). A rule needs a tolerance or a budget: one with neither would never end (validate()).
 //
 // The order of the checks at a frame (StopMonitor, called by loop/servo_loop.hpp):
 //   1 before the control law: the pixel tolerance (when feature_error is off): a converged frame
@@ -37,11 +39,14 @@ struct StopRule {
   double hold_s = 0.0;          ///< a tolerance must hold this long (s, >= 0)
   bool run_full_time = false;   ///< keep going to max_time_s after convergence
   double max_time_s = std::numeric_limits<double>::infinity();  ///< loop-time budget (s, > 0)
-  long max_iterations = std::numeric_limits<long>::max();       ///< frames used by the law (>= 1)
+  /// Frame budget (>= 1): the run ends at frame index max_iterations (N + 1 law updates, N sent).
+  long max_iterations = std::numeric_limits<long>::max();
   double divergence_error = std::numeric_limits<double>::infinity();  ///< |e| bound
   double max_depth_m = std::numeric_limits<double>::infinity();       ///< measured-depth bound (m)
 
   /// Empty when valid, otherwise "field: reason" (field names as in scenario files' stop block).
+  /// Besides each field's range: a rule with no tolerance (feature_error, pixel_error_px) and no
+  /// budget (a finite max_time_s, or max_iterations) is refused, since nothing would end the run.
   std::string validate() const;
   bool hasTolerance() const { return feature_error > 0.0 || pixel_error_px > 0.0; }
 };
@@ -75,7 +80,7 @@ class StopMonitor {
   ///   {Failed, NotFinite}       feature_error is set and error_norm is not finite
   ///   {Converged, Ok}           the tolerances hold (for hold_s; not with run_full_time)
   ///   {Diverged, Ok}            |e| above divergence_error, or a depth beyond max_depth_m
-  ///   {MaxIterations, Ok}       the frame budget max_iterations is used up
+  ///   {MaxIterations, Ok}       the frame budget is used up (frame index >= max_iterations)
   /// or no decision.
   std::optional<StopDecision> afterControl(const Measurements& m, StepStatus law, double error_norm);
   /// At every cycle (after the frame's checks): the time budget. Returns {MaxIterations, Ok} when

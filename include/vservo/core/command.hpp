@@ -8,9 +8,12 @@
 //   JointAcceleration    q_ddot (rad/s^2 or m/s^2 per joint), one value per joint
 // A robot declares which kinds it accepts (robots/robot.hpp); a controller declares which kinds it
 // produces (control/controller.hpp); the servo loop checks at setup that they agree.
-// Storage is inline (at most kMaxCommandSize values): a command never allocates.
+// Storage is inline (at most kMaxCommandSize values): a command never allocates. Its size must
+// match its kind (sizeValid(): 6 for the camera kinds, 1..kMaxCommandSize for the joint kinds; the
+// servo loop refuses a command of another size with InvalidInput and never sends it).
 #pragma once
 
+#include <limits>
 #include <string_view>
 
 #include "vservo/core/types.hpp"
@@ -74,8 +77,18 @@ struct Command {
     c.value = cA;
     return c;
   }
-  /// The 6 values of a camera command as a twist.
-  Twist twist() const { return value.head<6>(); }
+  /// The 6 values of a camera command as a twist; all NaN when the command does not hold 6
+  /// values (never values left over from a longer command).
+  Twist twist() const {
+    if (value.size() != 6) return Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+    return value.head<6>();
+  }
+  /// The size matches the kind: 6 values for CameraTwist and CameraAcceleration, 1 to
+  /// kMaxCommandSize for the joint kinds (one per joint: the robot checks its joint count).
+  bool sizeValid() const {
+    const bool camera = kind == CommandKind::CameraTwist || kind == CommandKind::CameraAcceleration;
+    return camera ? value.size() == 6 : value.size() >= 1 && value.size() <= kMaxCommandSize;
+  }
   bool allFinite() const { return value.allFinite(); }
   void setZero() { value.setZero(); }
 };

@@ -22,7 +22,10 @@
 // An observer (LoopObserver) sees every cycle and every robot step; the experiments (and a user's
 // logger) record from it. Nothing in a cycle allocates or throws (the parts' own guarantees
 // permitting: the shipped simulated parts and controllers allocate nothing, the image trackers
-// only in OpenCV's detectors).
+// only in OpenCV's detectors). An exception thrown by a part (the robot, the camera, the
+// extractor, the controller, the observer: a user's extractor calling OpenCV on a colour image,
+// an image of another size than the camera model, vision/trackers.hpp) stops the robot first (a
+// zero command and stop()) and then leaves run() unchanged.
 //
 // Timing (LoopSettings::timing)
 //   Simulated   as fast as possible and deterministic: cycle k is at time k * period_s; simulated
@@ -154,9 +157,13 @@ class ServoLoop {
   ServoLoop(Robot& robot, CameraSource& camera, FeatureExtractor& extractor, const LoopSettings& settings = {});
 
   /// Runs one controller to its stop rule (or its end). Throws InvalidArgument, before anything
-  /// moves, when the controller is null, produces a command kind the robot does not accept, or
-  /// the stop rule does not validate; every in-loop fault is a status. LoopResult::status, with
-  /// LoopResult::last_step in brackets:
+  /// moves, when the controller is null, produces a command kind the robot does not accept,
+  /// reads another number of points or lines than the extractor measures
+  /// (Controller::pointCount(), lineCount()), or the stop rule does not validate (also a rule
+  /// with no tolerance and no budget, which would never end); every in-loop fault is a status,
+  /// with LoopResult::message naming the part that reported it. An exception thrown by a part
+  /// during the run is rethrown after the robot's stop() (see the header comment).
+  /// LoopResult::status, with LoopResult::last_step in brackets:
   ///   Converged       [Ok] the stop rule's tolerances held, or the controller finished (an
   ///                   open-loop stage played to its end: LoopResult::finished)
   ///   MaxIterations   [Ok] max_iterations frames or max_time_s used up
@@ -166,10 +173,14 @@ class ServoLoop {
   ///                   runStatusFor() maps it (core/status.hpp): the controller's refusal
   ///                   (Controller::update: FeatureLost, NotFinite, Singular, JointSpeedLimit,
   ///                   KinematicsFailed, InvalidInput), an Ok command that is not finite
-  ///                   (NotFinite), an |e| that is not finite with feature_error set (NotFinite), or
+  ///                   (NotFinite), an Ok command whose size does not match its kind or whose
+  ///                   kind the controller does not produce (InvalidInput, Command::sizeValid()),
+  ///                   an |e| that is not finite with feature_error set (NotFinite), or
   ///                   the robot's refusal (Robot::send: JointLimit, JointSpeedLimit,
   ///                   WorkspaceLimit, NotFinite, Singular, KinematicsFailed, InvalidInput)
-  ///   Failed          [FeatureLost] the camera has no more frames (grab() returned Ended; message)
+  ///   Failed          [FeatureLost] the camera has no more frames (grab() returned Ended; the
+  ///                   message says "camera '...' has no more frames": the end of an image
+  ///                   sequence or video, not a lost feature)
   ///   RobotSilent     [RobotSilent] state() or send() reported RobotSilent (message)
   ///   StaleImage      [StaleImage] wall clock: the newest image older than max_image_age_s
   ///   DeadlineMissed  [DeadlineMissed] wall clock: more than max_deadline_misses late cycles
@@ -184,6 +195,7 @@ class ServoLoop {
 
  private:
   double now() const;
+  LoopResult runCycles(const LoopRun& run);
   Robot& robot_;
   CameraSource& camera_;
   FeatureExtractor& extractor_;
