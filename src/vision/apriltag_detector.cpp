@@ -82,7 +82,8 @@ AprilTagDetector::~AprilTagDetector() {
 
 std::vector<AprilTagDetection> AprilTagDetector::detect(const cv::Mat& grey_in, double tag_size_m) {
   std::vector<AprilTagDetection> out;
-  if (grey_in.empty() || grey_in.type() != CV_8UC1) return out;
+  checkTrackerImage("AprilTagDetector", grey_in, camera_);
+  if (grey_in.empty()) return out;
   cv::Mat grey = grey_in.isContinuous() ? grey_in : grey_in.clone();
   image_u8_t im{grey.cols, grey.rows, static_cast<int32_t>(grey.step[0]), grey.data};
   zarray_t* dets = apriltag_detector_detect(impl_->td, &im);

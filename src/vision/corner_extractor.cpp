@@ -28,6 +28,7 @@ void CornerExtractor::extract(const Frame& frame, Measurements& out) {
   out.frame = frame.index;
   out.time_s = frame.capture_time_s;
   const bool has_depth = frame.features.depth_m.size() == 4;
+  if (frame.has_image) checkFrameImage("CornerExtractor", frame.image, model_.width, model_.height);
   if (!frame.has_image || frame.image.empty() || frame.image.channels != 1) {
     for (int i = 0; i < 4; ++i) {
       out.point_status[static_cast<std::size_t>(i)] = FeatureStatus::NotFound;

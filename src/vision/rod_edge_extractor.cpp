@@ -26,6 +26,7 @@ void RodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
   m.time_s = frame.capture_time_s;
   for (auto& s : m.line_status) s = FeatureStatus::NotFound;
   lost_ = 0;
+  if (frame.has_image) checkFrameImage("RodEdgeExtractor", frame.image, model_.camera.width, model_.camera.height);
   if (!frame.has_image || frame.image.empty() || frame.image.channels != 1) {
     lost_ = 2 * 4 * rods_;
     return;

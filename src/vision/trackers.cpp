@@ -11,6 +11,18 @@
 
 namespace vservo {
 
+void checkTrackerImage(std::string_view tracker, const cv::Mat& grey, const CameraIntrinsics& camera) {
+  if (grey.empty()) return;
+  if (grey.type() != CV_8UC1)
+    throw InvalidArgument(std::string(tracker) + ": the image must be 8-bit grey (CV_8UC1), got " +
+                          std::to_string(grey.channels()) + " channel(s) of depth " + std::to_string(grey.depth()) +
+                          " (convert a colour image with cv::cvtColor first)");
+  if (camera.width > 0 && camera.height > 0 && (grey.cols != camera.width || grey.rows != camera.height))
+    throw InvalidArgument(std::string(tracker) + ": the image is " + std::to_string(grey.cols) + " x " +
+                          std::to_string(grey.rows) + " pixels, the camera model " + std::to_string(camera.width) +
+                          " x " + std::to_string(camera.height) + " (a calibration of another resolution)");
+}
+
 // ------------------------------------------------------------------ line
 
 std::string LineTrackerSettings::validate() const {
@@ -30,6 +42,7 @@ LineTracker::LineTracker(const LineTrackerSettings& s, const CameraIntrinsics& c
 }
 
 Vector2d LineTracker::endImage(int k) const {
+  checkedIndex("LineTracker::endImage", "k", k, 2);
   const Vector2d d = (edge_.p1 - edge_.p0).normalized();
   const Vector2d p = k == 0 ? Vector2d(edge_.p0 + s_.edge.end_margin_px * d) : Vector2d(edge_.p1 - s_.edge.end_margin_px * d);
   return lens_.toImage(p);
@@ -113,6 +126,7 @@ bool LineTracker::coarseToFine(const cv::Mat& grey, const EdgeImage& img, const 
 }
 
 bool LineTracker::initialise(const cv::Mat& grey, const Vector2d& a_img, const Vector2d& b_img) {
+  checkTrackerImage("LineTracker", grey, camera_);
   const Vector2d a = lens_.toIdeal(a_img), b = lens_.toIdeal(b_img);
   has_previous_ = false;
   if (!a.allFinite() || !b.allFinite() || (b - a).norm() < 2.0 * s_.edge.end_margin_px + 10.0) {
@@ -151,6 +165,7 @@ bool LineTracker::initialise(const cv::Mat& grey, const Vector2d& a_img, const V
 }
 
 bool LineTracker::track(const cv::Mat& grey) {
+  checkTrackerImage("LineTracker", grey, camera_);
   const EdgeImage img(grey, &lens_);
   TrackedEdge predicted = edge_;
   if (has_previous_ && status_ == FeatureStatus::Ok) {
@@ -314,6 +329,12 @@ bool DotTracker::segment(const cv::Mat& grey, const cv::Rect& window_in, const V
 }
 
 bool DotTracker::initialise(const cv::Mat& grey, const Vector2d& seed) {
+  checkTrackerImage("DotTracker", grey, camera_);
+  if (!seed.allFinite()) {  // no pixel to look at
+    has_previous_ = false;
+    status_ = FeatureStatus::NotFound;
+    return false;
+  }
   const int h = static_cast<int>(s_.init_window_px / 2);
   const cv::Rect win(static_cast<int>(std::lround(seed.x())) - h, static_cast<int>(std::lround(seed.y())) - h, 2 * h + 1, 2 * h + 1);
   ref_area_ = 0.0;
@@ -327,6 +348,7 @@ bool DotTracker::initialise(const cv::Mat& grey, const Vector2d& seed) {
 }
 
 bool DotTracker::track(const cv::Mat& grey) {
+  checkTrackerImage("DotTracker", grey, camera_);
   const Vector2d last = c_;
   const Vector2d velocity = has_previous_ ? Vector2d(c_ - previous_) : Vector2d::Zero();
   const Vector2d predicted = c_ + velocity;
@@ -413,7 +435,12 @@ bool CornerPointTracker::detectNear(const cv::Mat& grey, const Vector2d& near, d
 }
 
 bool CornerPointTracker::initialise(const cv::Mat& grey, const Vector2d& near) {
+  checkTrackerImage("CornerPointTracker", grey, camera_);
   has_previous_ = false;
+  if (!near.allFinite()) {  // no pixel to look at
+    status_ = FeatureStatus::NotFound;
+    return false;
+  }
   const bool ok = detectNear(grey, near, s_.init_radius_px);
   status_ = ok ? FeatureStatus::Ok : FeatureStatus::NotFound;
   grey.copyTo(prev_grey_);
@@ -421,6 +448,7 @@ bool CornerPointTracker::initialise(const cv::Mat& grey, const Vector2d& near) {
 }
 
 bool CornerPointTracker::track(const cv::Mat& grey) {
+  checkTrackerImage("CornerPointTracker", grey, camera_);
   const Vector2d last = p_;
   const Vector2d predicted = has_previous_ ? Vector2d(2.0 * p_ - previous_) : p_;
   bool ok = false;

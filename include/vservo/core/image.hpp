@@ -4,11 +4,15 @@
 // (u right, v down, pixels): OpenCV's convention and that of geometry/camera.hpp. Rows are stored
 // top to bottom, each `stride` bytes long, channels interleaved (1: grey, 3: BGR as OpenCV).
 // resize() allocates only when the image grows: a camera source that reuses one Image per frame
-// allocates nothing after its first frame.
+// allocates nothing after its first frame. An Image filled by hand must be consistent: channels 1
+// or 3, and at least height * stride() bytes of pixels (validate()); every function of vservo
+// that reads an Image's pixels checks it first (toMat(), the extractors) and throws
+// InvalidArgument otherwise.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace vservo {
@@ -25,6 +29,19 @@ struct Image {
   const std::uint8_t* data() const { return pixels.data(); }
   std::uint8_t* row(int r) { return pixels.data() + static_cast<std::size_t>(r) * stride(); }
   const std::uint8_t* row(int r) const { return pixels.data() + static_cast<std::size_t>(r) * stride(); }
+  /// Empty when the fields agree, otherwise why not ("pixels: 10 bytes, 1024 x 768 x 1 needs
+  /// 786432"): width and height >= 0, channels 1 or 3, pixels at least height * stride() bytes.
+  std::string validate() const {
+    if (width < 0 || height < 0)
+      return "width, height: must be >= 0 (" + std::to_string(width) + " x " + std::to_string(height) + ")";
+    if (channels != 1 && channels != 3) return "channels: must be 1 (grey) or 3 (BGR), not " + std::to_string(channels);
+    const std::size_t need = static_cast<std::size_t>(width) * static_cast<std::size_t>(height) *
+                             static_cast<std::size_t>(channels);
+    if (pixels.size() < need)
+      return "pixels: " + std::to_string(pixels.size()) + " bytes, " + std::to_string(width) + " x " +
+             std::to_string(height) + " x " + std::to_string(channels) + " needs " + std::to_string(need);
+    return {};
+  }
   /// Sets the size; the content is unspecified afterwards.
   void resize(int w, int h, int c = 1) {
     width = w;

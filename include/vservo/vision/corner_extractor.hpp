@@ -27,7 +27,9 @@ class CornerExtractor final : public FeatureExtractor {
   int lineCount() const override { return 0; }
   /// Per corner (see the header comment): Ok, OutOfView or NotFound as the tracker reports it, or
   /// BehindCamera when the frame's depth of that corner is <= 0; a frame without a grey image
-  /// gives NotFound for all four.
+  /// gives NotFound for all four. Throws InvalidArgument (checkFrameImage,
+  /// vision/opencv_image.hpp) when the frame's image is inconsistent (a pixel buffer shorter than
+  /// its size) or not the size of the model's camera.
   void extract(const Frame& frame, Measurements& out) override;
   /// The next extract() initialises around these pixels (2 x 4).
   void reinitialise(const Eigen::Matrix2Xd& predicted_uv) override;

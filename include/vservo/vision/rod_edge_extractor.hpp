@@ -38,7 +38,9 @@ class RodEdgeExtractor final : public FeatureExtractor {
   /// Per edge: Ok (tracked, with its 1-sigma direction), or NotFound (not found near its
   /// prediction or its last position, one of two trackers of a rod on the same image edge, a rod
   /// that is not tracked (rods = 1), or a frame without a grey image). Never OutOfView: the
-  /// extractor does not know where the image bounds cut a rod.
+  /// extractor does not know where the image bounds cut a rod. Throws InvalidArgument
+  /// (checkFrameImage, vision/opencv_image.hpp) when the frame's image is inconsistent (a pixel
+  /// buffer shorter than its size) or not the size of the model's camera.
   void extract(const Frame& frame, Measurements& out) override;
 
   /// The next extract() re-initialises every edge from the model's prediction at `coarse_pose`.
@@ -48,7 +50,11 @@ class RodEdgeExtractor final : public FeatureExtractor {
   int lostEdges() const { return lost_; }
   int reinitialisations() const { return reinit_; }
   const std::array<TrackedEdge, 16>& edges() const { return edges_; }
-  bool tracking(int idx) const { return tracking_[idx]; }
+  /// Whether edge idx (LegEdgeMeasurement::index, 0..15) is being tracked. Throws IndexError
+  /// (core/error.hpp) for another idx.
+  bool tracking(int idx) const {
+    return tracking_[static_cast<std::size_t>(checkedIndex("RodEdgeExtractor::tracking", "idx", idx, 16))];
+  }
   /// The last frame with the tracked edges drawn (BGR).
   cv::Mat overlay(const cv::Mat& grey) const;
 

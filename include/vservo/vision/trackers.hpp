@@ -20,6 +20,12 @@
 // Every measurement carries its 1-sigma uncertainty (see each tracker).
 // Every tracker's constructor throws InvalidArgument on bad settings or an invalid camera (the
 // message names the tracker and the field).
+// What throws at a frame (checkTrackerImage, InvalidArgument naming the tracker): an image that is
+// not 8-bit grey (CV_8UC1: a colour image must be converted first), or one whose size is not the
+// camera model's (CameraIntrinsics::width x height: a calibration of another resolution would use
+// the wrong principal point). These are setup errors of the caller; in a ServoLoop the robot is
+// stopped before the exception leaves run() (loop/servo_loop.hpp). An empty image throws nothing
+// (the feature is NotFound). A seed or hint that is not finite finds nothing (false, NotFound).
 #pragma once
 
 #include <array>
@@ -37,6 +43,10 @@
 #include "vservo/vision/image_lens.hpp"
 
 namespace vservo {
+
+/// The check every tracker makes of its image (see the header comment): throws InvalidArgument,
+/// "<tracker>: ...", when a non-empty `grey` is not CV_8UC1 or not camera.width x camera.height.
+void checkTrackerImage(std::string_view tracker, const cv::Mat& grey, const CameraIntrinsics& camera);
 
 // ------------------------------------------------------------------ line
 
@@ -56,13 +66,16 @@ struct LineTrackerSettings {
 class LineTracker {
  public:
   LineTracker(const LineTrackerSettings& settings, const CameraIntrinsics& camera);
-  /// a, b: two image pixels on the edge (the extent to track). False when no edge is found.
+  /// a, b: two image pixels on the edge (the extent to track). False when no edge is found (or
+  /// a or b is not finite). Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   bool initialise(const cv::Mat& grey, const Vector2d& a, const Vector2d& b);
-  /// The next frame. False when the edge is lost in this frame (status NotFound).
+  /// The next frame. False when the edge is lost in this frame (status NotFound). Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   bool track(const cv::Mat& grey);
   FeatureStatus status() const { return status_; }
   const TrackedEdge& edge() const { return edge_; }  ///< ideal pixels
-  /// The extent's two ends in image pixels.
+  /// The extent's two ends in image pixels: k = 0 or 1 (IndexError, core/error.hpp, otherwise).
   Vector2d endImage(int k) const;
   long reinitialisations() const { return reinit_; }
   long lostFrames() const { return lost_; }
@@ -101,7 +114,12 @@ struct DotTrackerSettings {
 class DotTracker {
  public:
   DotTracker(const DotTrackerSettings& settings, const CameraIntrinsics& camera);
+  /// The dot under (or next to) the seed pixel; false (NotFound) when there is none or the seed
+  /// is not finite. Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   bool initialise(const cv::Mat& grey, const Vector2d& seed);
+  /// The next frame; false when the dot is lost in it (NotFound). Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   bool track(const cv::Mat& grey);
   FeatureStatus status() const { return status_; }
   const Vector2d& centroid() const { return c_; }  ///< image pixels
@@ -152,7 +170,12 @@ struct CornerPointTrackerSettings {
 class CornerPointTracker {
  public:
   CornerPointTracker(const CornerPointTrackerSettings& settings, const CameraIntrinsics& camera);
+  /// The strongest corner near the pixel; false (NotFound) when there is none or the pixel is
+  /// not finite. Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   bool initialise(const cv::Mat& grey, const Vector2d& near);
+  /// The next frame; false when the corner is lost in it (NotFound). Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   bool track(const cv::Mat& grey);
   FeatureStatus status() const { return status_; }
   const Vector2d& position() const { return p_; }
@@ -208,7 +231,8 @@ class AprilTagDetector {
   ~AprilTagDetector();
   AprilTagDetector(const AprilTagDetector&) = delete;
   AprilTagDetector& operator=(const AprilTagDetector&) = delete;
-  /// Every tag in the image; with tag_size_m > 0 their poses.
+  /// Every tag in the image; with tag_size_m > 0 their poses. Throws InvalidArgument for an image that is not CV_8UC1
+  /// of the camera's size (checkTrackerImage).
   std::vector<AprilTagDetection> detect(const cv::Mat& grey, double tag_size_m = 0.0);
 
  private:
