@@ -144,7 +144,7 @@ void BM_WallClockI4rImages100Hz(benchmark::State& state) {
     {  // the desired edges from an image at the goal
       JointVector4 q_goal;
       inverseKinematics(task.robot, task.goal, q_goal);
-      RenderedRodCamera teach_camera(cs, task.render, robot);
+      RenderedRodCamera teach_camera(cs, task.render.atResolutionOf(cs.camera), robot);
       RodEdgeExtractor teach(model, task.extraction, rods);
       Frame f;
       Measurements desired(0, 16);
@@ -159,7 +159,7 @@ void BM_WallClockI4rImages100Hz(benchmark::State& state) {
     };
     Published<I4rState> pub;
     pub.set({robot.q(), robot.pose()});
-    RenderedRodCamera render(cs, task.render, robot);
+    RenderedRodCamera render(cs, task.render.atResolutionOf(cs.camera), robot);
     RodEdgeExtractor tracker(model, task.extraction, rods);
     tracker.initialiseAt(task.start);
     ThreadedCamera camera(
@@ -200,7 +200,7 @@ void BM_WallClockArmCorners30Hz(benchmark::State& state) {
     const Points3x4 bP = setup.target.pointsInBase();
     Published<Pose> pub;
     pub.set(sim.bMc());
-    RenderedTargetCamera render(setup.camera, setup.target, setup.render, setup.sim.camera_fps,
+    RenderedTargetCamera render(setup.camera, setup.target, setup.render.atResolutionOf(setup.camera), setup.sim.camera_fps,
                                 setup.sim.joint_rate_hz, [&] { return pub.get(); });
     // The desired pixels from an image at the desired pose, as the experiment does.
     Points4 uv_star;

@@ -295,7 +295,7 @@ TEST(LensDistortion, RodEdgesThroughAStrongLensWithinATenthOfADegree) {
   RodCameraSettings cs;
   cs.camera = t.camera;
   cs.cMb = t.cMb;
-  RenderedRodCamera camera(cs, t.render, robot);
+  RenderedRodCamera camera(cs, t.render.atResolutionOf(cs.camera), robot);
   for (const I4rPose& pose : {t.start, t.goal}) {
     JointVector4 q;
     inverseKinematics(t.robot, pose, q);

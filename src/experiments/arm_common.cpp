@@ -166,7 +166,7 @@ ArmCameraParts::ArmCameraParts(const ArmSetup& setup, const ArmPlant& sim, Frame
     pass_.emplace(4, 0);
     return;
   }
-  rendered_.emplace(setup.camera, setup.target, setup.render, setup.sim.camera_fps, setup.sim.joint_rate_hz, pose);
+  rendered_.emplace(setup.camera, setup.target, setup.render.atResolutionOf(setup.camera), setup.sim.camera_fps, setup.sim.joint_rate_hz, pose);
   corners_.emplace(setup.corners, setup.modelCamera());
   // Teach by showing: the desired pixels are extracted from an image taken at the desired pose.
   CornerTracker teach(setup.corners);

@@ -318,7 +318,7 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   std::optional<PassThroughExtractor> pass;
   if (images) {
     // Extracted from an image of the robot at the goal.
-    RenderedRodCamera teach_camera(cs, task.render, robot);
+    RenderedRodCamera teach_camera(cs, task.render.atResolutionOf(cs.camera), robot);
     RodEdgeExtractor teach(model, task.extraction, rods);
     Frame goal_frame;
     teach_camera.renderAt(q_goal, task.goal, 0.0, goal_frame);
@@ -330,7 +330,7 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
         throw InvalidArgument("goal: " + edgeName(idx) + " could not be found in the goal image");
     }
     sendFrame(control.frames, -1, 0.0, goal_frame.image, teach.overlay(toMat(goal_frame.image)));
-    rendered.emplace(cs, task.render, robot);
+    rendered.emplace(cs, task.render.atResolutionOf(cs.camera), robot);
     tracker.emplace(model, task.extraction, rods);
     tracker->initialiseAt(task.start);
   } else {
@@ -382,6 +382,7 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   s.seed = task.seed;
   s.max_condition = rec.cond_max_;
   s.final_feature_error = rec.error_norm_;
+  if (lr.status != RunStatus::Converged) s.message = lr.message;  // what the loop said (watchdog, a refusal)
   const I4rPose& pose = robot.pose();
   const Vector3d dE = pose.E - task.goal.E;
   s.final_position_error_m = dE.norm();

@@ -95,16 +95,20 @@ FrameStatus RodEdgeCamera::grab(const FrameRequest& request, Frame& frame) {
 // ------------------------------------------------------------------ RenderedRodCamera
 
 namespace {
-RenderSettings atResolution(RenderSettings r, const CameraIntrinsics& c) {
-  r.width = c.width;
-  r.height = c.height;
+// The renderer's resolution must be the camera model's: a RenderSettings of another size is a
+// mistake of the caller, refused rather than ignored.
+RenderSettings atResolution(const RenderSettings& r, const CameraIntrinsics& c, const char* who) {
+  if (r.width != c.width || r.height != c.height)
+    throw InvalidArgument(std::string(who) + ": render.width x height (" + std::to_string(r.width) + " x " +
+                          std::to_string(r.height) + ") differs from the camera's " + std::to_string(c.width) +
+                          " x " + std::to_string(c.height) + " (RenderSettings::atResolutionOf(camera))");
   return r;
 }
 }  // namespace
 
 RenderedRodCamera::RenderedRodCamera(const RodCameraSettings& settings, const RenderSettings& render,
                                      const KinematicI4r& robot)
-    : s_(settings), robot_(robot), renderer_(atResolution(render, settings.camera), settings.camera) {
+    : s_(settings), robot_(robot), renderer_(atResolution(render, settings.camera, "RenderedRodCamera"), settings.camera) {
   if (const std::string why = s_.validate(); !why.empty()) throw InvalidArgument("RenderedRodCamera: " + why);
 }
 

@@ -6,9 +6,13 @@
 namespace vservo {
 
 namespace {
-RenderSettings atResolution(RenderSettings r, const CameraIntrinsics& c) {
-  r.width = c.width;
-  r.height = c.height;
+// The renderer's resolution must be the camera model's: a RenderSettings of another size is a
+// mistake of the caller, refused rather than ignored.
+RenderSettings atResolution(const RenderSettings& r, const CameraIntrinsics& c, const char* who) {
+  if (r.width != c.width || r.height != c.height)
+    throw InvalidArgument(std::string(who) + ": render.width x height (" + std::to_string(r.width) + " x " +
+                          std::to_string(r.height) + ") differs from the camera's " + std::to_string(c.width) +
+                          " x " + std::to_string(c.height) + " (RenderSettings::atResolutionOf(camera))");
   return r;
 }
 }  // namespace
@@ -19,7 +23,7 @@ RenderedTargetCamera::RenderedTargetCamera(const CameraIntrinsics& camera, const
     : camera_(camera),
       target_(target),
       bP_(target.pointsInBase()),
-      renderer_(atResolution(render, camera), camera),
+      renderer_(atResolution(render, camera, "RenderedTargetCamera"), camera),
       clock_(rate_hz, fps),
       pose_(std::move(camera_pose)) {
   if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("RenderedTargetCamera: camera." + why);

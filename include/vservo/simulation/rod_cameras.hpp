@@ -72,7 +72,8 @@ class RodEdgeCamera final : public CameraSource {
 
 class RenderedRodCamera final : public CameraSource {
  public:
-  /// Throws InvalidArgument on bad settings (the renderer's resolution is the camera's).
+  /// Throws InvalidArgument on bad settings, or a render.width x height that is not the camera's
+  /// (settings.camera; render.atResolutionOf(settings.camera) gives it).
   RenderedRodCamera(const RodCameraSettings& settings, const RenderSettings& render, const KinematicI4r& robot);
   std::string_view name() const override { return "rendered_rods"; }
   /// Returns New every cycles_per_frame cycles (the rendered image in frame.image), None in

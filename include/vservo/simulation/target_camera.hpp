@@ -18,8 +18,8 @@ namespace vservo {
 
 class RenderedTargetCamera final : public CameraSource {
  public:
-  /// render: the image settings (its resolution is replaced by the camera's). Throws
-  /// InvalidArgument on bad settings.
+  /// render: the image settings, at the camera's resolution (render.atResolutionOf(camera)).
+  /// Throws InvalidArgument on bad settings, or a render.width x height that is not the camera's.
   RenderedTargetCamera(const CameraIntrinsics& camera, const PlanarSquareTarget& target, const RenderSettings& render,
                        double fps, double rate_hz, std::function<Pose()> camera_pose);
   std::string_view name() const override { return "rendered_target"; }

@@ -36,10 +36,10 @@
 namespace vservo {
 
 struct RenderSettings {
-  int width = 1024;
+  int width = 1024;   ///< image size, pixels: a rendered camera's must equal its camera model's
   int height = 768;
   double blur_sigma_px = 0.8;      ///< optical blur (Gaussian std), 0 = none
-  double noise_std = 0.0;          ///< sensor noise std, grey levels (0-255 scale)
+  double noise_std = 0.0;          ///< sensor noise std, grey levels (0-255 scale); `noise_std_grey` in scenario files
   double gain = 1.0;               ///< illumination: I' = gain * I + offset
   double offset = 0.0;
   double light_angle_deg = 30.0;   ///< direction of the light across a rod (0 = facing the camera)
@@ -48,6 +48,13 @@ struct RenderSettings {
   double background_texture_scale_px = 6.0;  ///< correlation length of the texture
   unsigned long seed = 0;
   std::string validate() const;  ///< empty when valid, else "field: reason"
+  /// These settings at the camera's resolution (width, height from `camera`).
+  RenderSettings atResolutionOf(const CameraIntrinsics& camera) const {
+    RenderSettings r = *this;
+    r.width = camera.width;
+    r.height = camera.height;
+    return r;
+  }
 };
 
 /// Exact area of the intersection of a convex polygon (vertices in order, either orientation) with
