@@ -24,6 +24,7 @@ class MyRobot final : public Robot {
   CommandKinds accepts() const override { return {CommandKind::CameraTwist}; }
   double period_s() const override { return 0.01; }  // 100 Hz
   StepStatus send(const Command& c) override {
+    if (c.kind != CommandKind::CameraTwist || !c.sizeValid()) return StepStatus::InvalidInput;
     if (!c.allFinite()) return StepStatus::NotFinite;
     bMc_ = integrateBodyTwist(bMc_, c.twist(), period_s());  // a driver would transmit c.twist()
     return StepStatus::Ok;
@@ -79,7 +80,10 @@ int main() {
   }
   PointIbvsSettings law;
   law.lambda = 1.0;
-  PointIbvsController ibvs(law, 4);  // depths: Measured (MyCamera reports them)
+  // Depths: the default DepthSource::Measured reads Measurements::depth_m, which MyCamera fills
+  // in. A real camera measures no depth: give PointDepthSettings{DepthSource::Desired} (or
+  // Constant) instead, else the first frame ends the run with not_finite (control/point_depth.hpp).
+  PointIbvsController ibvs(law, 4);
   ibvs.setDesired(xy_star, Z_star);
 
   ServoLoop loop(robot, camera, features);

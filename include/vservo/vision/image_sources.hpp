@@ -10,6 +10,12 @@
 //     index / (the file's rate), or index / fps when fps > 0 is given;
 //   - a live camera: monotonicSeconds() (core/clock.hpp) when the frame was read, the clock of
 //     the wall-clock servo loop.
+// The file and video stamps are not on the loop's clock: in a wall-clock ServoLoop (whose time is
+// monotonicSeconds()) their frames look thousands of seconds old and the watchdog ends the run
+// at once with StaleImage. Replay files in simulated timing, or put the source behind a
+// ThreadedCamera, which stamps each frame with its capture time on the loop's clock. The end of
+// the files or of the video ends a ServoLoop run as Failed [FeatureLost] with the message
+// "camera '...' has no more frames".
 // A missing, unreadable or wrong-size frame is FrameStatus::Failed for that frame (the reason
 // in lastError(); the index advances), never an exception or a crash; the end of the files or
 // of the video is Ended. The expected size is the given one (width, height > 0), else the first
