@@ -430,6 +430,32 @@ TEST(ServoLoop, AControllersInvalidInputEndsTheRunWithAMessageNamingTheControlle
   EXPECT_NE(r.message.find("invalid_input"), std::string::npos) << r.message;
 }
 
+TEST(ServoLoop, PointIbvsWithMeasuredDepthsFromACameraWithoutDepthEndsWithAMessageSayingSo) {
+  ProbeRobot robot;
+  FixedCamera camera;
+  struct NoDepth final : public FeatureExtractor {
+    std::string_view name() const override { return "no_depth"; }
+    int pointCount() const override { return 4; }
+    int lineCount() const override { return 0; }
+    void extract(const Frame& f, Measurements& m) override {
+      m = f.features;
+      m.depth_m.setConstant(std::nan(""));  // a real camera measures no depth
+    }
+  } ex;
+  ServoLoop loop(robot, camera, ex);
+  PointIbvsController ibvs(PointIbvsSettings{}, 4);  // DepthSource::Measured
+  Eigen::Matrix2Xd xy(2, 4);
+  xy << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1;
+  ibvs.setDesired(xy, Eigen::VectorXd::Constant(4, 0.6));
+  LoopRun run;
+  run.controller = &ibvs;
+  run.stop = budget(1.0);
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.last_step, StepStatus::NotFinite);
+  EXPECT_EQ(robot.sends, 0);
+  EXPECT_NE(r.message.find("depth"), std::string::npos) << r.message;
+}
+
 TEST(ServoLoop, MaxIterationsNGivesNPlusOneControllerUpdatesAsDocumented) {
   ProbeRobot robot;
   FixedCamera camera;

@@ -215,6 +215,9 @@ LoopResult ServoLoop::runCycles(const LoopRun& r) {
                     (c.control == StepStatus::InvalidInput
                          ? " (measurements of the wrong size for the law, or a law used before its setup, e.g. "
                            "setDesired())"
+                     : c.control == StepStatus::NotFinite
+                         ? " (a NaN or Inf in its input or output, or an input it needs is missing: e.g. no "
+                           "depth from a camera that measures none with DepthSource::Measured)"
                          : "");
     if (stop) {
       command_.setZero();
