@@ -14,28 +14,28 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::app {
 
 namespace {
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
 // What "near" means in the printout (a warning, never a refusal).
 constexpr double kNearJointDeg = 5.0;
 constexpr double kNearWristDeg = 5.0;
 constexpr double kNearBorderPx = 10.0;
 
-std::string num(double v, int sig = 4) { return formatNumber(v, sig); }
+std::string brief(double v, int sig = 4) { return formatNumber(v, sig); }
 
 std::string vec(const Eigen::VectorXd& v, double scale, int sig = 4) {
   std::string s = "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v(i) * scale, sig);
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + brief(v(i) * scale, sig);
   return s + ")";
 }
 
 std::string poseLine(const Pose& aMb, const char* name) {
   return std::string(name) + ": translation " + vec(aMb.translation(), 1.0) + " m, theta u " +
-         vec(logSO3(aMb.linear()), kDeg) + " deg";
+         vec(logSO3(aMb.linear()), kDegPerRad) + " deg";
 }
 
 std::string near(bool is_near) { return is_near ? "  <- near" : ""; }
@@ -47,10 +47,10 @@ void printPoints(std::ostream& o, const std::vector<TargetPointView>& view, int&
     const TargetPointView& v = view[i];
     o << "    point " << i + 1 << ": ";
     if (!v.inFront())
-      o << "behind the camera (Z = " << num(v.Z) << " m)\n";
+      o << "behind the camera (Z = " << brief(v.Z) << " m)\n";
     else
-      o << "(" << num(v.uv.x(), 5) << ", " << num(v.uv.y(), 5) << ") px, Z = " << num(v.Z) << " m, "
-        << (v.inImage() ? num(v.border_margin_px) + " px inside the " : num(-v.border_margin_px) + " px beyond the ")
+      o << "(" << brief(v.uv.x(), 5) << ", " << brief(v.uv.y(), 5) << ") px, Z = " << brief(v.Z) << " m, "
+        << (v.inImage() ? brief(v.border_margin_px) + " px inside the " : brief(-v.border_margin_px) + " px beyond the ")
         << v.border << " border\n";
     if (v.border_margin_px < view[static_cast<std::size_t>(worst)].border_margin_px) worst = static_cast<int>(i);
   }
@@ -58,7 +58,7 @@ void printPoints(std::ostream& o, const std::vector<TargetPointView>& view, int&
   const bool close = w.border_margin_px < kNearBorderPx;
   nears += close;
   o << "    nearest the image border: point " << worst + 1
-    << (w.inFront() ? ", " + num(w.border_margin_px) + " px from the " + w.border + " border" : ", behind the camera")
+    << (w.inFront() ? ", " + brief(w.border_margin_px) + " px from the " + w.border + " border" : ", behind the camera")
     << near(close) << "\n";
 }
 
@@ -72,11 +72,11 @@ void printArmPose(std::ostream& o, const SerialArm& arm, const WorkspaceBounds& 
       << ", wrist " << int(c.branch.wrist) << std::noshowpos << ")";
   o << "; " << c.branches_within_limits << " of the pose's closed-form branches are inside the joint limits\n";
   if (c.q.size() == arm.dof()) {
-    o << "  joints: " << vec(c.q, kDeg) << " deg\n";
-    const bool jn = c.joint_margin_rad(c.tightest_joint) * kDeg < kNearJointDeg;
+    o << "  joints: " << vec(c.q, kDegPerRad) << " deg\n";
+    const bool jn = c.joint_margin_rad(c.tightest_joint) * kDegPerRad < kNearJointDeg;
     o << "  joint margin: " << describeJointMargin(arm, c) << near(jn) << "\n";
-    const bool wn = c.wrist_singularity_rad * kDeg < kNearWristDeg;
-    o << "  wrist: " << num(c.wrist_singularity_rad * kDeg) << " deg from its singularity (theta_5 = 0 or 180 deg)"
+    const bool wn = c.wrist_singularity_rad * kDegPerRad < kNearWristDeg;
+    o << "  wrist: " << brief(c.wrist_singularity_rad * kDegPerRad) << " deg from its singularity (theta_5 = 0 or 180 deg)"
       << near(wn) << "\n";
     nears += jn + wn;
   }
@@ -117,14 +117,14 @@ void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
   o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << " (camera_pose is cMb)\n";
   for (const auto* which : {&t.start, &t.goal}) {
     o << (which == &t.start ? "start:\n" : "goal:\n");
-    o << "  E = " << vec(which->E, 1e3) << " mm, theta = " << num(which->theta * kDeg) << " deg\n";
+    o << "  E = " << vec(which->E, 1e3) << " mm, theta = " << brief(which->theta * kDegPerRad) << " deg\n";
     JointVector4 q;
     const IkStatus ik = inverseKinematics(t.robot, *which, q);
     o << "  reachable: " << (ik == IkStatus::Ok ? "yes" : std::string("no (") + std::string(toString(ik)) + ")") << "\n";
     if (ik == IkStatus::InvalidInput || ik == IkStatus::OutOfReach) continue;
-    o << "  joints: " << vec(q, kDeg) << " deg\n";
+    o << "  joints: " << vec(q, kDegPerRad) << " deg\n";
     int j = 0;
-    double m = INFINITY;
+    double m = kInf;
     bool at_max = false;
     for (int i = 0; i < 4; ++i) {
       const double lo = q(i) - t.robot.q_min, hi = t.robot.q_max - q(i);
@@ -134,20 +134,20 @@ void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
         at_max = hi < lo;
       }
     }
-    const bool jn = m * kDeg < kNearJointDeg;
+    const bool jn = m * kDegPerRad < kNearJointDeg;
     nears += jn;
-    o << "  joint margin: joint " << j + 1 << " has " << num(m * kDeg, 3) << " deg to its "
-      << (at_max ? "maximum " + num(t.robot.q_max * kDeg) : "minimum " + num(t.robot.q_min * kDeg)) << " deg"
+    o << "  joint margin: joint " << j + 1 << " has " << brief(m * kDegPerRad, 3) << " deg to its "
+      << (at_max ? "maximum " + brief(t.robot.q_max * kDegPerRad) : "minimum " + brief(t.robot.q_min * kDegPerRad)) << " deg"
       << near(jn) << "\n";
     const int rods = t.controller.rods == RodsUsed::Both ? 2 : 1;
-    double least = INFINITY;
+    double least = kInf;
     std::string least_name;
-    o << "  rods (visible length in the image, at least " << num(t.min_visible_px) << " px needed):\n";
+    o << "  rods (visible length in the image, at least " << brief(t.min_visible_px) << " px needed):\n";
     for (int i = 0; i < 4; ++i) {
       o << "    leg " << i + 1 << ":";
       for (int r = 0; r < rods; ++r) {
         const RodImage img = imageRod(t.robot, t.camera, t.cMb, i, r, q(i), *which);
-        o << " rod " << r + 1 << " " << (img.exists ? num(img.visible_px) + " px (" + num(100.0 * img.visible_fraction, 3) + " %)" : "camera inside the rod");
+        o << " rod " << r + 1 << " " << (img.exists ? brief(img.visible_px) + " px (" + brief(100.0 * img.visible_fraction, 3) + " %)" : "camera inside the rod");
         const double v = img.exists ? img.visible_px : -1.0;
         if (v < least) {
           least = v;
@@ -158,7 +158,7 @@ void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
     }
     const bool rn = least < 2.0 * t.min_visible_px;
     nears += rn;
-    o << "    least visible: " << least_name << ", " << num(least) << " px" << near(rn) << "\n";
+    o << "    least visible: " << least_name << ", " << brief(least) << " px" << near(rn) << "\n";
   }
 }
 

@@ -11,6 +11,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/sweep_files.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::app {
 
@@ -25,12 +26,12 @@ std::string shortest(double v) {
   return std::string(buf, r.ptr);
 }
 
-std::string dashed(std::string key) {
+std::string dashedKey(std::string key) {
   std::replace(key.begin(), key.end(), '_', '-');
   return key;
 }
 
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json jsonOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 /// The metrics a kind's sweep is judged by first (as `vservo sweep` prints them).
 std::vector<std::string> headline(const std::string& kind) {
@@ -74,10 +75,10 @@ nlohmann::json overall(const sweep::Sweep& sw, const std::vector<sweep::RunRecor
     long n = 0;
     for (double v : values[k]) n += std::isfinite(v) ? 1 : 0;
     mj[metrics[k]] = {{"n", n},
-                      {"p50", num(sweep::nearestRankPercentile(values[k], 50.0))},
-                      {"p90", num(sweep::nearestRankPercentile(values[k], 90.0))},
-                      {"p99", num(sweep::nearestRankPercentile(values[k], 99.0))},
-                      {"max", num(sweep::nearestRankPercentile(values[k], 100.0))}};
+                      {"p50", jsonOrNull(sweep::nearestRankPercentile(values[k], 50.0))},
+                      {"p90", jsonOrNull(sweep::nearestRankPercentile(values[k], 90.0))},
+                      {"p99", jsonOrNull(sweep::nearestRankPercentile(values[k], 99.0))},
+                      {"max", jsonOrNull(sweep::nearestRankPercentile(values[k], 100.0))}};
   }
   o["metrics"] = mj;
   return o;
@@ -139,7 +140,7 @@ nlohmann::json loadSweep(const fs::path& dir, const std::string& name) {
     units[std::string(p.key)] = {{"unit", p.unit}, {"setting", p.setting}, {"meaning", p.meaning}};
   s["parameters"] = units;
   nlohmann::json scen = nlohmann::json::array();
-  for (const auto& [col, v] : sweep::scenarioColumns(sw)) scen.push_back({{"column", col}, {"value", num(v)}});
+  for (const auto& [col, v] : sweep::scenarioColumns(sw)) scen.push_back({{"column", col}, {"value", jsonOrNull(v)}});
   s["scenario_values"] = scen;
   s["headline"] = headline(sw.kind());
   s["overall"] = overall(sw, records);
@@ -164,7 +165,7 @@ nlohmann::json loadSweep(const fs::path& dir, const std::string& name) {
   const fs::path exe = fs::canonical("/proc/self/exe", ec);
   std::string prefix = shellQuote(ec ? std::string("vservo") : exe.string()) + " sweep " + shellQuote(scenario_path) +
                        " --runs " + std::to_string(spec.runs) + " --seed " + std::to_string(spec.seed);
-  for (const auto& [key, v] : spec.params) prefix += " --" + dashed(key) + " " + shortest(v);
+  for (const auto& [key, v] : spec.params) prefix += " --" + dashedKey(key) + " " + shortest(v);
   for (std::size_t k = 0; k < spec.grid_keys.size(); ++k) {
     prefix += " --grid ";
     prefix += spec.grid_keys[k];
@@ -183,7 +184,7 @@ nlohmann::json loadSweep(const fs::path& dir, const std::string& name) {
   for (const sweep::RunRecord& r : records) order.push_back(&r);
   std::stable_sort(order.begin(), order.end(), [&](const sweep::RunRecord* a, const sweep::RunRecord* b) {
     if (badness(*a) != badness(*b)) return badness(*a) < badness(*b);
-    const double x = key < mcols.size() ? a->metrics[key] : NAN, y = key < mcols.size() ? b->metrics[key] : NAN;
+    const double x = key < mcols.size() ? a->metrics[key] : kNaN, y = key < mcols.size() ? b->metrics[key] : kNaN;
     if (std::isnan(x) != std::isnan(y)) return std::isnan(y);  // a number before none
     return x > y;
   });
@@ -203,8 +204,8 @@ nlohmann::json loadSweep(const fs::path& dir, const std::string& name) {
     w["converged"] = r.converged;
     w["note"] = r.note;
     nlohmann::json m = nlohmann::json::object(), p = nlohmann::json::object();
-    for (std::size_t k = 0; k < mcols.size(); ++k) m[mcols[k]] = num(r.metrics[k]);
-    for (std::size_t k = 0; k < pcols.size(); ++k) p[pcols[k]] = num(r.perturbation[k]);
+    for (std::size_t k = 0; k < mcols.size(); ++k) m[mcols[k]] = jsonOrNull(r.metrics[k]);
+    for (std::size_t k = 0; k < pcols.size(); ++k) p[pcols[k]] = jsonOrNull(r.perturbation[k]);
     w["metrics"] = m;
     w["perturbation"] = p;
     const fs::path out = fs::absolute(dir).lexically_normal() / ("replay_" + std::to_string(r.index));

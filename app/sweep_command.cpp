@@ -19,6 +19,7 @@
 #include "vservo/io/results.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/io/sweep_files.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::app {
 
@@ -29,7 +30,7 @@ constexpr int kInterrupted = 130;  ///< 128 + SIGINT, the shell's convention
 std::atomic<bool> g_stop{false};
 extern "C" void onSweepSignal(int) { g_stop.store(true); }
 
-std::string dashed(std::string_view key) {
+std::string dashedOption(std::string_view key) {
   std::string s(key);
   for (char& c : s)
     if (c == '_') c = '-';
@@ -71,7 +72,7 @@ class ProgressBar {
     if (!enabled_) return;
     const bool last = p.done == p.total;
     const double rate = p.elapsed_s > 0 ? p.done / p.elapsed_s : 0.0;
-    const double eta = rate > 0 ? (p.total - p.done) / rate : NAN;
+    const double eta = rate > 0 ? (p.total - p.done) / rate : kNaN;
     char line[200];
     const double frac = p.total > 0 ? static_cast<double>(p.done) / p.total : 1.0;
     if (last && printed_last_) return;
@@ -145,7 +146,7 @@ sweep::SweepSpec specFromArgs(const SweepArgs& a) {
     }
     if (values.empty()) throw InvalidArgument("--grid " + key + ": no values");
     if (spec.params.count(key))
-      throw InvalidArgument("--grid " + key + " and --" + dashed(key) + " both given (the grid sets it)");
+      throw InvalidArgument("--grid " + key + " and --" + dashedOption(key) + " both given (the grid sets it)");
     spec.grid_keys.push_back(key);
     spec.grid_values.push_back(std::move(values));
   }
@@ -196,7 +197,7 @@ CLI::App* addSweepCommand(CLI::App& app, SweepArgs& a) {
     const std::string desc = std::string(p.setting ? "[setting, " : "[amplitude, ") + std::string(p.unit) +
                              ", " + std::string(p.kinds) + "] " + std::string(p.meaning);
     a.given[std::string(p.key)] =
-        c->add_option("--" + dashed(p.key), a.values[std::string(p.key)], desc)->check(CLI::NonNegativeNumber);
+        c->add_option("--" + dashedOption(p.key), a.values[std::string(p.key)], desc)->check(CLI::NonNegativeNumber);
   }
   c->add_option("--threads,-j", a.threads, "Worker threads (default: every core, hardware_concurrency)")
       ->check(CLI::Range(0, 4096));

@@ -7,6 +7,7 @@
 
 #include "vservo/geometry/camera.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::bench {
 
@@ -27,7 +28,7 @@ struct SquareTask {
     t.n = n;
     t.oP.resize(3, n);
     for (int i = 0; i < n; ++i) {
-      const double a = 2.0 * std::numbers::pi * (i + 0.5) / n;
+      const double a = kTwoPi * (i + 0.5) / n;
       t.oP.col(i) << 0.1 * std::cos(a), 0.1 * std::sin(a), 0.0;
     }
     t.cMo = poseFromTranslationRotationVector({0.05, -0.05, 1.0}, {0.15, -0.15, 0.5});

@@ -95,6 +95,9 @@ set_tests_properties(docs_excerpts PROPERTIES LABELS unit)
 # Every status a function can return is listed at its declaration (tests/check_status_docs.py).
 add_test(NAME status_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_docs.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(status_docs PROPERTIES LABELS unit)
+# pi, the degree factors, NaN and infinity come from vservo/core/units.hpp only (tests/check_units.py).
+add_test(NAME units_constants COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_units.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(units_constants PROPERTIES LABELS unit)
 
 # Downstream projects against the installed package (tests/consumer/run_consumer_test.cmake): one
 # linking everything (vservo::vservo), one asking for the core component only (no OpenCV, JSON or

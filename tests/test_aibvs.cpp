@@ -10,6 +10,7 @@
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -143,7 +144,7 @@ TEST(Aibvs, BadInputGivesStatusAndZeroAcceleration) {
   Twist A = Twist::Ones(), V = Twist::Zero();
   ASSERT_EQ(ctl.step(xy, Z, V, A), StepStatus::Ok);
   EXPECT_GT(A.norm(), 0.0);
-  V(3) = std::numeric_limits<double>::quiet_NaN();
+  V(3) = kNaN;
   EXPECT_EQ(ctl.step(xy, Z, V, A), StepStatus::NotFinite);
   EXPECT_EQ(A, Twist::Zero());
   V.setZero();

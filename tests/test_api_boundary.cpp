@@ -20,11 +20,11 @@
 #include "vservo/simulation/free_camera.hpp"
 #include "vservo/simulation/i4r_robot.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 bool allNaN(const Eigen::Ref<const Eigen::MatrixXd>& m) { return m.array().isNaN().all(); }
 }  // namespace
 
@@ -83,7 +83,7 @@ TEST(ApiBoundary, TheDensoHomePoseIsWristSingularAndItsCoincidentIkBranchesAreMa
 
 TEST(ApiBoundary, I4rForwardKinematicsFromTheDefaultGuessReportsTheMirroredAssembly) {
   const I4rModel m;
-  const I4rPose goal{Vector3d(0.150, 0.050, -1.000), 20.0 * kDeg};
+  const I4rPose goal{Vector3d(0.150, 0.050, -1.000), 20.0 * kRadPerDeg};
   JointVector4 q;
   ASSERT_EQ(inverseKinematics(m, goal, q), IkStatus::Ok);
   // What the user met: from I4rPose{} Newton converges, to the plate above the motors.
@@ -118,7 +118,7 @@ TEST(ApiBoundary, I4rInverseKinematicsRefusesAnInvalidModelAndANonFinitePose) {
   JointVector4 q = JointVector4::Constant(7.0);
   EXPECT_EQ(inverseKinematics(bad, {Vector3d(0, 0, -0.95), 0.0}, q), IkStatus::InvalidInput);
   EXPECT_EQ(q, JointVector4::Constant(7.0));  // untouched
-  EXPECT_EQ(inverseKinematics(I4rModel{}, {Vector3d(0, std::nan(""), -0.95), 0.0}, q), IkStatus::InvalidInput);
+  EXPECT_EQ(inverseKinematics(I4rModel{}, {Vector3d(0, kNaN, -0.95), 0.0}, q), IkStatus::InvalidInput);
 }
 
 TEST(ApiBoundary, I4rLegAndRodIndicesOutOfRangeGiveNaNNotAnotherLeg) {
@@ -141,7 +141,7 @@ TEST(ApiBoundary, ProjectWithAnInvalidCameraSaysSoInsteadOfInViewAtTheOrigin) {
   EXPECT_TRUE(p.uv.array().isNaN().all());
   EXPECT_EQ(toString(p.visibility), "invalid_camera");
   CameraIntrinsics nan{800, 800, 320, 240, 640, 480};
-  nan.u0 = std::nan("");
+  nan.u0 = kNaN;
   EXPECT_EQ(project(nan, Vector3d(0.0, 0.0, 1.0)).visibility, Visibility::InvalidCamera);
   const I4rModel m;
   JointVector4 q;
@@ -197,7 +197,7 @@ TEST(ApiBoundary, PointIbvsWithTheWrongPointCountIsInvalidInputNotALostFeature) 
 TEST(ApiBoundary, FrameClockRefusesRatesThatCannotBeScheduled) {
   EXPECT_THROW(FrameClock(1000.0, 0.0), InvalidArgument);
   EXPECT_THROW(FrameClock(30.0, 60.0), InvalidArgument);
-  EXPECT_THROW(FrameClock(std::nan(""), 30.0), InvalidArgument);
+  EXPECT_THROW(FrameClock(kNaN, 30.0), InvalidArgument);
   FrameClock ok(1000.0, 30.0);
   EXPECT_TRUE(ok.due(0));
 }

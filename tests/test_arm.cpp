@@ -11,13 +11,12 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/robots/serial_arm.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::relativeError;
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 
 JointVector randomJoints(const SerialArm& arm, std::mt19937_64& rng, double shrink = 1.0) {
   JointVector q(arm.dof());
@@ -85,9 +84,9 @@ TEST(SerialArm, DensoModelMatchesTheNotesTable) {
     EXPECT_DOUBLE_EQ(arm.joint(i).d, d[i]);
     EXPECT_DOUBLE_EQ(arm.joint(i).a, a[i]);
     EXPECT_DOUBLE_EQ(arm.joint(i).alpha, alpha[i]);
-    EXPECT_NEAR(arm.lowerLimits()(i), lo[i] * kDeg, 1e-15);
-    EXPECT_NEAR(arm.upperLimits()(i), hi[i] * kDeg, 1e-15);
-    EXPECT_NEAR(arm.speedLimits()(i), speed[i] * kDeg, 1e-15);
+    EXPECT_NEAR(arm.lowerLimits()(i), lo[i] * kRadPerDeg, 1e-15);
+    EXPECT_NEAR(arm.upperLimits()(i), hi[i] * kRadPerDeg, 1e-15);
+    EXPECT_NEAR(arm.speedLimits()(i), speed[i] * kRadPerDeg, 1e-15);
   }
   EXPECT_DOUBLE_EQ(arm.joint(1).theta_offset, -kPi / 2);
 }
@@ -133,8 +132,8 @@ TEST(SerialArm, FkMatchesHandComputedConfigurations) {
   };
   for (const Case& c : cases) {
     const Pose M = arm.fk(c.q);
-    EXPECT_LT((M.translation() - c.p).norm(), 1e-12) << c.q.transpose() / kDeg;
-    EXPECT_LT((M.linear() - c.R).cwiseAbs().maxCoeff(), 1e-12) << c.q.transpose() / kDeg;
+    EXPECT_LT((M.translation() - c.p).norm(), 1e-12) << c.q.transpose() / kRadPerDeg;
+    EXPECT_LT((M.linear() - c.R).cwiseAbs().maxCoeff(), 1e-12) << c.q.transpose() / kRadPerDeg;
   }
 }
 
@@ -151,7 +150,7 @@ TEST(SerialArm, BadParametersThrowNamingTheJointAndField) {
   p.joints[4].qdot_max = 0.0;
   EXPECT_THROW(SerialArm{p}, InvalidArgument);
   p = densoVs6556gParameters();
-  p.joints[0].d = std::nan("");
+  p.joints[0].d = kNaN;
   EXPECT_THROW(SerialArm{p}, InvalidArgument);
   p.joints.clear();
   EXPECT_THROW(SerialArm{p}, InvalidArgument);
@@ -282,17 +281,17 @@ TEST(SerialArm, IkUsesTwoPiMultiplesOfWideJoints) {
   const Pose M = arm.fk(qa);
   JointVector q;
   ASSERT_EQ(arm.ikNearest(M, qa, q), IkStatus::Ok);
-  EXPECT_NEAR(q(5), 300 * kDeg, 1e-9);
+  EXPECT_NEAR(q(5), 300 * kRadPerDeg, 1e-9);
   JointVector ref = qa;
-  ref(5) = -50 * kDeg;
+  ref(5) = -50 * kRadPerDeg;
   ASSERT_EQ(arm.ikNearest(M, ref, q), IkStatus::Ok);
-  EXPECT_NEAR(q(5), -60 * kDeg, 1e-9);
+  EXPECT_NEAR(q(5), -60 * kRadPerDeg, 1e-9);
   // J4 spans +-190 deg: 185 deg and -175 deg are both valid.
   const JointVector qb = jointsFromDegrees({10, 20, 30, 185, 50, 0});
   ref = qb;
-  ref(3) = -170 * kDeg;
+  ref(3) = -170 * kRadPerDeg;
   ASSERT_EQ(arm.ikNearest(arm.fk(qb), ref, q), IkStatus::Ok);
-  EXPECT_NEAR(q(3), -175 * kDeg, 1e-9);
+  EXPECT_NEAR(q(3), -175 * kRadPerDeg, 1e-9);
   // J1 spans +-170 deg only: at 175 deg the same branch is not allowed.
   const JointVector qc = jointsFromDegrees({175, 20, 30, 40, 50, 0});
   const IkSolutions all = arm.ikAll(arm.fk(qc), qc, IkLimits::Enforce);
@@ -319,7 +318,7 @@ TEST(SerialArm, IkIgnoringLimitsFollowsTheReferenceContinuously) {
     EXPECT_EQ(b, b0);
     q_prev = q;
   }
-  EXPECT_NEAR(q_prev(5), 400 * kDeg, 1e-9);
+  EXPECT_NEAR(q_prev(5), 400 * kRadPerDeg, 1e-9);
   EXPECT_FALSE(arm.withinLimits(q_prev));  // the continuation is reported past the J6 limit
 }
 
@@ -327,13 +326,13 @@ TEST(SerialArm, WristSingularityKeepsTheReferenceWristAngle) {
   const SerialArm arm = densoVs6556g();
   const JointVector q0 = jointsFromDegrees({10, 20, 30, 25, 0, 40});  // theta_5 = 0
   JointVector ref = q0;
-  ref(3) = 25 * kDeg;
+  ref(3) = 25 * kRadPerDeg;
   JointVector q;
   ASSERT_EQ(arm.ikNearest(arm.fk(q0), ref, q), IkStatus::Ok);
   EXPECT_LT((q - q0).cwiseAbs().maxCoeff(), 1e-9);
-  ref(3) = -30 * kDeg;
+  ref(3) = -30 * kRadPerDeg;
   ASSERT_EQ(arm.ikNearest(arm.fk(q0), ref, q), IkStatus::Ok);
-  EXPECT_NEAR(q(3), -30 * kDeg, 1e-9);
+  EXPECT_NEAR(q(3), -30 * kRadPerDeg, 1e-9);
   EXPECT_LT(poseError(arm.fk(q), arm.fk(q0)), 1e-9);
 }
 
@@ -354,14 +353,14 @@ TEST(SerialArm, OutOfReachPoseReportsTheStatus) {
   EXPECT_EQ(arm.ikNearest(edge, JointVector::Zero(6), q, IkLimits::Ignore), IkStatus::OutOfReach);
   // NaN input.
   Pose bad = Pose::Identity();
-  bad.translation().x() = std::nan("");
+  bad.translation().x() = kNaN;
   EXPECT_EQ(arm.ikNearest(bad, JointVector::Zero(6), q), IkStatus::InvalidInput);
   EXPECT_EQ(arm.ikNearest(Pose::Identity(), JointVector::Zero(3), q), IkStatus::InvalidInput);
 }
 
 TEST(SerialArm, ReachablePoseOutsideEveryBranchLimitReportsJointLimits) {
   SerialArmParameters p = densoVs6556gParameters();
-  for (auto& j : p.joints) j.q_min = -10 * kDeg, j.q_max = 10 * kDeg;
+  for (auto& j : p.joints) j.q_min = -10 * kRadPerDeg, j.q_max = 10 * kRadPerDeg;
   const SerialArm arm(p);
   JointVector q;
   const Pose M = arm.fk(jointsFromDegrees({40, 40, 40, 40, 40, 40}));
@@ -396,10 +395,10 @@ TEST(SerialArm, LimitMarginsAreSignedDistancesToTheNearestLimit) {
   const SerialArm arm = densoVs6556g();
   const JointVector q = jointsFromDegrees({160, -100, 0, 200, 0, 0});
   const JointVector m = arm.limitMargins(q);
-  EXPECT_NEAR(m(0), 10 * kDeg, 1e-12);
+  EXPECT_NEAR(m(0), 10 * kRadPerDeg, 1e-12);
   EXPECT_NEAR(m(1), 0.0, 1e-12);
-  EXPECT_NEAR(m(2), 119 * kDeg, 1e-12);
-  EXPECT_NEAR(m(3), -10 * kDeg, 1e-12);
+  EXPECT_NEAR(m(2), 119 * kRadPerDeg, 1e-12);
+  EXPECT_NEAR(m(3), -10 * kRadPerDeg, 1e-12);
   EXPECT_FALSE(arm.withinLimits(q));
   EXPECT_TRUE(arm.withinLimits(jointsFromDegrees({160, -100, 0, 180, 0, 0})));
 }

@@ -10,14 +10,13 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/planning/arm_constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 
-Pose handEye() {
+Pose constraintHandEye() {
   Pose eMc = Pose::Identity();
   eMc.translation() << 0.0, 0.03, 0.05;
   eMc.linear() = Eigen::AngleAxisd(kPi / 2, Vector3d::UnitZ()).toRotationMatrix();
@@ -32,7 +31,7 @@ JointVector pathAt(double s) {
 
 TEST(ArmJointLimitConstraint, FollowsTheBranchOfTheStartAndReportsTheJointAngles) {
   const SerialArm arm = densoVs6556g();
-  const Pose eMc = handEye();
+  const Pose eMc = constraintHandEye();
   ArmJointLimitConstraint c(arm, eMc, pathAt(0.0));
   ASSERT_EQ(c.size(), 6);
   Eigen::VectorXd lo(6), up(6), g(6);
@@ -49,12 +48,12 @@ TEST(ArmJointLimitConstraint, FollowsTheBranchOfTheStartAndReportsTheJointAngles
       EXPECT_LT((g - Eigen::VectorXd(q)).cwiseAbs().maxCoeff(), 1e-9) << "sample " << k;
     }
   }
-  EXPECT_NEAR(g(5), 300 * kDeg, 1e-9);  // unwrapped, not folded to -60 deg
+  EXPECT_NEAR(g(5), 300 * kRadPerDeg, 1e-9);  // unwrapped, not folded to -60 deg
 }
 
 TEST(ArmJointLimitConstraint, AContinuationPastALimitIsReportedBeyondItsBound) {
   const SerialArm arm = densoVs6556g();
-  const Pose eMc = handEye();
+  const Pose eMc = constraintHandEye();
   // J4 runs from 150 to 230 deg: past its +190 deg limit; the folded value -130 deg would be
   // inside the range but is not reachable continuously.
   auto path = [](double s) { return jointsFromDegrees({0, 20, 40, 150 + 80 * s, 40, 0}); };
@@ -63,7 +62,7 @@ TEST(ArmJointLimitConstraint, AContinuationPastALimitIsReportedBeyondItsBound) {
   c.bounds(lo, up);
   c.reset();
   for (int k = 0; k <= 80; ++k) ASSERT_TRUE(c.evaluate(arm.fk(path(k / 80.0)) * eMc, g));
-  EXPECT_NEAR(g(3), 230 * kDeg, 1e-9);
+  EXPECT_NEAR(g(3), 230 * kRadPerDeg, 1e-9);
   EXPECT_GT(g(3), up(3));
   // Started on another branch (elbow flipped), the same poses give other joint values.
   const IkSolutions all = arm.ikAll(arm.fk(path(0.0)), path(0.0), IkLimits::Ignore);
@@ -81,19 +80,19 @@ TEST(ArmJointLimitConstraint, AContinuationPastALimitIsReportedBeyondItsBound) {
 
 TEST(ArmJointLimitConstraint, MarginShrinksTheBoundsAndUnreachablePosesFail) {
   const SerialArm arm = densoVs6556g();
-  ArmJointLimitConstraint c(arm, handEye(), JointVector::Zero(6), 5 * kDeg);
+  ArmJointLimitConstraint c(arm, constraintHandEye(), JointVector::Zero(6), 5 * kRadPerDeg);
   Eigen::VectorXd lo(6), up(6), g(6);
   c.bounds(lo, up);
-  EXPECT_NEAR(lo(0), -165 * kDeg, 1e-12);
-  EXPECT_NEAR(up(4), 115 * kDeg, 1e-12);
+  EXPECT_NEAR(lo(0), -165 * kRadPerDeg, 1e-12);
+  EXPECT_NEAR(up(4), 115 * kRadPerDeg, 1e-12);
   Pose far = Pose::Identity();
   far.translation() << 2.0, 0.0, 0.5;
   c.reset();
   EXPECT_FALSE(c.evaluate(far, g));
   EXPECT_EQ(c.lastStatus(), IkStatus::OutOfReach);
-  EXPECT_THROW(ArmJointLimitConstraint(arm, handEye(), JointVector::Zero(5)), InvalidArgument);
-  EXPECT_THROW(ArmJointLimitConstraint(arm, handEye(), JointVector::Zero(6), -1.0), InvalidArgument);
-  EXPECT_THROW(ArmJointLimitConstraint(arm, handEye(), JointVector::Zero(6), 2.1), InvalidArgument);  // J2 spans 4.1 rad
+  EXPECT_THROW(ArmJointLimitConstraint(arm, constraintHandEye(), JointVector::Zero(5)), InvalidArgument);
+  EXPECT_THROW(ArmJointLimitConstraint(arm, constraintHandEye(), JointVector::Zero(6), -1.0), InvalidArgument);
+  EXPECT_THROW(ArmJointLimitConstraint(arm, constraintHandEye(), JointVector::Zero(6), 2.1), InvalidArgument);  // J2 spans 4.1 rad
 }
 
 TEST(Workspace, PolarCoordinatesOfHandComputedPoints) {
@@ -112,7 +111,7 @@ TEST(Workspace, PolarCoordinatesOfHandComputedPoints) {
 
 TEST(Workspace, DefaultRadiusBoundsEveryCameraPositionOfTheArm) {
   const SerialArm arm = densoVs6556g();
-  const Pose eMc = handEye();
+  const Pose eMc = constraintHandEye();
   const WorkspaceBounds w = defaultWorkspace(arm, eMc);
   EXPECT_EQ(w.validate(), "");
   EXPECT_NEAR(w.radius_max, arm.wristCentreReach() + (eMc.translation() - Vector3d(0, 0, -0.08)).norm(), 1e-15);
@@ -132,25 +131,25 @@ TEST(Workspace, DefaultRadiusBoundsEveryCameraPositionOfTheArm) {
 TEST(Workspace, ConstraintValuesBoundsAndMargins) {
   WorkspaceBounds w;
   w.radius_max = 0.9;
-  w.elevation_min = 10 * kDeg;
-  w.elevation_max = 80 * kDeg;
-  w.azimuth_min = -90 * kDeg;
-  w.azimuth_max = 45 * kDeg;
+  w.elevation_min = 10 * kRadPerDeg;
+  w.elevation_max = 80 * kRadPerDeg;
+  w.azimuth_min = -90 * kRadPerDeg;
+  w.azimuth_max = 45 * kRadPerDeg;
   WorkspaceConstraint c(w);
   Eigen::VectorXd lo(3), up(3), g(3);
   c.bounds(lo, up);
-  EXPECT_LT((lo - Eigen::Vector3d(0, 10 * kDeg, -90 * kDeg)).norm(), 1e-15);
-  EXPECT_LT((up - Eigen::Vector3d(0.9, 80 * kDeg, 45 * kDeg)).norm(), 1e-15);
+  EXPECT_LT((lo - Eigen::Vector3d(0, 10 * kRadPerDeg, -90 * kRadPerDeg)).norm(), 1e-15);
+  EXPECT_LT((up - Eigen::Vector3d(0.9, 80 * kRadPerDeg, 45 * kRadPerDeg)).norm(), 1e-15);
   EXPECT_EQ(c.name(0), "workspace_radius");
   Pose bMc = Pose::Identity();
   bMc.translation() << 0.3, 0.3, 0.3 * std::sqrt(2.0);
   ASSERT_TRUE(c.evaluate(bMc, g));
   EXPECT_LT((g - Eigen::Vector3d(0.6, kPi / 4, kPi / 4)).norm(), 1e-15);
   EXPECT_NEAR(workspaceMargin(w, bMc.translation()), 0.0, 1e-15);  // azimuth exactly at 45 deg
-  EXPECT_NEAR(workspaceMargin(w, {0.5, 0.0, 0.5 * std::tan(30 * kDeg)}), 0.9 - 0.5 / std::cos(30 * kDeg), 1e-12);
-  EXPECT_NEAR(workspaceMargin(w, {0.5, 0.0, -0.1}), std::atan2(-0.1, 0.5) - 10 * kDeg, 1e-12);
+  EXPECT_NEAR(workspaceMargin(w, {0.5, 0.0, 0.5 * std::tan(30 * kRadPerDeg)}), 0.9 - 0.5 / std::cos(30 * kRadPerDeg), 1e-12);
+  EXPECT_NEAR(workspaceMargin(w, {0.5, 0.0, -0.1}), std::atan2(-0.1, 0.5) - 10 * kRadPerDeg, 1e-12);
   EXPECT_LT(workspaceMargin(w, {1.0, 0.0, 0.2}), 0.0);
-  bMc.translation().x() = std::nan("");
+  bMc.translation().x() = kNaN;
   EXPECT_FALSE(c.evaluate(bMc, g));
 }
 

@@ -9,14 +9,13 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/simulation/arm_sim.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 
-Pose handEye() {
+Pose simHandEye() {
   Pose eMc = Pose::Identity();
   eMc.translation() << 0.02, 0.0, 0.06;
   eMc.linear() = Eigen::AngleAxisd(-kPi / 2, Vector3d::UnitZ()).toRotationMatrix();
@@ -33,14 +32,14 @@ TEST(EyeInHandArm, VelocityModeFollowsAConstantCameraTwist) {
   auto run = [&](double rate_hz, double& dp, double& dr) {
     ArmSimSettings s;
     s.joint_rate_hz = rate_hz;
-    EyeInHandArm sim(densoVs6556g(), handEye(), kGeneric, s);
+    EyeInHandArm sim(densoVs6556g(), simHandEye(), kGeneric, s);
     const Pose bMc0 = sim.bMc();
     // The joint rates of a step reproduce the twist exactly at the configuration they were
     // computed at.
     ArmJacobian J;
     sim.arm().jacobianFlange(sim.q(), J);
     EXPECT_EQ(sim.stepVelocity(cV), StepStatus::Ok);
-    EXPECT_LT((J * sim.qDot() - twistTransform(handEye()) * cV).norm(), 1e-12);
+    EXPECT_LT((J * sim.qDot() - twistTransform(simHandEye()) * cV).norm(), 1e-12);
     const long n = std::lround(rate_hz);
     for (long k = 1; k < n; ++k) EXPECT_EQ(sim.stepVelocity(cV), StepStatus::Ok);
     EXPECT_NEAR(sim.time(), 1.0, 1e-9);
@@ -63,7 +62,7 @@ TEST(EyeInHandArm, VelocityModeFollowsAConstantCameraTwist) {
 TEST(EyeInHandArm, AccelerationModeFollowsAConstantCameraAcceleration) {
   // From rest with a constant body acceleration A the twist is A t and keeps its direction,
   // so the camera moves exactly by exp(A t^2 / 2).
-  EyeInHandArm sim(densoVs6556g(), handEye(), kGeneric, {});
+  EyeInHandArm sim(densoVs6556g(), simHandEye(), kGeneric, {});
   Twist cA;
   cA << 0.1, 0.05, -0.08, 0.3, 0.2, -0.4;
   const Pose bMc0 = sim.bMc();
@@ -78,7 +77,7 @@ TEST(EyeInHandArm, AccelerationModeFollowsAConstantCameraAcceleration) {
 TEST(EyeInHandArm, AccelerationModeNeedsTheJacobianDerivativeTerm) {
   // Zero camera acceleration from a moving state must keep the twist constant, which needs
   // q_ddot = -eJe^+ eJe_dot q_dot != 0.
-  EyeInHandArm sim(densoVs6556g(), handEye(), kGeneric, {});
+  EyeInHandArm sim(densoVs6556g(), simHandEye(), kGeneric, {});
   Twist cV;
   cV << 0.05, 0.0, 0.02, 0.0, 0.3, 0.3;
   sim.stepVelocity(cV);
@@ -90,17 +89,17 @@ TEST(EyeInHandArm, AccelerationModeNeedsTheJacobianDerivativeTerm) {
   // Without the term q_dot would have stayed at its start value, and the twist drifted:
   ArmJacobian J;
   sim.arm().jacobianFlange(sim.q(), J);
-  const Twist frozen = twistTransform(handEye().inverse()) * (J * qd_start);
+  const Twist frozen = twistTransform(simHandEye().inverse()) * (J * qd_start);
   EXPECT_GT((frozen - start).norm(), 20.0 * err);
 }
 
 TEST(EyeInHandArm, SpeedLimitsScaleTheWholeJointVelocity) {
-  EyeInHandArm sim(densoVs6556g(), handEye(), kGeneric, {});
+  EyeInHandArm sim(densoVs6556g(), simHandEye(), kGeneric, {});
   Twist cV;
   cV << 2.0, -1.0, 1.5, 3.0, 2.0, -4.0;  // far beyond the joint speeds
   ArmJacobian J;
   sim.arm().jacobianFlange(sim.q(), J);
-  const Vector6d unlimited = J.inverse() * (twistTransform(handEye()) * cV);
+  const Vector6d unlimited = J.inverse() * (twistTransform(simHandEye()) * cV);
   ASSERT_EQ(sim.stepVelocity(cV), StepStatus::Ok);
   EXPECT_LT(sim.lastSpeedScale(), 1.0);
   const JointVector ratio = sim.qDot().cwiseAbs().cwiseQuotient(sim.arm().speedLimits());
@@ -111,7 +110,7 @@ TEST(EyeInHandArm, SpeedLimitsScaleTheWholeJointVelocity) {
 TEST(EyeInHandArm, SpeedLimitActionStopRefusesTheStepWithAZeroCommand) {
   ArmSimSettings settings;
   settings.speed_limit = SpeedLimitAction::Stop;
-  EyeInHandArm sim(densoVs6556g(), handEye(), kGeneric, settings);
+  EyeInHandArm sim(densoVs6556g(), simHandEye(), kGeneric, settings);
   Twist slow;
   slow << 0.01, 0.0, 0.0, 0.0, 0.0, 0.0;
   ASSERT_EQ(sim.stepVelocity(slow), StepStatus::Ok);  // below every limit: moves
@@ -125,7 +124,7 @@ TEST(EyeInHandArm, SpeedLimitActionStopRefusesTheStepWithAZeroCommand) {
   EXPECT_EQ(sim.qDot(), JointVector::Zero(6));
   EXPECT_EQ(sim.q(), q_before);
   // The same in acceleration control: a huge acceleration exceeds the speed within one step.
-  EyeInHandArm acc(densoVs6556g(), handEye(), kGeneric, settings);
+  EyeInHandArm acc(densoVs6556g(), simHandEye(), kGeneric, settings);
   Twist cA;
   cA << 0.0, 0.0, 0.0, 0.0, 0.0, 1e5;
   EXPECT_EQ(acc.stepAcceleration(cA), StepStatus::JointSpeedLimit);
@@ -135,11 +134,11 @@ TEST(EyeInHandArm, SpeedLimitActionStopRefusesTheStepWithAZeroCommand) {
 
 TEST(EyeInHandArm, JointLimitRefusesTheStepWithAZeroCommand) {
   const JointVector q0 = jointsFromDegrees({0, 30, 60, 0, 119.99, 0});
-  EyeInHandArm sim(densoVs6556g(), handEye(), q0, {});
+  EyeInHandArm sim(densoVs6556g(), simHandEye(), q0, {});
   // A camera rotation that turns joint 5 only: the twist of joint 5's column.
   ArmJacobian J;
   sim.arm().jacobianFlange(q0, J);
-  const Twist cV = twistTransform(handEye().inverse()) * J.col(4) * 0.5;  // q5_dot = 0.5 rad/s
+  const Twist cV = twistTransform(simHandEye().inverse()) * J.col(4) * 0.5;  // q5_dot = 0.5 rad/s
   StepStatus st = StepStatus::Ok;
   int k = 0;
   for (; k < 100 && st == StepStatus::Ok; ++k) st = sim.stepVelocity(cV);
@@ -151,24 +150,24 @@ TEST(EyeInHandArm, JointLimitRefusesTheStepWithAZeroCommand) {
 }
 
 TEST(EyeInHandArm, WristSingularityIsReportedNotInverted) {
-  EyeInHandArm sim(densoVs6556g(), handEye(), jointsFromDegrees({0, 30, 60, 0, 0, 0}), {});
+  EyeInHandArm sim(densoVs6556g(), simHandEye(), jointsFromDegrees({0, 30, 60, 0, 0, 0}), {});
   Twist cV;
   cV << 0.01, 0.0, 0.0, 0.0, 0.0, 0.0;
   EXPECT_EQ(sim.stepVelocity(cV), StepStatus::Singular);
   EXPECT_EQ(sim.qDot(), JointVector::Zero(6));
   Twist bad = cV;
-  bad(2) = std::nan("");
-  EyeInHandArm sim2(densoVs6556g(), handEye(), kGeneric, {});
+  bad(2) = kNaN;
+  EyeInHandArm sim2(densoVs6556g(), simHandEye(), kGeneric, {});
   EXPECT_EQ(sim2.stepVelocity(bad), StepStatus::NotFinite);
 }
 
 TEST(EyeInHandArm, BadSetupThrows) {
   ArmSimSettings s;
   s.camera_fps = 2000.0;
-  EXPECT_THROW(EyeInHandArm(densoVs6556g(), handEye(), kGeneric, s), InvalidArgument);
-  EXPECT_THROW(EyeInHandArm(densoVs6556g(), handEye(), jointsFromDegrees({0, 0, 0, 0, 130, 0}), {}),
+  EXPECT_THROW(EyeInHandArm(densoVs6556g(), simHandEye(), kGeneric, s), InvalidArgument);
+  EXPECT_THROW(EyeInHandArm(densoVs6556g(), simHandEye(), jointsFromDegrees({0, 0, 0, 0, 130, 0}), {}),
                InvalidArgument);
-  EXPECT_THROW(EyeInHandArm(densoVs6556g(), handEye(), JointVector::Zero(5), {}), InvalidArgument);
+  EXPECT_THROW(EyeInHandArm(densoVs6556g(), simHandEye(), JointVector::Zero(5), {}), InvalidArgument);
 }
 
 TEST(FrameClock, ThirtyFramesPerSecondAtOneKilohertz) {

@@ -13,11 +13,11 @@
 #include "vservo/experiments/arm.hpp"
 #include "vservo/experiments/arm_check.hpp"
 #include "vservo/io/results.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 /// summary.json's content of a run of `task` (io/results.hpp), to check the written keys.
 nlohmann::json summaryJsonOf(const ExperimentTask& task, const RunResult& r) {
@@ -25,7 +25,6 @@ nlohmann::json summaryJsonOf(const ExperimentTask& task, const RunResult& r) {
   sc.task = task;
   return summaryJson(sc, r);
 }
-constexpr double kDeg = kPi / 180.0;
 
 /// A target 0.4 m in front of the camera at q0, seen as a centred square; the desired pose is
 /// the initial camera moved by cMcd (in the initial camera frame).
@@ -54,7 +53,7 @@ const JointVector kQ0 = jointsFromDegrees({9, -30, 55, 13, 60, 18});  // well in
 Pose motion(double x, double y, double z, double rz_deg) {
   Pose M = Pose::Identity();
   M.translation() << x, y, z;
-  M.linear() = Eigen::AngleAxisd(rz_deg * kDeg, Vector3d::UnitZ()).toRotationMatrix();
+  M.linear() = Eigen::AngleAxisd(rz_deg * kRadPerDeg, Vector3d::UnitZ()).toRotationMatrix();
   return M;
 }
 }  // namespace
@@ -139,7 +138,7 @@ TEST(ArmIbvs, ADesiredCameraOutsideTheWorkspaceIsRefusedBeforeTheRunNamingTheBou
 
 TEST(ArmIbvs, TaskValidationNamesTheProblem) {
   ArmIbvsTask t = simpleTask(kQ0, motion(0, 0, 0, 0));
-  t.setup.q0(4) = 130 * kDeg;
+  t.setup.q0(4) = 130 * kRadPerDeg;
   EXPECT_NE(t.validate().find("initial: joint 5 is outside its limits"), std::string::npos) << t.validate();
   t = simpleTask(kQ0, motion(0.3, 0, 0, 0));  // the desired image leaves the 320 px image
   EXPECT_NE(t.validate().find("desired:"), std::string::npos) << t.validate();
@@ -202,7 +201,7 @@ TEST(ArmScenario, PixelFormIsSolvedByPnpAndInverseKinematics) {
   EXPECT_EQ(t.validate(), "");
   // The branch nearest to ik_reference_deg, which the rebuild wrote rounded to 0.1 deg.
   const JointVector ref = jointsFromDegrees({8.9, -29.8, 54.8, 12.6, 59.6, 17.9});
-  EXPECT_LT((t.setup.q0 - ref).cwiseAbs().maxCoeff(), 0.1 * kDeg);
+  EXPECT_LT((t.setup.q0 - ref).cwiseAbs().maxCoeff(), 0.1 * kRadPerDeg);
   EXPECT_TRUE(t.setup.provenance.initial_from_pixels);
   EXPECT_LT(t.setup.provenance.initial_pnp_rms_px, 1.0);
   // The initial image at q0 is the PnP reprojection, within the residual of the given pixels.
@@ -260,7 +259,7 @@ namespace {
 /// `initial:` block giving the start as the camera pose cMo (full precision).
 std::string initialPoseBlock(const Pose& cMo, const std::string& extra = "") {
   const Vector3d t = cMo.translation();
-  const Vector3d tu = logSO3(cMo.linear()) * (180.0 / std::numbers::pi);
+  const Vector3d tu = logSO3(cMo.linear()) * kDegPerRad;
   char buf[400];
   std::snprintf(buf, sizeof buf, "initial:\n  pose:\n    translation_m: [%.17g, %.17g, %.17g]\n    thetau_deg: [%.17g, %.17g, %.17g]\n",
                 t.x(), t.y(), t.z(), tu.x(), tu.y(), tu.z());
@@ -312,7 +311,7 @@ TEST(ArmScenario, WithoutAnIkReferenceTheStartTakesTheBranchWithTheLargestCleara
     }
   }
   std::printf("[ info ] start branch (%d, %d, %d), clearance %.1f deg, %d other branches reach the goal\n",
-              chk.initial.branch.shoulder, chk.initial.branch.elbow, chk.initial.branch.wrist, chosen / kDeg, others);
+              chk.initial.branch.shoulder, chk.initial.branch.elbow, chk.initial.branch.wrist, chosen / kRadPerDeg, others);
   // And the run from it converges.
   EXPECT_EQ(runArmIbvs(t).summary.status, RunStatus::Converged);
 }
@@ -356,7 +355,7 @@ TEST(ArmCheck, DescribesTheWorkspaceBoundNearestToAPointInsideAndOutside) {
   w.azimuth_max = 0.5;
   const WorkspacePosition p = workspacePosition(w, Vector3d(0.0, 0.5, 0.2));
   EXPECT_EQ(p.nearest, WorkspaceBound::AzimuthMax);
-  EXPECT_NEAR(p.nearestMargin(), 0.5 - std::numbers::pi / 2, 1e-15);
+  EXPECT_NEAR(p.nearestMargin(), 0.5 - kPi / 2, 1e-15);
   EXPECT_FALSE(p.inside());
 }
 
@@ -454,6 +453,6 @@ TEST(ArmMeasurement, IntrinsicsErrorChangesTheControllerOnlyAndTeachByShowingSti
   t.setup.intrinsics_error.fx = -2.0 * t.setup.camera.fx;
   EXPECT_NE(t.validate().find("calibration_error.camera"), std::string::npos) << t.validate();
   t.setup.intrinsics_error = {};
-  t.setup.pixel_noise_px = std::nan("");
+  t.setup.pixel_noise_px = kNaN;
   EXPECT_NE(t.validate().find("simulation.pixel_noise_px"), std::string::npos) << t.validate();
 }

@@ -59,7 +59,7 @@ std::vector<BadCase> loadCorpus() {
   return out;
 }
 
-fs::path scratch(const std::string& name) {
+fs::path badScenarioDir(const std::string& name) {
   const fs::path p = vservo::testing::scratchPath("vservo_bad", name);
   return p;
 }
@@ -91,7 +91,7 @@ TEST_P(BadScenario, LoadScenarioNamesTheFileTheLineTheFieldAndTheReason) {
 
 TEST_P(BadScenario, CommandLineExitsWithTwoPrintsTheMessageAndWritesNothing) {
   const BadCase& c = GetParam();
-  const fs::path out = scratch(c.name);
+  const fs::path out = badScenarioDir(c.name);
   const Output o = runCli("run '" + c.path.string() + "' --out '" + out.string() + "'");
   EXPECT_EQ(o.status, 2) << o.text;
   EXPECT_EQ(o.text.rfind("vservo: " + location(c), 0), 0u) << o.text;
@@ -148,14 +148,14 @@ TEST(BadScenarioFiles, DeviceOrFifoIsNotReadForever) {
       EXPECT_NE(std::string(e.what()).find(std::string(dev) + ": is not a regular file"), std::string::npos) << e.what();
     }
   }
-  const fs::path fifo = scratch("fifo");
+  const fs::path fifo = badScenarioDir("fifo");
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_THROW(loadScenario(fifo), ScenarioError);
   fs::remove(fifo);
 }
 
 TEST(BadScenarioFiles, HugeFileIsRefusedWithoutReadingIt) {
-  const fs::path big = scratch("big.yaml");
+  const fs::path big = badScenarioDir("big.yaml");
   std::ofstream(big) << "kind: ibvs\n";
   fs::resize_file(big, 64u << 20);  // sparse: no disk used
   try {

@@ -17,6 +17,7 @@
 #include "vservo/vision/calibration.hpp"
 #include "vservo/vision/hand_eye.hpp"
 #include "vservo/vision/render.hpp"
+#include "vservo/core/units.hpp"
 
 namespace fs = std::filesystem;
 using namespace vservo;
@@ -239,7 +240,7 @@ TEST(HandEye, ErrorsScaleWithThePoseNoiseAndTheResidualsShowIt) {
   for (unsigned long seed = 1; seed <= 10; ++seed) {
     const auto s = synthetic::makeStations(15, 0.2, 0.2e-3, seed);
     const HandEyeResult r = calibrateHandEye(s.bMe, s.cMo, HandEyeMethod::Tsai);
-    worst_r = std::max(worst_r, logSO3(truth.linear().transpose() * r.eMc.linear()).norm() * 180.0 / M_PI);
+    worst_r = std::max(worst_r, logSO3(truth.linear().transpose() * r.eMc.linear()).norm() * kDegPerRad);
     worst_t = std::max(worst_t, (r.eMc.translation() - truth.translation()).norm());
     residual = std::max(residual, r.translation_rms_m);
     // The true eMc on the same stations has residuals of the noise's size, and a wrong one larger.
@@ -258,7 +259,7 @@ TEST(HandEye, RefusesTooFewStationsMismatchedListsAndOneAxisRotations) {
   EXPECT_THROW(calibrateHandEye({s.bMe[0], s.bMe[1]}, {s.cMo[0], s.cMo[1]}, HandEyeMethod::Tsai), InvalidArgument);
   EXPECT_THROW(calibrateHandEye(s.bMe, {s.cMo[0], s.cMo[1], s.cMo[2]}, HandEyeMethod::Park), InvalidArgument);
   std::vector<Pose> bad = s.bMe;
-  bad[3].matrix()(0, 0) = std::nan("");
+  bad[3].matrix()(0, 0) = kNaN;
   try {
     calibrateHandEye(bad, s.cMo, HandEyeMethod::Tsai);
     FAIL();

@@ -31,7 +31,7 @@ extern char** environ;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
+fs::path cliScratchDir(const std::string& name) {
   const fs::path p = vservo::testing::scratchPath("vservo_clirob", name);
   return p;
 }
@@ -55,7 +55,7 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 // ------------------------------------------------------------------ arguments
 
 TEST(CliArguments, EveryBadArgumentExitsWithTwoAndWritesNothing) {
-  const fs::path out = scratch("args");
+  const fs::path out = cliScratchDir("args");
   const std::string sc = scenario("ibvs_4pts.yaml"), o = " --out " + out.string();
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"run " + sc + o + " --frobnicate", "--frobnicate"},
@@ -80,7 +80,7 @@ TEST(CliArguments, EveryBadArgumentExitsWithTwoAndWritesNothing) {
 // ------------------------------------------------------------------ output folder
 
 TEST(CliOutputFolder, MissingFolderIsCreatedWithItsParents) {
-  const fs::path root = scratch("missing");
+  const fs::path root = cliScratchDir("missing");
   const fs::path out = root / "a" / "b" / "c";
   const Output r = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string() + " --quiet");
   EXPECT_EQ(r.status, 0) << r.text;
@@ -89,7 +89,7 @@ TEST(CliOutputFolder, MissingFolderIsCreatedWithItsParents) {
 }
 
 TEST(CliOutputFolder, NonEmptyFolderIsRefusedWithoutOverwriteAndItsFilesAreKept) {
-  const fs::path out = scratch("nonempty");
+  const fs::path out = cliScratchDir("nonempty");
   fs::create_directories(out);
   std::ofstream(out / "notes.txt") << "mine\n";
   Output r = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string());
@@ -105,7 +105,7 @@ TEST(CliOutputFolder, NonEmptyFolderIsRefusedWithoutOverwriteAndItsFilesAreKept)
 }
 
 TEST(CliOutputFolder, FolderWithResultsIsReplacedOnlyWithOverwrite) {
-  const fs::path out = scratch("results");
+  const fs::path out = cliScratchDir("results");
   ASSERT_EQ(runCli("run " + scenario("ibvs_rot180.yaml") + " --out " + out.string() + " -q").status, 1);
   const std::string first = slurp(out / "summary.json");
   Output r = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + out.string());
@@ -119,7 +119,7 @@ TEST(CliOutputFolder, FolderWithResultsIsReplacedOnlyWithOverwrite) {
 }
 
 TEST(CliOutputFolder, AFileOnThePathIsNotAFolder) {
-  const fs::path f = scratch("afile");
+  const fs::path f = cliScratchDir("afile");
   std::ofstream(f) << "x";
   const Output r = runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + (f / "sub").string());
   EXPECT_EQ(r.status, 2);
@@ -144,7 +144,7 @@ TEST(CliOutputFolder, FolderThatCannotBeCreatedEvenByRootIsBadInputBeforeTheRun)
 }
 
 TEST(CliOutputFolder, ExistingFolderThatEvenRootCannotWriteIsBadInputBeforeTheRun) {
-  const fs::path out = scratch("immutable");
+  const fs::path out = cliScratchDir("immutable");
   fs::create_directories(out);
   const bool immutable = std::system(("chattr +i '" + out.string() + "' 2>/dev/null").c_str()) == 0;
   const bool writable = [&] {
@@ -214,8 +214,8 @@ class CliInterrupt : public ::testing::TestWithParam<InterruptCase> {};
 
 TEST_P(CliInterrupt, SignalDuringTheRunWritesACompleteResultMarkedInterrupted) {
   const InterruptCase& c = GetParam();
-  const fs::path out = scratch("int_" + c.name);
-  const fs::path log = scratch("int_" + c.name + ".log");
+  const fs::path out = cliScratchDir("int_" + c.name);
+  const fs::path log = cliScratchDir("int_" + c.name + ".log");
   const std::string cli = VSERVO_CLI, file = longRun(c.file), out_s = out.string();
   std::vector<char*> argv = {const_cast<char*>(cli.c_str()), const_cast<char*>("run"), const_cast<char*>(file.c_str()),
                              const_cast<char*>("--out"), const_cast<char*>(out_s.c_str()), nullptr};

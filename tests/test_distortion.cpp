@@ -19,11 +19,11 @@
 #include "vservo/vision/image_lens.hpp"
 #include "vservo/vision/render.hpp"
 #include "vservo/vision/rod_edge_extractor.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 CameraIntrinsics camera640(const LensDistortion& d) {
   CameraIntrinsics c{520.0, 515.0, 322.5, 241.0, 640, 480};
@@ -172,7 +172,7 @@ TEST(LensDistortion, PointsBeyondTheFoldAreNeitherProjectedNorUndistorted) {
   // A camera whose distortion folds next to the axis, or a NaN coefficient, is refused by name.
   cam.distortion.k1 = -50.0;
   EXPECT_NE(cam.validate().find("distortion."), std::string::npos) << cam.validate();
-  cam.distortion.k1 = std::nan("");
+  cam.distortion.k1 = kNaN;
   EXPECT_EQ(cam.validate(), "distortion.k1: must be finite");
   cam.distortion.k1 = 0.0;
   cam.distortion.p2 = 1e9;
@@ -238,7 +238,7 @@ TEST(LensDistortion, AStraightEdgeRenderedThroughTheLensIsTrackedStraightInIdeal
   // is 0.055 px; the line itself is within a thousandth of a pixel and degree.
   EXPECT_LT(out.rms_px, 0.08);
   EXPECT_LT(std::abs(out.line.head<2>().dot(0.5 * (a + b)) + out.line.z()), 0.05);
-  EXPECT_LT(std::acos(std::min(1.0, std::abs(out.line.head<2>().dot(truth.head<2>())))) * kRadToDeg, 0.01);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(out.line.head<2>().dot(truth.head<2>())))) * kDegPerRad, 0.01);
   // Without the lens the image edge is a curve: the straight fit misses it by pixels (its
   // distance to the ideal line at the centre is the distortion there).
   TrackedEdge curved;
@@ -309,7 +309,7 @@ TEST(LensDistortion, RodEdgesThroughAStrongLensWithinATenthOfADegree) {
     for (int i = 0; i < 16; ++i) {
       ASSERT_EQ(m.line_status[i], FeatureStatus::Ok) << "edge " << i;
       const Vector3d a = camera.rodImages()[i / 2].n[i % 2], b = cameraNormal(t.camera.K(), m.lines.col(i));
-      worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg);
+      worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad);
     }
     EXPECT_LT(worst, 0.1);
     // A pinhole model of the same camera (the lens ignored) fits straight lines to curved edges.
@@ -326,7 +326,7 @@ TEST(LensDistortion, RodEdgesThroughAStrongLensWithinATenthOfADegree) {
         continue;
       }
       const Vector3d a = camera.rodImages()[i / 2].n[i % 2], b = cameraNormal(t.camera.K(), m.lines.col(i));
-      worst_naive = std::max(worst_naive, std::atan2(a.cross(b).norm(), a.dot(b)) * kRadToDeg);
+      worst_naive = std::max(worst_naive, std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad);
     }
     EXPECT_TRUE(lost > 0 || worst_naive > 1.0) << "lost " << lost << ", worst " << worst_naive << " deg";
   }

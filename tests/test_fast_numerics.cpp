@@ -18,11 +18,11 @@
 #include "vservo/robots/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/i4r_robot.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Pose lookingDown() {
   Pose cMb = Pose::Identity();
@@ -92,7 +92,7 @@ TEST(FastNumerics, BothRodsLegDirectionUnderNoiseEqualsTheSvdOfTheStackedNormals
   std::uniform_real_distribution<double> u(-1, 1);
   int checked = 0;
   for (int k = 0; k < 20; ++k) {
-    const I4rPose p{Vector3d(0.2 * u(rng), 0.1 * u(rng), -0.975 + 0.125 * u(rng)), 45 * kDeg * u(rng)};
+    const I4rPose p{Vector3d(0.2 * u(rng), 0.1 * u(rng), -0.975 + 0.125 * u(rng)), 45 * kRadPerDeg * u(rng)};
     JointVector4 q;
     ASSERT_EQ(inverseKinematics(m, p, q), IkStatus::Ok);
     LegEdgeMeasurement meas;
@@ -101,7 +101,7 @@ TEST(FastNumerics, BothRodsLegDirectionUnderNoiseEqualsTheSvdOfTheStackedNormals
         const RodImage img = imageRod(m, cam, cMb, i, j, q(i), p);
         for (int e = 0; e < 2; ++e) {
           // 0.2 deg of edge noise: the normals no longer share an exact common direction.
-          const Vector3d n = rotateUnit(img.n[e], Vector3d(u(rng), u(rng), u(rng)).normalized() * 0.2 * kDeg);
+          const Vector3d n = rotateUnit(img.n[e], Vector3d(u(rng), u(rng), u(rng)).normalized() * 0.2 * kRadPerDeg);
           meas.pixel_lines[LegEdgeMeasurement::index(i, j, e)] = pixelLine(K, n);
           meas.valid[LegEdgeMeasurement::index(i, j, e)] = img.exists;
         }

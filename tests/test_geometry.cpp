@@ -4,6 +4,7 @@
 #include "test_helpers.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::randomPose;
@@ -75,7 +76,7 @@ TEST(Se3, TwistTransformMapsBodyTwistToOtherFrame) {
 }
 
 TEST(Se3, RotationAngleAndRpy) {
-  EXPECT_NEAR(rotationAngle(rotationFromRpy(0, 0, std::numbers::pi)), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(rotationAngle(rotationFromRpy(0, 0, kPi)), kPi, 1e-12);
   EXPECT_NEAR(rotationAngle(rotationFromRpy(0.3, 0, 0)), 0.3, 1e-14);
   const Matrix3d R = rotationFromRpy(0.1, 0.2, 0.3);
   const Matrix3d expected = (Eigen::AngleAxisd(0.3, Vector3d::UnitZ()) *
@@ -110,7 +111,7 @@ TEST(Camera, ValidateNamesTheBadParameter) {
   EXPECT_NE(cam.validate().find("fx"), std::string::npos);
   cam = {800, 800, 320, 240, 0, 480};
   EXPECT_NE(cam.validate().find("width"), std::string::npos);
-  cam = {800, std::nan(""), 320, 240, 640, 480};
+  cam = {800, kNaN, 320, 240, 640, 480};
   EXPECT_NE(cam.validate().find("fy"), std::string::npos);
 }
 

@@ -15,13 +15,13 @@
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::numericJacobian;
 using vservo::testing::relativeError;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Pose lookingDown() {
   Pose cMb = Pose::Identity();
@@ -44,7 +44,7 @@ Eigen::Vector4d cameraTwist(const Pose& cMb, const Eigen::Vector4d& rate_b) {
 /// Random pose inside the notes' well-conditioned box.
 I4rPose randomPose(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
-  return {Vector3d(0.2 * u(rng), 0.1 * u(rng), -0.975 + 0.125 * u(rng)), 45 * kDeg * u(rng)};
+  return {Vector3d(0.2 * u(rng), 0.1 * u(rng), -0.975 + 0.125 * u(rng)), 45 * kRadPerDeg * u(rng)};
 }
 
 /// Camera-frame rod geometry of the true robot (B on the axis, unit u) at a pose.
@@ -99,7 +99,7 @@ TEST(CylinderEdge, ClosedFormSatisfiesConstraintsAndIsTangentToTheCylinder) {
       const Vector3d a = dir.unitOrthogonal(), b = dir.cross(a);
       double best = -1e9;
       for (int s = 0; s < 3600; ++s) {
-        const double phi = 2 * std::numbers::pi * s / 3600.0;
+        const double phi = kTwoPi * s / 3600.0;
         const Vector3d p = B + R * (std::cos(phi) * a + std::sin(phi) * b) + 0.3 * dir;
         best = std::max(best, n.dot(p));
       }
@@ -191,7 +191,7 @@ TEST(I4rKinematics, InverseKinematicsOfTheStartPoseIsInsideTheJointRange) {
   const I4rModel m = I4rModel::defaultGeometry();
   JointVector4 q;
   ASSERT_EQ(inverseKinematics(m, {Vector3d(0, 0, -0.95), 0.0}, q), IkStatus::Ok);
-  for (int i = 0; i < 4; ++i) EXPECT_NEAR(q(i) / kDeg, 22.46, 0.01);  // symmetric start
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(q(i) / kRadPerDeg, 22.46, 0.01);  // symmetric start
 }
 
 TEST(I4rKinematics, UnreachablePoseReportsOutOfReach) {
@@ -400,7 +400,7 @@ TEST(LegEdgeIbvs, NanEdgeGivesNotFiniteAndZeroCommand) {
   LegEdgeIbvs ctl({m, cam, cMb}, {});
   ctl.setDesired(measure(m, cam, cMb, {Vector3d(0.1, 0.0, -1.0), 0.1}));
   LegEdgeMeasurement meas = measure(m, cam, cMb, {Vector3d(0, 0, -0.95), 0.0});
-  meas.pixel_lines[5](1) = std::nan("");
+  meas.pixel_lines[5](1) = kNaN;
   Vector4d V = Vector4d::Constant(1);
   JointVector4 qd = JointVector4::Constant(1);
   EXPECT_EQ(ctl.step(meas, V, qd), StepStatus::NotFinite);
@@ -495,7 +495,7 @@ TEST(I4rClosedLoop, NoiseFreePaperTaskReachesTheGoalWithEdgeErrorsDecayingAtTwic
 
 TEST(I4rClosedLoop, SameSeedSameNoisyRunDifferentSeedDifferentRun) {
   I4rTask t = paperTask();
-  t.edge_noise_max_rad = 0.2 * kDeg;
+  t.edge_noise_max_rad = 0.2 * kRadPerDeg;
   t.stop.max_time_s = 3.0;
   t.stop.run_full_time = true;
   const RunResult a = runI4r(t), b = runI4r(t);
@@ -512,7 +512,7 @@ TEST(I4rClosedLoop, SmallCalibrationErrorsStillConvergeToTheTaughtImage) {
   t.calibration_error.motor_points[1] = Vector3d(0.002, -0.001, 0.001);
   t.calibration_error.fx = 6.0;
   t.calibration_error.u0 = -3.0;
-  t.calibration_error.camera_pose = poseFromTranslationRotationVector(Vector3d(0.002, 0, 0), Vector3d(0, 0, 0.3 * kDeg));
+  t.calibration_error.camera_pose = poseFromTranslationRotationVector(Vector3d(0.002, 0, 0), Vector3d(0, 0, 0.3 * kRadPerDeg));
   t.stop.feature_error = 1e-8;
   const RunResult r = runI4r(t);
   EXPECT_EQ(r.summary.status, RunStatus::Converged);
@@ -546,8 +546,8 @@ TEST(I4rScenario, MotorAxisCalibrationErrorsAreReadAndTheLoopStillConverges) {
       text, std::regex("\nstop:"), "\ncalibration_error:\n  motor_axes_deg: [[0.5, 0, 0], [0, 0.5, 0]]\nstop:");
   const Scenario sc = parseScenario(with_axes, "axes.yaml");
   const I4rTask& t = std::get<I4rTask>(sc.task);
-  EXPECT_NEAR(t.calibration_error.motor_axis_rotation[0].x(), 0.5 * kDeg, 1e-15);
-  EXPECT_NEAR(t.calibration_error.motor_axis_rotation[1].y(), 0.5 * kDeg, 1e-15);
+  EXPECT_NEAR(t.calibration_error.motor_axis_rotation[0].x(), 0.5 * kRadPerDeg, 1e-15);
+  EXPECT_NEAR(t.calibration_error.motor_axis_rotation[1].y(), 0.5 * kRadPerDeg, 1e-15);
   EXPECT_EQ(runI4r(t).summary.status, RunStatus::Converged);
   const std::string three = std::regex_replace(
       text, std::regex("\nstop:"), "\ncalibration_error:\n  motor_axes_deg: [[0.5, 0, 0], [0, 0.5, 0], [0, 0, 1]]\nstop:");

@@ -4,6 +4,7 @@
 #include "test_helpers.hpp"
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/saturation.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -13,7 +14,7 @@ TEST(PointIbvs, NotFiniteInputGivesStatusAndZeroTwist) {
   Eigen::Matrix2Xd xy = Eigen::Matrix2Xd::Random(2, 4) * 0.1;
   ibvs.setDesired(xy, Eigen::VectorXd::Ones(4));
   Twist v = Twist::Constant(5.0);
-  xy(1, 2) = std::nan("");
+  xy(1, 2) = kNaN;
   EXPECT_EQ(ibvs.step(xy, Eigen::VectorXd::Ones(4), v), StepStatus::NotFinite);
   EXPECT_TRUE(v.isZero());
 }

@@ -13,11 +13,11 @@
 #include "vservo/core/error.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
 #include "vservo/simulation/mujoco_arm.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Pose handEye() {
   Pose M = Pose::Identity();
@@ -105,7 +105,7 @@ TEST_F(MujocoArmTest, VelocityStepIsFollowedWithTheLagOfTheLinearServoModel) {
     EXPECT_LT(worst, 0.03 * 0.1) << "joint " << joint + 1;  // within 3 % of the step over 30 ms
     // One time constant: 1 - 1/e of the step (the joint's own inertia dominates).
     MujocoArm fresh(densoVs6556g(), handEye(), kQ0, ArmSimSettings{});
-    const double tau = 1.0 / (2.0 * std::numbers::pi * 25.0);
+    const double tau = 1.0 / (kTwoPi * 25.0);
     for (int k = 0; k < static_cast<int>(std::lround(tau * 1e3)); ++k) fresh.stepServo(step);
     EXPECT_NEAR(fresh.qDot()(joint) / 0.1, 1.0 - std::exp(-1.0), 0.12) << "joint " << joint + 1;
   }
@@ -147,7 +147,7 @@ TEST_F(MujocoArmTest, CameraAccelerationIntegratesTheVelocityReferenceAndIsTrack
   const Twist cA = (Twist() << 0.1, 0.05, -0.08, 0.2, -0.1, 0.15).finished();
   const int n = 150;
   for (int k = 0; k < n; ++k) ASSERT_EQ(mj.send(Command::cameraAcceleration(cA)), StepStatus::Ok);
-  const double tau = 1.0 / (2.0 * std::numbers::pi * 25.0);
+  const double tau = 1.0 / (kTwoPi * 25.0);
   const Twist expected = cA * (n * 1e-3 - tau);
   EXPECT_LT((mj.cameraTwist() - expected).norm(), 0.06 * expected.norm())
       << mj.cameraTwist().transpose() << " vs " << expected.transpose();
@@ -156,11 +156,11 @@ TEST_F(MujocoArmTest, CameraAccelerationIntegratesTheVelocityReferenceAndIsTrack
 TEST_F(MujocoArmTest, UnsafeCommandsAreRefusedAndTheServoBrakes) {
   MujocoArm mj(densoVs6556g(), handEye(), kQ0, ArmSimSettings{});
   Command nan = Command::cameraTwist(Twist::Zero());
-  nan.value(2) = std::nan("");
+  nan.value(2) = kNaN;
   EXPECT_EQ(mj.send(nan), StepStatus::NotFinite);
   // Joint 5 at 119.9 deg: a command towards +120 deg would cross the limit within the period.
   JointVector q = kQ0;
-  q(4) = 119.9 * kDeg;
+  q(4) = 119.9 * kRadPerDeg;
   MujocoArm near(densoVs6556g(), handEye(), q, ArmSimSettings{});
   Command toward = Command::zero(CommandKind::JointVelocity);
   toward.value(4) = 2.0;  // 2 rad/s: 0.11 deg in one millisecond

@@ -54,7 +54,7 @@ void checkPointIbvsStepDoesNotAllocate(InverseSettings inverse, InteractionAt at
   PointIbvs ibvs(s, n);
   Eigen::Matrix2Xd star(2, n), xy(2, n);
   for (int i = 0; i < n; ++i) {
-    const double a = 2.0 * 3.14159 * i / n;
+    const double a = kTwoPi * i / n;
     star.col(i) << 0.1 * std::cos(a), 0.1 * std::sin(a);
     xy.col(i) << 0.13 * std::cos(a + 0.2) + 0.01, 0.12 * std::sin(a + 0.2) - 0.02;
   }
@@ -217,7 +217,7 @@ TEST_F(NoAllocation, AibvsAccelerationStep) {
     PointAibvs ctl(AibvsSettings{}, n);
     Eigen::Matrix2Xd star(2, n), xy(2, n);
     for (int i = 0; i < n; ++i) {
-      const double a = 2.0 * 3.14159 * i / n;
+      const double a = kTwoPi * i / n;
       star.col(i) << 0.1 * std::cos(a), 0.1 * std::sin(a);
       xy.col(i) << 0.13 * std::cos(a + 0.2) + 0.01, 0.12 * std::sin(a + 0.2) - 0.02;
     }
@@ -318,6 +318,7 @@ TEST_F(NoAllocation, PlannerTrajectoryEvaluationBetweenSamples) {
 #include "vservo/loop/servo_loop.hpp"
 #include "vservo/simulation/free_camera.hpp"
 #include "vservo/simulation/point_camera.hpp"
+#include "vservo/core/units.hpp"
 
 namespace {
 /// Counts the allocations between the observer's calls after a warm-up of `skip` cycles.

@@ -15,12 +15,12 @@
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/planner.hpp"
 #include "vservo/planning/velocity_profile.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::relativeError;
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 
 CameraIntrinsics paperCamera() { return {440.0, 440.0, 120.0, 187.0, 320, 240}; }
 
@@ -175,7 +175,7 @@ class MinimumProgress : public TrajectoryConstraint {
   std::string name(int) const override { return "progress"; }
   void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> up) const override {
     lo(0) = 0.0;
-    up(0) = std::numeric_limits<double>::infinity();
+    up(0) = kInf;
   }
   void reset() override { k_ = 0; }
   bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override {
@@ -198,8 +198,8 @@ class Unreachable : public TrajectoryConstraint {
   int size() const override { return 1; }
   std::string name(int) const override { return "reach"; }
   void bounds(Eigen::Ref<Eigen::VectorXd> lo, Eigen::Ref<Eigen::VectorXd> up) const override {
-    lo(0) = -std::numeric_limits<double>::infinity();
-    up(0) = std::numeric_limits<double>::infinity();
+    lo(0) = -kInf;
+    up(0) = kInf;
   }
   bool evaluate(const Pose& bMc, Eigen::Ref<Eigen::VectorXd> g) override {
     g(0) = (bMc.translation() - c_).norm();
@@ -218,9 +218,9 @@ double independentMargin(TrajectoryConstraint& c, const PlanningProblem& p, cons
   Eigen::VectorXd g(n), lo(n), up(n);
   c.bounds(lo, up);
   c.reset();
-  double m = std::numeric_limits<double>::infinity();
+  double m = kInf;
   for (double t : times) {
-    if (!c.evaluate(p.bMc0 * plan.displacementAt(t), g)) return -std::numeric_limits<double>::infinity();
+    if (!c.evaluate(p.bMc0 * plan.displacementAt(t), g)) return -kInf;
     for (int i = 0; i < n; ++i) {
       if (std::isfinite(lo(i))) m = std::min(m, g(i) - lo(i));
       if (std::isfinite(up(i))) m = std::min(m, up(i) - g(i));
@@ -410,12 +410,12 @@ TEST(Prediction, PaperEq15DiffersMeasurablyFromExactPredictionOnTest1) {
                       sixFeatures(predictPoints(c1P, v * F)));
   std::cout << "[eq15 vs exact, Test-1-like plan] rotation stage: (x_c, y_c, p_z) error (px) "
             << d1.head<3>().transpose() * 440 << ", theta error (deg) "
-            << d1.tail<3>().transpose() * 180 / kPi
+            << d1.tail<3>().transpose() * kDegPerRad
             << "\n[eq15 vs exact] translation stage: (x_c, y_c, p_z) error (px) "
             << d2.head<3>().transpose() * 440 << ", theta error (deg) "
-            << d2.tail<3>().transpose() * 180 / kPi << "\n";
+            << d2.tail<3>().transpose() * kDegPerRad << "\n";
   EXPECT_GT(d1.head<3>().cwiseAbs().maxCoeff() * 440, 5.0);   // the centroid after the rotation
-  EXPECT_GT(d1.tail<3>().cwiseAbs().maxCoeff() * 180 / kPi, 0.05);
+  EXPECT_GT(d1.tail<3>().cwiseAbs().maxCoeff() * kDegPerRad, 0.05);
   EXPECT_GT(d2.head<3>().cwiseAbs().maxCoeff() * 440, 1.0);
 }
 
@@ -458,7 +458,7 @@ TEST(DepthEstimate, WrongDirectionAndBadInputAreReported) {
   EXPECT_EQ(estimateDepthFromLateralMotion(projectPoints(after), projectPoints(cP), 0.05).status,
             DepthEstimateStatus::DepthOutOfRange);
   Points4 nan = projectPoints(cP);
-  nan(0, 2) = std::numeric_limits<double>::quiet_NaN();
+  nan(0, 2) = kNaN;
   EXPECT_EQ(estimateDepthFromLateralMotion(nan, projectPoints(after), 0.05).status,
             DepthEstimateStatus::NotFinite);
   EXPECT_THROW(estimateDepthFromLateralMotion(projectPoints(cP), projectPoints(after), 0.0),
@@ -634,14 +634,14 @@ TEST(Planner, ActiveConstraintInTheMiddleOfACoupledTrajectoryIsRespected) {
 TEST(Planner, TaskWhoseOnlySolutionViolatesARollLimitIsNotReached) {
   // Test-1-like needs about -33 deg about the optical axis; a +-10 deg roll limit forbids it.
   Task t = test1Like();
-  RollLimit roll(t.problem.bMc0.linear(), 10.0 * kPi / 180);
+  RollLimit roll(t.problem.bMc0.linear(), 10.0 * kRadPerDeg);
   t.problem.constraints = {&roll};
   const PlanResult r = TrajectoryPlanner(paperSettings()).plan(t.problem, PlanMode::Decoupled);
   EXPECT_EQ(r.status, PlanStatus::NotReached) << r.message;
   EXPECT_GT(r.max_pixel_error, 1.0);
   EXPECT_GE(r.min_constraint_margin, -1e-6);
   // Active within the aggregation's conservatism (aggregation_slack x the 20 deg range).
-  EXPECT_LT(r.stages[0].min_constraint_margin, 1e-3 * 20.0 * kPi / 180 + 1e-6);
+  EXPECT_LT(r.stages[0].min_constraint_margin, 1e-3 * 20.0 * kRadPerDeg + 1e-6);
 }
 
 TEST(Planner, ConstraintNoTrajectoryCanMeetIsInfeasible) {
@@ -705,13 +705,13 @@ TEST(Planner, ATurnBeyondTheBoundsIsDiagnosedBeforeSolvingWithTheTfThatFits) {
   // 0.3 * 20 / pi rad = 109.4 deg; the turn needs |w_z| = 2.1817 / 6.3662 = 0.3427 rad/s, so
   // t_f >= 10 * 0.3427 / 0.3 = 11.42 s.
   const Pose cMo = frontoParallel(0.0, 0.0, 0.4);
-  const Pose c0Mcd = poseFromTranslationRotationVector(Vector3d::Zero(), Vector3d(0.0, 0.0, 125.0 * kPi / 180.0));
+  const Pose c0Mcd = poseFromTranslationRotationVector(Vector3d::Zero(), Vector3d(0.0, 0.0, 125.0 * kRadPerDeg));
   const Task t = makeTask(cMo, c0Mcd.inverse() * cMo);
   PlannerSettings s = paperSettings();
   const PlanResult r = TrajectoryPlanner(s).plan(t.problem, PlanMode::Decoupled);
   ASSERT_EQ(r.stages.size(), 2u);
   const StageReport& rot = r.stages[0];
-  EXPECT_NEAR(std::abs(rot.required_v_m(5)), 125.0 * kPi / 180.0 / (20.0 / kPi), 1e-6);
+  EXPECT_NEAR(std::abs(rot.required_v_m(5)), 125.0 * kRadPerDeg / (20.0 / kPi), 1e-6);
   EXPECT_EQ(rot.bound_note,
             "stage rotation at the w_z bound: the image asks for a turn of 125 deg about the camera's z axis, and "
             "half_sine over t_f_s = 10 at |w_z| <= 0.3 rad/s turns at most 109.4 deg: t_f_s >= 11.5 needed (or "

@@ -21,6 +21,7 @@
 #include "vservo/io/sweep_files.hpp"
 #include "vservo/planning/predictive.hpp"
 #include "vservo/simulation/arm_sim.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -339,7 +340,7 @@ TEST(PredictiveRecedingHorizon, UnfinishedSolveAndLostPointGiveZeroCommands) {
   EXPECT_EQ(c.update(in, cmd), StepStatus::FeatureLost);
   EXPECT_TRUE(cmd.value.isZero(0.0));
   m.point_status[1] = FeatureStatus::Ok;
-  m.xy(0, 2) = std::numeric_limits<double>::quiet_NaN();
+  m.xy(0, 2) = kNaN;
   EXPECT_EQ(c.update(in, cmd), StepStatus::NotFinite);
   EXPECT_TRUE(cmd.value.isZero(0.0));
   // Arm constraints without a joint state: KinematicsFailed, zero.
@@ -405,7 +406,7 @@ TEST(PredictiveSettingsTest, BadSettingsAreRefusedNamingTheField) {
     }
   };
   refused([](PredictiveSettings& s) { s.horizon_s = 0.0; }, "horizon_s");
-  refused([](PredictiveSettings& s) { s.horizon_s = std::nan(""); }, "horizon_s");
+  refused([](PredictiveSettings& s) { s.horizon_s = kNaN; }, "horizon_s");
   refused([](PredictiveSettings& s) { s.samples = 0; }, "samples");
   refused([](PredictiveSettings& s) { s.blocks = kMaxPredictiveBlocks + 1; }, "blocks");
   refused([](PredictiveSettings& s) { s.blocks = 1, s.first_block_s = 0.5; }, "first_block_s");
@@ -461,7 +462,7 @@ TEST(HandEyeError, ThePlantMovesTheModelCameraAndTheTrueCameraSeesTheConjugateMo
   EXPECT_TRUE(ps.bMc.isApprox(plain.bMc(), 0.0));
   // The reported twist is the model camera's.
   EXPECT_LT((st.cV - v).cwiseAbs().maxCoeff(), 1e-4);  // q_dot is the step's, J the new q's
-  EXPECT_THROW(sim.setHandEyeModel(Pose(Matrix4d::Constant(std::nan("")))), InvalidArgument);
+  EXPECT_THROW(sim.setHandEyeModel(Pose(Matrix4d::Constant(kNaN))), InvalidArgument);
 }
 
 namespace {
@@ -486,7 +487,7 @@ TEST(HandEyeError, ScenarioFieldIsParsedAndBadValuesAreRefused) {
   const ArmSetup& s = std::get<ArmIbvsTask>(sc.task).setup;
   EXPECT_TRUE(s.hasHandEyeError());
   EXPECT_LT((s.hand_eye_error.translation() - Vector3d(0.001, -0.002, 0.003)).norm(), 1e-15);
-  EXPECT_NEAR(Eigen::AngleAxisd(s.hand_eye_error.linear()).angle(), 2.0 * std::numbers::pi / 180.0, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(s.hand_eye_error.linear()).angle(), 2.0 * kRadPerDeg, 1e-12);
   EXPECT_TRUE(s.modelHandEye().isApprox(s.eMc * s.hand_eye_error, 1e-15));
   const auto refusal = [](const std::string& text) {
     try {
@@ -537,7 +538,7 @@ TEST(HandEyeError, SweepParametersDrawTheErrorAndKeepTheOtherDraws) {
       EXPECT_NEAR(t(k), b.record.perturbation[col("hand_eye_dx_mm") + static_cast<std::size_t>(k)], 1e-9);
       EXPECT_LE(std::abs(t(k)), 4.0);
     }
-    const double angle = Eigen::AngleAxisd(sb.hand_eye_error.linear()).angle() * 180.0 / std::numbers::pi;
+    const double angle = Eigen::AngleAxisd(sb.hand_eye_error.linear()).angle() * kDegPerRad;
     EXPECT_NEAR(angle, b.record.perturbation[col("hand_eye_rot_deg")], 1e-9);
     EXPECT_LE(angle, 2.0);
   }

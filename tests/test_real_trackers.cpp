@@ -18,6 +18,7 @@
 #include "vservo/vision/image_sources.hpp"
 #include "vservo/vision/opencv_image.hpp"
 #include "vservo/vision/trackers.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::vispImages;
@@ -25,9 +26,9 @@ using vservo::testing::vispImages;
 namespace {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
-  return v.empty() ? std::nan("") : v[v.size() / 2];
+  return v.empty() ? kNaN : v[v.size() / 2];
 }
-double maxOf(const std::vector<double>& v) { return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end()); }
+double maxOf(const std::vector<double>& v) { return v.empty() ? kNaN : *std::max_element(v.begin(), v.end()); }
 
 cv::Mat grey(const std::string& file) { return cv::imread(file, cv::IMREAD_GRAYSCALE); }
 
@@ -88,7 +89,7 @@ TEST(RealAprilTag, TheTwelveTagsOfVispsImageMatchTheGroundTruthCornersAndPoses) 
     ASSERT_TRUE(t.has_pose);
     const Pose& truth = gt_pose.at(t.id);
     t_err.push_back((t.cMo.translation() - truth.translation()).norm());
-    r_err.push_back(logSO3(t.cMo.linear().transpose() * truth.linear()).norm() * 180.0 / M_PI);
+    r_err.push_back(logSO3(t.cMo.linear().transpose() * truth.linear()).norm() * kDegPerRad);
   }
   EXPECT_LT(median(corner_err), 0.05);
   EXPECT_LT(maxOf(corner_err), 0.2);
@@ -336,7 +337,7 @@ TEST(RealDots, EveryFifthAndTenthFrameOfTheMovingTargetGivesTheEveryFrameCentroi
       std::vector<Vector2d> c;
       for (auto& d : dots) {
         if (f.index > 0) d.track(toMat(f.image));
-        c.push_back(d.status() == FeatureStatus::Ok ? d.centroid() : Vector2d::Constant(std::nan("")));
+        c.push_back(d.status() == FeatureStatus::Ok ? d.centroid() : Vector2d::Constant(kNaN));
       }
       out[f.index] = c;
     } while (src.grab({}, f) == FrameStatus::New);

@@ -20,7 +20,7 @@ using vservo::testing::runCli;
 using vservo::testing::slurp;
 
 namespace {
-fs::path scratch(const std::string& name) {
+fs::path reportScratchDir(const std::string& name) {
   const fs::path p = vservo::testing::scratchPath("vservo_report_test", name);
   fs::create_directories(p);
   return p;
@@ -42,7 +42,7 @@ const std::string kCsv = "time_s,iteration,feature_error,step_status\n0,0,1.5,ok
 }  // namespace
 
 TEST(ReportCli, MissingFolderIsBadInput) {
-  const fs::path dir = scratch("missing") / "nope";
+  const fs::path dir = reportScratchDir("missing") / "nope";
   const Output o = runCli("report " + dir.string());
   EXPECT_EQ(o.status, 2) << o.text;
   EXPECT_NE(o.text.find("does not exist"), std::string::npos) << o.text;
@@ -50,7 +50,7 @@ TEST(ReportCli, MissingFolderIsBadInput) {
 }
 
 TEST(ReportCli, FolderWithoutResultsIsBadInputAndWritesNothing) {
-  const fs::path dir = scratch("empty");
+  const fs::path dir = reportScratchDir("empty");
   fs::create_directories(dir / "not_a_run");
   write(dir / "not_a_run" / "notes.txt", "x");
   const Output o = runCli("report " + dir.string());
@@ -60,7 +60,7 @@ TEST(ReportCli, FolderWithoutResultsIsBadInputAndWritesNothing) {
 }
 
 TEST(ReportCli, MalformedSummaryIsBadInputNamingTheFileAndKeepsTheOldReport) {
-  const fs::path dir = scratch("malformed");
+  const fs::path dir = reportScratchDir("malformed");
   write(dir / "run_a" / "summary.json", "{\"kind\": \"ibvs\", \"status\": \"converged\"");  // unterminated
   write(dir / "run_a" / "trajectory.csv", kCsv);
   write(dir / "report.html", "OLD");
@@ -73,7 +73,7 @@ TEST(ReportCli, MalformedSummaryIsBadInputNamingTheFileAndKeepsTheOldReport) {
 }
 
 TEST(ReportCli, SummaryWithoutKindIsBadInput) {
-  const fs::path dir = scratch("nokind");
+  const fs::path dir = reportScratchDir("nokind");
   write(dir / "run_a" / "summary.json", "{\"status\": \"converged\"}");
   write(dir / "run_a" / "trajectory.csv", kCsv);
   const Output o = runCli("report " + dir.string());
@@ -83,7 +83,7 @@ TEST(ReportCli, SummaryWithoutKindIsBadInput) {
 }
 
 TEST(ReportCli, MissingOrForeignTrajectoryIsBadInput) {
-  const fs::path dir = scratch("notraj");
+  const fs::path dir = reportScratchDir("notraj");
   write(dir / "run_a" / "summary.json", "{\"kind\": \"ibvs\", \"status\": \"converged\"}");
   Output o = runCli("report " + dir.string());
   EXPECT_EQ(o.status, 2) << o.text;
@@ -96,7 +96,7 @@ TEST(ReportCli, MissingOrForeignTrajectoryIsBadInput) {
 }
 
 TEST(ReportCli, OutputIntoAMissingFolderIsBadInput) {
-  const fs::path dir = scratch("badout");
+  const fs::path dir = reportScratchDir("badout");
   write(dir / "run_a" / "summary.json", "{\"kind\": \"ibvs\", \"status\": \"converged\"}");
   write(dir / "run_a" / "trajectory.csv", kCsv);
   const Output o = runCli("report " + dir.string() + " --out " + (dir / "no" / "such" / "r.html").string());
@@ -105,7 +105,7 @@ TEST(ReportCli, OutputIntoAMissingFolderIsBadInput) {
 }
 
 TEST(ReportCli, ResultsFolderGivesOneSelfContainedReportWithEveryRun) {
-  const fs::path dir = scratch("good");
+  const fs::path dir = reportScratchDir("good");
   const std::string sc = std::string(VSERVO_SOURCE_DIR) + "/scenarios/ibvs_4pts.yaml";
   ASSERT_EQ(runCli("run " + sc + " --out " + (dir / "ibvs_4pts").string() + " --quiet").status, 0);
   // an unknown kind is still reported (generic view)
@@ -127,7 +127,7 @@ TEST(ReportCli, ResultsFolderGivesOneSelfContainedReportWithEveryRun) {
 }
 
 TEST(ReportCli, LongTrajectoryIsThinnedEvenlyKeepingTheLastRowAndSevenDigits) {
-  const fs::path dir = scratch("thin");
+  const fs::path dir = reportScratchDir("thin");
   std::ostringstream csv;
   csv.precision(12);
   csv << "time_s,iteration,x,step_status\n";

@@ -27,7 +27,7 @@ using vservo::testing::shippedScenario;
 using vservo::testing::slurp;
 
 namespace {
-fs::path scratch(const std::string& name) {
+fs::path sweepReportDir(const std::string& name) {
   const fs::path p = vservo::testing::scratchPath("vservo_report_sweep", name);
   fs::create_directories(p);
   return p;
@@ -94,7 +94,7 @@ const std::string kShortSweep = " --runs 4 --grid start_mm=0,100 --start-deg 10 
 }  // namespace
 
 TEST(ReportSweep, RunsCsvPutsTheScenariosOwnCalibrationErrorAndNoiseBesideThePerturbations) {
-  const fs::path dir = scratch("columns");
+  const fs::path dir = sweepReportDir("columns");
   // I4R: the file's calibration error and edge noise, and a kinematic amplitude for the sweep.
   const fs::path i4r = variant("i4r_paper_noise02.yaml", dir / "i4r_calib.yaml",
                                {{"controller:\n", "calibration_error:\n  l_mm: 1.5\n  camera: {fx_px: 4}\n"
@@ -160,7 +160,7 @@ TEST(ReportSweep, RunsCsvPutsTheScenariosOwnCalibrationErrorAndNoiseBesideThePer
 }
 
 TEST(ReportSweep, ASweepFolderGetsItsPageWithTheWorstRunsAndCommandsThatReplayThem) {
-  const fs::path dir = scratch("page");
+  const fs::path dir = sweepReportDir("page");
   const fs::path sweep = dir / "sweep";
   ASSERT_EQ(runCli("sweep " + shortIbvs(dir).string() + kShortSweep + " --out " + sweep.string()).status, 0);
   const auto o = runCli("report " + sweep.string());
@@ -224,7 +224,7 @@ TEST(ReportSweep, ASweepFolderGetsItsPageWithTheWorstRunsAndCommandsThatReplayTh
 }
 
 TEST(ReportSweep, AResultsFolderWithRunsAndASweepShowsBoth) {
-  const fs::path dir = scratch("both");
+  const fs::path dir = sweepReportDir("both");
   ASSERT_EQ(runCli("run " + shippedScenario("ibvs_4pts.yaml") + " --out " + (dir / "results" / "ibvs").string() +
                    " --quiet")
                 .status,
@@ -250,7 +250,7 @@ TEST(ReportSweep, AResultsFolderWithRunsAndASweepShowsBoth) {
 }
 
 TEST(ReportSweep, AnUnfinishedOrEditedSweepIsBadInputAndWritesNothing) {
-  const fs::path dir = scratch("bad");
+  const fs::path dir = sweepReportDir("bad");
   const fs::path sweep = dir / "sweep";
   ASSERT_EQ(runCli("sweep " + shippedScenario("ibvs_4pts.yaml") + " --runs 1 --out " + sweep.string() +
                    " --no-progress --quiet")
@@ -272,7 +272,7 @@ TEST(ReportSweep, AnUnfinishedOrEditedSweepIsBadInputAndWritesNothing) {
 }
 
 TEST(ReportCli, PlanningRunsCarryTheirRowsPerStageCountedOverTheWholeTrajectory) {
-  const fs::path dir = scratch("stages");
+  const fs::path dir = sweepReportDir("stages");
   ASSERT_EQ(runCli("run " + shippedScenario("planning_test1.yaml") + " --out " + (dir / "p1").string() + " --quiet")
                 .status,
             0);

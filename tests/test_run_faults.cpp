@@ -16,13 +16,13 @@
 #include "experiments/fault_seam.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/serial_arm.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using Fault = detail::FaultInjection::Kind;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::string scenarioPath(const std::string& name) { return std::string(VSERVO_SOURCE_DIR) + "/scenarios/" + name; }
 
@@ -216,7 +216,7 @@ TEST(RunFaults, I4rJointPositionLimitRefusesTheStepAndEndsWithAZeroCommand) {
 
 TEST(RunFaults, I4rJointSpeedLimitScalesEveryCommandBelowIt) {
   auto task = load<I4rTask>("i4r_paper.yaml");
-  task.max_joint_speed = 5.0 * kDeg;
+  task.max_joint_speed = 5.0 * kRadPerDeg;
   task.stop.max_time_s = 3.0;
   const RunResult res = runI4r(task);
   EXPECT_EQ(res.summary.status, RunStatus::MaxIterations);
@@ -233,7 +233,7 @@ TEST(RunFaults, I4rJointSpeedLimitScalesEveryCommandBelowIt) {
 
 TEST(RunFaults, I4rJointSpeedLimitWithSpeedLimitStopEndsAtJointLimitWithAZeroCommand) {
   auto task = load<I4rTask>("i4r_paper.yaml");
-  task.max_joint_speed = 5.0 * kDeg;
+  task.max_joint_speed = 5.0 * kRadPerDeg;
   task.speed_limit = SpeedLimitAction::Stop;
   const RunResult res = runI4r(task);
   expectSafeStop(res, "joint_limit", "joint_speed_limit");

@@ -10,6 +10,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -242,7 +243,7 @@ TEST(ScenarioErrors, I4rCameraPoseGivenAsBMcIsInvertedToCMb) {
   const Pose cMb = i4rCameraPose(kI4r);
   const Pose bMc = cMb.inverse();
   // The same camera written as bMc (translation in mm, rotation as theta u).
-  const Vector3d t = bMc.translation() * 1e3, tu = logSO3(bMc.linear()) * (180.0 / std::numbers::pi);
+  const Vector3d t = bMc.translation() * 1e3, tu = logSO3(bMc.linear()) * kDegPerRad;
   std::ostringstream pose;
   pose.precision(17);
   pose << "camera_pose:\n  frame: bMc\n  translation_mm: [" << t.x() << ", " << t.y() << ", " << t.z()

@@ -19,6 +19,7 @@
 #include "vservo/simulation/free_camera.hpp"
 #include "vservo/simulation/point_camera.hpp"
 #include "vservo/vision/threaded_camera.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -98,7 +99,7 @@ class ScriptedController final : public Controller {
     if (sleep_s > 0.0) std::this_thread::sleep_for(std::chrono::duration<double>(sleep_s));
     c = Command::cameraTwist(Twist::Constant(0.01));
     c.kind = kind;
-    if (nan_at >= 0 && updates > nan_at) c.value(0) = std::nan("");
+    if (nan_at >= 0 && updates > nan_at) c.value(0) = kNaN;
     return StepStatus::Ok;
   }
   double errorNorm() const override { return 1.0; }

@@ -20,6 +20,7 @@
 
 #include "vservo/io/results.hpp"
 #include "vservo/io/scenario_file.hpp"
+#include "vservo/core/units.hpp"
 
 namespace fs = std::filesystem;
 using namespace vservo;
@@ -53,7 +54,7 @@ nlohmann::json trajectoryStats(const TrajectoryLog& log) {
   nlohmann::json cols = nlohmann::json::object();
   for (std::size_t c = 0; c < log.columns().size(); ++c) {
     if (ignoredColumn(log.columns()[c])) continue;
-    double sum = 0.0, sum_abs = 0.0, mn = INFINITY, mx = -INFINITY, first = NAN, last = NAN;
+    double sum = 0.0, sum_abs = 0.0, mn = kInf, mx = -kInf, first = kNaN, last = kNaN;
     long nans = 0;
     for (std::size_t r = 0; r < log.rows(); ++r) {
       const double v = log.at(r, c);

@@ -8,13 +8,13 @@
 #include "test_helpers.hpp"
 #include "vservo/features/six_features.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::numericJacobian;
 using vservo::testing::relativeError;
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 constexpr double kF = 440.0, kU0 = 120.0, kV0 = 187.0;  // Table I
 
 // Table II, pixels: {test}{initial, desired} -> 4 points (u, v).

@@ -20,13 +20,13 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/io/sweep_files.hpp"
+#include "vservo/core/units.hpp"
 
 namespace fs = std::filesystem;
 using namespace vservo;
 using namespace vservo::sweep;
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -158,19 +158,19 @@ TEST(Sweep, I4rPerturbationsStayWithinTheirAmplitudesAndAreWhatTheModelGets) {
     const LegEdgeModel model = c.apply(nominal.robot, nominal.camera, nominal.cMb);
     EXPECT_EQ(model.validate(), "");
     const Vector3d z1 = model.kinematics.legs[0].z_p, z1_true = nominal.robot.legs[0].z_p;
-    EXPECT_NEAR(std::atan2(z1.cross(z1_true).norm(), z1.dot(z1_true)) / kDeg, v[column(sw, "axis12_deg")], 1e-9);
+    EXPECT_NEAR(std::atan2(z1.cross(z1_true).norm(), z1.dot(z1_true)) / kRadPerDeg, v[column(sw, "axis12_deg")], 1e-9);
     EXPECT_LE(v[column(sw, "axis12_deg")], 1.5);
     EXPECT_GE(v[column(sw, "axis12_deg")], 0.0);
     EXPECT_NEAR((model.kinematics.legs[0].z_p + model.kinematics.legs[1].z_p).norm(), 0.0, 1e-12);
     const Vector3d z3 = model.kinematics.legs[2].z_p, z3_true = nominal.robot.legs[2].z_p;
-    EXPECT_NEAR(std::atan2(z3.cross(z3_true).norm(), z3.dot(z3_true)) / kDeg, v[column(sw, "axis34_deg")], 1e-9);
+    EXPECT_NEAR(std::atan2(z3.cross(z3_true).norm(), z3.dot(z3_true)) / kRadPerDeg, v[column(sw, "axis34_deg")], 1e-9);
     // Camera pose: the model's cMb = cMb * dT, dT within 2 mm per axis and 0.5 deg.
     EXPECT_NEAR(c.camera_pose.translation().x() * 1e3, v[column(sw, "cam_dx_mm")], 1e-9);
-    EXPECT_NEAR(rotationAngle(c.camera_pose.linear()) / kDeg, v[column(sw, "cam_rot_deg")], 1e-9);
+    EXPECT_NEAR(rotationAngle(c.camera_pose.linear()) / kRadPerDeg, v[column(sw, "cam_rot_deg")], 1e-9);
     EXPECT_LE(v[column(sw, "cam_rot_deg")], 0.5);
     // Start pose: E within 5 mm per axis, theta within 2 deg.
     EXPECT_NEAR((t.start.E.y() - nominal.start.E.y()) * 1e3, v[column(sw, "start_dy_mm")], 1e-9);
-    EXPECT_NEAR((t.start.theta - nominal.start.theta) / kDeg, v[column(sw, "start_dtheta_deg")], 1e-9);
+    EXPECT_NEAR((t.start.theta - nominal.start.theta) / kRadPerDeg, v[column(sw, "start_dtheta_deg")], 1e-9);
     EXPECT_LE(std::abs(v[column(sw, "start_dtheta_deg")]), 2.0);
     EXPECT_EQ(v[column(sw, "noise_deg")], 0.2);  // the file's, no noise_deg given
     EXPECT_NE(t.seed, nominal.seed);
@@ -189,7 +189,7 @@ TEST(Sweep, NoiseSettingSetsTheNoiseAndScalesTheConvergenceTolerance) {
   const I4rTask& t1 = std::get<I4rTask>(r1.scenario.task);
   EXPECT_EQ(t0.edge_noise_max_rad, 0.0);
   EXPECT_DOUBLE_EQ(t0.stop.feature_error, 0.02);  // the file's 0.02 kept
-  EXPECT_DOUBLE_EQ(t1.edge_noise_max_rad, 1.0 * kDeg);
+  EXPECT_DOUBLE_EQ(t1.edge_noise_max_rad, 1.0 * kRadPerDeg);
   EXPECT_DOUBLE_EQ(t1.stop.feature_error, 0.1);   // 0.1 * noise_deg
   // No amplitudes: the model is the truth.
   EXPECT_EQ(t1.calibration_error.l, 0.0);
@@ -200,14 +200,14 @@ TEST(Sweep, MotorAxisRotationTurnsBothLegsOfItsPairOnly) {
   const Scenario sc = parseScenario(shortI4r(), "x.yaml");
   const I4rTask& t = std::get<I4rTask>(sc.task);
   I4rCalibrationError c;
-  c.motor_axis_rotation[1] = Vector3d(0.0, 0.0, 1.0) * (1.0 * kDeg);  // turn legs 3-4 about z_b
+  c.motor_axis_rotation[1] = Vector3d(0.0, 0.0, 1.0) * (1.0 * kRadPerDeg);  // turn legs 3-4 about z_b
   const LegEdgeModel m = c.apply(t.robot, t.camera, t.cMb);
   EXPECT_EQ(m.validate(), "");
   for (int i = 0; i < 2; ++i) {
     EXPECT_TRUE(m.kinematics.legs[i].z_p.isApprox(t.robot.legs[i].z_p, 0.0)) << i;
     EXPECT_TRUE(m.kinematics.legs[i].e1.isApprox(t.robot.legs[i].e1, 0.0)) << i;
   }
-  const Matrix3d Rz = expSO3(Vector3d(0.0, 0.0, 1.0 * kDeg));
+  const Matrix3d Rz = expSO3(Vector3d(0.0, 0.0, 1.0 * kRadPerDeg));
   for (int i = 2; i < 4; ++i) {
     EXPECT_LT((m.kinematics.legs[i].z_p - Rz * t.robot.legs[i].z_p).norm(), 1e-15) << i;
     EXPECT_LT((m.kinematics.legs[i].e1 - Rz * t.robot.legs[i].e1).norm(), 1e-15) << i;
@@ -231,7 +231,7 @@ TEST(Sweep, ArmStartPerturbationMovesTheStartCameraByTheDrawnOffsetInItsFrame) {
     EXPECT_NEAR(dT.translation().x() * 1e3, v[column(sw, "start_dx_mm")], 1e-6);
     EXPECT_NEAR(dT.translation().y() * 1e3, v[column(sw, "start_dy_mm")], 1e-6);
     EXPECT_NEAR(dT.translation().z() * 1e3, v[column(sw, "start_dz_mm")], 1e-6);
-    EXPECT_NEAR(rotationAngle(dT.linear()) / kDeg, v[column(sw, "start_rot_deg")], 1e-6);
+    EXPECT_NEAR(rotationAngle(dT.linear()) / kRadPerDeg, v[column(sw, "start_rot_deg")], 1e-6);
     for (const char* n : {"start_dx_mm", "start_dy_mm", "start_dz_mm"}) EXPECT_LE(std::abs(v[column(sw, n)]), 20.0);
     EXPECT_LE(v[column(sw, "start_rot_deg")], 5.0);
     EXPECT_GT(v[column(sw, "start_dq_max_deg")], 0.0);
@@ -397,14 +397,14 @@ TEST(Sweep, PercentilesAreNearestRankOverFiniteValues) {
   std::vector<double> v;
   for (int i = 1; i <= 100; ++i) v.push_back(i);
   std::shuffle(v.begin(), v.end(), std::mt19937(3));
-  v.push_back(std::nan(""));
+  v.push_back(kNaN);
   EXPECT_EQ(nearestRankPercentile(v, 50), 50.0);
   EXPECT_EQ(nearestRankPercentile(v, 90), 90.0);
   EXPECT_EQ(nearestRankPercentile(v, 99), 99.0);
   EXPECT_EQ(nearestRankPercentile(v, 100), 100.0);
   EXPECT_EQ(nearestRankPercentile({4.0, 1.0, 3.0}, 50), 3.0);  // rank ceil(1.5) = 2
   EXPECT_EQ(nearestRankPercentile({7.0}, 99), 7.0);
-  EXPECT_TRUE(std::isnan(nearestRankPercentile({std::nan("")}, 50)));
+  EXPECT_TRUE(std::isnan(nearestRankPercentile({kNaN}, 50)));
 }
 
 TEST(Sweep, AggregateCountsStatusesAndTakesPercentilesOverConvergedRuns) {

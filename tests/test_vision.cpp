@@ -11,11 +11,11 @@
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 double angleBetween(const Vector3d& a, const Vector3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
@@ -89,9 +89,9 @@ TEST(Render, APolygonOfTwoHundredVerticesIsDrawnWholeAndOneOfTooManyIsRefused) {
   const int n = 200;
   const double r = 9.0;
   for (int k = 0; k < n; ++k)
-    disc.vertices.emplace_back(30.3 + r * std::cos(2 * M_PI * k / n), 24.6 + r * std::sin(2 * M_PI * k / n));
+    disc.vertices.emplace_back(30.3 + r * std::cos(kTwoPi * k / n), 24.6 + r * std::sin(kTwoPi * k / n));
   const cv::Mat img = renderer.renderPolygons({disc});
-  const double area = 0.5 * n * r * r * std::sin(2 * M_PI / n);
+  const double area = 0.5 * n * r * r * std::sin(kTwoPi / n);
   const double darkness = (200.0 * img.rows * img.cols - cv::sum(img)[0]) / 200.0;  // covered pixels
   EXPECT_NEAR(darkness, area, 0.01 * area);  // 8-bit rounding of the edge pixels
   disc.vertices.resize(kMaxPolygonVertices + 1, Vector2d(30, 24));
@@ -151,7 +151,7 @@ double worstEdgeNormalErrorDeg(const I4rView& v, const I4rPose& pose, const Rend
         coarse.p0 = truth.a_px;
         coarse.p1 = truth.b_px;
         EXPECT_EQ(initialiseEdge(ei, segs, coarse, {}, out), EdgeStatus::Ok) << i << j << e;
-        const double err = angleBetween(truth.n[e], cameraNormal(v.cam.K(), out.line.normalized())) * kRadToDeg;
+        const double err = angleBetween(truth.n[e], cameraNormal(v.cam.K(), out.line.normalized())) * kDegPerRad;
         worst = std::max(worst, err);
         sum += err;
         ++n;

@@ -6,6 +6,7 @@
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/robots/serial_arm.hpp"
 #include "vservo/robots/workspace.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::python {
 
@@ -65,7 +66,7 @@ void bindRobots(py::module_& m) {
       .def("working", &FkResult::working, "converged in the working mode (Below)");
   m.def("i4r_inverse_kinematics",
         [](const I4rModel& model, const I4rPose& pose) {
-          JointVector4 q = JointVector4::Constant(std::numeric_limits<double>::quiet_NaN());
+          JointVector4 q = JointVector4::Constant(kNaN);
           const IkStatus st = inverseKinematics(model, pose, q);
           return py::make_tuple(st, q);
         },
@@ -140,7 +141,7 @@ void bindRobots(py::module_& m) {
              return DhJoint{theta_offset, d, a, alpha, q_min, q_max, qdot_max};
            }),
            py::arg("theta_offset") = 0.0, py::arg("d") = 0.0, py::arg("a") = 0.0, py::arg("alpha") = 0.0,
-           py::arg("q_min") = -3.141592653589793, py::arg("q_max") = 3.141592653589793, py::arg("qdot_max") = 1.0,
+           py::arg("q_min") = -kPi, py::arg("q_max") = kPi, py::arg("qdot_max") = 1.0,
            "theta_offset, alpha, q_min, q_max in rad; d, a in m; qdot_max in rad/s.")
       .def_readwrite("theta_offset", &DhJoint::theta_offset, "rad, theta_i = q_i + theta_offset")
       .def_readwrite("d", &DhJoint::d, "m, along z_(i-1)")
@@ -227,7 +228,7 @@ void bindRobots(py::module_& m) {
            [](const SerialArm& a, Arr bMe, Arr q_ref, IkLimits limits) {
              const Pose M = readPose(bMe, "bMe");
              const JointVector ref = readJoints(q_ref, "q_ref", a.dof());
-             JointVector q = JointVector::Constant(a.dof(), std::numeric_limits<double>::quiet_NaN());
+             JointVector q = JointVector::Constant(a.dof(), kNaN);
              IkBranch b;
              const IkStatus st = a.ikNearest(M, ref, q, limits, &b);
              return py::make_tuple(st, Eigen::VectorXd(q), b);

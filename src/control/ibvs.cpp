@@ -6,6 +6,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/features/point.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -18,7 +19,7 @@ std::string PointIbvsSettings::validate() const {
 void stackPointInteraction(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                            Eigen::Matrix<double, Eigen::Dynamic, 6>& L) {
   if (Z.size() != xy.cols() || L.rows() != 2 * xy.cols()) {  // a programming error
-    L.setConstant(std::numeric_limits<double>::quiet_NaN());
+    L.setConstant(kNaN);
     return;
   }
   for (Eigen::Index i = 0; i < xy.cols(); ++i)

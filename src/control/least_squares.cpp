@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -76,7 +77,7 @@ void LeastSquares<Cols>::solveSvd(const MatrixA& A, const Eigen::VectorXd& b, Ve
   const auto& s = svd_.singularValues();
   report_.sigma_max = s(0);
   report_.sigma_min = s(Cols - 1);
-  report_.condition = s(Cols - 1) > 0.0 ? s(0) / s(Cols - 1) : std::numeric_limits<double>::infinity();
+  report_.condition = s(Cols - 1) > 0.0 ? s(0) / s(Cols - 1) : kInf;
   report_.used_svd = true;
   const double cutoff = settings_.rank_tolerance * s(0);
   int rank = 0;
@@ -172,7 +173,7 @@ template <int Cols>
 const InverseReport& LeastSquares<Cols>::solve(const MatrixA& A, const Eigen::VectorXd& b,
                                                VectorX& x) {
   if (A.rows() != rows_ || b.size() != rows_) {  // a programming error: nothing is solved
-    x.setConstant(std::numeric_limits<double>::quiet_NaN());
+    x.setConstant(kNaN);
     report_ = InverseReport{};
     return report_;
   }
@@ -184,7 +185,7 @@ const InverseReport& LeastSquares<Cols>::solve(const MatrixA& A, const Eigen::Ve
       solveSvd(A, b, x, settings_.damping);
       break;
     case InverseMethod::NormalEquations: {
-      double cond_estimate = std::numeric_limits<double>::infinity();
+      double cond_estimate = kInf;
       // cond(A)^2 = cond(A^T A). Trust the normal equations only far from singularity; they
       // lose half the digits, so the threshold is the square root of the user's bound.
       if (solveNormal(A, b, tmp_, cond_estimate) && cond_estimate < std::sqrt(settings_.max_condition) &&

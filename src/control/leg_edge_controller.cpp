@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -36,7 +37,7 @@ void LegEdgeController::start(const ControlInput&) {
   q_dot_.setZero();
   held_ = StepStatus::Ok;
   law_ok_ = false;
-  error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  error_norm_ = kNaN;
 }
 
 StepStatus LegEdgeController::update(const ControlInput& in, Command& command) {
@@ -55,7 +56,7 @@ StepStatus LegEdgeController::update(const ControlInput& in, Command& command) {
     st = law_.step(meas_, V_, q_dot_);
   }
   law_ok_ = st == StepStatus::Ok;
-  error_norm_ = law_ok_ ? law_.error().norm() : std::numeric_limits<double>::quiet_NaN();
+  error_norm_ = law_ok_ ? law_.error().norm() : kNaN;
   if (law_ok_ && max_joint_speed_ > 0.0) {
     const double m = q_dot_.cwiseAbs().maxCoeff();
     if (m > max_joint_speed_) {

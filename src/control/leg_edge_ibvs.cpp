@@ -9,6 +9,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -105,7 +106,7 @@ StepStatus LegEdgeIbvs::solveAttachment(int a, int b) {
   Eigen::SelfAdjointEigenSolver<Matrix3d> eig;
   eig.computeDirect(AtA, Eigen::EigenvaluesOnly);
   const Vector3d& lam = eig.eigenvalues();  // ascending
-  const double cond = lam(0) > 0.0 ? std::sqrt(lam(2) / lam(0)) : std::numeric_limits<double>::infinity();
+  const double cond = lam(0) > 0.0 ? std::sqrt(lam(2) / lam(0)) : kInf;
   rec_.condition[a / 2] = cond;
   if (!(cond <= settings_.max_reconstruction_condition)) return StepStatus::Singular;
   const Eigen::HouseholderQR<Eigen::Matrix<double, 8, 3>> qr(A);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -83,7 +84,7 @@ void PointIbvsController::setDesired(const Eigen::Matrix2Xd& xy_star, const Eige
 void PointIbvsController::start(const ControlInput&) {
   cV_.setZero();
   held_ = StepStatus::Ok;
-  error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  error_norm_ = kNaN;
 }
 
 StepStatus PointIbvsController::update(const ControlInput& in, Command& command) {
@@ -100,7 +101,7 @@ StepStatus PointIbvsController::update(const ControlInput& in, Command& command)
     error_norm_ = pointErrorNorm(xy_, law_.desired());
     if (!depth_->depths(in, m, Z_)) st = StepStatus::NotFinite;
   } else {
-    error_norm_ = std::numeric_limits<double>::quiet_NaN();
+    error_norm_ = kNaN;
   }
   if (st == StepStatus::Ok) st = law_.step(xy_, Z_, cV_);
   if (st == StepStatus::Ok) {
@@ -126,7 +127,7 @@ void AibvsController::setDesired(const Eigen::Matrix2Xd& xy_star) { law_.setDesi
 
 void AibvsController::start(const ControlInput&) {
   cA_.setZero();
-  error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  error_norm_ = kNaN;
 }
 
 StepStatus AibvsController::update(const ControlInput& in, Command& command) {
@@ -137,7 +138,7 @@ StepStatus AibvsController::update(const ControlInput& in, Command& command) {
   }
   const Measurements& m = *in.measurements;
   StepStatus st = readPoints(m, law_.size(), xy_);
-  error_norm_ = st == StepStatus::Ok ? pointErrorNorm(xy_, law_.desired()) : std::numeric_limits<double>::quiet_NaN();
+  error_norm_ = st == StepStatus::Ok ? pointErrorNorm(xy_, law_.desired()) : kNaN;
   if (st == StepStatus::Ok) {
     if (in.robot && in.robot->has_camera_twist) cV_ = in.robot->cV;
     else st = StepStatus::NotFinite;

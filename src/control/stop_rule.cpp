@@ -1,4 +1,5 @@
 #include "vservo/control/stop_rule.hpp"
+#include "vservo/core/units.hpp"
 
 #include <cmath>
 
@@ -30,14 +31,14 @@ void StopMonitor::reset(long start_cycle) {
   frames_ = 0;
   below_since_ = -1.0;
   converged_now_ = false;
-  first_converged_ = std::numeric_limits<double>::quiet_NaN();
+  first_converged_ = kNaN;
 }
 
 double StopMonitor::maxPixelError(const Measurements& m) const {
-  if (uv_star_.cols() != m.uv.cols() || uv_star_.cols() == 0) return std::numeric_limits<double>::quiet_NaN();
+  if (uv_star_.cols() != m.uv.cols() || uv_star_.cols() == 0) return kNaN;
   double e = 0.0;
   for (Eigen::Index i = 0; i < m.uv.cols(); ++i) {
-    if (m.point_status[static_cast<std::size_t>(i)] != FeatureStatus::Ok) return std::numeric_limits<double>::quiet_NaN();
+    if (m.point_status[static_cast<std::size_t>(i)] != FeatureStatus::Ok) return kNaN;
     e = std::max(e, (m.uv.col(i) - uv_star_.col(i)).norm());
   }
   return e;

@@ -6,12 +6,11 @@
 #include <numbers>
 
 #include "vservo/core/format.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string px(double v) { return formatNumber(v, 6); }
 
@@ -26,7 +25,7 @@ double clearance(const SerialArm& arm, const JointVector& q) {
 /// The solution of bMe inside the limits on `branch`, nearest to q_ref; false when none.
 bool onBranch(const SerialArm& arm, const Pose& bMe, const JointVector& q_ref, const IkBranch& branch, JointVector& q) {
   const IkSolutions all = arm.ikAll(bMe, q_ref, IkLimits::Enforce);
-  double best = std::numeric_limits<double>::infinity();
+  double best = kInf;
   bool found = false;
   for (int i = 0; i < all.count; ++i) {
     const IkSolution& s = all.solution[static_cast<std::size_t>(i)];
@@ -77,7 +76,7 @@ TargetPointView viewPoint(const CameraIntrinsics& camera, const Vector3d& cP) {
   v.Z = p.Z;
   if (p.visibility == Visibility::BehindCamera || !(p.Z > 0.0)) {
     v.uv.setConstant(kNaN);
-    v.border_margin_px = -std::numeric_limits<double>::infinity();
+    v.border_margin_px = -kInf;
     v.border = "behind";
     return v;
   }
@@ -117,9 +116,9 @@ std::string describeJointMargin(const SerialArm& arm, const ArmPoseCheck& c) {
   const int j = c.tightest_joint;
   const double lim = c.tightest_at_max ? arm.upperLimits()(j) : arm.lowerLimits()(j);
   const double m = c.joint_margin_rad(j);
-  return "joint " + std::to_string(j + 1) + " has " + formatNumber(m * kRadToDeg, "deg", 3) + " to its " +
-         (c.tightest_at_max ? "maximum " : "minimum ") + formatNumber(lim * kRadToDeg, "deg", 4) +
-         " (q = " + formatNumber(c.q(j) * kRadToDeg, "deg", 4) + ")";
+  return "joint " + std::to_string(j + 1) + " has " + formatNumber(m * kDegPerRad, "deg", 3) + " to its " +
+         (c.tightest_at_max ? "maximum " : "minimum ") + formatNumber(lim * kDegPerRad, "deg", 4) +
+         " (q = " + formatNumber(c.q(j) * kDegPerRad, "deg", 4) + ")";
 }
 
 ArmSetupCheck checkArmSetup(const ArmSetup& setup) {
@@ -185,7 +184,7 @@ IkStatus chooseStartConfiguration(const SerialArm& arm, const Pose& bMe0, const 
   if (all.status != IkStatus::Ok) return all.status;
   int best = -1;
   bool best_reaches = false;
-  double best_score = -std::numeric_limits<double>::infinity();
+  double best_score = -kInf;
   for (int i = 0; i < all.count; ++i) {
     const IkSolution& s = all.solution[static_cast<std::size_t>(i)];
     if (!s.within_limits) continue;

@@ -11,12 +11,11 @@
 #include "vservo/features/six_features.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/vision/opencv_image.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 // ------------------------------------------------------------------ ArmSetup
@@ -47,8 +46,8 @@ std::string ArmSetup::validate() const {
     int j = 0;
     m.minCoeff(&j);
     return "initial: joint " + std::to_string(j + 1) + " is outside its limits (q = " +
-           formatNumber(q0(j) * kRadToDeg, "deg") + ", limits [" + formatNumber(model->lowerLimits()(j) * kRadToDeg) +
-           ", " + formatNumber(model->upperLimits()(j) * kRadToDeg) + "] deg)";
+           formatNumber(q0(j) * kDegPerRad, "deg") + ", limits [" + formatNumber(model->lowerLimits()(j) * kDegPerRad) +
+           ", " + formatNumber(model->upperLimits()(j) * kDegPerRad) + "] deg)";
   }
   const Pose bMc = model->fk(q0) * eMc;
   const Points3x4 bP = target.pointsInBase();
@@ -118,7 +117,7 @@ StopRule defaultArmStopRule() {
 
 namespace detail {
 
-JointVector degrees(const JointVector& q) { return q * kRadToDeg; }
+JointVector degrees(const JointVector& q) { return q * kDegPerRad; }
 
 ArmRun::ArmRun(const ArmSetup& setup, double max_time_s, FrameSink* frames, const std::vector<std::string>& extra_columns)
     : arm(setup.arm), plant(makeArmPlant(setup)), sim(*plant), rec(setup, arm, extra_columns), parts(setup, sim, frames) {
@@ -128,12 +127,12 @@ ArmRun::ArmRun(const ArmSetup& setup, double max_time_s, FrameSink* frames, cons
 
 bool allInView(const Measurements& m) { return m.allPointsOk(); }
 double imageMargin(const CameraIntrinsics& camera, const Measurements& m) {
-  double best = std::numeric_limits<double>::infinity();
+  double best = kInf;
   for (Eigen::Index i = 0; i < m.uv.cols(); ++i) {
     const double u = m.uv(0, i), v = m.uv(1, i);
     if (m.point_status[static_cast<std::size_t>(i)] == FeatureStatus::BehindCamera || !std::isfinite(u) ||
         !std::isfinite(v))
-      return -std::numeric_limits<double>::infinity();
+      return -kInf;
     best = std::min({best, u, v, camera.width - u, camera.height - v});
   }
   return best;
@@ -295,7 +294,7 @@ ArmRecorder::ArmRecorder(const ArmSetup& setup, const SerialArm& arm, const std:
   xy_star_ = od.xy;
   Z_star_ = od.Z;
   sn_star_ = sixFeatures(xy_star_);
-  min_margin_ = JointVector::Constant(6, std::numeric_limits<double>::infinity());
+  min_margin_ = JointVector::Constant(6, kInf);
   start_position_ = last_position_ = (arm.fk(setup.q0) * setup.eMc).translation();
 }
 
@@ -429,7 +428,7 @@ void ArmRecorder::summarize(RunSummary& s, ArmRunDetails& d, const ArmPlant& sim
   s.initial_feature_error = initial_error_;
   s.final_feature_error = featureError(final_obs);
   s.final_position_error_m = (bMc.translation() - bMcd.translation()).norm();
-  s.final_rotation_error_deg = rotationAngle(bMc.linear().transpose() * bMcd.linear()) * kRadToDeg;
+  s.final_rotation_error_deg = rotationAngle(bMc.linear().transpose() * bMcd.linear()) * kDegPerRad;
   d.dt_s = sim.dt();
   d.joint_rate_hz = setup_.sim.joint_rate_hz;
   d.camera_fps = setup_.sim.camera_fps;
@@ -461,7 +460,7 @@ void ArmRecorder::summarize(RunSummary& s, ArmRunDetails& d, const ArmPlant& sim
   mg.min_over_run_deg = degrees(min_margin_);
   int j = 0;
   const double mmin = min_margin_.minCoeff(&j);
-  mg.min_deg = mmin * kRadToDeg;
+  mg.min_deg = mmin * kDegPerRad;
   mg.min_joint = j + 1;
   mg.initial_deg = degrees(arm_.limitMargins(setup_.q0));
   mg.final_deg = degrees(arm_.limitMargins(sim.q()));

@@ -17,6 +17,7 @@
 #include "vservo/simulation/point_camera.hpp"
 #include "vservo/simulation/target_camera.hpp"
 #include "vservo/vision/corner_extractor.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::detail {
 
@@ -81,11 +82,11 @@ struct ArmRowData {
   const JointVector* q = nullptr;
   const JointVector* q_dot = nullptr;
   Twist cV = Twist::Zero();  ///< commanded twist (camera frame)
-  Twist cA = Twist::Constant(std::numeric_limits<double>::quiet_NaN());  ///< commanded acceleration (NaN when not used)
+  Twist cA = Twist::Constant(kNaN);  ///< commanded acceleration (NaN when not used)
   double speed_scale = 1.0;
-  double condition = std::numeric_limits<double>::quiet_NaN();  ///< of eJe (arm_condition)
+  double condition = kNaN;  ///< of eJe (arm_condition)
   /// Of the interaction matrix at this frame, also when it was found singular (NaN: not computed).
-  double interaction_condition = std::numeric_limits<double>::quiet_NaN();
+  double interaction_condition = kNaN;
 };
 
 bool allInView(const Measurements& m);
@@ -142,18 +143,18 @@ class ArmRecorder {
   Vector3d last_position_;
   double path_length_ = 0.0;
   double max_distance_ = 0.0;
-  double min_workspace_margin_ = std::numeric_limits<double>::infinity();
-  double min_depth_ = std::numeric_limits<double>::infinity();
+  double min_workspace_margin_ = kInf;
+  double min_depth_ = kInf;
   double max_depth_ = 0.0;
-  double initial_mean_depth_ = std::numeric_limits<double>::quiet_NaN();
+  double initial_mean_depth_ = kNaN;
   double max_mean_depth_ = 0.0;
   long steps_ = 0;
   long speed_limited_steps_ = 0;
   double max_arm_condition_ = 0.0;
   double out_of_view_time_ = 0.0;
-  double first_out_of_view_ = std::numeric_limits<double>::quiet_NaN();
-  double initial_error_ = std::numeric_limits<double>::quiet_NaN();
-  double min_image_margin_ = std::numeric_limits<double>::infinity();
+  double first_out_of_view_ = kNaN;
+  double initial_error_ = kNaN;
+  double min_image_margin_ = kInf;
   std::size_t extra_offset_ = 0;
   bool first_frame_ = true;
 };

@@ -5,11 +5,11 @@
 #include "vservo/control/point_controllers.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/experiments/arm_check.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 class ArmIbvsObserver final : public LoopObserver {
  public:

@@ -8,11 +8,11 @@
 #include "vservo/core/error.hpp"
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/plan_player.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kDepthStage = 1;
 constexpr int kPredictiveStage = 5;
 

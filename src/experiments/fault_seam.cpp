@@ -1,12 +1,12 @@
 #include "fault_seam.hpp"
 
 #include <limits>
+#include "vservo/core/units.hpp"
 
 namespace vservo::detail {
 
 namespace {
 thread_local FaultInjection g_fault;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 }  // namespace
 
 void setFaultInjection(const FaultInjection& fault) { g_fault = fault; }

@@ -17,11 +17,11 @@
 #include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/opencv_image.hpp"
 #include "vservo/vision/rod_edge_extractor.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kDeg = 180.0 / std::numbers::pi;
 
 std::string edgeName(int idx) {
   const int leg = idx / 4, rodj = (idx / 2) % 2, e = idx % 2;
@@ -73,7 +73,7 @@ class I4rRecorder final : public LoopObserver {
       frame_cycle_ = c.cycle;
     }
     const Measurements& m = *c.measurements;
-    double extraction_err = std::nan(""), edges_lost = std::nan("");
+    double extraction_err = kNaN, edges_lost = kNaN;
     if (extractor_ && c.new_frame) {
       edges_lost = extractor_->lostEdges();
       extraction_err = 0.0;
@@ -84,7 +84,7 @@ class I4rRecorder final : public LoopObserver {
         const RodImage& truth = imgs_[static_cast<std::size_t>(idx / 2)];
         if (!truth.exists) continue;
         const Vector3d a = truth.n[idx % 2], b = cameraNormal(K_true, m.lines.col(idx));
-        extraction_err = std::max(extraction_err, std::atan2(a.cross(b).norm(), a.dot(b)) * kDeg);
+        extraction_err = std::max(extraction_err, std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad);
       }
       extraction_max_ = std::max(extraction_max_, extraction_err);
       if (sink_) sendFrame(sink_, frame_.index, t, frame_.image, extractor_->overlay(toMat(frame_.image)));
@@ -92,13 +92,13 @@ class I4rRecorder final : public LoopObserver {
     const StepStatus st = c.control_ran ? c.control : StepStatus::Ok;
     last_ = st;
     const bool law_ok = c.control_ran && ctl_.lawOk();
-    error_norm_ = law_ok ? ctl_.law().error().norm() : std::nan("");
+    error_norm_ = law_ok ? ctl_.law().error().norm() : kNaN;
     const Vector4d V = c.stop ? Vector4d::Zero() : ctl_.reducedTwist();
     const JointVector4& q = robot_.q();
     const I4rPose& pose = robot_.pose();
 
     // Diagnostics against the truth (never given to the controller).
-    double u_err = std::nan(""), B_err = std::nan(""), min_vis = 1.0;
+    double u_err = kNaN, B_err = kNaN, min_vis = 1.0;
     if (law_ok) {
       cond_max_ = std::max(cond_max_, ctl_.law().inverseReport().condition);
       u_err = 0.0;
@@ -109,7 +109,7 @@ class I4rRecorder final : public LoopObserver {
         const Vector3d u_true = cRb * (r.B - r.A).normalized();
         const Vector3d B_true = task_.cMb * r.B;
         u_err = std::max(u_err, std::atan2(u_true.cross(ctl_.law().reconstruction().u[i]).norm(),
-                                           u_true.dot(ctl_.law().reconstruction().u[i])) * kDeg);
+                                           u_true.dot(ctl_.law().reconstruction().u[i])) * kDegPerRad);
         B_err = std::max(B_err, (B_true - ctl_.law().reconstruction().B1[i]).norm() * 1e3);
       }
       u_err_max_ = std::max(u_err_max_, u_err);
@@ -119,20 +119,20 @@ class I4rRecorder final : public LoopObserver {
       for (int j = 0; j < rods_; ++j) min_vis = std::min(min_vis, imgs_[static_cast<std::size_t>(2 * i + j)].visible_fraction);
 
     const Vector3d dE = (pose.E - task_.goal.E) * 1e3;
-    const double dth = (pose.theta - task_.goal.theta) * kDeg;
+    const double dth = (pose.theta - task_.goal.theta) * kDegPerRad;
     samples_.push_back({t, dE.x(), dE.y(), dE.z(), dth});
     double* row = log_.addRow(toString(st));
     std::size_t col = 0;
     row[col++] = t;
     row[col++] = static_cast<double>(frame_index_);
-    for (int k = 0; k < n_edges_; ++k) row[col++] = law_ok ? ctl_.law().edgeError(k) : std::nan("");
+    for (int k = 0; k < n_edges_; ++k) row[col++] = law_ok ? ctl_.law().edgeError(k) : kNaN;
     row[col++] = error_norm_;
     row[col++] = dE.x(), row[col++] = dE.y(), row[col++] = dE.z(), row[col++] = dth;
     row[col++] = pose.E.x(), row[col++] = pose.E.y(), row[col++] = pose.E.z(), row[col++] = pose.theta;
     for (int i = 0; i < 4; ++i) row[col++] = q(i);
     for (int i = 0; i < 4; ++i) row[col++] = c.command->value(i);
     for (int i = 0; i < 4; ++i) row[col++] = V(i);
-    row[col++] = law_ok ? ctl_.law().inverseReport().condition : std::nan("");
+    row[col++] = law_ok ? ctl_.law().inverseReport().condition : kNaN;
     row[col++] = u_err;
     row[col++] = B_err;
     row[col++] = min_vis;
@@ -147,12 +147,12 @@ class I4rRecorder final : public LoopObserver {
     const I4rPose& pose = robot_.pose();
     const JointVector4& q = robot_.q();
     double* r2 = log_.addRow(toString(c.robot_status));
-    for (std::size_t k = 0; k < log_.columns().size(); ++k) r2[k] = std::nan("");
+    for (std::size_t k = 0; k < log_.columns().size(); ++k) r2[k] = kNaN;
     r2[0] = frame_time_ + static_cast<double>(c.cycle - frame_cycle_) * robot_.dt();
     r2[1] = static_cast<double>(frame_index_ + 1);
     const Vector3d dE2 = (pose.E - task_.goal.E) * 1e3;
     std::size_t c2 = log_.columnIndex("ex_mm");
-    r2[c2++] = dE2.x(), r2[c2++] = dE2.y(), r2[c2++] = dE2.z(), r2[c2++] = (pose.theta - task_.goal.theta) * kDeg;
+    r2[c2++] = dE2.x(), r2[c2++] = dE2.y(), r2[c2++] = dE2.z(), r2[c2++] = (pose.theta - task_.goal.theta) * kDegPerRad;
     r2[c2++] = pose.E.x(), r2[c2++] = pose.E.y(), r2[c2++] = pose.E.z(), r2[c2++] = pose.theta;
     for (int i = 0; i < 4; ++i) r2[c2++] = q(i);
     for (int i = 0; i < 4; ++i) r2[c2++] = 0.0;  // qd
@@ -164,7 +164,7 @@ class I4rRecorder final : public LoopObserver {
   };
   TrajectoryLog log_;
   std::vector<TailSample> samples_;
-  double error_norm_ = std::nan("");
+  double error_norm_ = kNaN;
   double cond_max_ = 0.0, u_err_max_ = 0.0, B_err_max_ = 0.0, extraction_max_ = 0.0;
   long frame_index_ = 0;
   double frame_time_ = 0.0;
@@ -252,9 +252,9 @@ std::string I4rTask::validate() const {
     if (ik == IkStatus::OutsideJointLimits) {
       for (int i = 0; i < 4; ++i)
         if (q(i) < robot.q_min || q(i) > robot.q_max)
-          return field + ": joint " + std::to_string(i + 1) + " would be at " + formatNumber(q(i) * kDeg) +
-                 " deg, outside the joint range [" + formatNumber(robot.q_min * kDeg) + ", " +
-                 formatNumber(robot.q_max * kDeg) + "] deg";
+          return field + ": joint " + std::to_string(i + 1) + " would be at " + formatNumber(q(i) * kDegPerRad) +
+                 " deg, outside the joint range [" + formatNumber(robot.q_min * kDegPerRad) + ", " +
+                 formatNumber(robot.q_max * kDegPerRad) + "] deg";
     }
     const int rods = controller.rods == RodsUsed::Both ? 2 : 1;
     // No rod in view at all is the camera's fault (its pose, its frame or its units), not the
@@ -385,13 +385,13 @@ RunResult runI4r(const I4rTask& task, const RunControl& control) {
   const I4rPose& pose = robot.pose();
   const Vector3d dE = pose.E - task.goal.E;
   s.final_position_error_m = dE.norm();
-  s.final_rotation_error_deg = std::abs(pose.theta - task.goal.theta) * kDeg;
+  s.final_rotation_error_deg = std::abs(pose.theta - task.goal.theta) * kDegPerRad;
   I4rRunDetails d;
   d.camera_rate_hz = 1.0 / frame_dt;
   d.joint_rate_hz = task.joint_rate_hz;
   d.error_frame = task.controller.error_frame == EdgeErrorFrame::Pixel ? "pixel" : "camera";
   d.rods_per_leg = rods;
-  d.edge_noise_max_deg = task.edge_noise_max_rad * kDeg;
+  d.edge_noise_max_deg = task.edge_noise_max_rad * kDegPerRad;
   d.images = images;
   if (images) {
     d.max_extraction_error_deg = rec.extraction_max_;

@@ -9,11 +9,11 @@
 #include "vservo/planning/arm_constraints.hpp"
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/plan_player.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Logs the frames of every stage and keeps the statistics; the stage tells what a frame row holds.
 class PlanningObserver final : public LoopObserver {

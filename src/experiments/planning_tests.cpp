@@ -8,15 +8,14 @@
 #include "vservo/core/error.hpp"
 #include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kDeg = kPi / 180.0;
 constexpr double kUnreachable = -10.0;  // score of a placement whose poses cannot be reached
 constexpr int kRotSamples = 12, kTransSamples = 12;
-constexpr double kWristClearance = 15.0 * kDeg;
+constexpr double kWristClearance = 15.0 * kRadPerDeg;
 
 CameraIntrinsics tableICamera(const RebuildOptions& o) {
   return CameraIntrinsics::fromMetric(0.004, 110000.0, 110000.0, o.u0_px, o.v0_px, 320, 240);
@@ -25,7 +24,7 @@ CameraIntrinsics tableICamera(const RebuildOptions& o) {
 Pose placementPose(const Vector4d& p) {
   Pose M = Pose::Identity();
   M.translation() = p.head<3>();
-  M.linear() = rotationFromRpy(kPi, 0.0, p(3) * kDeg);
+  M.linear() = rotationFromRpy(kPi, 0.0, p(3) * kRadPerDeg);
   return M;
 }
 
@@ -77,7 +76,7 @@ class PlacementScorer {
   double pathMargin(const JointVector& q0, const Pose& bMc_i, const Pose& bMc_d, JointVector& q_end) const {
     double worst = margin(q0, bMc_i.translation());
     const double angle = rvec_.norm();
-    const int directions = angle > 150.0 * kDeg ? 2 : 1;
+    const int directions = angle > 150.0 * kRadPerDeg ? 2 : 1;
     for (int dir = 0; dir < directions && worst > kUnreachable; ++dir) {
       const Vector3d rv = dir == 0 ? rvec_ : Vector3d(rvec_ * (1.0 - 2.0 * kPi / angle));
       JointVector q = q0;
@@ -228,13 +227,13 @@ std::string jointsYaml(const JointVector& q) {
   std::string s = "[";
   for (int i = 0; i < q.size(); ++i) {
     if (i) s += ", ";
-    s += fmt("%.1f", q(i) / kDeg);
+    s += fmt("%.1f", q(i) / kRadPerDeg);
   }
   return s + "]";
 }
 
 std::string poseComment(const Pose& M) {
-  const Vector3d t = M.translation(), r = logSO3(M.linear()) / kDeg;
+  const Vector3d t = M.translation(), r = logSO3(M.linear()) / kRadPerDeg;
   return "t = (" + fmt("%.4f", t.x()) + ", " + fmt("%.4f", t.y()) + ", " + fmt("%.4f", t.z()) +
          ") m, theta u = (" + fmt("%.1f", r.x()) + ", " + fmt("%.1f", r.y()) + ", " + fmt("%.1f", r.z()) + ") deg";
 }
@@ -299,7 +298,7 @@ std::vector<RebuiltTest> rebuildPlanningTests(const RebuildOptions& o) {
     r.bMo = placementPose(r.placement);
     r.q_initial = sc.q_initial;
     r.q_desired = sc.q_desired;
-    r.min_margin_deg = sc.score / kDeg;
+    r.min_margin_deg = sc.score / kRadPerDeg;
 
     // 4. Stage-1 baseline.
     r.baseline_m = chooseBaseline(cam, r.cMo_initial, oP, t.number == 1 ? 0.10 : 0.05);
@@ -318,7 +317,7 @@ std::vector<RebuiltTest> rebuildPlanningTests(const RebuildOptions& o) {
         sd.col(i) = cam.toNormalized(t.desired_px.col(i));
       }
       const double dtz = std::abs(sixFeatureError(sixFeatures(sd), sixFeatures(si))(kThetaZ));
-      r.theta_z_change_deg = dtz / kDeg;
+      r.theta_z_change_deg = dtz / kRadPerDeg;
       r.t_f_s = std::max(10.0, std::ceil(1.25 * dtz * kPi / (2.0 * 0.3)));
     }
 

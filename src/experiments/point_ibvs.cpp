@@ -11,11 +11,11 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/simulation/free_camera.hpp"
 #include "vservo/simulation/point_camera.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string pointName(Eigen::Index i) { return "target point " + std::to_string(i + 1); }
 
@@ -80,14 +80,14 @@ class IbvsRecorder final : public LoopObserver {
     for (int j = 0; j < 6; ++j) row[col++] = c.command->value(j);
     // The interaction matrix's condition number and rank, also when it was found singular.
     const bool solved = st == StepStatus::Ok || st == StepStatus::Singular;
-    row[col++] = solved ? rep->condition : std::nan("");
-    row[col++] = solved ? rep->rank : std::nan("");
+    row[col++] = solved ? rep->condition : kNaN;
+    row[col++] = solved ? rep->rank : kNaN;
   }
 
   TrajectoryLog log_;
-  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
-  double error_px_max_ = std::numeric_limits<double>::quiet_NaN();
-  double initial_error_ = std::numeric_limits<double>::quiet_NaN();
+  double error_norm_ = kNaN;
+  double error_px_max_ = kNaN;
+  double initial_error_ = kNaN;
   double cond_max_ = 0.0;
   long iterations_ = 0;
   StepStatus last_ = StepStatus::Ok;
@@ -193,7 +193,7 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   s.initial_feature_error = rec.initial_error_;
   s.final_feature_error = rec.error_norm_;
   s.final_position_error_m = (oMc.translation() - oMcd.translation()).norm();
-  s.final_rotation_error_deg = rotationAngle(oMc.linear().transpose() * oMcd.linear()) * kRadToDeg;
+  s.final_rotation_error_deg = rotationAngle(oMc.linear().transpose() * oMcd.linear()) * kDegPerRad;
   IbvsRunDetails d;
   d.dt_s = task.dt_s;
   d.points = n;

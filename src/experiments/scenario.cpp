@@ -1,14 +1,10 @@
 #include "vservo/experiments/scenario.hpp"
+#include "overloaded.hpp"
 
 namespace vservo {
 
 namespace {
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
+using detail::Overloaded;
 }  // namespace
 
 std::string_view kindOf(const ExperimentTask& task) {

@@ -14,12 +14,13 @@
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/serial_arm.hpp"
+#include "vservo/core/units.hpp"
+#include "vservo/core/format.hpp"
+#include "overloaded.hpp"
 
 namespace vservo::sweep {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ------------------------------------------------------------------ the parameter table
 
@@ -93,7 +94,7 @@ class Draws {
   }
   Vector3d direction() {  ///< uniform on the unit sphere
     const double z = sym();
-    const double phi = 2.0 * std::numbers::pi * unit();
+    const double phi = kTwoPi * unit();
     const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
     return Vector3d(r * std::cos(phi), r * std::sin(phi), z);
   }
@@ -151,13 +152,13 @@ std::string perturbI4r(I4rTask& t, const Params& p, Draws& d, std::uint64_t sim_
     for (int k = 0; k < 3; ++k) col.push_back(dP(k) * 1e3);
   }
   for (int k = 0; k < 2; ++k) {
-    const double psi = 2.0 * std::numbers::pi * d.unit();
-    const double angle = d.unit() * p.get("kin_deg") * kDeg;
+    const double psi = kTwoPi * d.unit();
+    const double angle = d.unit() * p.get("kin_deg") * kRadPerDeg;
     const I4rLeg& leg = t.robot.legs[2 * k];
     const Vector3d axis = std::cos(psi) * leg.e1 + std::sin(psi) * leg.z_p.cross(leg.e1);
     if (angle > 0.0)
       c.motor_axis_rotation[k] = logSO3(expSO3(axis * angle) * expSO3(c.motor_axis_rotation[k]));
-    col.push_back(angle / kDeg);
+    col.push_back(angle / kRadPerDeg);
   }
   const double dR = d.sym() * p.get("radius_mm") * 1e-3;
   c.R += dR;
@@ -175,22 +176,22 @@ std::string perturbI4r(I4rTask& t, const Params& p, Draws& d, std::uint64_t sim_
   }
   const Vector3d cam_t = d.sym3() * p.get("cam_mm") * 1e-3;
   const Vector3d cam_axis = d.direction();
-  const double cam_angle = d.unit() * p.get("cam_deg") * kDeg;
+  const double cam_angle = d.unit() * p.get("cam_deg") * kRadPerDeg;
   c.camera_pose = c.camera_pose * poseFromTranslationRotationVector(cam_t, cam_axis * cam_angle);
   for (int k = 0; k < 3; ++k) col.push_back(cam_t(k) * 1e3);
-  col.push_back(cam_angle / kDeg);
+  col.push_back(cam_angle / kRadPerDeg);
   const Vector3d dE = d.sym3() * p.get("start_mm") * 1e-3;
-  const double dth = d.sym() * p.get("start_deg") * kDeg;
+  const double dth = d.sym() * p.get("start_deg") * kRadPerDeg;
   t.start.E += dE;
   t.start.theta += dth;
   for (int k = 0; k < 3; ++k) col.push_back(dE(k) * 1e3);
-  col.push_back(dth / kDeg);
+  col.push_back(dth / kRadPerDeg);
   if (p.has("noise_deg")) {
     const double n = p.get("noise_deg");
-    t.edge_noise_max_rad = n * kDeg;
+    t.edge_noise_max_rad = n * kRadPerDeg;
     t.stop.feature_error = std::max(t.stop.feature_error, 0.1 * n);
   }
-  col.push_back(t.edge_noise_max_rad / kDeg);
+  col.push_back(t.edge_noise_max_rad / kRadPerDeg);
   t.seed = sim_seed;
   return t.validate();
 }
@@ -199,9 +200,9 @@ std::string perturbI4r(I4rTask& t, const Params& p, Draws& d, std::uint64_t sim_
 Pose drawStartMotion(const Params& p, Draws& d, std::vector<double>& col) {
   const Vector3d dt = d.sym3() * p.get("start_mm") * 1e-3;
   const Vector3d axis = d.direction();
-  const double angle = d.unit() * p.get("start_deg") * kDeg;
+  const double angle = d.unit() * p.get("start_deg") * kRadPerDeg;
   for (int k = 0; k < 3; ++k) col.push_back(dt(k) * 1e3);
-  col.push_back(angle / kDeg);
+  col.push_back(angle / kRadPerDeg);
   return poseFromTranslationRotationVector(dt, axis * angle);
 }
 
@@ -223,7 +224,7 @@ std::string perturbArm(ArmSetup& s, const Params& p, Draws& d, std::uint64_t sim
       invalid = "initial: the perturbed start camera pose has no configuration within the joint limits (" +
                 std::string(toString(ik)) + ")";
     } else {
-      col.push_back((q - s.q0).cwiseAbs().maxCoeff() / kDeg);
+      col.push_back((q - s.q0).cwiseAbs().maxCoeff() / kRadPerDeg);
       s.q0 = q;
       s.provenance.initial_from_pixels = false;
     }
@@ -242,9 +243,9 @@ std::string perturbArm(ArmSetup& s, const Params& p, Draws& d, std::uint64_t sim
   {
     const Vector3d dt = d.sym3() * p.get("hand_eye_mm") * 1e-3;
     const Vector3d axis = d.direction();
-    const double angle = d.unit() * p.get("hand_eye_deg") * kDeg;
+    const double angle = d.unit() * p.get("hand_eye_deg") * kRadPerDeg;
     for (int k = 0; k < 3; ++k) col.push_back(dt(k) * 1e3);
-    col.push_back(angle / kDeg);
+    col.push_back(angle / kRadPerDeg);
     if (p.get("hand_eye_mm") > 0.0 || p.get("hand_eye_deg") > 0.0)
       s.hand_eye_error = Pose(s.hand_eye_error * poseFromTranslationRotationVector(dt, axis * angle));
   }
@@ -264,22 +265,9 @@ std::string perturbPointIbvs(PointIbvsTask& t, const Params& p, Draws& d, std::u
   return t.validate();
 }
 
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
+using detail::Overloaded;
 
 
-std::string formatNumber(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (v == 0.0) return "0";  // also -0
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 }  // namespace
 
 // ------------------------------------------------------------------ parameters, spec, shard
@@ -348,7 +336,7 @@ Sweep::Sweep(SweepSpec spec, Scenario base, std::string hash)
     }
     if (!appliesTo(*p, base_.kind))
       throw InvalidArgument(key + ": does not apply to kind " + base_.kind + " (only " + std::string(p->kinds) + ")");
-    if (!std::isfinite(v) || v < 0.0) throw InvalidArgument(key + ": must be a finite number >= 0 (got " + formatNumber(v) + ")");
+    if (!std::isfinite(v) || v < 0.0) throw InvalidArgument(key + ": must be a finite number >= 0 (got " + formatNumber(v, 10) + ")");
   };
   for (const auto& [k, v] : spec_.params) check(k, v);
   if (spec_.grid_keys.size() != spec_.grid_values.size())
@@ -385,7 +373,7 @@ Sweep::Sweep(SweepSpec spec, Scenario base, std::string hash)
     if (!why.empty()) {
       std::string where;
       for (std::size_t i = 0; i < spec_.grid_keys.size(); ++i)
-        where += " " + spec_.grid_keys[i] + "=" + formatNumber(spec_.grid_values[i][static_cast<std::size_t>(g)]);
+        where += " " + spec_.grid_keys[i] + "=" + formatNumber(spec_.grid_values[i][static_cast<std::size_t>(g)], 10);
       throw InvalidArgument("the unperturbed task" + (where.empty() ? std::string() : " at grid point" + where) +
                             " does not validate: " + why);
     }

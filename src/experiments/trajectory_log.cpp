@@ -1,4 +1,5 @@
 #include "vservo/experiments/trajectory_log.hpp"
+#include "vservo/core/units.hpp"
 
 #include <cmath>
 #include <limits>
@@ -16,7 +17,7 @@ void TrajectoryLog::reserve(std::size_t rows) {
 
 double* TrajectoryLog::addRow(std::string_view text) {
   const std::size_t start = data_.size();
-  data_.resize(start + columns_.size(), std::numeric_limits<double>::quiet_NaN());
+  data_.resize(start + columns_.size(), kNaN);
   text_.push_back(text);
   return data_.data() + start;
 }

@@ -5,12 +5,11 @@
 #include <numbers>
 
 #include "vservo/features/point.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // Adds g (gradient w.r.t. the edge vector d = p_j - p_i) to row r of J: +g at p_j, -g at p_i.
 inline void addEdgeGradient(Matrix68d& J, int r, int i, int j, double gx, double gy, double w) {

@@ -1,4 +1,5 @@
 #include "vservo/geometry/camera.hpp"
+#include "vservo/core/units.hpp"
 
 #include <cmath>
 #include <limits>
@@ -61,7 +62,7 @@ bool LensDistortion::undistort(const Vector2d& xd, Vector2d& xy) const {
     const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
     converged = radial > 0.0 && jacobian(xy).determinant() > 0.0 && (distort(xy) - xd).norm() <= 1e-12 * (1.0 + xd.norm());
   }
-  if (!converged) xy.setConstant(std::numeric_limits<double>::quiet_NaN());
+  if (!converged) xy.setConstant(kNaN);
   return converged;
 }
 
@@ -71,7 +72,7 @@ double LensDistortion::maxRadius(double min_slope) const {
     const double r2 = r * r;
     return 1.0 + r2 * (3.0 * k1 + r2 * (5.0 * k2 + r2 * 7.0 * k3));
   };
-  if (k1 == 0.0 && k2 == 0.0 && k3 == 0.0) return std::numeric_limits<double>::infinity();
+  if (k1 == 0.0 && k2 == 0.0 && k3 == 0.0) return kInf;
   constexpr double kStep = 1e-3, kFar = 20.0;  // no lens looks 87 deg off axis through this model
   double lo = 0.0;
   for (double r = kStep; r <= kFar; r += kStep) {
@@ -85,7 +86,7 @@ double LensDistortion::maxRadius(double min_slope) const {
     }
     lo = r;
   }
-  return std::numeric_limits<double>::infinity();
+  return kInf;
 }
 
 CameraIntrinsics CameraIntrinsics::fromMetric(double focal_m, double px_per_m_x, double px_per_m_y,
@@ -129,8 +130,8 @@ Projection project(const CameraIntrinsics& cam, const Vector3d& cP, double min_d
   p.Z = cP.z();
   if (!(cam.fx > 0.0) || !(cam.fy > 0.0) || !std::isfinite(cam.fx) || !std::isfinite(cam.fy) ||
       !std::isfinite(cam.u0) || !std::isfinite(cam.v0) || cam.width <= 0 || cam.height <= 0) {
-    p.xy.setConstant(std::numeric_limits<double>::quiet_NaN());
-    p.uv.setConstant(std::numeric_limits<double>::quiet_NaN());
+    p.xy.setConstant(kNaN);
+    p.uv.setConstant(kNaN);
     p.visibility = Visibility::InvalidCamera;
     return p;
   }

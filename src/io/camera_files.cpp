@@ -7,16 +7,13 @@
 #include "scenario_common.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/format.hpp"
 #include "yaml_field.hpp"
 
 namespace vservo {
 
 namespace {
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.12g", v);
-  return buf;
-}
+std::string yamlNumber(double v) { return formatNumber(v, 12); }
 }  // namespace
 
 std::string cameraBlockYaml(const CameraIntrinsics& c, const std::string& comment) {
@@ -24,18 +21,18 @@ std::string cameraBlockYaml(const CameraIntrinsics& c, const std::string& commen
   std::istringstream lines(comment);
   for (std::string line; std::getline(lines, line);) s += "# " + line + "\n";
   s += "camera:\n";
-  s += "  fx_px: " + num(c.fx) + "\n";
-  s += "  fy_px: " + num(c.fy) + "\n";
-  s += "  u0_px: " + num(c.u0) + "\n";
-  s += "  v0_px: " + num(c.v0) + "\n";
+  s += "  fx_px: " + yamlNumber(c.fx) + "\n";
+  s += "  fy_px: " + yamlNumber(c.fy) + "\n";
+  s += "  u0_px: " + yamlNumber(c.u0) + "\n";
+  s += "  v0_px: " + yamlNumber(c.v0) + "\n";
   s += "  width_px: " + std::to_string(c.width) + "\n";
   s += "  height_px: " + std::to_string(c.height) + "\n";
   s += "  distortion:  # OpenCV's radial-tangential model\n";
-  s += "    k1: " + num(c.distortion.k1) + "\n";
-  s += "    k2: " + num(c.distortion.k2) + "\n";
-  s += "    p1: " + num(c.distortion.p1) + "\n";
-  s += "    p2: " + num(c.distortion.p2) + "\n";
-  s += "    k3: " + num(c.distortion.k3) + "\n";
+  s += "    k1: " + yamlNumber(c.distortion.k1) + "\n";
+  s += "    k2: " + yamlNumber(c.distortion.k2) + "\n";
+  s += "    p1: " + yamlNumber(c.distortion.p1) + "\n";
+  s += "    p2: " + yamlNumber(c.distortion.p2) + "\n";
+  s += "    k3: " + yamlNumber(c.distortion.k3) + "\n";
   return s;
 }
 

@@ -5,19 +5,15 @@
 
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/version.hpp"
+#include "../experiments/overloaded.hpp"
 
 namespace vservo {
 
 namespace {
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
+using detail::Overloaded;
 
 /// A number, or null for NaN (JSON has no NaN).
-nlohmann::json num(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
+nlohmann::json jsonOrNull(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
 
 nlohmann::json vec(const Eigen::Ref<const Eigen::VectorXd>& v) {
   nlohmann::json a = nlohmann::json::array();
@@ -54,9 +50,9 @@ void common(nlohmann::json& s, const RunSummary& r) {
   s["sim_time_s"] = r.sim_time_s;
   s["seed"] = r.seed;
   s["max_condition"] = r.max_condition;
-  s["final_feature_error"] = num(r.final_feature_error);
-  s["final_position_error_m"] = num(r.final_position_error_m);
-  s["final_rotation_error_deg"] = num(r.final_rotation_error_deg);
+  s["final_feature_error"] = jsonOrNull(r.final_feature_error);
+  s["final_position_error_m"] = jsonOrNull(r.final_position_error_m);
+  s["final_rotation_error_deg"] = jsonOrNull(r.final_rotation_error_deg);
 }
 
 // ------------------------------------------------------------------ ibvs
@@ -67,8 +63,8 @@ nlohmann::json ibvsJson(const PointIbvsTask& task, const RunSummary& r) {
   const IbvsRunDetails& d = *r.ibvs;
   s["dt_s"] = d.dt_s;
   s["points"] = d.points;
-  s["initial_feature_error"] = num(r.initial_feature_error);
-  s["final_feature_error_px_max"] = num(d.final_feature_error_px_max);
+  s["initial_feature_error"] = jsonOrNull(r.initial_feature_error);
+  s["final_feature_error_px_max"] = jsonOrNull(d.final_feature_error_px_max);
   // Geometry for the report's 3D and image views (docs/report.md): object frame, metres.
   nlohmann::json g = {{"frame", "object o, metres"}};
   for (Eigen::Index i = 0; i < task.oP.cols(); ++i) {
@@ -129,10 +125,10 @@ nlohmann::json i4rJson(const I4rTask& task, const RunSummary& r) {
   s["edge_noise_max_deg"] = d.edge_noise_max_deg;
   s["vision"] = d.images ? "images" : "geometric";
   if (d.images) {
-    s["max_extraction_error_deg"] = num(d.max_extraction_error_deg);
+    s["max_extraction_error_deg"] = jsonOrNull(d.max_extraction_error_deg);
     s["edge_reinitialisations"] = d.edge_reinitialisations;
   }
-  s["first_converged_s"] = num(d.first_converged_s);
+  s["first_converged_s"] = jsonOrNull(d.first_converged_s);
   s["final_position_error_mm"] = {d.final_position_error_mm.x(), d.final_position_error_mm.y(),
                                   d.final_position_error_mm.z()};
   s["tail"] = {{"start_s", d.tail.start_s}, {"end_s", d.tail.end_s},   {"tx_mm", d.tail.tx_mm},
@@ -196,10 +192,10 @@ void armJson(nlohmann::json& s, const ArmSetup& setup, const RunSummary& r) {
   s["intrinsics_error_px"] = {{"fx", d.intrinsics_error_px[0]}, {"fy", d.intrinsics_error_px[1]},
                               {"u0", d.intrinsics_error_px[2]}, {"v0", d.intrinsics_error_px[3]}};
   s["points"] = 4;
-  s["initial_feature_error"] = num(r.initial_feature_error);
-  s["final_feature_error_px_max"] = num(d.final_feature_error_px_max);
-  s["final_pixel_error_px"] = {num(d.final_pixel_error_px(0)), num(d.final_pixel_error_px(1)),
-                               num(d.final_pixel_error_px(2)), num(d.final_pixel_error_px(3))};
+  s["initial_feature_error"] = jsonOrNull(r.initial_feature_error);
+  s["final_feature_error_px_max"] = jsonOrNull(d.final_feature_error_px_max);
+  s["final_pixel_error_px"] = {jsonOrNull(d.final_pixel_error_px(0)), jsonOrNull(d.final_pixel_error_px(1)),
+                               jsonOrNull(d.final_pixel_error_px(2)), jsonOrNull(d.final_pixel_error_px(3))};
   s["initial_pixels"] = pixelsJson(d.initial_pixels);
   s["desired_pixels"] = pixelsJson(d.desired_pixels);
   s["final_pixels"] = pixelsJson(d.final_pixels);
@@ -234,10 +230,10 @@ void armJson(nlohmann::json& s, const ArmSetup& setup, const RunSummary& r) {
   cam["max_distance_from_start_m"] = c.max_distance_from_start_m;
   cam["path_length_m"] = c.path_length_m;
   cam["final_distance_from_start_m"] = c.final_distance_from_start_m;
-  cam["initial_mean_depth_m"] = num(c.initial_mean_depth_m);
+  cam["initial_mean_depth_m"] = jsonOrNull(c.initial_mean_depth_m);
   cam["max_mean_depth_m"] = c.max_mean_depth_m;
-  cam["max_retreat_m"] = num(c.max_retreat_m);
-  cam["min_depth_m"] = num(c.min_depth_m);
+  cam["max_retreat_m"] = jsonOrNull(c.max_retreat_m);
+  cam["min_depth_m"] = jsonOrNull(c.min_depth_m);
   cam["max_depth_m"] = c.max_depth_m;
   cam["min_workspace_margin"] = c.min_workspace_margin;
   cam["final_position_b_m"] = {c.final_position_b_m.x(), c.final_position_b_m.y(), c.final_position_b_m.z()};
@@ -273,7 +269,7 @@ void predictiveJson(nlohmann::json& s, const ArmIbvsTask& task, const RunSummary
   const PredictiveRunDetails& p = *r.predictive;
   s["controller"] = "predictive";
   s["message"] = r.message;
-  s["min_image_margin_px"] = num(r.arm->min_image_margin_px);
+  s["min_image_margin_px"] = jsonOrNull(r.arm->min_image_margin_px);
   nlohmann::json j;
   j["depth"] = p.depth;
   if (p.depth_estimate) j["depth_estimate"] = depthEstimateJson(*p.depth_estimate);
@@ -286,7 +282,7 @@ void predictiveJson(nlohmann::json& s, const ArmIbvsTask& task, const RunSummary
   const PredictiveSettings& ps = task.predictive;
   j["max_twist"] = vec(ps.max_twist);
   j["visibility_margin_px"] = ps.visibility_margin_px;
-  j["joint_margin_deg"] = ps.joint_margin_rad * 180.0 / 3.141592653589793;
+  j["joint_margin_deg"] = ps.joint_margin_rad * kDegPerRad;
   j["joint_speed_fraction"] = ps.joint_speed_fraction;
   nlohmann::json cons = nlohmann::json::object();
   for (int c = 0; c < kPredictiveConstraints; ++c) {
@@ -311,8 +307,8 @@ void predictiveJson(nlohmann::json& s, const ArmIbvsTask& task, const RunSummary
   j["iterations_mean"] = p.iterations_mean;
   j["iterations_max"] = p.iterations_max;
   // Machine-dependent (wall clock): the shipped-results test ignores keys named wall_time_s.
-  j["wall_time_s"] = {{"mean", p.solve_time_mean_s}, {"p50", num(p.solve_time_p50_s)},
-                      {"p99", num(p.solve_time_p99_s)}, {"max", p.solve_time_max_s}};
+  j["wall_time_s"] = {{"mean", p.solve_time_mean_s}, {"p50", jsonOrNull(p.solve_time_p50_s)},
+                      {"p99", jsonOrNull(p.solve_time_p99_s)}, {"max", p.solve_time_max_s}};
   s["predictive"] = j;
 }
 
@@ -320,7 +316,7 @@ nlohmann::json armIbvsJson(const ArmIbvsTask& task, const RunSummary& r) {
   nlohmann::json s;
   common(s, r);
   armJson(s, task.setup, r);
-  s["final_twist_norm"] = num(r.arm->final_twist_norm);
+  s["final_twist_norm"] = jsonOrNull(r.arm->final_twist_norm);
   if (r.predictive) predictiveJson(s, task, r);
   return s;
 }

@@ -11,16 +11,16 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/experiments/arm.hpp"
 #include "vservo/experiments/arm_check.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::yaml {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 JointVector jointsDeg(const Field& f) {
   const std::vector<double> v = f.numbers(6);
   JointVector q(6);
-  for (int i = 0; i < 6; ++i) q(i) = v[static_cast<std::size_t>(i)] * kDeg;
+  for (int i = 0; i < 6; ++i) q(i) = v[static_cast<std::size_t>(i)] * kRadPerDeg;
   return q;
 }
 
@@ -55,14 +55,14 @@ WorkspaceBounds parseWorkspace(const Field& f, const WorkspaceBounds& defaults) 
   if (const auto e = f.find("elevation_deg")) {
     const Vector2d r = e->vec2();
     if (!(r.x() < r.y())) e->fail("must be [min, max] with min < max");
-    w.elevation_min = r.x() * kDeg;
-    w.elevation_max = r.y() * kDeg;
+    w.elevation_min = r.x() * kRadPerDeg;
+    w.elevation_max = r.y() * kRadPerDeg;
   }
   if (const auto a = f.find("azimuth_deg")) {
     const Vector2d r = a->vec2();
     if (!(r.x() < r.y())) a->fail("must be [min, max] with min < max");
-    w.azimuth_min = r.x() * kDeg;
-    w.azimuth_max = r.y() * kDeg;
+    w.azimuth_min = r.x() * kRadPerDeg;
+    w.azimuth_max = r.y() * kRadPerDeg;
   }
   if (const std::string why = w.validate(); !why.empty()) failAtPath(f, why);
   return w;
@@ -229,8 +229,8 @@ ArmSetup parseArmSetup(const Field& root) {
       Vector3d t = Vector3d::Zero(), r = Vector3d::Zero();
       if (const auto f = he->find("translation_mm")) t = f->vec3() * 1e-3;
       if (const auto f = he->find("thetau_deg")) {
-        r = f->vec3() * kDeg;
-        if (r.norm() >= std::numbers::pi) f->fail("the rotation must be less than 180 deg");
+        r = f->vec3() * kRadPerDeg;
+        if (r.norm() >= kPi) f->fail("the rotation must be less than 180 deg");
       }
       if (t.norm() > 0.5) he->at("translation_mm").fail("more than 500 mm: a typo, not a calibration error");
       s.hand_eye_error = poseFromTranslationRotationVector(t, r);
@@ -356,7 +356,7 @@ PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name
     ps.max_iterations = static_cast<int>(integerOr(*p, "max_iterations", ps.max_iterations, 1, 1000000));
     ps.solver_tolerance = positiveOr(*p, "solver_tolerance", ps.solver_tolerance);
     ps.constraint_tolerance = positiveOr(*p, "constraint_tolerance", ps.constraint_tolerance);
-    t.joint_margin_rad = nonNegativeOr(*p, "joint_margin_deg", 0.0) * kDeg;
+    t.joint_margin_rad = nonNegativeOr(*p, "joint_margin_deg", 0.0) * kRadPerDeg;
     if (const auto c = p->find("constraints")) {
       c->expectKeys({"joint_limits", "workspace"});
       t.joint_limit_constraint = booleanOr(*c, "joint_limits", true);

@@ -4,11 +4,11 @@
 #include <numbers>
 
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::yaml {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 }
 
 CameraIntrinsics parseCamera(const Field& f) {
@@ -61,10 +61,10 @@ Pose parsePose(const Field& f, const PoseFieldOptions& options) {
   const bool rpy = f.has("rpy_deg"), tu = f.has("thetau_deg");
   if (rpy && tu) f.fail("give the rotation as rpy_deg or thetau_deg, not both");
   if (rpy) {
-    const Vector3d a = f.at("rpy_deg").vec3() * kDeg;
+    const Vector3d a = f.at("rpy_deg").vec3() * kRadPerDeg;
     M.linear() = rotationFromRpy(a.x(), a.y(), a.z());
   } else if (tu) {
-    M.linear() = expSO3(f.at("thetau_deg").vec3() * kDeg);
+    M.linear() = expSO3(f.at("thetau_deg").vec3() * kRadPerDeg);
   }
   return M;
 }

@@ -5,18 +5,18 @@
 #include "scenario_common.hpp"
 #include "scenario_parsers.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::yaml {
 
 namespace {
 constexpr double kMm = 1e-3;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 I4rPose parseI4rPose(const Field& f) {
   f.expectKeys({"E_mm", "theta_deg"});
   I4rPose p;
   p.E = f.at("E_mm").vec3() * kMm;
-  p.theta = f.at("theta_deg").number() * kDegToRad;
+  p.theta = f.at("theta_deg").number() * kRadPerDeg;
   return p;
 }
 
@@ -53,8 +53,8 @@ I4rModel parseRobot(const Field& f) {
   if (const auto jr = f.find("joint_range_deg")) {
     const Vector2d r = jr->vec2();
     if (!(r.x() < r.y())) jr->fail("must be [min, max] with min < max");
-    m.q_min = r.x() * kDegToRad;
-    m.q_max = r.y() * kDegToRad;
+    m.q_min = r.x() * kRadPerDeg;
+    m.q_max = r.y() * kRadPerDeg;
   }
   return m;
 }
@@ -76,7 +76,7 @@ I4rCalibrationError parseCalibration(const Field& f) {
   if (const auto ma = f.find("motor_axes_deg")) {
     const Eigen::MatrixXd A =
         ma->matrixColumnsExactly(3, 2, "rotation vectors (legs 1-2, legs 3-4; their axes stay opposite)");
-    for (int k = 0; k < 2; ++k) c.motor_axis_rotation[k] = A.col(k) * kDegToRad;
+    for (int k = 0; k < 2; ++k) c.motor_axis_rotation[k] = A.col(k) * kRadPerDeg;
   }
   if (const auto cam = f.find("camera")) {
     cam->expectKeys({"fx_px", "fy_px", "u0_px", "v0_px"});
@@ -124,7 +124,7 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
   if (const auto rods = ctl.find("rods"))
     t.controller.rods = rods->oneOf({"one", "both"}) == "one" ? RodsUsed::One : RodsUsed::Both;
   if (const auto inv = ctl.find("inverse")) t.controller.inverse = parseInverse(*inv);
-  t.max_joint_speed = nonNegativeOr(ctl, "max_joint_speed_deg_s", 0.0) * kDegToRad;
+  t.max_joint_speed = nonNegativeOr(ctl, "max_joint_speed_deg_s", 0.0) * kRadPerDeg;
   if (const auto sl = ctl.find("speed_limit")) {
     t.speed_limit = sl->oneOf({"scale", "stop"}) == "stop" ? SpeedLimitAction::Stop : SpeedLimitAction::Scale;
     if (!(t.max_joint_speed > 0.0)) sl->fail("only used with controller.max_joint_speed_deg_s > 0");
@@ -136,7 +136,7 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
     sim->expectKeys({"joint_rate_hz", "camera_rate_hz", "edge_noise_deg", "min_visible_px"});
     if (const auto r = sim->find("joint_rate_hz")) t.joint_rate_hz = r->positiveAtMost(kMaxRateHz);
     if (const auto r = sim->find("camera_rate_hz")) t.camera_rate_hz = r->positiveAtMost(kMaxRateHz);
-    t.edge_noise_max_rad = nonNegativeOr(*sim, "edge_noise_deg", 0.0) * kDegToRad;
+    t.edge_noise_max_rad = nonNegativeOr(*sim, "edge_noise_deg", 0.0) * kRadPerDeg;
     t.min_visible_px = nonNegativeOr(*sim, "min_visible_px", t.min_visible_px);
   }
   if (const auto ce = root.find("calibration_error")) t.calibration_error = parseCalibration(*ce);

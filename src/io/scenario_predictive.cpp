@@ -4,11 +4,11 @@
 
 #include "scenario_arm.hpp"
 #include "scenario_common.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::yaml {
 
 namespace {
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 Vector6d six(const Field& f, bool positive) {
   const std::vector<double> v = f.numbers(6);
@@ -64,7 +64,7 @@ void parsePredictiveController(const Field& ctl, PredictiveSettings& s, DepthSou
     if (const auto j = c->find("joint_limits")) {
       j->expectKeys({"mode", "margin_deg", "penalty"});
       if (const auto m = j->find("mode")) s.modes[kJointLimits] = modeOf(*m);
-      if (const auto mg = j->find("margin_deg")) s.joint_margin_rad = mg->inRange(0.0, 57.0) * kDeg;
+      if (const auto mg = j->find("margin_deg")) s.joint_margin_rad = mg->inRange(0.0, 57.0) * kRadPerDeg;
       s.penalty[kJointLimits] = positiveOr(*j, "penalty", s.penalty[kJointLimits]);
     }
     if (const auto j = c->find("joint_speeds")) {

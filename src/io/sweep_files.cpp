@@ -12,23 +12,17 @@
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/version.hpp"
+#include "vservo/core/units.hpp"
+#include "vservo/core/format.hpp"
+#include "../experiments/overloaded.hpp"
 
 namespace vservo::sweep {
 
 namespace {
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kFormat = "vservo-sweep/1";
 
 
-std::string formatNumber(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (v == 0.0) return "0";  // also -0
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 std::string csvField(const std::string& s) {
   std::string clean = s;
@@ -84,12 +78,7 @@ std::string fnv1a64(std::string_view text) {
 
 std::string shardText(const Shard& s) { return std::to_string(s.k) + "/" + std::to_string(s.n); }
 
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
+using detail::Overloaded;
 
 /// runs.csv's header: the engine's (Sweep::csvHeader) with the scenario columns after the
 /// perturbation columns.
@@ -106,7 +95,7 @@ std::vector<std::string> fullHeader(const Sweep& sweep, const std::vector<std::s
 std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) {
   // The spec's scenario text is what the sweep ran (the Sweep keeps its parsed copy private).
   const Scenario base = parseScenario(sweep.spec().scenario_text, sweep.spec().scenario_file_name);
-  constexpr double kMm = 1e3, kDeg = 180.0 / 3.14159265358979323846;
+  constexpr double kMm = 1e3;
   std::vector<std::pair<std::string, double>> c;
   auto add = [&c](const std::string& name, double v) { c.emplace_back("scenario_" + name, v); };
   // An arm's intrinsics error, pixel noise and hand-eye error (calibration_error.hand_eye), as
@@ -118,7 +107,7 @@ std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) 
     add("dv0_px", a.intrinsics_error.v0);
     add("pixel_noise_px", a.pixel_noise_px);
     for (int k = 0; k < 3; ++k) add(std::string("hand_eye_d") + "xyz"[k] + "_mm", a.hand_eye_error.translation()(k) * kMm);
-    add("hand_eye_rot_deg", Eigen::AngleAxisd(a.hand_eye_error.linear()).angle() * kDeg);
+    add("hand_eye_rot_deg", Eigen::AngleAxisd(a.hand_eye_error.linear()).angle() * kDegPerRad);
   };
   std::visit(Overloaded{[&](const I4rTask& t) {
                           const I4rCalibrationError& e = t.calibration_error;
@@ -129,8 +118,8 @@ std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) 
                           for (int i = 0; i < 4; ++i)
                             for (int k = 0; k < 3; ++k)
                               add("dP" + std::to_string(i + 1) + "xyz"[k] + "_mm", e.motor_points[i](k) * kMm);
-                          add("axis12_deg", e.motor_axis_rotation[0].norm() * kDeg);
-                          add("axis34_deg", e.motor_axis_rotation[1].norm() * kDeg);
+                          add("axis12_deg", e.motor_axis_rotation[0].norm() * kDegPerRad);
+                          add("axis34_deg", e.motor_axis_rotation[1].norm() * kDegPerRad);
                           add("dR_mm", e.R * kMm);
                           add("dK_pct", t.robot.K != 0.0 ? 100.0 * e.K / t.robot.K : kNaN);
                           add("dfx_px", e.fx);
@@ -139,8 +128,8 @@ std::vector<std::pair<std::string, double>> scenarioColumns(const Sweep& sweep) 
                           add("dv0_px", e.v0);
                           for (int k = 0; k < 3; ++k)
                             add(std::string("cam_d") + "xyz"[k] + "_mm", e.camera_pose.translation()(k) * kMm);
-                          add("cam_rot_deg", Eigen::AngleAxisd(e.camera_pose.linear()).angle() * kDeg);
-                          add("noise_deg", t.edge_noise_max_rad * kDeg);
+                          add("cam_rot_deg", Eigen::AngleAxisd(e.camera_pose.linear()).angle() * kDegPerRad);
+                          add("noise_deg", t.edge_noise_max_rad * kDegPerRad);
                         },
                         [&](const ArmIbvsTask& t) { addArm(t.setup); },
                         [&](const PlanningArmTask& t) { addArm(t.setup); },
@@ -220,16 +209,16 @@ std::string runsCsv(const Sweep& sweep, const std::vector<RunRecord>& records) {
     out += std::to_string(r.index);
     cell(std::to_string(r.grid_index));
     for (std::size_t k = 0; k < spec.grid_keys.size(); ++k)
-      cell(formatNumber(spec.grid_values[k][static_cast<std::size_t>(r.grid_index)]));
+      cell(formatNumber(spec.grid_values[k][static_cast<std::size_t>(r.grid_index)], 10));
     cell(std::to_string(r.run));
     cell(std::to_string(r.seed));
-    for (double v : r.perturbation) cell(formatNumber(v));
-    for (const auto& [name, v] : scenario) cell(formatNumber(v));
+    for (double v : r.perturbation) cell(formatNumber(v, 10));
+    for (const auto& [name, v] : scenario) cell(formatNumber(v, 10));
     cell(csvField(r.status));
     cell(r.converged ? "1" : "0");
-    for (double v : r.metrics) cell(formatNumber(v));
+    for (double v : r.metrics) cell(formatNumber(v, 10));
     cell(csvField(r.note));
-    cell(formatNumber(r.wall_s));
+    cell(formatNumber(r.wall_s, 10));
     out += '\n';
   }
   return out;
@@ -281,8 +270,8 @@ std::vector<RunRecord> parseRunsCsv(const Sweep& sweep, const std::string& text,
     for (std::size_t k = 0; k < np; ++k) r.perturbation.push_back(number(f[c++]));
     for (const auto& [name, v] : scenario) {  // the base scenario's: the same in every row
       const double got = number(f[c++]);
-      if (!(got == std::stod(formatNumber(v)) || (std::isnan(got) && std::isnan(v))))
-        fail(name + " is " + f[c - 1] + ", the scenario's value is " + formatNumber(v));
+      if (!(got == std::stod(formatNumber(v, 10)) || (std::isnan(got) && std::isnan(v))))
+        fail(name + " is " + f[c - 1] + ", the scenario's value is " + formatNumber(v, 10));
     }
     r.status = f[c++];
     if (f[c] != "0" && f[c] != "1") fail("converged must be 0 or 1");

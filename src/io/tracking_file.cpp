@@ -18,6 +18,8 @@
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/camera_files.hpp"
 #include "vservo/vision/opencv_image.hpp"
+#include "vservo/core/units.hpp"
+#include "vservo/core/format.hpp"
 #include "yaml_field.hpp"
 
 namespace fs = std::filesystem;
@@ -216,12 +218,7 @@ struct Live {
   bool was_ok = true;
 };
 
-std::string num(double v) {
-  if (!std::isfinite(v)) return "nan";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
+std::string csvNumber(double v) { return std::isfinite(v) ? formatNumber(v, 10) : "nan"; }
 
 struct Row {
   std::string* csv;
@@ -231,15 +228,15 @@ struct Row {
            const Vector3d& line, FeatureStatus st, double sigma, const double* moments = nullptr,
            const Pose* cMo = nullptr) {
     std::string& s = *csv;
-    s += std::to_string(frame) + "," + num(t) + "," + feature + "," + type + "," + std::to_string(part) + ",";
-    s += num(uv.x()) + "," + num(uv.y()) + "," + num(xy.x()) + "," + num(xy.y()) + ",";
-    s += num(line.x()) + "," + num(line.y()) + "," + num(line.z()) + ",";
-    s += std::string(toString(st)) + "," + num(sigma) + ",";
-    for (int k = 0; k < 4; ++k) s += (moments ? num(moments[k]) : std::string("nan")) + ",";
+    s += std::to_string(frame) + "," + csvNumber(t) + "," + feature + "," + type + "," + std::to_string(part) + ",";
+    s += csvNumber(uv.x()) + "," + csvNumber(uv.y()) + "," + csvNumber(xy.x()) + "," + csvNumber(xy.y()) + ",";
+    s += csvNumber(line.x()) + "," + csvNumber(line.y()) + "," + csvNumber(line.z()) + ",";
+    s += std::string(toString(st)) + "," + csvNumber(sigma) + ",";
+    for (int k = 0; k < 4; ++k) s += (moments ? csvNumber(moments[k]) : std::string("nan")) + ",";
     if (cMo) {
       const Vector3d tu = logSO3(cMo->linear());
-      s += num(cMo->translation().x()) + "," + num(cMo->translation().y()) + "," + num(cMo->translation().z()) + ",";
-      s += num(tu.x()) + "," + num(tu.y()) + "," + num(tu.z());
+      s += csvNumber(cMo->translation().x()) + "," + csvNumber(cMo->translation().y()) + "," + csvNumber(cMo->translation().z()) + ",";
+      s += csvNumber(tu.x()) + "," + csvNumber(tu.y()) + "," + csvNumber(tu.z());
     } else {
       s += "nan,nan,nan,nan,nan,nan";
     }
@@ -248,7 +245,7 @@ struct Row {
 };
 
 double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
+  if (v.empty()) return kNaN;
   std::sort(v.begin(), v.end());
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())) - 1));
   return v[k];
@@ -309,19 +306,19 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
           l.lines.emplace_back(cfg.line, cfg.camera);
           ok = l.lines.back().initialise(grey, f.points[2 * j], f.points[2 * j + 1]) && ok;
         }
-        where = "along (" + num(f.points[0].x()) + ", " + num(f.points[0].y()) + ") - (" + num(f.points[1].x()) + ", " +
-                num(f.points[1].y()) + ")";
+        where = "along (" + csvNumber(f.points[0].x()) + ", " + csvNumber(f.points[0].y()) + ") - (" + csvNumber(f.points[1].x()) + ", " +
+                csvNumber(f.points[1].y()) + ")";
         break;
       }
       case TrackedKind::Dot:
         l.dot.emplace(cfg.dot, cfg.camera);
         ok = l.dot->initialise(grey, f.points[0]);
-        where = "near (" + num(f.points[0].x()) + ", " + num(f.points[0].y()) + ")";
+        where = "near (" + csvNumber(f.points[0].x()) + ", " + csvNumber(f.points[0].y()) + ")";
         break;
       case TrackedKind::Corner:
         l.corner.emplace(cfg.corner, cfg.camera);
         ok = l.corner->initialise(grey, f.points[0]);
-        where = "near (" + num(f.points[0].x()) + ", " + num(f.points[0].y()) + ")";
+        where = "near (" + csvNumber(f.points[0].x()) + ", " + csvNumber(f.points[0].y()) + ")";
         break;
       case TrackedKind::Tag:
         for (const auto& d : detections) ok = ok || d.id == f.tag_id;
@@ -361,9 +358,9 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
         // Every feature is lost for this frame; a row says so.
         Row row{&csv, frame.index, frame.capture_time_s};
         for (auto& l : live) {
-          const Vector2d nan2 = Vector2d::Constant(std::nan(""));
-          row.add(l.spec->name, kindName(l.spec->kind), 0, nan2, nan2, Vector3d::Constant(std::nan("")),
-                  FeatureStatus::NotFound, std::nan(""));
+          const Vector2d nan2 = Vector2d::Constant(kNaN);
+          row.add(l.spec->name, kindName(l.spec->kind), 0, nan2, nan2, Vector3d::Constant(kNaN),
+                  FeatureStatus::NotFound, kNaN);
         }
         continue;
       }
@@ -387,11 +384,11 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
             reinit += lt.reinitialisations();
             const Vector2d mid = lt.lens().toImage(0.5 * (lt.edge().p0 + lt.edge().p1));
             const bool m = lt.status() == FeatureStatus::Ok;
-            const Vector2d nan2 = Vector2d::Constant(std::nan(""));
+            const Vector2d nan2 = Vector2d::Constant(kNaN);
             row.add(f.name, kindName(f.kind), static_cast<int>(j), m ? mid : nan2,
                     m ? cfg.camera.normalizedFromImage(mid) : nan2,
-                    m ? Vector3d(lt.edge().line) : Vector3d::Constant(std::nan("")), lt.status(),
-                    m ? lt.edge().angle_std_rad : std::nan(""));
+                    m ? Vector3d(lt.edge().line) : Vector3d::Constant(kNaN), lt.status(),
+                    m ? lt.edge().angle_std_rad : kNaN);
           }
           l.reinit = reinit;
           break;
@@ -400,19 +397,19 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
           if (!first) l.dot->track(grey);
           ok = l.dot->status() == FeatureStatus::Ok;
           const double mom[4] = {l.dot->area(), l.dot->mu20(), l.dot->mu11(), l.dot->mu02()};
-          const Vector2d nan2 = Vector2d::Constant(std::nan(""));
+          const Vector2d nan2 = Vector2d::Constant(kNaN);
           row.add(f.name, "dot", 0, ok ? l.dot->centroid() : nan2, ok ? l.dot->normalized() : nan2,
-                  Vector3d::Constant(std::nan("")), l.dot->status(), ok ? l.dot->sigmaPx() : std::nan(""), ok ? mom : nullptr);
+                  Vector3d::Constant(kNaN), l.dot->status(), ok ? l.dot->sigmaPx() : kNaN, ok ? mom : nullptr);
           l.reinit = l.dot->reinitialisations();
           break;
         }
         case TrackedKind::Corner: {
           if (!first) l.corner->track(grey);
           ok = l.corner->status() == FeatureStatus::Ok;
-          const Vector2d nan2 = Vector2d::Constant(std::nan(""));
+          const Vector2d nan2 = Vector2d::Constant(kNaN);
           row.add(f.name, "corner", 0, ok ? l.corner->position() : nan2,
-                  ok ? cfg.camera.normalizedFromImage(l.corner->position()) : nan2, Vector3d::Constant(std::nan("")),
-                  l.corner->status(), ok ? l.corner->sigmaPx() : std::nan(""));
+                  ok ? cfg.camera.normalizedFromImage(l.corner->position()) : nan2, Vector3d::Constant(kNaN),
+                  l.corner->status(), ok ? l.corner->sigmaPx() : kNaN);
           l.reinit = l.corner->reinitialisations();
           break;
         }
@@ -425,7 +422,7 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
           // The corners' uncertainty: their reprojection RMS from the tag's pose, i.e. how far
           // they are from a square seen through this lens (it does not depend on the tag's size:
           // a unit square when the size is not given). NaN when no pose fits.
-          double tag_sigma = std::nan("");
+          double tag_sigma = kNaN;
           if (d) {
             // The pose of this tag at its size (the detector ran without one).
             Eigen::Matrix3Xd oP(3, 4);
@@ -443,11 +440,11 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
           }
           if (ok && !l.was_ok) ++l.reinit;  // found again through the detector
           for (int k = 0; k < 4; ++k) {
-            const Vector2d nan2 = Vector2d::Constant(std::nan(""));
+            const Vector2d nan2 = Vector2d::Constant(kNaN);
             const Pose* pose = posed && posed->has_pose ? &posed->cMo : nullptr;
             row.add(f.name, "tag", k, ok ? d->corners[k] : nan2, ok ? cfg.camera.normalizedFromImage(d->corners[k]) : nan2,
-                    Vector3d::Constant(std::nan("")), ok ? FeatureStatus::Ok : FeatureStatus::NotFound,
-                    ok ? tag_sigma : std::nan(""), nullptr, pose);
+                    Vector3d::Constant(kNaN), ok ? FeatureStatus::Ok : FeatureStatus::NotFound,
+                    ok ? tag_sigma : kNaN, nullptr, pose);
           }
           if (ok) l.tag = *d;
           break;
@@ -532,7 +529,7 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
                                  cfg.camera.distortion.p2, cfg.camera.distortion.k3}}};
   if (cfg.overlay == OverlayKind::Video) s["overlay_video"] = video_error.empty() ? "overlay.avi" : "not written: " + video_error;
   s["time_per_frame_ms"] = {{"p50", percentile(times_ms, 0.5)}, {"p99", percentile(times_ms, 0.99)},
-                            {"max", times_ms.empty() ? std::nan("") : *std::max_element(times_ms.begin(), times_ms.end())}};
+                            {"max", times_ms.empty() ? kNaN : *std::max_element(times_ms.begin(), times_ms.end())}};
   nlohmann::json feats = nlohmann::json::array();
   long losses = 0, reinits = 0;
   for (const auto& l : live) {

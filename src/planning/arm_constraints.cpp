@@ -12,7 +12,6 @@
 namespace vservo {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 constexpr double kAngleTol = 1e-12;
 }  // namespace
 

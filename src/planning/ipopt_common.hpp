@@ -8,6 +8,9 @@
 
 namespace vservo::detail {
 
+/// A bound of this size is no bound to IPOPT (it treats |bound| >= 1e19 as none).
+inline constexpr double kIpoptInf = 1e20;
+
 /// Debian's IPOPT 3.11 solves with the sequential MUMPS, whose Fortran state is global: two
 /// solves at once in one process corrupt each other (IPOPT guards this itself only from 3.14,
 /// coin-or/Ipopt#733). Every IPOPT solve of the process goes through this lock, so planners and

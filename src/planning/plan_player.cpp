@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -28,13 +29,13 @@ LateralMotion::LateralMotion(double baseline_m, double duration_s, double period
     throw InvalidArgument("LateralMotion: duration_s and period_s must be > 0");
   n_ = std::max<long>(1, std::lround(duration_s / period_s));
   duration_ = static_cast<double>(n_) * period_s;
-  v_peak_ = baseline_m * std::numbers::pi / (2.0 * duration_);  // int_0^T v_peak sin(pi t / T) dt = b
+  v_peak_ = baseline_m * kPi / (2.0 * duration_);  // int_0^T v_peak sin(pi t / T) dt = b
 }
 
 StepStatus LateralMotion::update(const ControlInput&, Command& command) {
   command.kind = CommandKind::CameraTwist;
   command.value.setZero(6);
-  command.value(0) = v_peak_ * std::sin(std::numbers::pi * (static_cast<double>(k_) + 0.5) / static_cast<double>(n_));
+  command.value(0) = v_peak_ * std::sin(kPi * (static_cast<double>(k_) + 0.5) / static_cast<double>(n_));
   ++k_;
   return StepStatus::Ok;
 }

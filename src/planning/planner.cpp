@@ -18,6 +18,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/core/format.hpp"
 #include "vservo/features/point.hpp"
+#include "vservo/core/units.hpp"
 #include "ipopt_common.hpp"
 
 namespace vservo {
@@ -27,9 +28,7 @@ namespace {
 using detail::ipoptMutex;
 using detail::ipoptStatusName;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kMinDepth = 1e-9;
-constexpr double kIpoptInf = 1e20;  // IPOPT treats |bound| >= 1e19 as no bound
+constexpr double kPlannerMinDepth = 1e-9;  // m: a point nearer than this is behind the camera
 
 Points4 imageAfter(const Points3x4& c0P, const Pose& c0Mc, Points3x4* cP_out = nullptr) {
   const Pose cMc0 = c0Mc.inverse();
@@ -123,10 +122,10 @@ std::string boundNote(const StageSpec& spec, const PlannerSettings& st, const Tw
   std::ostringstream m;
   m << "stage " << spec.name << " at the " << kTwistNames[static_cast<std::size_t>(j_worst)] << " bound: the image asks for ";
   if (angular)
-    m << "a turn of " << formatNumber(need * 180.0 / std::numbers::pi, 4) << " deg about the camera's " << axis
+    m << "a turn of " << formatNumber(need * kDegPerRad, 4) << " deg about the camera's " << axis
       << " axis, and " << toString(st.profile.shape) << " over t_f_s = " << formatNumber(st.profile.t_f, 4) << " at |"
       << kTwistNames[static_cast<std::size_t>(j_worst)] << "| <= " << formatNumber(st.max_twist(j_worst), 4)
-      << " rad/s turns at most " << formatNumber(can * 180.0 / std::numbers::pi, 4) << " deg";
+      << " rad/s turns at most " << formatNumber(can * kDegPerRad, 4) << " deg";
   else
     m << "a move of " << formatNumber(need, 4) << " m along the camera's " << axis << " axis, and "
       << toString(st.profile.shape) << " over t_f_s = " << formatNumber(st.profile.t_f, 4) << " at |"
@@ -212,14 +211,14 @@ class StageEvaluator {
 
   void constraintBounds(double* gl, double* gu) const {
     if (aggregate_) {
-      for (int r = 0; r < m_; ++r) gl[r] = -kIpoptInf, gu[r] = 0.0;
+      for (int r = 0; r < m_; ++r) gl[r] = -detail::kIpoptInf, gu[r] = 0.0;
       return;
     }
     const int N = st_.samples_per_stage;
     for (int k = 0; k < N; ++k)
       for (int j = 0; j < per_sample_; ++j) {
-        gl[k * per_sample_ + j] = std::isfinite(lo_(j)) ? lo_(j) : -kIpoptInf;
-        gu[k * per_sample_ + j] = std::isfinite(up_(j)) ? up_(j) : kIpoptInf;
+        gl[k * per_sample_ + j] = std::isfinite(lo_(j)) ? lo_(j) : -detail::kIpoptInf;
+        gu[k * per_sample_ + j] = std::isfinite(up_(j)) ? up_(j) : detail::kIpoptInf;
       }
   }
 
@@ -544,7 +543,7 @@ class StageNlp final : public Ipopt::TNLP {
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj_value,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    solution_ = n == ev_.nvar() ? ev_.twist(x) : Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+    solution_ = n == ev_.nvar() ? ev_.twist(x) : Twist::Constant(kNaN);
     objective_ = obj_value;
     has_solution_ = true;
   }
@@ -796,10 +795,10 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
     // constraint per sample). The settings outlive ev_holder's reference to them.
     // Before solving: can the stage reach its features at all within the velocity bounds and
     // t_f? (The unbounded, unconstrained peaks of the exact model.)
-    Twist v_req = Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+    Twist v_req = Twist::Constant(kNaN);
     std::string note;
     if (unboundedStagePeaks(spec, csP, sn_star, st.profile.area(), v_req)) note = boundNote(spec, st, v_req, st.profile.area());
-    else v_req.setConstant(std::numeric_limits<double>::quiet_NaN());
+    else v_req.setConstant(kNaN);
     if (!note.empty() && bound_cause.empty()) bound_cause = note;
     std::array<PlannerSettings, 3> attempts = {st, st, st};
     attempts[0].max_iterations = std::min(st.max_iterations, 60);
@@ -982,7 +981,7 @@ bool exactStageErrorJacobian(const Points3x4& csP, const Twist& v_m, double F, M
   Points3x4 p;
   for (int i = 0; i < 4; ++i) {
     p.col(i) = Rt * (csP.col(i) - M.translation());
-    if (!(p(2, i) > kMinDepth)) return false;
+    if (!(p(2, i) > kPlannerMinDepth)) return false;
   }
   const Points4 s = projectPoints(p);
   if (!(minEdgeLength(s) > 1e-12)) return false;
@@ -1000,10 +999,10 @@ double exactStageObjective(const Points3x4& csP, const Vector6d& sn_star, const 
   Points3x4 p;
   for (int i = 0; i < 4; ++i) {
     p.col(i) = Rt * (csP.col(i) - M.translation());
-    if (!(p(2, i) > kMinDepth)) return std::numeric_limits<double>::quiet_NaN();
+    if (!(p(2, i) > kPlannerMinDepth)) return kNaN;
   }
   const Points4 s = projectPoints(p);
-  if (!(minEdgeLength(s) > 1e-12)) return std::numeric_limits<double>::quiet_NaN();
+  if (!(minEdgeLength(s) > 1e-12)) return kNaN;
   const Vector6d e = sixFeatureError(sixFeatures(s), sn_star);
   const Vector6d We = weights.cwiseProduct(e);
   if (gradient) {

@@ -20,15 +20,13 @@
 #include "ipopt_common.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kIpoptInf = 1e20;
-constexpr double kMinDepth = 1e-6;
+constexpr double kPredictedMinDepth = 1e-6;  // m: a predicted depth below this is not in front
 constexpr int kMaxVars = 6 * kMaxPredictiveBlocks + kPredictiveConstraints;
 constexpr std::array<int, kPredictiveConstraints> kValues = {8, 6, 6, 3};
 /// The scale of each class's values for the smooth maximum's conservatism (px, rad, rad/s, m or
@@ -295,7 +293,7 @@ class PredictiveController::Problem {
         case kWorkspace: {
           lo_.segment(o, 3) << -kInf, ws_->elevation_min, ws_->azimuth_min;
           up_.segment(o, 3) << ws_->radius_max - s.workspace_margin_m, ws_->elevation_max, ws_->azimuth_max;
-          if (ws_->azimuth_max - ws_->azimuth_min >= 2.0 * std::numbers::pi - 1e-9) lo_(o + 2) = -kInf, up_(o + 2) = kInf;
+          if (ws_->azimuth_max - ws_->azimuth_min >= kTwoPi - 1e-9) lo_(o + 2) = -kInf, up_(o + 2) = kInf;
           break;
         }
       }
@@ -377,7 +375,7 @@ class PredictiveController::Problem {
       return false;
     }
     for (int i = 0; i < 4; ++i)
-      if (!(st.Z(i) > kMinDepth)) {
+      if (!(st.Z(i) > kPredictedMinDepth)) {
         why = "a depth is not positive";
         return false;
       }
@@ -584,8 +582,8 @@ class PredictiveController::Problem {
           x_l[6 * j + i] = -p_.s_.max_twist(i);
           x_u[6 * j + i] = p_.s_.max_twist(i);
         }
-      for (int i = p_.nv_; i < n; ++i) x_l[i] = 0.0, x_u[i] = kIpoptInf;
-      for (int r = 0; r < m; ++r) g_l[r] = -kIpoptInf, g_u[r] = 0.0;
+      for (int i = p_.nv_; i < n; ++i) x_l[i] = 0.0, x_u[i] = detail::kIpoptInf;
+      for (int r = 0; r < m; ++r) g_l[r] = -detail::kIpoptInf, g_u[r] = 0.0;
       return true;
     }
     bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number* z_L,
@@ -734,7 +732,7 @@ class PredictiveController::Problem {
       Points3x4 cP;
       for (int i = 0; i < 4; ++i) {
         cP.col(i) = Rt * (c0P_.col(i) - M.translation());
-        if (!(cP(2, i) > kMinDepth)) return false;
+        if (!(cP(2, i) > kPredictedMinDepth)) return false;
       }
       const Points4 s = projectPoints(cP);
       if (!(minEdgeLength(s) > 1e-12)) return false;

@@ -4,11 +4,11 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 }
 
 ProfileShape profileShapeFromString(std::string_view name) {

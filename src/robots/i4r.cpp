@@ -1,4 +1,5 @@
 #include "vservo/robots/i4r.hpp"
+#include "vservo/core/units.hpp"
 
 #include <cmath>
 #include <limits>
@@ -51,7 +52,6 @@ std::string I4rModel::validate() const {
 }
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 bool validLeg(int i) { return i >= 0 && i < 4; }
 }  // namespace
 
@@ -93,7 +93,7 @@ IkStatus inverseKinematics(const I4rModel& m, const I4rPose& pose, JointVector4&
     q(i) = std::atan2(b, a) - std::acos(c / r);
     // Map to the branch's representative closest to the joint range centre.
     const double centre = 0.5 * (m.q_min + m.q_max);
-    q(i) = centre + std::remainder(q(i) - centre, 2.0 * M_PI);
+    q(i) = centre + std::remainder(q(i) - centre, kTwoPi);
     if (q(i) < m.q_min || q(i) > m.q_max) limit = true;
   }
   return limit ? IkStatus::OutsideJointLimits : IkStatus::Ok;

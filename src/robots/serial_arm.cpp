@@ -6,12 +6,11 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 /// (i-1)M(i) = Rz(theta) Tz(d) Tx(a) Rx(alpha).
 Pose dhTransform(double theta, double d, double a, double alpha) {
@@ -46,7 +45,7 @@ bool chooseAngle(double theta, double ref, double lo, double hi, bool enforce, d
   const double k_lo = std::ceil((lo - tol - theta) / kTwoPi);
   const double k_hi = std::floor((hi + tol - theta) / kTwoPi);
   bool found = false;
-  double best = std::numeric_limits<double>::infinity();
+  double best = kInf;
   for (double k = k_lo; k <= k_hi; k += 1.0) {
     const double c = std::clamp(theta + kTwoPi * k, lo, hi);
     const double dist = std::abs(c - ref);
@@ -69,7 +68,7 @@ bool isUnit(double s) { return std::abs(std::abs(s) - 1.0) < 1e-9; }
 JointVector jointsFromDegrees(std::initializer_list<double> deg) {
   JointVector q(static_cast<Eigen::Index>(deg.size()));
   Eigen::Index i = 0;
-  for (double d : deg) q(i++) = d * kPi / 180.0;
+  for (double d : deg) q(i++) = d * kRadPerDeg;
   return q;
 }
 
@@ -126,7 +125,7 @@ double SerialArm::wristCentreReach() const {
     q(2) = q3;
     return linkPose(q, 4).translation().norm();
   };
-  const double step0 = kPi / 180.0;
+  const double step0 = kRadPerDeg;
   double b2 = q_min_(1), b3 = q_min_(2), best = -1.0;
   for (double q2 = q_min_(1); q2 <= q_max_(1); q2 += step0)
     for (double q3 = q_min_(2); q3 <= q_max_(2); q3 += step0)
@@ -146,7 +145,7 @@ double SerialArm::wristCentreReach() const {
 }
 
 double SerialArm::wristSingularityDistance(const JointVector& q) const {
-  if (!ikSupported() || q.size() != n_ || !q.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  if (!ikSupported() || q.size() != n_ || !q.allFinite()) return kNaN;
   const double theta5 = q(4) + p_.joints[4].theta_offset;
   return std::asin(std::min(1.0, std::abs(std::sin(theta5))));
 }
@@ -167,7 +166,7 @@ bool SerialArm::withinLimits(const JointVector& q, double tol) const {
 namespace {
 Pose nanPose() {
   Pose T;
-  T.matrix().setConstant(std::numeric_limits<double>::quiet_NaN());
+  T.matrix().setConstant(kNaN);
   return T;
 }
 }  // namespace
@@ -175,7 +174,7 @@ Pose nanPose() {
 JointVector SerialArm::limitMargins(const JointVector& q) const {
   JointVector m(n_);
   if (q.size() != n_) {
-    m.setConstant(std::numeric_limits<double>::quiet_NaN());
+    m.setConstant(kNaN);
     return m;
   }
   for (int i = 0; i < n_; ++i) m(i) = std::min(q(i) - q_min_(i), q_max_(i) - q(i));
@@ -197,7 +196,7 @@ Pose SerialArm::linkPose(const JointVector& q, int k) const {
 void SerialArm::jacobian(const JointVector& q, ArmJacobian& bJ) const {
   bJ.resize(6, n_);
   if (q.size() != n_) {
-    bJ.setConstant(std::numeric_limits<double>::quiet_NaN());
+    bJ.setConstant(kNaN);
     return;
   }
   std::array<Pose, kMaxArmJoints + 1> T;
@@ -224,7 +223,7 @@ void SerialArm::jacobianDerivative(const JointVector& q, const JointVector& q_do
                                    ArmJacobian& bJ_dot) const {
   bJ_dot.resize(6, n_);
   if (q.size() != n_ || q_dot.size() != n_) {
-    bJ_dot.setConstant(std::numeric_limits<double>::quiet_NaN());
+    bJ_dot.setConstant(kNaN);
     return;
   }
   std::array<Pose, kMaxArmJoints + 1> T;
@@ -254,7 +253,7 @@ void SerialArm::jacobianFlangeDerivative(const JointVector& q, const JointVector
                                          ArmJacobian& eJe_dot) const {
   if (q.size() != n_ || q_dot.size() != n_) {
     eJe_dot.resize(6, n_);
-    eJe_dot.setConstant(std::numeric_limits<double>::quiet_NaN());
+    eJe_dot.setConstant(kNaN);
     return;
   }
   ArmJacobian bJ;
@@ -388,7 +387,7 @@ IkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, JointVe
   const IkSolutions all = ikAll(bMe, q_ref, limits);
   if (all.status != IkStatus::Ok) return all.status;
   int best = 0;
-  double best_d = std::numeric_limits<double>::infinity();
+  double best_d = kInf;
   for (int i = 0; i < all.count; ++i) {
     const double d = (all.solution[static_cast<std::size_t>(i)].q - q_ref).squaredNorm();
     if (d < best_d) best_d = d, best = i;

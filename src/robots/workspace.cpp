@@ -6,11 +6,11 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/core/format.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
 constexpr double kAngleTol = 1e-12;
 }  // namespace
 
@@ -65,7 +65,6 @@ WorkspacePosition workspacePosition(const WorkspaceBounds& w, const Vector3d& p)
 
 std::string describeWorkspacePosition(const WorkspaceBounds& w, const Vector3d& p) {
   const WorkspacePosition r = workspacePosition(w, p);
-  constexpr double deg = 180.0 / kPi;
   const double m = r.nearestMargin();
   const bool out = m < 0.0;
   auto f = [](double v, const char* unit) { return formatNumber(v, unit, 3); };
@@ -82,20 +81,20 @@ std::string describeWorkspacePosition(const WorkspaceBounds& w, const Vector3d& 
     case WorkspaceBound::ElevationMax: {
       const bool lo = r.nearest == WorkspaceBound::ElevationMin;
       quantity = "elevation";
-      value = f(r.polar(1) * deg, "deg");
-      bound = std::string(lo ? "the minimum " : "the maximum ") + f((lo ? w.elevation_min : w.elevation_max) * deg, "deg");
+      value = f(r.polar(1) * kDegPerRad, "deg");
+      bound = std::string(lo ? "the minimum " : "the maximum ") + f((lo ? w.elevation_min : w.elevation_max) * kDegPerRad, "deg");
       field = "workspace.elevation_deg";
-      side = f(std::abs(m) * deg, "deg") + (out ? (lo ? " below" : " above") : (lo ? " above" : " below"));
+      side = f(std::abs(m) * kDegPerRad, "deg") + (out ? (lo ? " below" : " above") : (lo ? " above" : " below"));
       break;
     }
     case WorkspaceBound::AzimuthMin:
     case WorkspaceBound::AzimuthMax: {
       const bool lo = r.nearest == WorkspaceBound::AzimuthMin;
       quantity = "azimuth";
-      value = f(r.polar(2) * deg, "deg");
-      bound = std::string(lo ? "the minimum " : "the maximum ") + f((lo ? w.azimuth_min : w.azimuth_max) * deg, "deg");
+      value = f(r.polar(2) * kDegPerRad, "deg");
+      bound = std::string(lo ? "the minimum " : "the maximum ") + f((lo ? w.azimuth_min : w.azimuth_max) * kDegPerRad, "deg");
       field = "workspace.azimuth_deg";
-      side = f(std::abs(m) * deg, "deg") + (out ? (lo ? " below" : " above") : (lo ? " above" : " below"));
+      side = f(std::abs(m) * kDegPerRad, "deg") + (out ? (lo ? " below" : " above") : (lo ? " above" : " below"));
       break;
     }
   }

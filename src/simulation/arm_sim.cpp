@@ -5,6 +5,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -231,8 +232,8 @@ PointObservation observePoints(const CameraIntrinsics& camera, const Pose& bMc, 
     if (p.visibility == Visibility::BehindCamera || p.visibility == Visibility::InvalidCamera) {
       o.all_in_front = false;
       o.all_in_image = false;
-      o.xy.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
-      o.uv.col(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+      o.xy.col(i).setConstant(kNaN);
+      o.uv.col(i).setConstant(kNaN);
       continue;
     }
     if (p.visibility == Visibility::OutsideImage) o.all_in_image = false;

@@ -11,6 +11,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -84,7 +85,7 @@ MujocoArm::MujocoArm(SerialArm arm, const Pose& eMc, const JointVector& q0, cons
   mj_fullM(mj_->m, M.data(), mj_->d->qM);
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c < 6; ++c) M0_(r, c) = M[static_cast<std::size_t>(r * 6 + c)];
-  for (int i = 0; i < 6; ++i) kv_(i) = 2.0 * std::numbers::pi * s_.servo_bandwidth_hz * M0_(i, i);
+  for (int i = 0; i < 6; ++i) kv_(i) = kTwoPi * s_.servo_bandwidth_hz * M0_(i, i);
   J_.resize(6, 6);
   J_dot_.resize(6, 6);
   readState();

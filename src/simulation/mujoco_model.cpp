@@ -7,7 +7,7 @@ namespace vservo {
 
 namespace {
 
-std::string num(double v) {
+std::string exactNumber(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
@@ -16,8 +16,8 @@ std::string num(double v) {
 std::string posQuat(const Pose& T) {
   const Eigen::Quaterniond q(T.linear());
   const Vector3d p = T.translation();
-  return "pos=\"" + num(p.x()) + " " + num(p.y()) + " " + num(p.z()) + "\" quat=\"" + num(q.w()) + " " + num(q.x()) +
-         " " + num(q.y()) + " " + num(q.z()) + "\"";
+  return "pos=\"" + exactNumber(p.x()) + " " + exactNumber(p.y()) + " " + exactNumber(p.z()) + "\" quat=\"" + exactNumber(q.w()) + " " + exactNumber(q.x()) +
+         " " + exactNumber(q.y()) + " " + exactNumber(q.z()) + "\"";
 }
 
 Pose dhFixed(const DhJoint& j) {
@@ -48,9 +48,9 @@ std::string inertialXml(double m, double r, const Vector3d& end) {
     Ip = m * (3.0 * r * r + L * L) / 12.0;
     q = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), end / L);
   }
-  return "<inertial pos=\"" + num(com.x()) + " " + num(com.y()) + " " + num(com.z()) + "\" quat=\"" + num(q.w()) + " " +
-         num(q.x()) + " " + num(q.y()) + " " + num(q.z()) + "\" mass=\"" + num(m) + "\" diaginertia=\"" + num(Ip) +
-         " " + num(Ip) + " " + num(Ia) + "\"/>";
+  return "<inertial pos=\"" + exactNumber(com.x()) + " " + exactNumber(com.y()) + " " + exactNumber(com.z()) + "\" quat=\"" + exactNumber(q.w()) + " " +
+         exactNumber(q.x()) + " " + exactNumber(q.y()) + " " + exactNumber(q.z()) + "\" mass=\"" + exactNumber(m) + "\" diaginertia=\"" + exactNumber(Ip) +
+         " " + exactNumber(Ip) + " " + exactNumber(Ia) + "\"/>";
 }
 
 }  // namespace
@@ -90,7 +90,7 @@ std::string MujocoArmSettings::validate() const {
 std::string mjcfFromDh(const SerialArm& arm, const Pose& eMc, const ArmInertia& inertia, double timestep_s) {
   std::string x = "<mujoco model=\"" + arm.name() + "\">\n";
   x += "  <compiler angle=\"radian\"/>\n";
-  x += "  <option timestep=\"" + num(timestep_s) + "\" gravity=\"0 0 -9.81\" integrator=\"Euler\"/>\n";
+  x += "  <option timestep=\"" + exactNumber(timestep_s) + "\" gravity=\"0 0 -9.81\" integrator=\"Euler\"/>\n";
   x += "  <worldbody>\n";
   std::string indent = "    ";
   std::string close;
@@ -100,7 +100,7 @@ std::string mjcfFromDh(const SerialArm& arm, const Pose& eMc, const ArmInertia& 
     x += indent + "<body name=\"link" + std::to_string(i + 1) + "\" " + posQuat(T) + ">\n";
     const std::string in = indent + "  ";
     x += in + "<joint name=\"j" + std::to_string(i + 1) + "\" type=\"hinge\" axis=\"0 0 1\" limited=\"true\" range=\"" +
-         num(j.q_min) + " " + num(j.q_max) + "\" armature=\"" + num(inertia.armature_kg_m2(i)) + "\"/>\n";
+         exactNumber(j.q_min) + " " + exactNumber(j.q_max) + "\" armature=\"" + exactNumber(inertia.armature_kg_m2(i)) + "\"/>\n";
     x += in + inertialXml(inertia.link_mass_kg(i), inertia.link_radius_m(i), Vector3d(j.a, 0.0, j.d)) + "\n";
     close = indent + "</body>\n" + close;
     indent = in;

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -38,7 +39,6 @@ PointCamera::PointCamera(const PointCameraSettings& settings, const Eigen::Matri
 }
 
 void PointCamera::observeExact(const Pose& bMc, Measurements& m) const {
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   const Pose cMb = bMc.inverse();
   for (Eigen::Index i = 0; i < bP_.cols(); ++i) {
     const Projection p = project(s_.camera, cMb * Vector3d(bP_.col(i)));
@@ -46,8 +46,8 @@ void PointCamera::observeExact(const Pose& bMc, Measurements& m) const {
     m.depth_m(i) = p.Z;
     if (p.visibility == Visibility::BehindCamera) {
       st = FeatureStatus::BehindCamera;
-      m.uv.col(i).setConstant(nan);
-      m.xy.col(i).setConstant(nan);
+      m.uv.col(i).setConstant(kNaN);
+      m.xy.col(i).setConstant(kNaN);
       continue;
     }
     st = p.visibility == Visibility::InView ? FeatureStatus::Ok : FeatureStatus::OutOfView;

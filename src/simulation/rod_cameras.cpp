@@ -95,7 +95,7 @@ FrameStatus RodEdgeCamera::grab(const FrameRequest& request, Frame& frame) {
 // ------------------------------------------------------------------ RenderedRodCamera
 
 namespace {
-RenderSettings atResolution(RenderSettings r, const CameraIntrinsics& c) {
+RenderSettings rodRenderSettings(RenderSettings r, const CameraIntrinsics& c) {
   r.width = c.width;
   r.height = c.height;
   return r;
@@ -104,7 +104,7 @@ RenderSettings atResolution(RenderSettings r, const CameraIntrinsics& c) {
 
 RenderedRodCamera::RenderedRodCamera(const RodCameraSettings& settings, const RenderSettings& render,
                                      const KinematicI4r& robot)
-    : s_(settings), robot_(robot), renderer_(atResolution(render, settings.camera), settings.camera) {
+    : s_(settings), robot_(robot), renderer_(rodRenderSettings(render, settings.camera), settings.camera) {
   if (const std::string why = s_.validate(); !why.empty()) throw InvalidArgument("RenderedRodCamera: " + why);
 }
 

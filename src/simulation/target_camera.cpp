@@ -6,7 +6,7 @@
 namespace vservo {
 
 namespace {
-RenderSettings atResolution(RenderSettings r, const CameraIntrinsics& c) {
+RenderSettings targetRenderSettings(RenderSettings r, const CameraIntrinsics& c) {
   r.width = c.width;
   r.height = c.height;
   return r;
@@ -19,7 +19,7 @@ RenderedTargetCamera::RenderedTargetCamera(const CameraIntrinsics& camera, const
     : camera_(camera),
       target_(target),
       bP_(target.pointsInBase()),
-      renderer_(atResolution(render, camera), camera),
+      renderer_(targetRenderSettings(render, camera), camera),
       clock_(rate_hz, fps),
       pose_(std::move(camera_pose)) {
   if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("RenderedTargetCamera: camera." + why);

@@ -7,6 +7,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/vision/opencv_image.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -24,15 +25,14 @@ void CornerExtractor::reinitialise(const Eigen::Matrix2Xd& uv) {
 }
 
 void CornerExtractor::extract(const Frame& frame, Measurements& out) {
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   out.frame = frame.index;
   out.time_s = frame.capture_time_s;
   const bool has_depth = frame.features.depth_m.size() == 4;
   if (!frame.has_image || frame.image.empty() || frame.image.channels != 1) {
     for (int i = 0; i < 4; ++i) {
       out.point_status[static_cast<std::size_t>(i)] = FeatureStatus::NotFound;
-      out.uv.col(i).setConstant(nan);
-      out.xy.col(i).setConstant(nan);
+      out.uv.col(i).setConstant(kNaN);
+      out.xy.col(i).setConstant(kNaN);
     }
     ++lost_frames_;
     return;
@@ -49,7 +49,7 @@ void CornerExtractor::extract(const Frame& frame, Measurements& out) {
   bool all = true;
   for (int i = 0; i < 4; ++i) {
     auto& st = out.point_status[static_cast<std::size_t>(i)];
-    out.depth_m(i) = has_depth ? frame.features.depth_m(i) : nan;
+    out.depth_m(i) = has_depth ? frame.features.depth_m(i) : kNaN;
     const bool behind = has_depth && !(frame.features.depth_m(i) > 0.0);
     if (m->status[i] == CornerStatus::Ok && !behind) {
       st = FeatureStatus::Ok;
@@ -58,8 +58,8 @@ void CornerExtractor::extract(const Frame& frame, Measurements& out) {
     } else {
       st = behind ? FeatureStatus::BehindCamera
                   : (m->status[i] == CornerStatus::OutOfView ? FeatureStatus::OutOfView : FeatureStatus::NotFound);
-      out.uv.col(i).setConstant(nan);
-      out.xy.col(i).setConstant(nan);
+      out.uv.col(i).setConstant(kNaN);
+      out.xy.col(i).setConstant(kNaN);
       all = false;
     }
   }

@@ -1,4 +1,5 @@
 #include "vservo/vision/edge_tracker.hpp"
+#include "vservo/core/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +15,7 @@ namespace {
 
 inline double bilinear(const cv::Mat& img, double u, double v) {
   const int c = static_cast<int>(std::floor(u)), r = static_cast<int>(std::floor(v));
-  if (c < 0 || r < 0 || c + 1 >= img.cols || r + 1 >= img.rows) return std::nan("");
+  if (c < 0 || r < 0 || c + 1 >= img.cols || r + 1 >= img.rows) return kNaN;
   const double fu = u - c, fv = v - r;
   const float* p0 = img.ptr<float>(r);
   const float* p1 = img.ptr<float>(r + 1);
@@ -26,7 +27,7 @@ inline double bilinear(const cv::Mat& img, double u, double v) {
 inline double sample(const EdgeImage& image, const Vector2d& q) {
   if (!image.lens) return bilinear(image.gray, q.x(), q.y());
   const Vector2d p = image.lens->toImage(q);
-  if (!p.allFinite()) return std::nan("");
+  if (!p.allFinite()) return kNaN;
   return bilinear(image.gray, p.x(), p.y());
 }
 
@@ -271,7 +272,7 @@ bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s
     }
   const double var = swr2 / std::max(sw - 2.0, 1.0);
   rms = std::sqrt(swr2 / sw);
-  angle_std = stt > 0.0 ? std::sqrt(var / stt) : std::numeric_limits<double>::infinity();
+  angle_std = stt > 0.0 ? std::sqrt(var / stt) : kInf;
   offset_std = std::sqrt(var / sw);
   line = Vector3d(nrm.x(), nrm.y(), c);
   return true;
@@ -413,7 +414,7 @@ EdgeStatus initialiseEdge(const EdgeImage& image, const std::vector<cv::Vec4f>& 
   const Vector2d d(-n.y(), n.x());
   double ta = d.dot(coarse.p0), tb = d.dot(coarse.p1);
   if (ta > tb) std::swap(ta, tb);
-  const double max_angle = s.lsd_max_angle_deg * std::numbers::pi / 180.0;
+  const double max_angle = s.lsd_max_angle_deg * kRadPerDeg;
   // Endpoints of the agreeing segments, weighted by length (a total least-squares line).
   Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
   Vector2d mean = Vector2d::Zero();

@@ -8,6 +8,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -40,7 +41,7 @@ HandEyeResult handEyeResiduals(const std::vector<Pose>& bMe, const std::vector<P
   r.bMo.translation() = tsum / static_cast<double>(n);
   double sr = 0.0, st = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double a = logSO3(r.bMo.linear().transpose() * est[i].linear()).norm() * 180.0 / M_PI;
+    const double a = logSO3(r.bMo.linear().transpose() * est[i].linear()).norm() * kDegPerRad;
     const double t = (est[i].translation() - r.bMo.translation()).norm();
     r.rotation_deg.push_back(a);
     r.translation_m.push_back(t);

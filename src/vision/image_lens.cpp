@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -11,7 +12,7 @@ ImageLens::ImageLens(const CameraIntrinsics& camera) : camera_(camera) {
   identity_ = !camera.hasDistortion();
   if (identity_) return;
   const double rmax = camera.distortion.maxRadius(1.0 / 3.0);
-  max_r2_ = std::isfinite(rmax) ? rmax * rmax : std::numeric_limits<double>::infinity();
+  max_r2_ = std::isfinite(rmax) ? rmax * rmax : kInf;
   // The box of the ideal positions of the image's pixels: the border, and a 4 px grid inside
   // (with a strongly negative k1 part of the border may have no preimage, and the valid region's
   // edge is then the fold circle inside the image), grown by the grid step.

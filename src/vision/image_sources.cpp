@@ -13,6 +13,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/vision/image_files.hpp"
 #include "vservo/vision/opencv_image.hpp"
+#include "vservo/core/units.hpp"
 
 namespace fs = std::filesystem;
 
@@ -181,7 +182,7 @@ FrameStatus ImageFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
   frame.index = static_cast<long>(k);
   frame.has_features = false;
   frame.has_image = false;
-  frame.capture_time_s = s_.fps > 0.0 ? static_cast<double>(k) / s_.fps : std::nan("");
+  frame.capture_time_s = s_.fps > 0.0 ? static_cast<double>(k) / s_.fps : kNaN;
   if (missing_[k]) {
     error_ = files_[k] + ": missing (a gap in the numbered sequence)";
     return FrameStatus::Failed;
@@ -255,7 +256,7 @@ FrameStatus VideoFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
       ++failures_in_row_;
       error_ = path_ + ": frame " + std::to_string(k) + " cannot be decoded (truncated or corrupt video; " +
                std::to_string(frame_count_) + " frames announced)";
-      frame.capture_time_s = s_.fps > 0.0 ? k / s_.fps : (file_fps_ > 0.0 ? k / file_fps_ : std::nan(""));
+      frame.capture_time_s = s_.fps > 0.0 ? k / s_.fps : (file_fps_ > 0.0 ? k / file_fps_ : kNaN);
       return FrameStatus::Failed;
     }
     return FrameStatus::Ended;
@@ -265,7 +266,7 @@ FrameStatus VideoFileSource::grab(const FrameRequest& /*request*/, Frame& frame)
   const double pos_ms = impl_->cap.get(VideoProperty::PositionMs);
   if (s_.fps > 0.0) frame.capture_time_s = static_cast<double>(k) / s_.fps;
   else if (std::isfinite(pos_ms) && pos_ms >= 0.0 && (k == 0 || pos_ms > 0.0)) frame.capture_time_s = pos_ms / 1000.0;
-  else frame.capture_time_s = file_fps_ > 0.0 ? static_cast<double>(k) / file_fps_ : std::nan("");
+  else frame.capture_time_s = file_fps_ > 0.0 ? static_cast<double>(k) / file_fps_ : kNaN;
   cv::Mat out;
   if (!toColour(img, s_.colour, out)) {
     error_ = path_ + ": frame " + std::to_string(k) + " has an unsupported pixel format";

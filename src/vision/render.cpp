@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -209,7 +210,7 @@ void SceneRenderer::drawPolygon(cv::Mat& canvas, const std::vector<Vector2d>& po
   const int r1 = std::min(canvas.rows - 1, static_cast<int>(std::ceil(vmax + 0.5)));
   // Rod shading: position across the band from the two (normalised) edge lines.
   Vector3d el[2];
-  const double light = settings_.light_angle_deg * std::numbers::pi / 180.0;
+  const double light = settings_.light_angle_deg * kRadPerDeg;
   if (rod)
     for (int k = 0; k < 2; ++k) el[k] = rod->line[k] / rod->line[k].head<2>().norm();
   Vector2d strip_in[kMaxClip], strip_a[kMaxClip], strip_b[kMaxClip];

@@ -8,6 +8,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -132,7 +133,7 @@ bool LineTracker::initialise(const cv::Mat& grey, const Vector2d& a_img, const V
     const Vector2d mid = 0.5 * (edge_.p0 + edge_.p1), nn = edge_.line.head<2>();
     auto at = [&](const Vector2d& p) {
       const Vector2d q = lens_.toImage(p);
-      if (!q.allFinite() || q.x() < 0 || q.y() < 0 || q.x() > grey.cols - 1 || q.y() > grey.rows - 1) return std::nan("");
+      if (!q.allFinite() || q.x() < 0 || q.y() < 0 || q.x() > grey.cols - 1 || q.y() > grey.rows - 1) return kNaN;
       return static_cast<double>(grey.at<unsigned char>(cvRound(q.y()), cvRound(q.x())));
     };
     const double neg = at(mid - 4.0 * nn), pos = at(mid + 4.0 * nn);
@@ -157,8 +158,8 @@ bool LineTracker::track(const cv::Mat& grey) {
     // Constant velocity of the line (normal angle and offset) and of the extent.
     const double a0 = std::atan2(previous_.line.y(), previous_.line.x()), a1 = std::atan2(edge_.line.y(), edge_.line.x());
     double da = a1 - a0;
-    while (da > std::numbers::pi) da -= 2 * std::numbers::pi;
-    while (da < -std::numbers::pi) da += 2 * std::numbers::pi;
+    while (da > kPi) da -= kTwoPi;
+    while (da < -kPi) da += kTwoPi;
     const double ang = a1 + da;
     const Vector2d n(std::cos(ang), std::sin(ang));
     const Vector2d mid1 = 0.5 * (edge_.p0 + edge_.p1), mid0 = 0.5 * (previous_.p0 + previous_.p1);
@@ -295,7 +296,7 @@ bool DotTracker::segment(const cv::Mat& grey, const cv::Rect& window_in, const V
   cv::Mat eroded;
   cv::erode(mask, eroded, cv::Mat());
   const double perimeter = std::max(1.0, static_cast<double>(cv::countNonZero(mask) - cv::countNonZero(eroded)));
-  const double r = std::sqrt(m00_ / std::numbers::pi);
+  const double r = std::sqrt(m00_ / kPi);
   sigma_ = std::sqrt(perimeter / 24.0) * r / m00_;
   // The threshold follows the contrast: midpoint of the inside and of a ring around the blob.
   const cv::Rect ring_box = cv::Rect(box_.x - 3, box_.y - 3, box_.width + 6, box_.height + 6) & cv::Rect(0, 0, grey.cols, grey.rows);
@@ -320,7 +321,7 @@ bool DotTracker::initialise(const cv::Mat& grey, const Vector2d& seed) {
   has_previous_ = false;
   bool ok = segment(grey, win, seed, 0.0, true, false);
   // The dot is the one under the seed, or next to it (the operator's pixel may miss a small dot).
-  if (ok && (c_ - seed).norm() > std::max(8.0, 2.0 * std::sqrt(m00_ / std::numbers::pi))) ok = false;
+  if (ok && (c_ - seed).norm() > std::max(8.0, 2.0 * std::sqrt(m00_ / kPi))) ok = false;
   if (ok) ref_area_ = m00_;
   status_ = ok ? FeatureStatus::Ok : FeatureStatus::NotFound;
   return ok;

@@ -7,6 +7,7 @@
 
 #include "hand_eye_synthetic.hpp"
 #include "vservo/vision/hand_eye.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -22,7 +23,7 @@ int main() {
       for (unsigned long seed = 1; seed <= 20; ++seed) {
         const auto s = synthetic::makeStations(15, level, level * 1e-3, seed);
         const HandEyeResult r = calibrateHandEye(s.bMe, s.cMo, m);
-        re.push_back(logSO3(truth.linear().transpose() * r.eMc.linear()).norm() * 180.0 / M_PI);
+        re.push_back(logSO3(truth.linear().transpose() * r.eMc.linear()).norm() * kDegPerRad);
         te.push_back((r.eMc.translation() - truth.translation()).norm() * 1e3);
       }
       auto pct = [](std::vector<double> v, double p) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo::synthetic {
 
@@ -21,7 +22,7 @@ inline Pose trueEmc() {
   // The planning scenarios' camera 6 cm in front of the flange, turned a little (a real mount).
   return poseFromTranslationRotationVector(Vector3d(0.012, -0.008, 0.06), Vector3d(0.03, -0.05, 0.4));
 }
-inline Pose trueBmo() { return poseFromTranslationRotationVector(Vector3d(0.45, 0.05, 0.02), Vector3d(M_PI, 0.0, 0.0)); }
+inline Pose trueBmo() { return poseFromTranslationRotationVector(Vector3d(0.45, 0.05, 0.02), Vector3d(kPi, 0.0, 0.0)); }
 
 inline Stations makeStations(int n, double rot_deg, double trans_m, unsigned long seed, const Pose& eMc = trueEmc(),
                              const Pose& bMo = trueBmo()) {
@@ -41,14 +42,14 @@ inline Stations makeStations(int n, double rot_deg, double trans_m, unsigned lon
   for (int i = 0; i < n; ++i) {
     Vector3d axis = draw3(u);
     axis.normalize();
-    const double angle = u(rng) * 30.0 * M_PI / 180.0;
+    const double angle = u(rng) * 30.0 * kRadPerDeg;
     const Vector3d t = draw3(u) * 0.1;
     const Pose d = poseFromTranslationRotationVector(t, axis * angle);
     const Pose bMe = bMe0 * d;
     Pose cMo = (bMe * eMc).inverse() * bMo;
     Vector3d na = draw3(g);
     na.normalize();
-    const double noise_angle = g(rng) * rot_deg * M_PI / 180.0;
+    const double noise_angle = g(rng) * rot_deg * kRadPerDeg;
     const Vector3d noise_t = draw3(g) * trans_m;
     const Pose noise = poseFromTranslationRotationVector(noise_t, na * noise_angle);
     cMo = noise * cMo;

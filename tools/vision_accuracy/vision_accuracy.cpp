@@ -21,12 +21,13 @@
 #include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
 namespace {
 double pct(std::vector<double> v, double p) {
-  if (v.empty()) return std::nan("");
+  if (v.empty()) return kNaN;
   std::sort(v.begin(), v.end());
   const double idx = p / 100.0 * (v.size() - 1);
   const std::size_t lo = static_cast<std::size_t>(std::floor(idx)), hi = std::min(lo + 1, v.size() - 1);
@@ -52,7 +53,6 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  constexpr double kDeg = 180.0 / std::numbers::pi;
   const I4rModel m = I4rModel::defaultGeometry();
   const CameraIntrinsics cam{600, 600, 512, 384, 1024, 768};
   Pose cMb = Pose::Identity();
@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
               continue;
             }
             const Vector3d n = cameraNormal(cam.K(), out.line.normalized());
-            err.push_back(std::atan2(truth.n[e].cross(n).norm(), truth.n[e].dot(n)) * kDeg);
+            err.push_back(std::atan2(truth.n[e].cross(n).norm(), truth.n[e].dot(n)) * kDegPerRad);
           }
         }
     }

@@ -19,6 +19,7 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/vision/calibration.hpp"
 #include "vservo/vision/trackers.hpp"
+#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -26,7 +27,7 @@ namespace {
 const std::string kData = "/usr/share/visp-images-data/ViSP-images";
 
 struct Stats {
-  double median = NAN, p90 = NAN, max = NAN;
+  double median = kNaN, p90 = kNaN, max = kNaN;
   std::size_t n = 0;
 };
 Stats stats(std::vector<double> v) {
@@ -184,7 +185,7 @@ int main(int argc, char** argv) {
       if (!gt.count(t.id)) continue;
       for (int k = 0; k < 4; ++k) ours_gt.push_back((t.corners[k] - gt[t.id][k]).norm());
       t_ours.push_back((t.cMo.translation() - gt_pose[t.id].translation()).norm() * 1e3);
-      r_ours.push_back(logSO3(t.cMo.linear().transpose() * gt_pose[t.id].linear()).norm() * 180.0 / M_PI);
+      r_ours.push_back(logSO3(t.cMo.linear().transpose() * gt_pose[t.id].linear()).norm() * kDegPerRad);
       for (const auto& v : visp)
         if (v.id == t.id)
           for (int k = 0; k < 4; ++k) ours_visp.push_back((t.corners[k] - Vector2d(v.corners[k].u, v.corners[k].v)).norm());
@@ -195,7 +196,7 @@ int main(int argc, char** argv) {
       const Pose p = poseFromTranslationRotationVector(Vector3d(v.pose[0], v.pose[1], v.pose[2]),
                                                        Vector3d(v.pose[3], v.pose[4], v.pose[5]));
       t_visp.push_back((p.translation() - gt_pose[v.id].translation()).norm() * 1e3);
-      r_visp.push_back(logSO3(p.linear().transpose() * gt_pose[v.id].linear()).norm() * 180.0 / M_PI);
+      r_visp.push_back(logSO3(p.linear().transpose() * gt_pose[v.id].linear()).norm() * kDegPerRad);
     }
     std::printf("\n### AprilTag/AprilTag.pgm (12 tags 36h11, 53 mm): against the ground truth and each other\n\n");
     std::printf("| what | samples | median | p90 | max | unit |\n|---|---|---|---|---|---|\n");

@@ -24,6 +24,7 @@
 #include "vservo/core/measurement.hpp"
 #include "vservo/core/status.hpp"
 #include "vservo/robots/robot.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -81,7 +82,7 @@ class HoldStill final : public Controller {
     command.value.setZero(size_);
     return StepStatus::Ok;
   }
-  double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
+  double errorNorm() const override { return kNaN; }
 
  private:
   CommandKind kind_;

@@ -24,6 +24,7 @@
 #include <Eigen/SVD>
 
 #include "vservo/core/types.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -57,7 +58,7 @@ struct InverseReport {
   double sigma_min = 0.0;  ///< smallest singular value (before truncation)
   /// sigma_max / sigma_min (infinite when sigma_min == 0). For NormalEquations without fallback
   /// this is the square root of the Cholesky condition estimate of A^T A.
-  double condition = std::numeric_limits<double>::infinity();
+  double condition = kInf;
   bool used_svd = false;  ///< true when the singular values were computed exactly
 };
 

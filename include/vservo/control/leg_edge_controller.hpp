@@ -15,6 +15,7 @@
 
 #include "vservo/control/controller.hpp"
 #include "vservo/control/leg_edge_ibvs.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -66,7 +67,7 @@ class LegEdgeController final : public Controller {
   JointVector4 q_dot_ = JointVector4::Zero();
   StepStatus held_ = StepStatus::Ok;
   bool law_ok_ = false;
-  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double error_norm_ = kNaN;
 };
 
 }  // namespace vservo

@@ -20,6 +20,7 @@
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/point_depth.hpp"
 #include "vservo/control/saturation.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -66,7 +67,7 @@ class PointIbvsController final : public Controller {
   Eigen::VectorXd Z_;
   Twist cV_ = Twist::Zero();
   StepStatus held_ = StepStatus::Ok;
-  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double error_norm_ = kNaN;
   double saturation_scale_ = 1.0;
 };
 
@@ -106,7 +107,7 @@ class AibvsController final : public Controller {
   Eigen::VectorXd Z_;
   Twist cV_ = Twist::Zero();
   Twist cA_ = Twist::Zero();
-  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double error_norm_ = kNaN;
 };
 
 }  // namespace vservo

@@ -28,6 +28,7 @@
 
 #include "vservo/core/measurement.hpp"
 #include "vservo/core/status.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -36,10 +37,10 @@ struct StopRule {
   double pixel_error_px = 0.0;  ///< per-point pixel tolerance (> 0 to use it)
   double hold_s = 0.0;          ///< a tolerance must hold this long (s, >= 0)
   bool run_full_time = false;   ///< keep going to max_time_s after convergence
-  double max_time_s = std::numeric_limits<double>::infinity();  ///< loop-time budget (s, > 0)
+  double max_time_s = kInf;  ///< loop-time budget (s, > 0)
   long max_iterations = std::numeric_limits<long>::max();       ///< frames used by the law (>= 1)
-  double divergence_error = std::numeric_limits<double>::infinity();  ///< |e| bound
-  double max_depth_m = std::numeric_limits<double>::infinity();       ///< measured-depth bound (m)
+  double divergence_error = kInf;  ///< |e| bound
+  double max_depth_m = kInf;       ///< measured-depth bound (m)
 
   /// Empty when valid, otherwise "field: reason" (field names as in scenario files' stop block).
   std::string validate() const;
@@ -104,7 +105,7 @@ class StopMonitor {
   long frames_ = 0;
   double below_since_ = -1.0;
   bool converged_now_ = false;
-  double first_converged_ = std::numeric_limits<double>::quiet_NaN();
+  double first_converged_ = kNaN;
 };
 
 }  // namespace vservo

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "vservo/core/types.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -45,7 +46,7 @@ constexpr std::string_view toString(FeatureStatus s) {
 
 struct Measurements {
   long frame = -1;  ///< index of the frame they come from (-1: none yet)
-  double time_s = std::numeric_limits<double>::quiet_NaN();  ///< capture time of that frame (s)
+  double time_s = kNaN;  ///< capture time of that frame (s)
 
   Eigen::Matrix2Xd uv;                    ///< point pixels (2 x n)
   Eigen::Matrix2Xd xy;                    ///< the same points, normalised and undistorted (2 x n)
@@ -62,15 +63,14 @@ struct Measurements {
 
   /// Sizes the buffers (setup only: allocates). Every feature starts NotFound with NaN values.
   void resize(int points, int lines) {
-    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-    uv.setConstant(2, points, nan);
-    xy.setConstant(2, points, nan);
+    uv.setConstant(2, points, kNaN);
+    xy.setConstant(2, points, kNaN);
     point_status.assign(static_cast<std::size_t>(points), FeatureStatus::NotFound);
-    point_sigma_px.setConstant(points, nan);
-    depth_m.setConstant(points, nan);
-    this->lines.setConstant(3, lines, nan);
+    point_sigma_px.setConstant(points, kNaN);
+    depth_m.setConstant(points, kNaN);
+    this->lines.setConstant(3, lines, kNaN);
     line_status.assign(static_cast<std::size_t>(lines), FeatureStatus::NotFound);
-    line_sigma_rad.setConstant(lines, nan);
+    line_sigma_rad.setConstant(lines, kNaN);
   }
   int pointCount() const { return static_cast<int>(uv.cols()); }
   int lineCount() const { return static_cast<int>(lines.cols()); }

@@ -20,6 +20,7 @@
 #include "vservo/core/types.hpp"
 #include "vservo/experiments/trajectory_log.hpp"
 #include "vservo/loop/servo_loop.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -40,7 +41,7 @@ struct RunControl {
   bool interrupted() const { return interrupt && interrupt->load(std::memory_order_relaxed); }
 };
 
-constexpr double kNoValue = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoValue = kNaN;
 
 /// Classic IBVS of the free camera (kind ibvs).
 struct IbvsRunDetails {

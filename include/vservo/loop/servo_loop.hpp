@@ -60,6 +60,7 @@
 #include "vservo/robots/robot.hpp"
 #include "vservo/vision/camera_source.hpp"
 #include "vservo/vision/feature_extractor.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -133,7 +134,7 @@ struct LoopResult {
   long frames = 0;         ///< new frames measured
   long updates = 0;        ///< controller updates that returned Ok at a new frame
   double time_s = 0.0;     ///< the loop's clock at the end
-  double first_converged_s = std::numeric_limits<double>::quiet_NaN();
+  double first_converged_s = kNaN;
   LoopTimingReport timing;  ///< wall clock only
   std::string realtime;     ///< wall clock with realtime: "SCHED_FIFO 80, memory locked" or why not
 };
@@ -194,7 +195,7 @@ class ServoLoop {
   Measurements meas_;
   RobotState state_;
   Command command_;
-  double last_capture_s_ = std::numeric_limits<double>::quiet_NaN();
+  double last_capture_s_ = kNaN;
 };
 
 /// Tries SCHED_FIFO at `priority` and mlockall(MCL_CURRENT | MCL_FUTURE) for the calling thread.

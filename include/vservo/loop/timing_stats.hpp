@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -30,11 +31,11 @@ class DurationHistogram {
     ++bins_[static_cast<std::size_t>(b)];
   }
   std::uint64_t count() const { return count_; }
-  double max() const { return count_ ? max_ : std::numeric_limits<double>::quiet_NaN(); }
-  double mean() const { return count_ ? sum_ / static_cast<double>(count_) : std::numeric_limits<double>::quiet_NaN(); }
+  double max() const { return count_ ? max_ : kNaN; }
+  double mean() const { return count_ ? sum_ / static_cast<double>(count_) : kNaN; }
   /// Nearest-rank percentile p in [0, 100] (NaN when empty).
   double percentile(double p) const {
-    if (count_ == 0) return std::numeric_limits<double>::quiet_NaN();
+    if (count_ == 0) return kNaN;
     const double rank = std::ceil(p / 100.0 * static_cast<double>(count_));
     const std::uint64_t target = rank < 1.0 ? 1 : static_cast<std::uint64_t>(rank);
     std::uint64_t seen = 0;
@@ -61,10 +62,10 @@ class DurationHistogram {
 /// p50, p99 and max of one duration, in seconds.
 struct DurationSummary {
   std::uint64_t count = 0;
-  double p50_s = std::numeric_limits<double>::quiet_NaN();
-  double p99_s = std::numeric_limits<double>::quiet_NaN();
-  double max_s = std::numeric_limits<double>::quiet_NaN();
-  double mean_s = std::numeric_limits<double>::quiet_NaN();
+  double p50_s = kNaN;
+  double p99_s = kNaN;
+  double max_s = kNaN;
+  double mean_s = kNaN;
   static DurationSummary of(const DurationHistogram& h) {
     return {h.count(), h.percentile(50.0), h.percentile(99.0), h.max(), h.mean()};
   }

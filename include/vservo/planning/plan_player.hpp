@@ -11,6 +11,7 @@
 
 #include "vservo/control/controller.hpp"
 #include "vservo/planning/planner.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -24,7 +25,7 @@ class PlanPlayer final : public Controller {
   /// The plan's twist at the middle of this cycle's period. Returns Ok (an open-loop player
   /// never fails; the robot refuses what it cannot execute).
   StepStatus update(const ControlInput& in, Command& command) override;
-  double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
+  double errorNorm() const override { return kNaN; }
   bool finished() const override { return k_ >= n_; }
   const Plan& plan() const { return plan_; }
   long commands() const { return n_; }
@@ -48,7 +49,7 @@ class LateralMotion final : public Controller {
   void start(const ControlInput&) override { k_ = 0; }
   /// The half-sine twist of this cycle. Returns Ok (never fails).
   StepStatus update(const ControlInput& in, Command& command) override;
-  double errorNorm() const override { return std::numeric_limits<double>::quiet_NaN(); }
+  double errorNorm() const override { return kNaN; }
   bool finished() const override { return k_ >= n_; }
   /// The motion's actual duration n period_s (s).
   double duration() const { return duration_; }

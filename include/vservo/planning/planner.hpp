@@ -69,6 +69,7 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/planning/constraints.hpp"
 #include "vservo/planning/velocity_profile.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -230,7 +231,7 @@ struct StageReport {
   /// The peaks the stage would need without velocity bounds or constraints (exact model, from
   /// the stage's start), computed before solving; NaN when that solve did not reach the stage's
   /// features.
-  Twist required_v_m = Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+  Twist required_v_m = Twist::Constant(kNaN);
   /// Non-empty when required_v_m exceeds max_twist: the component, the turn or move the image
   /// asks for, what t_f allows, and the t_f_s (or max_twist) that would fit, e.g. "stage rotation
   /// at the w_z bound: the image asks for a turn of 125 deg about the camera's z axis, and

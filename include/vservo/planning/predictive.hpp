@@ -90,6 +90,7 @@
 #include "vservo/geometry/camera.hpp"
 #include "vservo/robots/serial_arm.hpp"
 #include "vservo/robots/workspace.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -362,7 +363,7 @@ class PredictiveController final : public Controller {
   PredictiveStats stats_;
   long frames_since_solve_ = 0;
   long unsolved_run_ = 0;
-  double error_norm_ = std::numeric_limits<double>::quiet_NaN();
+  double error_norm_ = kNaN;
   Twist last_command_ = Twist::Zero();
   double (*clock_)() = nullptr;
   bool needs_arm_ = false;

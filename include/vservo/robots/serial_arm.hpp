@@ -31,6 +31,7 @@
 
 #include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -44,8 +45,8 @@ struct DhJoint {
   double d = 0.0;             ///< m, along z_(i-1)
   double a = 0.0;             ///< m, along x_i
   double alpha = 0.0;         ///< rad, about x_i
-  double q_min = -3.141592653589793;  ///< rad
-  double q_max = 3.141592653589793;   ///< rad
+  double q_min = -kPi;  ///< rad
+  double q_max = kPi;   ///< rad
   double qdot_max = 1.0;      ///< rad/s, > 0
 };
 

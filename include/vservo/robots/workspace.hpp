@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "vservo/robots/serial_arm.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -21,8 +22,8 @@ struct WorkspaceBounds {
   double radius_max = 1.0;             ///< R_max, m (> 0)
   double elevation_min = 0.0;          ///< theta_min, rad, >= -pi/2
   double elevation_max = 1.5707963267948966;   ///< theta_max, rad, <= pi/2
-  double azimuth_min = -3.141592653589793;     ///< alpha_min, rad, >= -pi
-  double azimuth_max = 3.141592653589793;      ///< alpha_max, rad, <= pi
+  double azimuth_min = -kPi;     ///< alpha_min, rad, >= -pi
+  double azimuth_max = kPi;      ///< alpha_max, rad, <= pi
   /// Empty when valid, otherwise "field: reason".
   std::string validate() const;
 };

@@ -19,12 +19,13 @@
 
 #include "vservo/core/image.hpp"
 #include "vservo/core/measurement.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 struct Frame {
   long index = -1;  ///< capture counter of the source (0, 1, ...)
-  double capture_time_s = std::numeric_limits<double>::quiet_NaN();  ///< on the loop's clock
+  double capture_time_s = kNaN;  ///< on the loop's clock
   bool has_image = false;
   Image image;             ///< when has_image
   bool has_features = false;

@@ -16,6 +16,7 @@
 
 #include "vservo/core/types.hpp"
 #include "vservo/geometry/camera.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -35,14 +36,14 @@ class ImageLens {
   Vector2d toImage(const Vector2d& ideal) const {
     if (identity_) return ideal;
     const Vector2d xy = camera_.toNormalized(ideal);
-    if (!(xy.squaredNorm() < max_r2_)) return Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (!(xy.squaredNorm() < max_r2_)) return Vector2d::Constant(kNaN);
     return camera_.imagePixel(xy);
   }
   /// Image pixel -> ideal pixel; NaN where the model has no inverse or beyond toImage's radius.
   Vector2d toIdeal(const Vector2d& image) const {
     if (identity_) return image;
     const Vector2d p = camera_.idealFromImage(image);
-    if (!(camera_.toNormalized(p).squaredNorm() < max_r2_)) return Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (!(camera_.toNormalized(p).squaredNorm() < max_r2_)) return Vector2d::Constant(kNaN);
     return p;
   }
   /// The undistorted radius (normalised) beyond which toImage() and toIdeal() give NaN.
