@@ -22,6 +22,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/version.hpp"
+#include "vservo/core/format.hpp"
 
 namespace vservo::app {
 
@@ -62,7 +63,6 @@ std::string compactRow(const std::string& row) {
   std::string out;
   out.reserve(row.size());
   std::size_t start = 0;
-  char buf[32];
   while (true) {
     std::size_t end = row.find(',', start);
     const std::string field = row.substr(start, end == std::string::npos ? std::string::npos : end - start);
@@ -70,8 +70,7 @@ std::string compactRow(const std::string& row) {
     errno = 0;
     const double v = std::strtod(field.c_str(), &stop);
     if (!field.empty() && stop == field.c_str() + field.size() && std::isfinite(v)) {
-      std::snprintf(buf, sizeof buf, "%.7g", v);
-      out += buf;
+      out += formatNumber(v, 7);
     } else {
       out += field;
     }

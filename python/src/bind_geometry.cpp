@@ -127,8 +127,8 @@ void bindGeometry(py::module_& m) {
              return k.contains(readFixed<2, 1>(uv, "uv"), margin);
            }, py::arg("uv"), py::arg("margin") = 0.0, "True when the pixel (u, v) is inside the image shrunk by margin px.")
       .def("__repr__", [](const CameraIntrinsics& k) {
-        return "CameraIntrinsics(fx=" + std::to_string(k.fx) + ", fy=" + std::to_string(k.fy) + ", u0=" +
-               std::to_string(k.u0) + ", v0=" + std::to_string(k.v0) + ", width=" + std::to_string(k.width) +
+        return "CameraIntrinsics(fx=" + formatNumber(k.fx) + ", fy=" + formatNumber(k.fy) + ", u0=" +
+               formatNumber(k.u0) + ", v0=" + formatNumber(k.v0) + ", width=" + std::to_string(k.width) +
                ", height=" + std::to_string(k.height) +
                (k.hasDistortion() ? ", distortion=LensDistortion(k1=" + formatNumber(k.distortion.k1) + ", k2=" +
                                         formatNumber(k.distortion.k2) + ", p1=" + formatNumber(k.distortion.p1) + ", p2=" +

@@ -18,6 +18,7 @@
 #include "vservo/simulation/point_camera.hpp"
 #include "vservo/vision/camera_source.hpp"
 #include "vservo/vision/feature_extractor.hpp"
+#include "vservo/core/format.hpp"
 
 namespace vservo::python {
 
@@ -523,7 +524,7 @@ void bindLoop(py::module_& m) {
       .def_readonly("realtime", &LoopResult::realtime, "wall clock with realtime: \"SCHED_FIFO 80, memory locked\" or why not")
       .def("__repr__", [](const LoopResult& r) {
         return "LoopResult(status=" + std::string(toString(r.status)) + ", cycles=" + std::to_string(r.cycles) +
-               ", time_s=" + std::to_string(r.time_s) + ")";
+               ", time_s=" + formatNumber(r.time_s) + ")";
       });
 
   py::class_<ServoLoop>(m, "ServoLoop",

@@ -7,6 +7,7 @@
 #include "vservo/robots/serial_arm.hpp"
 #include "vservo/robots/workspace.hpp"
 #include "vservo/core/units.hpp"
+#include "vservo/core/format.hpp"
 
 namespace vservo::python {
 
@@ -54,8 +55,8 @@ void bindRobots(py::module_& m) {
       .def_property("E", [](const I4rPose& p) { return p.E; }, [](I4rPose& p, Arr v) { p.E = v3(v, "E"); }, "position of the end effector E in the base frame (3,), m")
       .def_readwrite("theta", &I4rPose::theta, "rotation of the end effector about z_e, rad")
       .def("__repr__", [](const I4rPose& p) {
-        return "I4rPose(E=[" + std::to_string(p.E.x()) + ", " + std::to_string(p.E.y()) + ", " + std::to_string(p.E.z()) +
-               "], theta=" + std::to_string(p.theta) + ")";
+        return "I4rPose(E=[" + formatNumber(p.E.x()) + ", " + formatNumber(p.E.y()) + ", " + formatNumber(p.E.z()) +
+               "], theta=" + formatNumber(p.theta) + ")";
       });
   py::class_<FkResult>(m, "FkResult", "I4R forward kinematics (Newton on the closure equations).")
       .def_readonly("converged", &FkResult::converged, "Newton converged (residual below the tolerance)")

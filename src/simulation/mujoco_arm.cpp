@@ -16,7 +16,7 @@
 namespace vservo {
 
 namespace {
-std::string num(double v) {
+std::string mjcfNumber(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
@@ -60,7 +60,7 @@ MujocoArm::MujocoArm(SerialArm arm, const Pose& eMc, const JointVector& q0, cons
   const double ratio = dt_ / s_.timestep_s;
   substeps_ = static_cast<int>(std::lround(ratio));
   if (substeps_ < 1 || std::abs(ratio - substeps_) > 1e-9 * ratio)
-    throw InvalidArgument("simulation.mujoco.timestep_s: must divide the joint period " + num(dt_) + " s");
+    throw InvalidArgument("simulation.mujoco.timestep_s: must divide the joint period " + mjcfNumber(dt_) + " s");
 
   mjcf_ = mjcfFromDh(arm_, eMc_, s_.inertia, s_.timestep_s);
   // MuJoCo 2.2's mjVFS holds 2000 file names of 1000 characters: 2 MB, too much for a stack

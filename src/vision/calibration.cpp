@@ -8,6 +8,7 @@
 #include "vservo/core/error.hpp"
 #include "vservo/vision/image_files.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/format.hpp"
 
 namespace vservo {
 
@@ -168,12 +169,12 @@ CalibrationResult calibrateFromPoints(std::vector<CalibrationView> views, int wi
     throw InvalidArgument("calibration: degenerate views (" + names + "): no finite solution");
   const double side = std::max(width, height);
   if (!(c.fx > 0.05 * side && c.fx < 50.0 * side && c.fy > 0.05 * side && c.fy < 50.0 * side))
-    throw InvalidArgument("calibration: degenerate views (" + names + "): the focal length found (" + std::to_string(c.fx) +
+    throw InvalidArgument("calibration: degenerate views (" + names + "): the focal length found (" + formatNumber(c.fx) +
                           " px) is not that of a camera for a " + std::to_string(width) + " x " + std::to_string(height) +
                           " image: tilt the pattern in different directions between views");
   if (!(r.std_dev[0] <= s.max_focal_std_fraction * c.fx) || !(r.std_dev[1] <= s.max_focal_std_fraction * c.fy))
     throw InvalidArgument("calibration: degenerate views (" + names + "): the focal length is not determined (fx = " +
-                          std::to_string(c.fx) + " +- " + std::to_string(r.std_dev[0]) +
+                          formatNumber(c.fx) + " +- " + formatNumber(r.std_dev[0]) +
                           " px): tilt the pattern in different directions between views");
   if (const std::string why = c.validate(); !why.empty())
     throw InvalidArgument("calibration: the solution is not a valid camera (" + why + "): degenerate views (" + names + ")");

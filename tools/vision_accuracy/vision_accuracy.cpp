@@ -22,6 +22,7 @@
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/core/units.hpp"
+#include "vservo/core/format.hpp"
 
 using namespace vservo;
 
@@ -33,11 +34,11 @@ double pct(std::vector<double> v, double p) {
   const std::size_t lo = static_cast<std::size_t>(std::floor(idx)), hi = std::min(lo + 1, v.size() - 1);
   return v[lo] + (idx - lo) * (v[hi] - v[lo]);
 }
-void row(const char* label, const std::vector<double>& v, const char* unit, int lost) {
+void row(const std::string& label, const std::vector<double>& v, const char* unit, int lost) {
   double mean = 0;
   for (double x : v) mean += x;
   mean /= std::max<std::size_t>(1, v.size());
-  std::printf("| %s | %zu | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %s |\n", label, v.size(), lost, mean, pct(v, 50),
+  std::printf("| %s | %zu | %d | %.4f | %.4f | %.4f | %.4f | %.4f | %s |\n", label.c_str(), v.size(), lost, mean, pct(v, 50),
               pct(v, 90), pct(v, 99), pct(v, 100), unit);
 }
 }  // namespace
@@ -92,18 +93,14 @@ int main(int argc, char** argv) {
           }
         }
     }
-    char label[96];
-    std::snprintf(label, sizeof label, "rod edge normal, 1024x768, noise %.0f grey", noise);
-    row(label, err, "deg", lost);
+    row("rod edge normal, 1024x768, noise " + formatNumber(noise) + " grey", err, "deg", lost);
   }
   // The paper's noise model for comparison: angle uniform in [0, a].
   for (double a : {0.2, 0.4}) {
     std::uniform_real_distribution<double> ang(0.0, a);
     std::vector<double> v(100000);
     for (double& x : v) x = ang(rng);
-    char label[96];
-    std::snprintf(label, sizeof label, "paper noise model, up to %.1f deg", a);
-    row(label, v, "deg", 0);
+    row("paper noise model, up to " + formatNumber(a) + " deg", v, "deg", 0);
   }
   // Corners of the planning target.
   const CameraIntrinsics pcam = CameraIntrinsics::fromMetric(0.004, 110000, 110000, 160, 120, 320, 240);
@@ -142,9 +139,7 @@ int main(int argc, char** argv) {
         err.push_back((cm.uv[i] - truth[i]).norm());
       }
     }
-    char label[96];
-    std::snprintf(label, sizeof label, "target corner, 320x240, noise %.0f grey", noise);
-    row(label, err, "px", lost);
+    row("target corner, 320x240, noise " + formatNumber(noise) + " grey", err, "px", lost);
   }
   return 0;
 }
