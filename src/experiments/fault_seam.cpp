@@ -1,6 +1,7 @@
 #include "fault_seam.hpp"
 
 #include <limits>
+
 #include "vservo/core/units.hpp"
 
 namespace vservo::detail {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "vservo/core/units.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/version.hpp"
 #include "../experiments/overloaded.hpp"

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+
 #include "vservo/core/units.hpp"
 
 namespace vservo {
