@@ -7,6 +7,7 @@
 #include "output_folder.hpp"
 #include "vision_commands.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/camera_files.hpp"
 #include "vservo/vision/calibration.hpp"
@@ -105,14 +106,16 @@ int calibrateCommand(const CalibrateArgs& a) {
     return kBadInput;
   }
   if (!a.quiet) {
-    std::printf("calibrated from %d views: RMS %.4f px\n", r.used_views, r.rms_px);
+    std::printf("calibrated from %d views: RMS %s\n", r.used_views, formatNumber(r.rms_px, "px", 4).c_str());
     const double v[9] = {r.camera.fx, r.camera.fy, r.camera.u0, r.camera.v0, r.camera.distortion.k1,
                          r.camera.distortion.k2, r.camera.distortion.p1, r.camera.distortion.p2, r.camera.distortion.k3};
     for (int k = 0; k < 9; ++k)
       std::printf("  %-6s %12.6g +- %.3g\n", CalibrationResult::kParameterNames[static_cast<std::size_t>(k)], v[k],
                   r.std_dev[static_cast<std::size_t>(k)]);
     for (const CalibrationView& view : r.views)
-      if (view.used) std::printf("  %s: RMS %.4f px, max %.4f px\n", view.file.c_str(), view.rms_px, view.max_px);
+      if (view.used)
+        std::printf("  %s: RMS %s, max %s\n", view.file.c_str(), formatNumber(view.rms_px, "px", 4).c_str(),
+                    formatNumber(view.max_px, "px", 4).c_str());
       else std::printf("  %s: not used (%s)\n", view.file.c_str(), view.reason.c_str());
     std::printf("-> %s\n", (a.out / "camera.yaml").string().c_str());
   }

@@ -9,6 +9,7 @@
 #include "output_folder.hpp"
 #include "vision_commands.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/io/tracking_file.hpp"
 
 namespace vservo::app {
@@ -80,9 +81,9 @@ int trackCommand(const TrackArgs& a) {
   if (bar) std::fprintf(stderr, "\n");
   const long losses = r.summary.value("losses", 0L);
   if (!a.quiet)
-    std::printf("%ld frames (%ld failed), %ld losses, %ld re-initialisations, %.2f ms per frame (p50)%s -> %s\n", r.frames,
+    std::printf("%ld frames (%ld failed), %ld losses, %ld re-initialisations, %s ms per frame (p50)%s -> %s\n", r.frames,
                 r.failed_frames, losses, r.summary.value("reinitialisations", 0L),
-                r.summary["time_per_frame_ms"].value("p50", 0.0), r.interrupted ? ", interrupted" : "",
+                formatNumber(r.summary["time_per_frame_ms"].value("p50", 0.0), 3).c_str(), r.interrupted ? ", interrupted" : "",
                 (a.out / "features.csv").string().c_str());
   return (losses == 0 && r.failed_frames == 0 && !r.interrupted) ? kConverged : kNotConverged;
 }

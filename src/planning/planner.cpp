@@ -438,7 +438,7 @@ class StageEvaluator {
           if (mg < best) {
             best = mg;
             std::ostringstream os;
-            os << cons_[c]->name(i) << " at t = " << st_.profile.t_f * (k + 1) / N << " s";
+            os << cons_[c]->name(i) << " at t = " << formatNumber(st_.profile.t_f * (k + 1) / N) << " s";
             where = os.str();
           }
         }
@@ -908,17 +908,17 @@ PlanResult TrajectoryPlanner::plan(const PlanningProblem& problem, PlanMode mode
     msg << failure << cause;
   } else if (res.max_pixel_error <= st.reach_tolerance_px) {
     res.status = PlanStatus::Reached;
-    msg << "predicted final error " << res.max_pixel_error << " px <= " << st.reach_tolerance_px
+    msg << "predicted final error " << formatNumber(res.max_pixel_error) << " px <= " << formatNumber(st.reach_tolerance_px)
         << " px";
   } else if (all_converged) {
     res.status = PlanStatus::NotReached;
-    msg << "solved, but the predicted final error is " << res.max_pixel_error << " px > "
-        << st.reach_tolerance_px << " px" << cause;
+    msg << "solved, but the predicted final error is " << formatNumber(res.max_pixel_error) << " px > "
+        << formatNumber(st.reach_tolerance_px) << " px" << cause;
   } else {
     res.status = PlanStatus::SolverFailed;
     msg << "the solver did not converge (";
     for (const StageReport& r : res.stages) msg << r.name << ": " << r.solver_status << "; ";
-    msg << "predicted final error " << res.max_pixel_error << " px)" << cause;
+    msg << "predicted final error " << formatNumber(res.max_pixel_error) << " px)" << cause;
   }
   res.message = msg.str();
   res.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
