@@ -21,7 +21,7 @@ std::string mjcfNumber(double v) {
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-Pose rotZ(double a) {
+Pose aboutZ(double a) {
   Pose T = Pose::Identity();
   T.rotate(Eigen::AngleAxisd(a, Vector3d::UnitZ()));
   return T;
@@ -124,7 +124,7 @@ Pose MujocoArm::linkPose(int k) const {
   const mjtNum* R = mj_->d->xmat + 9 * (k + 1);
   T.translation() << p[0], p[1], p[2];
   T.linear() << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
-  return T * rotZ(-(q_(k) + arm_.joint(k).theta_offset));
+  return T * aboutZ(-(q_(k) + arm_.joint(k).theta_offset));
 }
 
 void MujocoArm::setWorkspace(const WorkspaceBounds& bounds) {
