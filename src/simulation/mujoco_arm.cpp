@@ -11,16 +11,17 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
 namespace {
-std::string num(double v) {
+std::string mjcfNumber(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-Pose rotZ(double a) {
+Pose aboutZ(double a) {
   Pose T = Pose::Identity();
   T.rotate(Eigen::AngleAxisd(a, Vector3d::UnitZ()));
   return T;
@@ -59,7 +60,7 @@ MujocoArm::MujocoArm(SerialArm arm, const Pose& eMc, const JointVector& q0, cons
   const double ratio = dt_ / s_.timestep_s;
   substeps_ = static_cast<int>(std::lround(ratio));
   if (substeps_ < 1 || std::abs(ratio - substeps_) > 1e-9 * ratio)
-    throw InvalidArgument("simulation.mujoco.timestep_s: must divide the joint period " + num(dt_) + " s");
+    throw InvalidArgument("simulation.mujoco.timestep_s: must divide the joint period " + mjcfNumber(dt_) + " s");
 
   mjcf_ = mjcfFromDh(arm_, eMc_, s_.inertia, s_.timestep_s);
   // MuJoCo 2.2's mjVFS holds 2000 file names of 1000 characters: 2 MB, too much for a stack
@@ -84,7 +85,7 @@ MujocoArm::MujocoArm(SerialArm arm, const Pose& eMc, const JointVector& q0, cons
   mj_fullM(mj_->m, M.data(), mj_->d->qM);
   for (int r = 0; r < 6; ++r)
     for (int c = 0; c < 6; ++c) M0_(r, c) = M[static_cast<std::size_t>(r * 6 + c)];
-  for (int i = 0; i < 6; ++i) kv_(i) = 2.0 * std::numbers::pi * s_.servo_bandwidth_hz * M0_(i, i);
+  for (int i = 0; i < 6; ++i) kv_(i) = kTwoPi * s_.servo_bandwidth_hz * M0_(i, i);
   J_.resize(6, 6);
   J_dot_.resize(6, 6);
   readState();
@@ -123,7 +124,7 @@ Pose MujocoArm::linkPose(int k) const {
   const mjtNum* R = mj_->d->xmat + 9 * (k + 1);
   T.translation() << p[0], p[1], p[2];
   T.linear() << R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8];
-  return T * rotZ(-(q_(k) + arm_.joint(k).theta_offset));
+  return T * aboutZ(-(q_(k) + arm_.joint(k).theta_offset));
 }
 
 void MujocoArm::setWorkspace(const WorkspaceBounds& bounds) {

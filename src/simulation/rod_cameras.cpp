@@ -97,7 +97,7 @@ FrameStatus RodEdgeCamera::grab(const FrameRequest& request, Frame& frame) {
 namespace {
 // The renderer's resolution must be the camera model's: a RenderSettings of another size is a
 // mistake of the caller, refused rather than ignored.
-RenderSettings atResolution(const RenderSettings& r, const CameraIntrinsics& c, const char* who) {
+RenderSettings rodRenderSettings(const RenderSettings& r, const CameraIntrinsics& c, const char* who) {
   if (r.width != c.width || r.height != c.height)
     throw InvalidArgument(std::string(who) + ": render.width x height (" + std::to_string(r.width) + " x " +
                           std::to_string(r.height) + ") differs from the camera's " + std::to_string(c.width) +
@@ -108,7 +108,7 @@ RenderSettings atResolution(const RenderSettings& r, const CameraIntrinsics& c, 
 
 RenderedRodCamera::RenderedRodCamera(const RodCameraSettings& settings, const RenderSettings& render,
                                      const KinematicI4r& robot)
-    : s_(settings), robot_(robot), renderer_(atResolution(render, settings.camera, "RenderedRodCamera"), settings.camera) {
+    : s_(settings), robot_(robot), renderer_(rodRenderSettings(render, settings.camera, "RenderedRodCamera"), settings.camera) {
   if (const std::string why = s_.validate(); !why.empty()) throw InvalidArgument("RenderedRodCamera: " + why);
 }
 

@@ -30,6 +30,7 @@
 
 #include "vservo/core/measurement.hpp"
 #include "vservo/core/status.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -38,11 +39,11 @@ struct StopRule {
   double pixel_error_px = 0.0;  ///< per-point pixel tolerance (> 0 to use it)
   double hold_s = 0.0;          ///< a tolerance must hold this long (s, >= 0)
   bool run_full_time = false;   ///< keep going to max_time_s after convergence
-  double max_time_s = std::numeric_limits<double>::infinity();  ///< loop-time budget (s, > 0)
+  double max_time_s = kInf;  ///< loop-time budget (s, > 0)
   /// Frame budget (>= 1): the run ends at frame index max_iterations (N + 1 law updates, N sent).
   long max_iterations = std::numeric_limits<long>::max();
-  double divergence_error = std::numeric_limits<double>::infinity();  ///< |e| bound
-  double max_depth_m = std::numeric_limits<double>::infinity();       ///< measured-depth bound (m)
+  double divergence_error = kInf;  ///< |e| bound
+  double max_depth_m = kInf;       ///< measured-depth bound (m)
 
   /// Empty when valid, otherwise "field: reason" (field names as in scenario files' stop block).
   /// Besides each field's range: a rule with no tolerance (feature_error, pixel_error_px) and no
@@ -109,7 +110,7 @@ class StopMonitor {
   long frames_ = 0;
   double below_since_ = -1.0;
   bool converged_now_ = false;
-  double first_converged_ = std::numeric_limits<double>::quiet_NaN();
+  double first_converged_ = kNaN;
 };
 
 }  // namespace vservo
