@@ -474,14 +474,14 @@ TEST(ApiBoundary, I4rForwardKinematicsOfNaNJointsOrANaNGuessDoesNotConverge) {
   const I4rModel m;
   const JointVector4 q(0.3, 0.3, 0.3, 0.3);
   ASSERT_TRUE(forwardKinematics(m, q).converged);
-  const FkResult nan_q = forwardKinematics(m, JointVector4(NAN, 0.3, 0.3, 0.3));
+  const FkResult nan_q = forwardKinematics(m, JointVector4(kNaN, 0.3, 0.3, 0.3));
   EXPECT_FALSE(nan_q.converged);
   EXPECT_FALSE(nan_q.working());
   I4rPose guess = workingModeGuess(m, q);
-  guess.E.x() = NAN;
+  guess.E.x() = kNaN;
   EXPECT_FALSE(forwardKinematics(m, q, guess).converged);
   guess = workingModeGuess(m, q);
-  guess.theta = INFINITY;
+  guess.theta = kInf;
   EXPECT_FALSE(forwardKinematics(m, q, guess).converged);
 }
 

@@ -175,8 +175,8 @@ TEST(Workspace, AFullCircleOfAzimuthHasNoSeamAtPlusMinus180Degrees) {
   Eigen::VectorXd lo(3), up(3), g_left(3), g_right(3);
   c.bounds(lo, up);
   Pose a = Pose::Identity(), b = Pose::Identity();
-  a.translation() << 0.5 * std::cos(179.9 * kDeg), 0.5 * std::sin(179.9 * kDeg), 0.3;
-  b.translation() << 0.5 * std::cos(-179.9 * kDeg), 0.5 * std::sin(-179.9 * kDeg), 0.3;
+  a.translation() << 0.5 * std::cos(179.9 * kRadPerDeg), 0.5 * std::sin(179.9 * kRadPerDeg), 0.3;
+  b.translation() << 0.5 * std::cos(-179.9 * kRadPerDeg), 0.5 * std::sin(-179.9 * kRadPerDeg), 0.3;
   ASSERT_TRUE(c.evaluate(a, g_left));
   ASSERT_TRUE(c.evaluate(b, g_right));
   // Both points are far inside the azimuth bounds (no wall 0.1 deg away).
@@ -195,20 +195,20 @@ TEST(Workspace, AFullCircleOfAzimuthHasNoSeamAtPlusMinus180Degrees) {
 
 TEST(Workspace, APartialAzimuthRangeAcrossTheBackOfTheBaseIsOneInterval) {
   WorkspaceBounds w;
-  w.azimuth_min = 90 * kDeg;  // 90 .. 180 .. 270 (= -90) deg
-  w.azimuth_max = 270 * kDeg;
+  w.azimuth_min = 90 * kRadPerDeg;  // 90 .. 180 .. 270 (= -90) deg
+  w.azimuth_max = 270 * kRadPerDeg;
   ASSERT_EQ(w.validate(), "");
   WorkspaceConstraint c(w);
   Eigen::VectorXd lo(3), up(3), g1(3), g2(3);
   c.bounds(lo, up);
   auto at = [](double az_deg) {
     Pose p = Pose::Identity();
-    p.translation() << 0.5 * std::cos(az_deg * kDeg), 0.5 * std::sin(az_deg * kDeg), 0.3;
+    p.translation() << 0.5 * std::cos(az_deg * kRadPerDeg), 0.5 * std::sin(az_deg * kRadPerDeg), 0.3;
     return p;
   };
   ASSERT_TRUE(c.evaluate(at(179.9), g1));
   ASSERT_TRUE(c.evaluate(at(-179.9), g2));
-  EXPECT_NEAR(g2(2) - g1(2), 0.2 * kDeg, 1e-9);  // continuous across +-180 deg
+  EXPECT_NEAR(g2(2) - g1(2), 0.2 * kRadPerDeg, 1e-9);  // continuous across +-180 deg
   EXPECT_GT(g1(2), lo(2));
   EXPECT_LT(g2(2), up(2));
   EXPECT_GT(workspaceMargin(w, at(-170).translation()), 0.0);  // inside (190 deg)
@@ -216,9 +216,9 @@ TEST(Workspace, APartialAzimuthRangeAcrossTheBackOfTheBaseIsOneInterval) {
   const WorkspacePosition out = workspacePosition(w, at(0).translation());
   EXPECT_FALSE(out.inside());
   EXPECT_TRUE(out.nearest == WorkspaceBound::AzimuthMin || out.nearest == WorkspaceBound::AzimuthMax);
-  EXPECT_NEAR(out.nearestMargin(), -90 * kDeg, 1e-9);
+  EXPECT_NEAR(out.nearestMargin(), -90 * kRadPerDeg, 1e-9);
   // More than a full circle is refused.
-  w.azimuth_max = w.azimuth_min + 361 * kDeg;
+  w.azimuth_max = w.azimuth_min + 361 * kRadPerDeg;
   EXPECT_NE(w.validate().find("azimuth_max"), std::string::npos);
 }
 

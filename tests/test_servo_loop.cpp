@@ -440,7 +440,7 @@ TEST(ServoLoop, PointIbvsWithMeasuredDepthsFromACameraWithoutDepthEndsWithAMessa
     int lineCount() const override { return 0; }
     void extract(const Frame& f, Measurements& m) override {
       m = f.features;
-      m.depth_m.setConstant(std::nan(""));  // a real camera measures no depth
+      m.depth_m.setConstant(kNaN);  // a real camera measures no depth
     }
   } ex;
   ServoLoop loop(robot, camera, ex);

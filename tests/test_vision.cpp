@@ -379,16 +379,16 @@ TEST(TrackerMisuse, ADotTrackerGivenAColourImageThrowsInvalidArgumentNamingTheTr
 
 TEST(TrackerMisuse, ADotTrackerSeededAtNaNFindsNoDot) {
   DotTracker dot(DotTrackerSettings{}, kSmallCam);
-  EXPECT_FALSE(dot.initialise(dotImage(), {std::nan(""), 100}));
+  EXPECT_FALSE(dot.initialise(dotImage(), {kNaN, 100}));
   // The case (a dot found at (9.6, 91.6) px): a NaN x lands on column 0, here dark, and a
   // dot near the left edge at the seed's height is taken, the distance check being NaN.
   cv::Mat edge_dot = dotImage();
   cv::rectangle(edge_dot, cv::Rect(0, 97, 3, 7), cv::Scalar(30), cv::FILLED);
   cv::circle(edge_dot, cv::Point(12, 92), 5, cv::Scalar(30), cv::FILLED);
-  EXPECT_FALSE(dot.initialise(edge_dot, {std::nan(""), 100})) << dot.centroid().transpose();
+  EXPECT_FALSE(dot.initialise(edge_dot, {kNaN, 100})) << dot.centroid().transpose();
   EXPECT_EQ(dot.status(), FeatureStatus::NotFound);
   EXPECT_TRUE(dot.initialise(edge_dot, {12, 92}));  // the same dot from a finite seed
-  EXPECT_FALSE(dot.initialise(dotImage(), {190, INFINITY}));
+  EXPECT_FALSE(dot.initialise(dotImage(), {190, kInf}));
   EXPECT_EQ(dot.status(), FeatureStatus::NotFound);
   EXPECT_TRUE(dot.initialise(dotImage(), {190, 140}));
 }

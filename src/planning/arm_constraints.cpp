@@ -9,6 +9,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -38,8 +39,8 @@ void WorkspaceConstraint::bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<E
   lower << 0.0, w_.elevation_min, w_.azimuth_min;
   upper << w_.radius_max, w_.elevation_max, w_.azimuth_max;
   if (w_.fullAzimuth()) {  // every direction: no azimuth bound, no seam at +-180 deg
-    lower(2) = -std::numeric_limits<double>::infinity();
-    upper(2) = std::numeric_limits<double>::infinity();
+    lower(2) = -kInf;
+    upper(2) = kInf;
   }
 }
 

@@ -105,7 +105,7 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
   res.pose = guess;
   // NaN in, no solution out (std::max below would drop a NaN residual and call it converged).
   if (!q.allFinite() || !guess.E.allFinite() || !std::isfinite(guess.theta)) {
-    res.residual = std::numeric_limits<double>::quiet_NaN();
+    res.residual = kNaN;
     return res;
   }
   Vector3d A[4];
@@ -119,7 +119,7 @@ FkResult forwardKinematics(const I4rModel& m, const JointVector4& q, const I4rPo
       const Vector3d d = plateAttachment(m, i, res.pose) - A[i];
       f(i) = d.squaredNorm() - m.L * m.L;
       const double r = std::abs(d.norm() - m.L);
-      worst = std::isnan(worst) || std::isnan(r) ? std::numeric_limits<double>::quiet_NaN() : std::max(worst, r);
+      worst = std::isnan(worst) || std::isnan(r) ? kNaN : std::max(worst, r);
       J.block<1, 3>(i, 0) = 2.0 * d.transpose();
       J(i, 3) = -2.0 * m.legs[i].eps * m.K * d.dot(xb);
     }

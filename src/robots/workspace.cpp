@@ -70,8 +70,8 @@ WorkspacePosition workspacePosition(const WorkspaceBounds& w, const Vector3d& p)
   r.margin = {w.radius_max - g(0), g(1) - w.elevation_min, w.elevation_max - g(1), g(2) - w.azimuth_min,
               w.azimuth_max - g(2)};
   if (w.fullAzimuth()) {
-    r.margin[static_cast<std::size_t>(WorkspaceBound::AzimuthMin)] = std::numeric_limits<double>::infinity();
-    r.margin[static_cast<std::size_t>(WorkspaceBound::AzimuthMax)] = std::numeric_limits<double>::infinity();
+    r.margin[static_cast<std::size_t>(WorkspaceBound::AzimuthMin)] = kInf;
+    r.margin[static_cast<std::size_t>(WorkspaceBound::AzimuthMax)] = kInf;
   }
   std::size_t k = 0;
   for (std::size_t i = 1; i < r.margin.size(); ++i)

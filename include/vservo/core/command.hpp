@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include "vservo/core/types.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -80,7 +81,7 @@ struct Command {
   /// The 6 values of a camera command as a twist; all NaN when the command does not hold 6
   /// values (never values left over from a longer command).
   Twist twist() const {
-    if (value.size() != 6) return Twist::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (value.size() != 6) return Twist::Constant(kNaN);
     return value.head<6>();
   }
   /// The size matches the kind: 6 values for CameraTwist and CameraAcceleration, 1 to

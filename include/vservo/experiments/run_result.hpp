@@ -146,7 +146,7 @@ struct DepthEstimateReport {
   /// depths back-projected from the camera pose the robot reports (its model's forward
   /// kinematics and hand-eye transform), never the plant's true pose. NaN until estimated. Not in
   /// summary.json.
-  Eigen::Matrix<double, 3, 4> bP_estimated_m = Eigen::Matrix<double, 3, 4>::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Matrix<double, 3, 4> bP_estimated_m = Eigen::Matrix<double, 3, 4>::Constant(kNaN);
 };
 
 struct PlanStageReport {
