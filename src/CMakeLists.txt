@@ -34,6 +34,7 @@ vservo_library(vservo_core core
   robots/serial_arm.cpp
   robots/denso_vs6556g.cpp
   robots/workspace.cpp
+  robots/hexapod.cpp
   control/least_squares.cpp
   control/saturation.cpp
   control/stop_rule.cpp
@@ -42,6 +43,7 @@ vservo_library(vservo_core core
   control/leg_edge_ibvs.cpp
   control/point_controllers.cpp
   control/leg_edge_controller.cpp
+  control/hexapod_leg_ibvs.cpp
   vision/threaded_camera.cpp
   loop/servo_loop.cpp
 )
@@ -101,7 +103,8 @@ add_library(vservo_kinematic_sim OBJECT
   simulation/free_camera.cpp
   simulation/arm_sim.cpp
   simulation/i4r_robot.cpp
-  simulation/point_camera.cpp)
+  simulation/point_camera.cpp
+  simulation/hexapod_robot.cpp)
 set_target_properties(vservo_kinematic_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_options(vservo_kinematic_sim PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(vservo_kinematic_sim PUBLIC vservo_core)

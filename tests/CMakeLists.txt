@@ -88,6 +88,8 @@ vservo_add_test(test_shipped_scenarios test_shipped_scenarios.cpp LABEL shipped 
 vservo_add_test(test_no_alloc test_no_alloc.cpp alloc_counter.cpp SETS release)
 # The numerics written out for speed against their Eigen references (docs/performance.md).
 vservo_add_test(test_fast_numerics test_fast_numerics.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
+# The Gough-Stewart hexapod: model, kinematics, vision-based models, the leg-observation law, loop runs.
+vservo_add_test(test_hexapod test_hexapod.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
 
 # No folder includes one above it; the light layers' headers need neither OpenCV nor JSON.
 add_test(NAME layering COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})

@@ -17,7 +17,7 @@ import re
 import subprocess
 import sys
 
-CORE_TESTS = ["test_geometry", "test_features", "test_robots", "test_control", "test_loop", "test_fast_numerics"]
+CORE_TESTS = ["test_geometry", "test_features", "test_robots", "test_control", "test_loop", "test_fast_numerics", "test_hexapod"]
 IMAGE_FILE_TESTS = {"test_image_sources", "test_real_trackers", "test_calibration", "test_bad_tracking"}
 CODEC = re.compile(r"lib(opencv_imgcodecs|opencv_videoio|jxl|hwy|gdal|avcodec|avformat|gst)[^ ]*\.so")
 OPENCV = re.compile(r"libopencv_[a-z0-9_]+\.so")

@@ -8,6 +8,8 @@
 #include "alloc_counter.hpp"
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/leg_edge_ibvs.hpp"
+#include "vservo/control/hexapod_leg_ibvs.hpp"
+#include "vservo/simulation/hexapod_robot.hpp"
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
@@ -164,6 +166,52 @@ TEST_F(NoAllocation, LegEdgeIbvsControlStepBothFramesAndRodCounts) {
       }
       EXPECT_EQ(allocations, 0u);
     }
+}
+
+TEST_F(NoAllocation, HexapodLawStepsRobotStepsAndEdgeObservation) {
+  const HexapodModel m;
+  const CameraIntrinsics cam{500, 500, 512, 384, 1024, 768};
+  Pose cMb = Pose::Identity();
+  cMb.translation() = Vector3d(0.0, 0.0, 0.1);  // the camera 0.1 m below the base centre, looking up
+  Pose start = m.home;
+  start.translation() += Vector3d(0.03, -0.02, 0.02);
+  KinematicHexapod robot(m, start, 1000.0), at_goal(m, m.home, 1000.0);
+  HexapodCameraSettings cs;
+  cs.camera = cam;
+  cs.cMb = cMb;
+  cs.noise_max_rad = 1e-3;
+  HexapodEdgeCamera camera(cs, robot), goal_camera(cs, at_goal);
+  Measurements goal(0, kHexapodEdges), now(0, kHexapodEdges);
+  goal_camera.observe(m.home, 0.0, goal);
+  camera.observe(start, 0.0, now);
+  for (HexapodFeature f : {HexapodFeature::LegDirection, HexapodFeature::EdgeNormal}) {
+    HexapodLawSettings s;
+    s.feature = f;
+    s.min_sigma = 1e-6;
+    HexapodController ctl(HexapodLawModel::from(m, cam, cMb), s, m.qdot_max);
+    ctl.setDesired(goal);
+    RobotState state;
+    robot.state(state);
+    ControlInput in;
+    in.measurements = &now;
+    in.robot = &state;
+    Command cmd = Command::zero(CommandKind::JointVelocity, 6);
+    ASSERT_EQ(ctl.update(in, cmd), StepStatus::Ok);
+    ASSERT_EQ(robot.send(cmd), StepStatus::Ok);
+    std::size_t allocations;
+    {
+      AllocationGuard g;
+      for (int k = 0; k < 10; ++k) {
+        camera.observe(robot.bMp(), cs.noise_max_rad, now);
+        robot.state(state);
+        ctl.update(in, cmd);
+        robot.send(cmd);
+      }
+      allocations = g.count();
+    }
+    EXPECT_EQ(allocations, 0u) << toString(f);
+    EXPECT_EQ(robot.lastRefusal(), "");
+  }
 }
 
 TEST_F(NoAllocation, ArmTrajectoryConstraintsEvaluate) {

@@ -1,6 +1,7 @@
 #include "vservo/features/cylinder_edge.hpp"
 
 #include <cmath>
+#include <random>
 
 #include "vservo/geometry/se3.hpp"
 
@@ -67,6 +68,16 @@ void orientEdgePair(Vector3d& n1, Vector3d& n2, const Vector3d& inside, const Ve
   if (n1.dot(inside) > 0.0) n1 = -n1;
   if (n2.dot(inside) > 0.0) n2 = -n2;
   if (n1.cross(n2).dot(along) < 0.0) std::swap(n1, n2);
+}
+
+Vector3d perturbEdgeNormal(const Vector3d& n, double max_rad, std::mt19937_64& rng) {
+  if (max_rad <= 0.0) return n;
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> angle(0.0, max_rad);
+  Vector3d axis(g(rng), g(rng), g(rng));
+  const double an = axis.norm();
+  axis = an > 0.0 ? Vector3d(axis / an) : Vector3d::UnitX();
+  return rotateUnit(n, axis * angle(rng));
 }
 
 }  // namespace vservo

@@ -30,14 +30,12 @@ bool clipToImage(Vector2d& a, Vector2d& b, double w, double h) {
 }
 }  // namespace
 
-RodImage imageRod(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb, int leg,
-                  int rodj, double q, const I4rPose& pose) {
+RodImage imageCylinder(const CameraIntrinsics& camera, const Vector3d& cA, const Vector3d& cB, double R) {
   RodImage img;
-  if (leg < 0 || leg > 3 || (rodj != 0 && rodj != 1) || !camera.validate().empty()) return img;  // exists = false
-  const Rod r = rod(robot, leg, rodj, q, pose);
-  Vector3d A = cMb * r.A, B = cMb * r.B;
+  if (!camera.validate().empty() || !cA.allFinite() || !cB.allFinite() || !((cB - cA).norm() > 0.0)) return img;
+  Vector3d A = cA, B = cB;
   const Vector3d u = (B - A).normalized();
-  img.exists = cylinderEdges(B, u, robot.R, img.n[0], img.n[1]);
+  img.exists = cylinderEdges(B, u, R, img.n[0], img.n[1]);
   if (!img.exists) return img;
   const Matrix3d K = camera.K();
   for (int k = 0; k < 2; ++k) img.p[k] = pixelLine(K, img.n[k]);
@@ -55,6 +53,13 @@ RodImage imageRod(const I4rModel& robot, const CameraIntrinsics& camera, const P
     img.visible_fraction = full > 0.0 ? img.visible_px / full : 0.0;
   }
   return img;
+}
+
+RodImage imageRod(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb, int leg,
+                  int rodj, double q, const I4rPose& pose) {
+  if (leg < 0 || leg > 3 || (rodj != 0 && rodj != 1)) return RodImage{};  // exists = false
+  const Rod r = rod(robot, leg, rodj, q, pose);
+  return imageCylinder(camera, cMb * r.A, cMb * r.B, robot.R);
 }
 
 }  // namespace vservo

@@ -8,16 +8,6 @@
 
 namespace vservo {
 
-Vector3d perturbEdgeNormal(const Vector3d& n, double max_rad, std::mt19937_64& rng) {
-  if (max_rad <= 0.0) return n;
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::uniform_real_distribution<double> angle(0.0, max_rad);
-  Vector3d axis(g(rng), g(rng), g(rng));
-  const double an = axis.norm();
-  axis = an > 0.0 ? Vector3d(axis / an) : Vector3d::UnitX();
-  return rotateUnit(n, axis * angle(rng));
-}
-
 std::vector<RodSilhouette> rodSilhouettes(const I4rModel& robot, const CameraIntrinsics& camera,
                                           const Pose& cMb, const JointVector4& q, const I4rPose& pose) {
   std::vector<RodSilhouette> out;

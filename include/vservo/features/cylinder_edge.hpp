@@ -13,6 +13,8 @@
 // so that n1 x n2 points along +u (from A to B).
 #pragma once
 
+#include <random>
+
 #include "vservo/core/types.hpp"
 
 namespace vservo {
@@ -40,6 +42,10 @@ void edgeVelocityMatrices(const Vector3d& n, const Vector3d& u, const Vector3d& 
 
 /// Rotates the unit vector n by the rotation vector (angle * axis), for the edge noise model.
 Vector3d rotateUnit(const Vector3d& n, const Vector3d& rotation_vector);
+
+/// The edge noise model of Dallej et al. (used for the I4R and the hexapod): rotates n about a
+/// uniformly random axis by an angle uniform in [0, max_rad] (n unchanged when max_rad <= 0).
+Vector3d perturbEdgeNormal(const Vector3d& n, double max_rad, std::mt19937_64& rng);
 
 /// Puts a measured edge pair into the convention above: flips each normal so that the interior
 /// direction `inside` (camera frame, e.g. the ray through a pixel of the rod's band) gives

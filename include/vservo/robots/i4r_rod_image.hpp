@@ -23,6 +23,13 @@ struct RodImage {
   double visible_fraction = 0.0;  ///< visible length / projected length
 };
 
+/// Closed-form image of any cylinder of radius R (m) whose axis runs from cA to cB (camera frame,
+/// m): its two edges (edge 1 labelled so that n1 x n2 points from A to B) and the visible part of
+/// the projected segment [A, B]. exists = false when the camera does not validate, a point is not
+/// finite, A == B, or the optical centre is within R of the axis. Used for the I4R's rods and the
+/// hexapod's legs (robots/hexapod.hpp).
+RodImage imageCylinder(const CameraIntrinsics& camera, const Vector3d& cA, const Vector3d& cB, double R);
+
 /// Closed-form image of rod j of leg i of the robot at (q, pose) seen with (camera, cMb). A leg or
 /// rod index out of range, or a camera that does not validate, gives exists = false.
 RodImage imageRod(const I4rModel& robot, const CameraIntrinsics& camera, const Pose& cMb, int leg,

@@ -22,15 +22,13 @@
 #include <optional>
 #include <random>
 
+#include "vservo/features/cylinder_edge.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/i4r_robot.hpp"
 #include "vservo/vision/camera_source.hpp"
 #include "vservo/vision/render.hpp"
 
 namespace vservo {
-
-/// The paper's edge noise: rotates n about a random axis by an angle uniform in [0, max_rad].
-Vector3d perturbEdgeNormal(const Vector3d& n, double max_rad, std::mt19937_64& rng);
 
 /// Silhouettes of the eight rods of `robot` at (q, pose) seen with (camera, cMb).
 std::vector<RodSilhouette> rodSilhouettes(const I4rModel& robot, const CameraIntrinsics& camera,
