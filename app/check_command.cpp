@@ -14,6 +14,7 @@
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
+#include "vservo/simulation/hexapod_robot.hpp"
 #include "vservo/core/units.hpp"
 
 namespace vservo::app {
@@ -162,6 +163,84 @@ void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
   }
 }
 
+void checkHexapod(std::ostream& o, const HexapodTask& t, const CheckArgs& args, int& nears) {
+  o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << " (camera_pose is cMb)\n";
+  // The hidden robot's measure is warned about below warn_sigma, or twice min_sigma.
+  const double warn = t.warn_sigma > 0.0 ? t.warn_sigma : 2.0 * t.controller.min_sigma;
+  for (const Pose* which : {&t.start, &t.goal}) {
+    o << (which == &t.start ? "start:\n" : "goal:\n");
+    o << "  " << poseLine(*which, "platform bMp") << "\n";
+    const HexapodLegs legs = hexapodLegs(t.robot, *which);
+    o << "  legs: " << vec(legs.q, 1e3) << " mm\n";
+    int j = 0;
+    double m = kInf;
+    bool at_max = false;
+    for (int i = 0; i < 6; ++i) {
+      const double lo = legs.q(i) - t.robot.q_min, hi = t.robot.q_max - legs.q(i);
+      if (std::min(lo, hi) < m) {
+        m = std::min(lo, hi);
+        j = i;
+        at_max = hi < lo;
+      }
+    }
+    const bool sn = m < 0.05 * (t.robot.q_max - t.robot.q_min);
+    nears += sn;
+    o << "  stroke margin: leg " << j + 1 << " has " << brief(m * 1e3, 3) << " mm to its "
+      << (at_max ? "longest " + brief(t.robot.q_max * 1e3) : "shortest " + brief(t.robot.q_min * 1e3)) << " mm"
+      << near(sn) << "\n";
+    const double dmin = hexapodMinLegDistance(legs);
+    const bool cn = dmin < 4.0 * t.robot.leg_radius;
+    nears += cn;
+    o << "  closest legs: axes " << brief(dmin * 1e3, 4) << " mm apart (they touch at " << brief(2e3 * t.robot.leg_radius)
+      << " mm)" << near(cn) << "\n";
+    const std::array<RodImage, 6> imgs = hexapodLegImages(t.robot, t.camera, t.cMb, *which);
+    double least = kInf;
+    int least_leg = 0;
+    o << "  legs in the image (visible length, at least " << brief(t.min_visible_px) << " px needed):";
+    for (int i = 0; i < 6; ++i) {
+      const RodImage& img = imgs[static_cast<std::size_t>(i)];
+      o << " " << i + 1 << ": " << (img.exists ? brief(img.visible_px) + " px" : "camera inside");
+      const double v = img.exists ? img.visible_px : -1.0;
+      if (v < least) {
+        least = v;
+        least_leg = i;
+      }
+    }
+    const bool vn = least < 2.0 * t.min_visible_px;
+    nears += vn;
+    o << "\n    least visible: leg " << least_leg + 1 << ", " << brief(least) << " px" << near(vn) << "\n";
+    if (t.control == HexapodControl::LegIbvs) {
+      const HexapodConditioning c = hexapodConditioning(t.robot, t.camera, t.cMb, t.controller, *which, t.min_visible_px);
+      const bool hn = c.status == StepStatus::Ok && warn > 0.0 && c.sigma_min < warn;
+      nears += hn;
+      o << "  hidden robot (" << toString(t.controller.feature) << "): sigma_min " << brief(c.sigma_min, 3)
+        << ", condition " << brief(c.condition, 3);
+      if (warn > 0.0) o << " (warned below " << brief(warn, 3) << ")";
+      o << near(hn) << "\n";
+    }
+  }
+  if (!args.hidden_robot) return;
+  HiddenRobotSearchSettings hs;
+  hs.samples = args.samples;
+  hs.seed = args.seed;
+  const std::vector<HiddenRobotSearchResult> found = searchHiddenRobotSingularities(t, hs);
+  o << "hidden robot of each choice of observed legs (" << toString(t.controller.feature) << ", " << args.samples
+    << " poses within +-" << brief(hs.translation_m.x() * 1e3) << " mm and +-(" << brief(hs.rotation_rad.x() * kDegPerRad, 3)
+    << ", " << brief(hs.rotation_rad.y() * kDegPerRad, 3) << ", " << brief(hs.rotation_rad.z() * kDegPerRad, 3)
+    << ") deg of home, seed " << args.seed << "; then a pattern search):\n";
+  o << "  legs    sampled min sigma   refined min sigma   at translation (mm), theta u (deg)\n";
+  for (const HiddenRobotSearchResult& r : found) {
+    std::string legs;
+    for (int i = 0; i < 6; ++i)
+      if (r.legs[static_cast<std::size_t>(i)]) legs += std::to_string(i + 1);
+    auto padded = [](std::string text, std::size_t width) {
+      return text.size() < width ? text + std::string(width - text.size(), ' ') : text + " ";
+    };
+    o << "  " << padded(legs, 8) << padded(brief(r.sampled_min_sigma, 3), 20) << padded(brief(r.min_sigma, 3), 20) << vec(r.bMp.translation(), 1e3, 4) << ", "
+      << vec(logSO3(r.bMp.linear()), kDegPerRad, 3) << (r.min_sigma < 1e-9 ? "  <- singular" : "") << "\n";
+  }
+}
+
 }  // namespace
 
 int checkCommand(const CheckArgs& args) {
@@ -178,6 +257,7 @@ int checkCommand(const CheckArgs& args) {
   try {
     if (const auto* t = std::get_if<PointIbvsTask>(&sc.task)) checkIbvs(o, *t, nears);
     else if (const auto* t = std::get_if<I4rTask>(&sc.task)) checkI4r(o, *t, nears);
+    else if (const auto* t = std::get_if<HexapodTask>(&sc.task)) checkHexapod(o, *t, args, nears);
     else if (const auto* t = std::get_if<ArmIbvsTask>(&sc.task)) checkArm(o, t->setup, nears);
     else if (const auto* t = std::get_if<PlanningArmTask>(&sc.task)) checkArm(o, t->setup, nears);
   } catch (const InvalidArgument& e) {

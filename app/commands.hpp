@@ -28,6 +28,11 @@ int runCommand(const RunArgs& args);
 
 struct CheckArgs {
   std::filesystem::path scenario;
+  /// Hexapod scenarios: also search the workspace for the hidden robot's singularities for every
+  /// choice of observed legs (experiments/hexapod.hpp searchHiddenRobotSingularities).
+  bool hidden_robot = false;
+  long samples = 3000;
+  unsigned long seed = 1;
 };
 
 /// vservo check FILE: loads the scenario and prints, for its start and goal, reachability, the

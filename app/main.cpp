@@ -41,6 +41,11 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = app.add_subcommand(
       "check", "Load a scenario and print its start and goal with their margins to every bound (docs/cli.md)");
   check_cmd->add_option("scenario", check.scenario, "Scenario file (YAML)")->required();
+  check_cmd->add_flag("--hidden-robot", check.hidden_robot,
+                      "Hexapod: search the workspace for the hidden robot's singularities of every choice of observed legs");
+  check_cmd->add_option("--samples", check.samples, "--hidden-robot: random poses sampled (default 3000)")
+      ->check(CLI::Range(1L, 10000000L));
+  check_cmd->add_option("--seed", check.seed, "--hidden-robot: seed of the sampling (default 1)");
 
   RebuildArgs rebuild;
   CLI::App* rebuild_cmd = app.add_subcommand(

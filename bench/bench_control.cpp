@@ -10,6 +10,8 @@
 
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/leg_edge_ibvs.hpp"
+#include "vservo/control/hexapod_leg_ibvs.hpp"
+#include "vservo/simulation/hexapod_robot.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/geometry/se3.hpp"
@@ -133,6 +135,42 @@ void BM_LegEdge_Step_OneRod_NormalEquations(benchmark::State& s) {
 void BM_LegEdge_Step_OneRod_PixelFrame(benchmark::State& s) {
   legEdgeStep(s, RodsUsed::One, EdgeErrorFrame::Pixel, InverseMethod::Svd);
 }
+/// The hexapod's leg-observation step: 12 edges read, 6 leg lines rebuilt, the stacked matrix, its
+/// exact sigma_min (eigenvalues of N^T N), the pseudo-inverse, q_dot = J tau.
+void hexapodStep(benchmark::State& state, HexapodFeature feature, InverseMethod method) {
+  const HexapodModel m;
+  const CameraIntrinsics cam{500, 500, 512, 384, 1024, 768};
+  Pose cMb = Pose::Identity();
+  cMb.translation() = Vector3d(0.0, 0.0, 0.1);
+  Pose start = m.home;
+  start.translation() += Vector3d(0.03, -0.02, 0.02);
+  const KinematicHexapod robot(m, start, 1000.0);
+  HexapodCameraSettings cs;
+  cs.camera = cam;
+  cs.cMb = cMb;
+  HexapodEdgeCamera camera(cs, robot);
+  Measurements goal(0, kHexapodEdges), now(0, kHexapodEdges);
+  camera.observe(m.home, 0.0, goal);
+  camera.observe(start, 0.0, now);
+  HexapodLawSettings s;
+  s.feature = feature;
+  s.inverse.method = method;
+  HexapodLegIbvs law(HexapodLawModel::from(m, cam, cMb), s);
+  law.setDesired(goal);
+  const LegVector q = robot.q();
+  Twist tau;
+  LegVector qd;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(law.step(now, q, tau, qd));
+    benchmark::ClobberMemory();
+  }
+}
+void BM_Hexapod_Step_LegDirection(benchmark::State& s) { hexapodStep(s, HexapodFeature::LegDirection, InverseMethod::NormalEquations); }
+void BM_Hexapod_Step_EdgeNormal(benchmark::State& s) { hexapodStep(s, HexapodFeature::EdgeNormal, InverseMethod::NormalEquations); }
+void BM_Hexapod_Step_LegDirection_Svd(benchmark::State& s) { hexapodStep(s, HexapodFeature::LegDirection, InverseMethod::Svd); }
+BENCHMARK(BM_Hexapod_Step_LegDirection);
+BENCHMARK(BM_Hexapod_Step_EdgeNormal);
+BENCHMARK(BM_Hexapod_Step_LegDirection_Svd);
 BENCHMARK(BM_LegEdge_Step_OneRod);
 BENCHMARK(BM_LegEdge_Step_BothRods);
 BENCHMARK(BM_LegEdge_Step_BothRods_NormalEquations);

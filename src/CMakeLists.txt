@@ -118,6 +118,7 @@ vservo_library(vservo vservo
   experiments/fault_seam.cpp
   experiments/point_ibvs.cpp
   experiments/i4r.cpp
+  experiments/hexapod.cpp
   experiments/arm_common.cpp
   experiments/arm_check.cpp
   experiments/run_description.cpp
@@ -132,6 +133,7 @@ vservo_library(vservo vservo
   io/scenario_common.cpp
   io/scenario_ibvs.cpp
   io/scenario_i4r.cpp
+  io/scenario_hexapod.cpp
   io/scenario_arm.cpp
   io/scenario_predictive.cpp
   io/scenario_file.cpp

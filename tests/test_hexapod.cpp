@@ -65,10 +65,10 @@ TEST(HexapodModel, ShippedGeometryValidatesWithMidStrokeLegsAtHome) {
 TEST(HexapodModel, RefusesCoincidentJointsUnreachableHomeCollidingLegsAndNonFiniteNumbers) {
   HexapodModel m;
   m.base_points[3] = m.base_points[2] + Vector3d(1e-4, 0.0, 0.0);
-  EXPECT_NE(m.validate().find("base_points: the joints of leg 3 and leg 4 coincide"), std::string::npos) << m.validate();
+  EXPECT_NE(m.validate().find("base_points_mm: the joints of leg 3 and leg 4 coincide"), std::string::npos) << m.validate();
   m = HexapodModel{};
   m.platform_points[5](1) = kNaN;
-  EXPECT_NE(m.validate().find("platform_points: the point of leg 6 must be finite"), std::string::npos);
+  EXPECT_NE(m.validate().find("platform_points_mm: the point of leg 6 must be finite"), std::string::npos);
   m = HexapodModel{};
   m.q_max = 0.9;  // the home legs are 959 mm long
   EXPECT_NE(m.validate().find("home: the home pose is not reachable: leg 1 would be 959."), std::string::npos)

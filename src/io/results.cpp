@@ -143,6 +143,53 @@ nlohmann::json i4rJson(const I4rTask& task, const RunSummary& r) {
   return s;
 }
 
+// ------------------------------------------------------------------ hexapod
+
+nlohmann::json hexapodJson(const HexapodTask& task, const RunSummary& r) {
+  nlohmann::json s;
+  common(s, r);
+  const HexapodRunDetails& d = *r.hexapod;
+  s["message"] = r.message;
+  s["camera_rate_hz"] = d.camera_rate_hz;
+  s["joint_rate_hz"] = d.joint_rate_hz;
+  s["controller"] = d.controller;
+  nlohmann::json legs = nlohmann::json::array();
+  for (int i = 0; i < 6; ++i)
+    if (d.legs[static_cast<std::size_t>(i)]) legs.push_back(i + 1);
+  s["legs_observed"] = legs;
+  s["edges_per_leg"] = d.edges_per_leg;
+  s["edge_noise_max_deg"] = d.edge_noise_max_deg;
+  s["first_converged_s"] = jsonOrNull(d.first_converged_s);
+  s["final_position_error_mm"] = vec(d.final_position_error_mm);
+  s["tail"] = {{"start_s", d.tail.start_s}, {"end_s", d.tail.end_s},   {"tx_mm", d.tail.tx_mm},
+               {"ty_mm", d.tail.ty_mm},     {"tz_mm", d.tail.tz_mm}, {"rotation_deg", d.tail.theta_deg}};
+  s["hidden_robot"] = {{"min_sigma", jsonOrNull(d.min_sigma)},
+                       {"final_sigma", jsonOrNull(d.final_sigma)},
+                       {"max_condition", jsonOrNull(d.max_condition)},
+                       {"final_leg_length_consistency_mm", jsonOrNull(d.final_leg_length_consistency_mm)},
+                       {"final_leg_length_error_mm", jsonOrNull(d.final_leg_length_error_mm)},
+                       {"wrong_pose_detected", d.wrong_pose_detected}};
+  s["max_u_reconstruction_error_deg"] = d.max_u_reconstruction_error_deg;
+  s["speed_limited_fraction"] = d.speed_limited_fraction;
+  s["q_start_m"] = vec(d.q_start_m);
+  s["q_final_m"] = vec(d.q_final_m);
+  s["q_goal_m"] = vec(d.q_goal_m);
+  // Geometry for a viewer: base frame b, metres.
+  nlohmann::json g = {{"frame", "base b (z up), metres, radians"}};
+  for (std::size_t i = 0; i < 6; ++i) {
+    g["base_points_m"].push_back(vec(task.robot.base_points[i]));
+    g["platform_points_m"].push_back(vec(task.robot.platform_points[i]));
+  }
+  g["leg_radius_m"] = task.robot.leg_radius;
+  g["stroke_m"] = {task.robot.q_min, task.robot.q_max};
+  g["camera"] = cameraJson(task.camera);
+  g["cMb"] = poseJson(task.cMb);
+  g["bMp_start"] = poseJson(task.start);
+  g["bMp_goal"] = poseJson(task.goal);
+  s["geometry"] = g;
+  return s;
+}
+
 // ------------------------------------------------------------------ arm kinds
 
 nlohmann::json armGeometryJson(const ArmSetup& setup) {
@@ -402,6 +449,7 @@ nlohmann::json summaryJson(const Scenario& scenario, const RunResult& result) {
   const RunSummary& r = result.summary;
   return std::visit(Overloaded{[&](const PointIbvsTask& t) { return ibvsJson(t, r); },
                                [&](const I4rTask& t) { return i4rJson(t, r); },
+                               [&](const HexapodTask& t) { return hexapodJson(t, r); },
                                [&](const ArmIbvsTask& t) { return armIbvsJson(t, r); },
                                [&](const PlanningArmTask& t) { return planningJson(t, r); }},
                     scenario.task);

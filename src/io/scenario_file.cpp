@@ -13,7 +13,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& file) {
   Scenario sc;
   sc.file = file;
   // Every scenario kind: its name in the file and its parser (io/scenario_parsers.hpp).
-  sc.kind = root.at("kind").oneOf({"ibvs", "i4r", "arm_ibvs", "planning"});
+  sc.kind = root.at("kind").oneOf({"ibvs", "i4r", "hexapod", "arm_ibvs", "planning"});
   if (const auto n = root.find("name")) {
     sc.name = n->text();
     if (sc.name.empty()) n->fail("must not be empty");
@@ -23,6 +23,7 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& file) {
   if (const auto d = root.find("description")) d->text();
   if (sc.kind == "ibvs") sc.task = yaml::parsePointIbvsScenario(root, sc.name);
   if (sc.kind == "i4r") sc.task = yaml::parseI4rScenario(root, sc.name);
+  if (sc.kind == "hexapod") sc.task = yaml::parseHexapodScenario(root, sc.name);
   if (sc.kind == "arm_ibvs") sc.task = yaml::parseArmIbvsScenario(root, sc.name);
   if (sc.kind == "planning") sc.task = yaml::parsePlanningScenario(root, sc.name);
   // (one line per kind above)

@@ -8,6 +8,7 @@ namespace vservo::yaml {
 
 PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name);
 I4rTask parseI4rScenario(const Field& root, const std::string& name);
+HexapodTask parseHexapodScenario(const Field& root, const std::string& name);
 ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name);
 PlanningArmTask parsePlanningScenario(const Field& root, const std::string& name);
 

@@ -76,20 +76,20 @@ Pose HexapodModel::homePose() {
 std::string HexapodModel::validate() const {
   for (int i = 0; i < 6; ++i) {
     if (!base_points[static_cast<std::size_t>(i)].allFinite())
-      return "base_points: the point of " + legName(i) + " must be finite";
+      return "base_points_mm: the point of " + legName(i) + " must be finite";
     if (!platform_points[static_cast<std::size_t>(i)].allFinite())
-      return "platform_points: the point of " + legName(i) + " must be finite";
+      return "platform_points_mm: the point of " + legName(i) + " must be finite";
   }
   constexpr double kMinSeparation = 1e-3;
   for (int i = 0; i < 6; ++i)
     for (int j = i + 1; j < 6; ++j) {
       const auto si = static_cast<std::size_t>(i), sj = static_cast<std::size_t>(j);
       if ((base_points[si] - base_points[sj]).norm() < kMinSeparation)
-        return "base_points: the joints of " + legName(i) + " and " + legName(j) + " coincide (" +
+        return "base_points_mm: the joints of " + legName(i) + " and " + legName(j) + " coincide (" +
                formatNumber((base_points[si] - base_points[sj]).norm() * 1e3) +
                " mm apart, at least 1 mm: a 6-6 hexapod has six distinct joints)";
       if ((platform_points[si] - platform_points[sj]).norm() < kMinSeparation)
-        return "platform_points: the joints of " + legName(i) + " and " + legName(j) + " coincide (" +
+        return "platform_points_mm: the joints of " + legName(i) + " and " + legName(j) + " coincide (" +
                formatNumber((platform_points[si] - platform_points[sj]).norm() * 1e3) +
                " mm apart, at least 1 mm: a 6-6 hexapod has six distinct joints)";
     }
@@ -109,7 +109,7 @@ std::string HexapodModel::validate() const {
   const Eigen::JacobiSVD<Matrix6d> svd(hexapodInverseJacobian(legs.b, legs.u));
   const double cond = svd.singularValues()(5) / svd.singularValues()(0);
   if (!(cond > 1e-6))
-    return "base_points: the inverse differential model is singular at the home pose (the legs cannot hold the "
+    return "base_points_mm: the inverse differential model is singular at the home pose (the legs cannot hold the "
            "platform: 1/condition = " + formatNumber(cond) + ")";
   return {};
 }

@@ -73,6 +73,36 @@ struct I4rRunDetails {
   double max_B_reconstruction_error_mm = 0.0;
 };
 
+/// The hexapod (kind hexapod): the leg-observation laws or the joint-space baseline.
+struct HexapodRunDetails {
+  double camera_rate_hz = 0.0;
+  double joint_rate_hz = 0.0;
+  std::string controller;  ///< "leg_direction", "edge_normal" or "joint_space"
+  std::array<bool, 6> legs{true, true, true, true, true, true};  ///< legs whose error is used
+  int edges_per_leg = 2;
+  double edge_noise_max_deg = 0.0;
+  double first_converged_s = kNoValue;  ///< NaN: never
+  Vector3d final_position_error_mm = Vector3d::Zero();  ///< platform origin, base frame
+  I4rTail tail;  ///< largest |error| per axis over the tail (theta_deg: the rotation angle)
+  /// The hidden robot's measure: sigma_min and condition of the stacked matrix N over the run's
+  /// law evaluations (NaN for joint_space).
+  double min_sigma = kNoValue, final_sigma = kNoValue, max_condition = kNoValue;
+  double max_u_reconstruction_error_deg = 0.0;  ///< rebuilt vs true leg directions
+  /// The leg lengths the actuators report against those of the pose rebuilt from the observed
+  /// lines with the controller's model (largest |difference| at the end, mm): a converged image
+  /// error with a large value here is a wrong assembly mode of the hidden robot or a model error.
+  double final_leg_length_consistency_mm = kNoValue;
+  /// Largest |q_i - q_i*| at the end (mm), q* the leg lengths the actuators reported when the goal
+  /// image was taken (teach by showing). Above wrong_pose_tolerance_mm (1 mm) at a converged image
+  /// error: wrong_pose_detected, the platform rests in another assembly mode of the hidden robot
+  /// (or the observed legs leave some motion unseen).
+  double final_leg_length_error_mm = kNoValue;
+  bool wrong_pose_detected = false;
+  static constexpr double wrong_pose_tolerance_mm = 1.0;
+  Vector6d q_start_m = Vector6d::Zero(), q_final_m = Vector6d::Zero(), q_goal_m = Vector6d::Zero();  ///< leg lengths
+  double speed_limited_fraction = 0.0;
+};
+
 /// The joint-limit margins of an arm run (degrees).
 struct ArmJointMargins {
   JointVector min_over_run_deg;
@@ -232,7 +262,7 @@ struct PredictiveRunDetails {
 /// summary.json, typed.
 struct RunSummary {
   std::string scenario;  ///< the scenario's name
-  std::string kind;      ///< "ibvs", "i4r", "arm_ibvs", "planning"
+  std::string kind;      ///< "ibvs", "i4r", "hexapod", "arm_ibvs", "planning"
   RunStatus status = RunStatus::Failed;
   StepStatus last_step = StepStatus::Ok;
   std::string message;   ///< why the run ended, when more than the status says (planning stages)
@@ -246,6 +276,7 @@ struct RunSummary {
   double final_rotation_error_deg = kNoValue;
   std::optional<IbvsRunDetails> ibvs;
   std::optional<I4rRunDetails> i4r;
+  std::optional<HexapodRunDetails> hexapod;
   std::optional<ArmRunDetails> arm;           ///< arm_ibvs and planning
   std::optional<PlanningRunDetails> planning;  ///< planning
   std::optional<PredictiveRunDetails> predictive;  ///< arm_ibvs with controller.type predictive

@@ -7,12 +7,13 @@
 #include <variant>
 
 #include "vservo/experiments/arm.hpp"
+#include "vservo/experiments/hexapod.hpp"
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/experiments/point_ibvs.hpp"
 
 namespace vservo {
 
-using ExperimentTask = std::variant<PointIbvsTask, I4rTask, ArmIbvsTask, PlanningArmTask>;
+using ExperimentTask = std::variant<PointIbvsTask, I4rTask, ArmIbvsTask, PlanningArmTask, HexapodTask>;
 
 /// The scenario kind of a task: "ibvs", "i4r", "arm_ibvs", "planning".
 std::string_view kindOf(const ExperimentTask& task);

@@ -1,0 +1,35 @@
+# The Gough-Stewart hexapod servoed from its legs' image edges (leg-direction law, Andreff,
+# Marchadier, Martinet 2005): a 90 mm translation of the platform, no rotation. The shipped 6-6
+# geometry of docs/hexapod.md (base joints on a 0.5 m circle, platform joints on a 0.3 m circle,
+# home 0.9 m up); a camera 0.1 m below the base centre looking up sees all twelve leg edges.
+# Noise-free: converges to machine precision.
+kind: hexapod
+name: hexapod_translation
+description: "Leg-direction servoing, 90 mm translation, noise-free."
+seed: 1
+camera:
+  fx_px: 500
+  fy_px: 500
+  u0_px: 512
+  v0_px: 384
+  width_px: 1024
+  height_px: 768
+camera_pose:                # the camera in the base frame, looking up along z_b
+  frame: bMc
+  translation_mm: [0, 0, -100]
+start:                      # the platform pose bMp
+  translation_mm: [60, -40, 950]
+  rpy_deg: [0, 0, 0]
+goal:
+  translation_mm: [0, 0, 900]
+  rpy_deg: [0, 0, 0]
+controller:
+  type: leg_direction       # e_i = u_i x u_i*, tau = -lambda N^+ e, q_dot = J tau
+  lambda: 1.0               # 1/s
+  min_sigma: 0.01           # stop near a singularity of the hidden robot
+simulation:
+  joint_rate_hz: 1000
+  camera_rate_hz: 100
+stop:
+  feature_error: 1.0e-9
+  max_time_s: 30

@@ -1,0 +1,34 @@
+# expect: robot.home: the home pose is not reachable: leg 1 and leg 6 would collide: their axes come 104.189 mm apart, l
+# expect-line: 8
+kind: hexapod
+name: bad_hexapod
+description: "Leg-direction servoing, 90 mm translation, noise-free."
+seed: 1
+robot:
+  leg_radius_mm: 60
+camera:
+  fx_px: 500
+  fy_px: 500
+  u0_px: 512
+  v0_px: 384
+  width_px: 1024
+  height_px: 768
+camera_pose:                # the camera in the base frame, looking up along z_b
+  frame: bMc
+  translation_mm: [0, 0, -100]
+start:                      # the platform pose bMp
+  translation_mm: [60, -40, 950]
+  rpy_deg: [0, 0, 0]
+goal:
+  translation_mm: [0, 0, 900]
+  rpy_deg: [0, 0, 0]
+controller:
+  type: leg_direction       # e_i = u_i x u_i*, tau = -lambda N^+ e, q_dot = J tau
+  lambda: 1.0               # 1/s
+  min_sigma: 0.01           # stop near a singularity of the hidden robot
+simulation:
+  joint_rate_hz: 1000
+  camera_rate_hz: 100
+stop:
+  feature_error: 1.0e-9
+  max_time_s: 30

@@ -1,0 +1,34 @@
+# expect: robot.platform_points_mm: expected 6 points (one per leg, platform frame), got 5
+# expect-line: 8
+kind: hexapod
+name: bad_hexapod
+description: "Leg-direction servoing, 90 mm translation, noise-free."
+seed: 1
+robot:
+  platform_points_mm: [[192.8, -229.8, 0], [192.8, 229.8, 0], [102.6, 281.9, 0], [-295.4, 52.1, 0], [-295.4, -52.1, 0]]
+camera:
+  fx_px: 500
+  fy_px: 500
+  u0_px: 512
+  v0_px: 384
+  width_px: 1024
+  height_px: 768
+camera_pose:                # the camera in the base frame, looking up along z_b
+  frame: bMc
+  translation_mm: [0, 0, -100]
+start:                      # the platform pose bMp
+  translation_mm: [60, -40, 950]
+  rpy_deg: [0, 0, 0]
+goal:
+  translation_mm: [0, 0, 900]
+  rpy_deg: [0, 0, 0]
+controller:
+  type: leg_direction       # e_i = u_i x u_i*, tau = -lambda N^+ e, q_dot = J tau
+  lambda: 1.0               # 1/s
+  min_sigma: 0.01           # stop near a singularity of the hidden robot
+simulation:
+  joint_rate_hz: 1000
+  camera_rate_hz: 100
+stop:
+  feature_error: 1.0e-9
+  max_time_s: 30

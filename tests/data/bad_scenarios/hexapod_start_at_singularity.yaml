@@ -1,0 +1,33 @@
+# expect: start: at a singularity of the hidden robot of the observed legs (1, 3, 5): sigma_min of the stacked matrix is
+# expect-line: 18
+kind: hexapod
+name: bad_hexapod
+description: "Leg-direction servoing, 90 mm translation, noise-free."
+seed: 1
+camera:
+  fx_px: 500
+  fy_px: 500
+  u0_px: 512
+  v0_px: 384
+  width_px: 1024
+  height_px: 768
+camera_pose:                # the camera in the base frame, looking up along z_b
+  frame: bMc
+  translation_mm: [0, 0, -100]
+start:
+  translation_mm: [44.8, 26.4, 966.5]
+  thetau_deg: [-15.15, 11.23, 3.05]
+goal:
+  translation_mm: [0, 0, 900]
+  rpy_deg: [0, 0, 0]
+controller:
+  type: leg_direction       # e_i = u_i x u_i*, tau = -lambda N^+ e, q_dot = J tau
+  lambda: 1.0               # 1/s
+  min_sigma: 0.002
+  legs: [1, 3, 5]           # stop near a singularity of the hidden robot
+simulation:
+  joint_rate_hz: 1000
+  camera_rate_hz: 100
+stop:
+  feature_error: 1.0e-9
+  max_time_s: 30

@@ -1,0 +1,122 @@
+// The hexapod experiments (experiments/hexapod.hpp): the shipped scenarios' claims, the hidden
+// robot's singularity search and its wrong assembly mode, and the leg-observation law against the
+// joint-space baseline under platform calibration errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "vservo/experiments/hexapod.hpp"
+#include "vservo/experiments/scenario.hpp"
+#include "vservo/geometry/se3.hpp"
+#include "vservo/io/scenario_file.hpp"
+
+namespace vservo {
+namespace {
+
+const std::filesystem::path kScenarios = std::filesystem::path(VSERVO_SOURCE_DIR) / "scenarios";
+
+HexapodTask loadHexapod(const std::string& stem) {
+  const Scenario sc = loadScenario(kScenarios / (stem + ".yaml"));
+  return std::get<HexapodTask>(sc.task);
+}
+
+TEST(HexapodRuns, ShippedNoiseFreeScenariosConvergeToTheGoalPose) {
+  for (const char* stem : {"hexapod_translation", "hexapod_rotation30", "hexapod_rotation30_edges"}) {
+    const RunResult r = runHexapod(loadHexapod(stem));
+    EXPECT_EQ(r.summary.status, RunStatus::Converged) << stem << " " << r.summary.message;
+    EXPECT_LT(r.summary.final_position_error_m, 1e-6) << stem;
+    EXPECT_LT(r.summary.final_rotation_error_deg, 1e-5) << stem;
+    EXPECT_FALSE(r.summary.hexapod->wrong_pose_detected);
+    EXPECT_LT(r.summary.hexapod->final_leg_length_error_mm, 1e-3);
+    EXPECT_GT(r.summary.hexapod->min_sigma, 0.01) << stem;
+  }
+}
+
+TEST(HexapodRuns, APathNearAHiddenRobotSingularityStopsWithStatusSingularAndTheSameTaskWithSixLegsConverges) {
+  HexapodTask t = loadHexapod("hexapod_three_legs_singular");
+  const RunResult r = runHexapod(t);
+  EXPECT_EQ(r.summary.status, RunStatus::Failed);
+  EXPECT_EQ(r.summary.last_step, StepStatus::Singular);
+  EXPECT_NE(r.summary.message.find("near a singularity of the hidden robot of the observed legs (1, 3, 5)"),
+            std::string::npos)
+      << r.summary.message;
+  t.controller.legs.fill(true);
+  const RunResult six = runHexapod(t);
+  EXPECT_EQ(six.summary.status, RunStatus::Converged) << six.summary.message;
+  EXPECT_GT(six.summary.hexapod->min_sigma, 0.05);
+}
+
+TEST(HexapodRuns, LegErrorsVanishAtAWrongPoseOfTheThreeLegHiddenRobotAndTheActuatorsReveal) {
+  HexapodTask t = loadHexapod("hexapod_three_legs_wrong_mode");
+  const RunResult r = runHexapod(t);
+  ASSERT_EQ(r.summary.status, RunStatus::Converged);
+  EXPECT_LT(r.summary.final_feature_error, 1e-9);      // the image error vanished...
+  EXPECT_GT(r.summary.final_rotation_error_deg, 20.0);  // ...at a pose far from the goal
+  EXPECT_TRUE(r.summary.hexapod->wrong_pose_detected);
+  EXPECT_GT(r.summary.hexapod->final_leg_length_error_mm, 100.0);
+  EXPECT_NE(r.summary.message.find("another assembly mode of the hidden robot"), std::string::npos);
+  // All six legs observed from the same start: no second mode, the goal is reached.
+  t.controller.legs.fill(true);
+  const RunResult six = runHexapod(t);
+  EXPECT_EQ(six.summary.status, RunStatus::Converged);
+  EXPECT_LT(six.summary.final_rotation_error_deg, 1e-5);
+  EXPECT_FALSE(six.summary.hexapod->wrong_pose_detected);
+}
+
+TEST(HexapodRuns, SingularitySearchFindsSingularitiesForEveryThreeLegChoiceAndNoneWithSixLegs) {
+  HiddenRobotSearchSettings s;
+  s.samples = 400;
+  const std::vector<HiddenRobotSearchResult> found = searchHiddenRobotSingularities(loadHexapod("hexapod_translation"), s);
+  ASSERT_EQ(found.size(), 42u);  // 20 + 15 + 6 + 1 choices
+  int three = 0;
+  for (const HiddenRobotSearchResult& r : found) {
+    int n = 0;
+    for (bool b : r.legs) n += b;
+    EXPECT_LE(r.min_sigma, r.sampled_min_sigma);
+    if (n == 3) {
+      ++three;
+      EXPECT_LT(r.min_sigma, 1e-9) << "a three-leg hidden robot without a singularity in the workspace";
+    }
+    if (n == 6) EXPECT_GT(r.min_sigma, 0.05);
+    if (n == 5) EXPECT_GT(r.min_sigma, 0.005);
+  }
+  EXPECT_EQ(three, 20);
+}
+
+/// The method's claim (Andreff & Martinet 2006): the leg-observation law uses no platform-side
+/// parameter, so errors of the platform joints leave its final pose exact, while a joint-space
+/// controller servoing to the model's leg lengths at the goal lands off.
+TEST(HexapodRuns, PlatformJointErrorsLeaveTheLegLawExactAndMoveTheJointSpaceController) {
+  HexapodTask t = loadHexapod("hexapod_rotation30");
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (Vector3d& e : t.calibration_error.platform_points) e = Vector3d(U(rng), U(rng), U(rng)) * 0.002;  // +-2 mm
+  const RunResult leg = runHexapod(t);
+  EXPECT_EQ(leg.summary.status, RunStatus::Converged);
+  EXPECT_LT(leg.summary.final_position_error_m, 1e-6);
+  HexapodTask js = t;
+  js.control = HexapodControl::JointSpace;
+  js.stop.feature_error = 1e-9;  // |q - q*| in m
+  const RunResult joint = runHexapod(js);
+  EXPECT_EQ(joint.summary.status, RunStatus::Converged);
+  EXPECT_GT(joint.summary.final_position_error_m, 5e-4);  // lands off by the model error (mm)
+  // Without calibration errors the joint-space controller is exact too (the comparison is fair).
+  js.calibration_error = {};
+  EXPECT_LT(runHexapod(js).summary.final_position_error_m, 1e-6);
+}
+
+TEST(HexapodRuns, BaseJointErrorsMoveBothControllers) {
+  HexapodTask t = loadHexapod("hexapod_rotation30");
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  for (Vector3d& e : t.calibration_error.base_points) e = Vector3d(U(rng), U(rng), U(rng)) * 0.002;
+  const RunResult leg = runHexapod(t);
+  EXPECT_EQ(leg.summary.status, RunStatus::Converged);
+  // The taught edges fix the leg directions at the goal; with the same actuator lengths the
+  // platform ends within the base error's reach, not exactly.
+  EXPECT_LT(leg.summary.final_position_error_m, 0.01);
+}
+
+}  // namespace
+}  // namespace vservo
