@@ -1,8 +1,8 @@
 # The hexapod servoed from its legs' image edges (leg-direction law): a 30 deg turn of the
-# platform about its axis with a 50 mm translation and a small tilt. Noise-free.
+# platform about its axis with a 54 mm translation and a small tilt. Noise-free.
 kind: hexapod
 name: hexapod_rotation30
-description: "Leg-direction servoing, 30 deg turn about z with tilt and 50 mm translation, noise-free."
+description: "Leg-direction servoing, 30 deg turn about z with tilt and 54 mm translation, noise-free."
 seed: 1
 camera:
   fx_px: 500

@@ -1,11 +1,11 @@
 # The Gough-Stewart hexapod servoed from its legs' image edges (leg-direction law, Andreff,
-# Marchadier, Martinet 2005): a 90 mm translation of the platform, no rotation. The shipped 6-6
+# Marchadier, Martinet 2005): an 87 mm translation of the platform, no rotation. The shipped 6-6
 # geometry of docs/hexapod.md (base joints on a 0.5 m circle, platform joints on a 0.3 m circle,
 # home 0.9 m up); a camera 0.1 m below the base centre looking up sees all twelve leg edges.
 # Noise-free: converges to machine precision.
 kind: hexapod
 name: hexapod_translation
-description: "Leg-direction servoing, 90 mm translation, noise-free."
+description: "Leg-direction servoing, 87 mm translation, noise-free."
 seed: 1
 camera:
   fx_px: 500

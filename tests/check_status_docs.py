@@ -41,7 +41,8 @@ import sys
 
 # The enums that are results (statuses of a function, a struct's status field).
 RESULT_ENUMS = ["StepStatus", "RunStatus", "IkStatus", "FrameStatus", "FeatureStatus", "PlanStatus",
-                "Visibility", "DepthEstimateStatus", "CornerStatus", "EdgeStatus", "I4rAssembly"]
+                "Visibility", "DepthEstimateStatus", "CornerStatus", "EdgeStatus", "I4rAssembly",
+                "HexapodFkStatus", "HexapodReach"]
 
 # Functions whose produced statuses cannot be read from their body, with the reason. Their
 # declarations' comments are not checked (the reason says where the statuses are listed).
@@ -49,6 +50,7 @@ CANNOT_PARSE = {
     "PointIbvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
     "PointAibvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
     "LegEdgeIbvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
+    "HexapodLegIbvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
     "ArmJointLimitConstraint::lastStatus": "returns the member last_status_ stored by evaluate() "
                                            "(SerialArm::ikNearest with IkLimits::Ignore): its comment lists them",
     "MujocoArm::refuse": "private: returns its argument; the callers' arguments (refuse(StepStatus::X)) "

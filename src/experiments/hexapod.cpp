@@ -143,11 +143,11 @@ class HexapodRecorder final : public LoopObserver {
     return (hexapodLegs(model_robot_, rebuilt.bMp).q - robot_.q()).cwiseAbs().maxCoeff() * 1e3;
   }
 
-  struct TailSample {
+  struct HexapodTailSample {
     double t, ex, ey, ez, erot;
   };
   TrajectoryLog log_;
-  std::vector<TailSample> samples_;
+  std::vector<HexapodTailSample> samples_;
   double error_norm_ = kNaN;
   double min_sigma_ = kNaN, max_cond_ = kNaN, final_sigma_ = kNaN, u_err_max_ = 0.0;
   long frame_index_ = 0, frame_cycle_ = 0, updates_ = 0, speed_limited_ = 0;

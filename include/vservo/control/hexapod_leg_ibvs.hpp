@@ -119,7 +119,7 @@ class HexapodLegIbvs {
   double condition() const { return condition_; }
   const Matrix6d& inverseDifferential() const { return J_; }
   const InverseReport& inverseReport() const { return solver_.report(); }
-  StepStatus lastStatus() const { return status_; }
+  StepStatus lastStatus() const { return status_; }  ///< of the last step() (see step())
   /// The leg (0..5) of row block k of e and N, and its edge (0..1; -1 for leg_direction).
   /// Throws IndexError for k outside 0 .. rows()/3 - 1.
   int blockLeg(int k) const { return block_leg_[static_cast<std::size_t>(checkedIndex("HexapodLegIbvs::blockLeg", "k", k, n_blocks_))]; }
@@ -163,9 +163,10 @@ class HexapodController final : public Controller {
   CommandKinds produces() const override { return {CommandKind::JointVelocity}; }
   int lineCount() const override { return kHexapodEdges; }
   void start(const ControlInput& in) override;
-  /// At a frame, q_dot. Returns HexapodLegIbvs::step's statuses, NotFinite when the robot reports
-  /// no leg lengths (input.robot null or q not of size 6), and JointSpeedLimit (Stop). A zero
-  /// q_dot whenever it is not Ok. Between frames: the last frame's q_dot and status.
+  /// At a frame, q_dot. Returns HexapodLegIbvs::step's statuses (Ok, InvalidInput, FeatureLost,
+  /// NotFinite, Singular), NotFinite also when the robot reports no leg lengths (input.robot null
+  /// or q not of size 6), and JointSpeedLimit (Stop). A zero q_dot whenever it is not Ok. Between
+  /// frames: the last frame's q_dot and status.
   StepStatus update(const ControlInput& in, Command& command) override;
   double errorNorm() const override { return error_norm_; }
   const InverseReport* inverseReport() const override { return &law_.inverseReport(); }

@@ -80,11 +80,14 @@ struct HexapodTask {
 
 /// The hidden robot's measure at one pose: sigma_min and condition of the stacked matrix N of the
 /// law in `settings` with exact edges and exact leg lengths (the truth: for check and the
-/// singularity search). status is the law's (FeatureLost when an edge is not visible).
+/// singularity search). status: Ok (sigma_min and condition measured, also below min_sigma),
+/// FeatureLost (an edge is not visible there), or the law's InvalidInput, NotFinite, Singular
+/// (a leg's two edges coincide).
 struct HexapodConditioning {
   StepStatus status = StepStatus::Ok;
   double sigma_min = kNaN, condition = kNaN;
 };
+/// Returns the struct above; its status is Ok, FeatureLost, InvalidInput, NotFinite or Singular.
 HexapodConditioning hexapodConditioning(const HexapodModel& robot, const CameraIntrinsics& camera, const Pose& cMb,
                                         const HexapodLawSettings& settings, const Pose& bMp, double min_visible_px);
 

@@ -94,8 +94,10 @@ constexpr std::string_view toString(HexapodReach r) {
   return "not_finite";
 }
 
-/// Whether the pose bMp is reachable; on failure `leg` (0-based; the first leg of a colliding pair)
-/// and `detail` (a sentence with the numbers, for messages) say why. Allocates only for `detail`.
+/// Whether the pose bMp is reachable: Ok, or the first limit it violates (checked in this order):
+/// NotFinite, StrokeLimit, BaseJointLimit, PlatformJointLimit (per leg), LegCollision. On failure
+/// `leg` (0-based; the first leg of a colliding pair) and `detail` (a sentence with the numbers, for
+/// messages) say why. Allocates only for `detail`.
 HexapodReach hexapodReach(const HexapodModel& model, const Pose& bMp, int* leg = nullptr,
                           std::string* detail = nullptr);
 
@@ -146,7 +148,8 @@ struct HexapodFkResult {
   bool assembly_mode_changed = false;
 };
 
-/// Newton's method on q(bMp) = q from `guess` (steps bMp <- exp([tau]) bMp with J tau = q - q(bMp),
+/// Newton's method on q(bMp) = q from `guess` (status Converged, NotConverged, Singular or
+/// NotFinite: see HexapodFkStatus) (steps bMp <- exp([tau]) bMp with J tau = q - q(bMp),
 /// twists in the base frame at its origin). Never throws, never allocates.
 HexapodFkResult hexapodForwardKinematics(const HexapodModel& model, const LegVector& q, const Pose& guess,
                                          const HexapodFkSettings& settings = {});
@@ -186,6 +189,9 @@ struct HexapodPoseFromLines {
   int iterations = 0;
   double rms_distance_m = 0.0;  ///< of the platform joints from their lines
 };
+/// Its status: Ok, Singular (the legs' lines do not fix the pose: rank < 6), KinematicsFailed (no
+/// convergence within max_iterations), NotFinite (a non-finite line or guess), InvalidInput (fewer
+/// than 3 legs used).
 HexapodPoseFromLines hexapodPoseFromLines(const HexapodModel& model, const std::array<LegLine, 6>& b_lines,
                                           const std::array<bool, 6>& used, const Pose& guess,
                                           int max_iterations = 30, double tolerance_m = 1e-12);

@@ -93,7 +93,8 @@ class HexapodEdgeCamera final : public CameraSource {
   /// Returns New every cycles_per_frame cycles (the 12 edges in frame.features), None in between.
   FrameStatus grab(const FrameRequest& request, Frame& frame) override;
   /// The edges of the robot at bMp with the given noise (0 for the desired edges), into m (12
-  /// lines; m must have been sized with resize(0, 12)).
+  /// lines; m must have been sized with resize(0, 12)). Per edge: Ok, OutOfView (less than
+  /// min_visible_px of the leg in the image) or NotFound (the camera inside the leg: NaN line).
   void observe(const Pose& bMp, double noise_max_rad, Measurements& m);
   /// The legs' true images at the last frame.
   const std::array<RodImage, 6>& legImages() const { return imgs_; }
