@@ -36,6 +36,7 @@ nlohmann::json jsonOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v
 /// The metrics a kind's sweep is judged by first (as `vservo sweep` prints them).
 std::vector<std::string> headline(const std::string& kind) {
   if (kind == "i4r") return {"final_position_mm", "tail_theta_deg"};
+  if (kind == "hexapod") return {"final_position_mm", "final_rotation_deg"};
   if (kind == "ibvs") return {"final_error_px", "final_feature_error"};
   return {"final_error_px", "final_position_mm"};
 }

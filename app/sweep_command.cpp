@@ -156,8 +156,9 @@ sweep::SweepSpec specFromArgs(const SweepArgs& a) {
 /// One line per grid point: success and the spread of the headline metrics.
 void printSummary(const sweep::Sweep& sw, const nlohmann::json& agg) {
   const std::vector<std::string> headline =
-      sw.kind() == "i4r" ? std::vector<std::string>{"tail_theta_deg", "final_position_mm"}
-                         : std::vector<std::string>{"final_error_px"};
+      sw.kind() == "i4r"       ? std::vector<std::string>{"tail_theta_deg", "final_position_mm"}
+      : sw.kind() == "hexapod" ? std::vector<std::string>{"final_position_mm", "final_rotation_deg"}
+                               : std::vector<std::string>{"final_error_px"};
   for (const auto& pt : agg["points"]) {
     std::string where;
     for (const auto& [k, v] : pt["values"].items()) {
@@ -170,6 +171,7 @@ void printSummary(const sweep::Sweep& sw, const nlohmann::json& agg) {
               << pt["valid"].get<long>() << " converged";
     if (pt["invalid"].get<long>() > 0) std::cout << " (" << pt["invalid"].get<long>() << " invalid)";
     for (const std::string& m : headline) {
+      if (!pt["metrics"].contains(m)) continue;  // a kind without this metric
       const auto& e = pt["metrics"][m];
       if (e["n"].get<long>() > 0)
         std::cout << ", " << m << " p50 " << e["p50"].get<double>() << " p90 " << e["p90"].get<double>() << " max "

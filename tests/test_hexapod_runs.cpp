@@ -106,16 +106,26 @@ TEST(HexapodRuns, PlatformJointErrorsLeaveTheLegLawExactAndMoveTheJointSpaceCont
   EXPECT_LT(runHexapod(js).summary.final_position_error_m, 1e-6);
 }
 
-TEST(HexapodRuns, BaseJointErrorsMoveBothControllers) {
+/// With the goal taught by an image, e = 0 means the six observed directions are the goal's, which
+/// (six legs, one assembly mode) is the goal pose whatever the model: base-joint and camera-pose
+/// errors change N and J, hence the path, not where the law ends. The joint-space controller,
+/// servoing the model's leg lengths, ends off.
+TEST(HexapodRuns, BaseJointAndCameraPoseErrorsLeaveTheTaughtGoalExactForTheLegLawOnly) {
   HexapodTask t = loadHexapod("hexapod_rotation30");
   std::mt19937_64 rng(8);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (Vector3d& e : t.calibration_error.base_points) e = Vector3d(U(rng), U(rng), U(rng)) * 0.002;
+  t.calibration_error.camera_pose = poseFromTranslationRotationVector(Vector3d(0.002, -0.001, 0.003),
+                                                                      Vector3d(0.3, -0.2, 0.1) * kRadPerDeg);
   const RunResult leg = runHexapod(t);
   EXPECT_EQ(leg.summary.status, RunStatus::Converged);
-  // The taught edges fix the leg directions at the goal; with the same actuator lengths the
-  // platform ends within the base error's reach, not exactly.
-  EXPECT_LT(leg.summary.final_position_error_m, 0.01);
+  EXPECT_LT(leg.summary.final_position_error_m, 1e-6);
+  EXPECT_LT(leg.summary.final_rotation_error_deg, 1e-5);
+  t.control = HexapodControl::JointSpace;
+  t.controller.min_sigma = 0.0;
+  const RunResult joint = runHexapod(t);
+  EXPECT_EQ(joint.summary.status, RunStatus::Converged);
+  EXPECT_GT(joint.summary.final_position_error_m, 5e-4);
 }
 
 }  // namespace

@@ -578,3 +578,45 @@ TEST(SweepCli, HelpListsEveryParameterAndReplayWritesOneRunOfTheSweep) {
   EXPECT_EQ(runCli(base + "--replay 4 --out " + (root / "run4").string()).status, 2);  // runs 0..3
   fs::remove_all(root);
 }
+
+/// The hexapod's perturbations: within their amplitudes, exactly what the controller's model gets,
+/// and joint_space swaps the controller (docs/hexapod.md, "The sweeps").
+TEST(Sweep, HexapodPerturbationsReachTheModelAndJointSpaceSwapsTheController) {
+  const std::string text = scenarioText("hexapod_rotation30.yaml");
+  const Sweep sw = makeSweep(spec(text, 8, {{"base_mm", 2.0}, {"platform_mm", 3.0}, {"start_mm", 10.0}, {"start_deg", 2.0}},
+                                  {"joint_space"}, {{0.0, 1.0}}));
+  const Scenario nominal_scenario = parseScenario(text, "x.yaml");
+  const HexapodTask& nominal = std::get<HexapodTask>(nominal_scenario.task);
+  for (long i = 0; i < 16; ++i) {
+    const PerturbedRun pr = sw.perturb(i);
+    ASSERT_EQ(pr.invalid, "") << i;
+    const std::vector<double>& v = pr.record.perturbation;
+    ASSERT_EQ(v.size(), sw.perturbationColumns().size());
+    const HexapodTask& t = std::get<HexapodTask>(pr.scenario.task);
+    EXPECT_NEAR(t.calibration_error.base_points[2].y() * 1e3, v[column(sw, "db3y_mm")], 1e-9);
+    EXPECT_NEAR(t.calibration_error.platform_points[5].z() * 1e3, v[column(sw, "dp6z_mm")], 1e-9);
+    EXPECT_LE(std::abs(v[column(sw, "db1x_mm")]), 2.0);
+    EXPECT_LE(std::abs(v[column(sw, "dp4y_mm")]), 3.0);
+    EXPECT_NEAR((t.start.translation() - nominal.start.translation()).x() * 1e3, v[column(sw, "start_dx_mm")], 1e-9);
+    EXPECT_NEAR(rotationAngle(t.start.linear() * nominal.start.linear().transpose()) * kDegPerRad,
+                v[column(sw, "start_rot_deg")], 1e-9);
+    EXPECT_EQ(t.control == HexapodControl::JointSpace, i >= 8);
+    EXPECT_EQ(v[column(sw, "joint_space")], i >= 8 ? 1.0 : 0.0);
+  }
+  // The leg law lands on the taught goal whatever the model; the joint-space baseline does not.
+  const RunRecord leg = sw.run(0, {});
+  const RunRecord joint = sw.run(8, {});
+  EXPECT_TRUE(leg.converged) << leg.note;
+  EXPECT_TRUE(joint.converged) << joint.note;
+  const auto cols = sw.metricColumns();
+  const auto pos = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "final_position_mm") - cols.begin());
+  EXPECT_LT(leg.metrics[pos], 1e-3);
+  EXPECT_GT(joint.metrics[pos], 0.1);
+  // joint_space takes 0 or 1 only.
+  try {
+    makeSweep(spec(text, 1, {{"joint_space", 2.0}}));
+    ADD_FAILURE() << "joint_space = 2 was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_space: must be 0 or 1"), std::string::npos) << e.what();
+  }
+}

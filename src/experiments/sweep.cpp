@@ -25,7 +25,7 @@ namespace {
 // ------------------------------------------------------------------ the parameter table
 
 const std::vector<ParameterInfo> kParameters = {
-    {"noise_deg", "deg", true, "i4r",
+    {"noise_deg", "deg", true, "i4r,hexapod",
      "edge noise: the largest rotation of each measured edge normal (replaces simulation.edge_noise_deg); "
      "the convergence tolerance becomes max(stop.feature_error, 0.1 * noise_deg) as in the shipped noisy scenarios"},
     {"pixel_noise_px", "px", true, "ibvs,arm_ibvs,planning",
@@ -35,21 +35,31 @@ const std::vector<ParameterInfo> kParameters = {
     {"kin_deg", "deg", false, "i4r",
      "model motor axes: z_p and x0 of legs 1-2 (and of legs 3-4) tilted together by U[0, a] about a "
      "direction perpendicular to z_p, uniform in angle"},
-    {"radius_mm", "mm", false, "i4r", "model rod radius R: + U[-a, a]"},
+    {"radius_mm", "mm", false, "i4r,hexapod", "model rod (hexapod: leg) radius R: + U[-a, a]"},
     {"rack_pct", "%", false, "i4r", "model rack-and-pinion ratio K: x (1 + U[-a, a] / 100)"},
-    {"intrinsics_pct", "%", false, "i4r,arm_ibvs,planning",
+    {"intrinsics_pct", "%", false, "i4r,hexapod,arm_ibvs,planning",
      "the controller's intrinsics fx, fy, u0, v0: each + U[-a, a] / 100 of its true value"},
-    {"cam_mm", "mm", false, "i4r",
+    {"cam_mm", "mm", false, "i4r,hexapod",
      "model camera pose, translation: cMb_model = cMb_model * dT, each coordinate of dT's translation U[-a, a]"},
-    {"cam_deg", "deg", false, "i4r",
+    {"cam_deg", "deg", false, "i4r,hexapod",
      "model camera pose, rotation: dT's rotation by U[0, a] about a uniformly random axis"},
-    {"start_mm", "mm", false, "i4r,ibvs,arm_ibvs,planning",
-     "start pose, translation, each coordinate + U[-a, a]: I4R the platform point E (base frame); "
+    {"start_mm", "mm", false, "i4r,hexapod,ibvs,arm_ibvs,planning",
+     "start pose, translation, each coordinate + U[-a, a]: I4R the platform point E, hexapod the platform "
+     "origin (base frame); "
      "arm and free camera: the start camera moved in its own frame (arm: the IK branch nearest to the "
      "file's configuration)"},
-    {"start_deg", "deg", false, "i4r,ibvs,arm_ibvs,planning",
-     "start pose, rotation: I4R theta + U[-a, a]; arm and free camera: the start camera turned by U[0, a] "
+    {"start_deg", "deg", false, "i4r,hexapod,ibvs,arm_ibvs,planning",
+     "start pose, rotation: I4R theta + U[-a, a]; hexapod the platform turned about its origin by U[0, a] "
+     "about a uniformly random axis; arm and free camera: the start camera turned by U[0, a] "
      "about a uniformly random axis of its own frame"},
+    {"base_mm", "mm", false, "hexapod",
+     "model base joints b_i: every coordinate of each + U[-a, a] (calibration_error.base_points_mm)"},
+    {"platform_mm", "mm", false, "hexapod",
+     "model platform joints: every coordinate of each + U[-a, a] (calibration_error.platform_points_mm; the "
+     "leg-observation laws do not read them, joint_space does)"},
+    {"joint_space", "-", true, "hexapod",
+     "1: the joint-space baseline (controller.type joint_space, the file's lambda) instead of the file's law; "
+     "0: the file's law"},
     {"hand_eye_mm", "mm", false, "arm_ibvs,planning",
      "the controller's hand-eye transform, translation: eMc_model = eMc * dT (calibration_error.hand_eye), "
      "each coordinate of dT's translation U[-a, a] (the camera itself stays at the true eMc)"},
@@ -124,6 +134,22 @@ const std::vector<std::string> kI4rPerturbation = {
 const std::vector<std::string> kI4rMetrics = {
     "final_feature_error", "final_x_mm", "final_y_mm", "final_z_mm", "final_position_mm", "final_theta_deg",
     "tail_x_mm", "tail_y_mm", "tail_z_mm", "tail_theta_deg", "first_converged_s"};
+std::vector<std::string> hexapodPerturbationColumns() {
+  std::vector<std::string> c;
+  for (const char* side : {"db", "dp"})
+    for (int i = 1; i <= 6; ++i)
+      for (const char* axis : {"x", "y", "z"}) c.push_back(std::string(side) + std::to_string(i) + axis + "_mm");
+  for (const char* k : {"dR_mm", "dfx_px", "dfy_px", "du0_px", "dv0_px", "cam_dx_mm", "cam_dy_mm", "cam_dz_mm",
+                        "cam_rot_deg", "start_dx_mm", "start_dy_mm", "start_dz_mm", "start_rot_deg", "noise_deg",
+                        "joint_space"})
+    c.emplace_back(k);
+  return c;
+}
+const std::vector<std::string> kHexapodPerturbation = hexapodPerturbationColumns();
+const std::vector<std::string> kHexapodMetrics = {
+    "final_feature_error", "final_x_mm", "final_y_mm", "final_z_mm", "final_position_mm", "final_rotation_deg",
+    "tail_x_mm", "tail_y_mm", "tail_z_mm", "tail_rotation_deg", "first_converged_s", "min_sigma",
+    "leg_length_error_mm"};
 const std::vector<std::string> kArmPerturbation = {"start_dx_mm", "start_dy_mm", "start_dz_mm", "start_rot_deg",
                                                    "start_dq_max_deg", "dfx_px", "dfy_px", "du0_px", "dv0_px",
                                                    "pixel_noise_px", "hand_eye_dx_mm", "hand_eye_dy_mm",
@@ -192,6 +218,62 @@ std::string perturbI4r(I4rTask& t, const Params& p, Draws& d, std::uint64_t sim_
     t.stop.feature_error = std::max(t.stop.feature_error, 0.1 * n);
   }
   col.push_back(t.edge_noise_max_rad / kRadPerDeg);
+  t.seed = sim_seed;
+  return t.validate();
+}
+
+/// Hexapod: calibration errors of the controller's model (base joints, platform joints, leg
+/// radius, intrinsics, camera pose), the start pose, the edge noise, the controller.
+std::string perturbHexapod(HexapodTask& t, const Params& p, Draws& d, std::uint64_t sim_seed, std::vector<double>& col) {
+  HexapodCalibrationError& c = t.calibration_error;
+  for (int side = 0; side < 2; ++side) {
+    const double a = p.get(side == 0 ? "base_mm" : "platform_mm") * 1e-3;
+    std::array<Vector3d, 6>& pts = side == 0 ? c.base_points : c.platform_points;
+    for (Vector3d& e : pts) {
+      const Vector3d de = d.sym3() * a;
+      e += de;
+      for (int k = 0; k < 3; ++k) col.push_back(de(k) * 1e3);
+    }
+  }
+  const double dR = d.sym() * p.get("radius_mm") * 1e-3;
+  c.leg_radius += dR;
+  col.push_back(dR * 1e3);
+  const double pct = p.get("intrinsics_pct") / 100.0;
+  double* intr[4] = {&c.fx, &c.fy, &c.u0, &c.v0};
+  const double nominal[4] = {t.camera.fx, t.camera.fy, t.camera.u0, t.camera.v0};
+  for (int k = 0; k < 4; ++k) {
+    const double dv = d.sym() * pct * nominal[k];
+    *intr[k] += dv;
+    col.push_back(dv);
+  }
+  const Vector3d cam_t = d.sym3() * p.get("cam_mm") * 1e-3;
+  const Vector3d cam_axis = d.direction();
+  const double cam_angle = d.unit() * p.get("cam_deg") * kRadPerDeg;
+  c.camera_pose = c.camera_pose * poseFromTranslationRotationVector(cam_t, cam_axis * cam_angle);
+  for (int k = 0; k < 3; ++k) col.push_back(cam_t(k) * 1e3);
+  col.push_back(cam_angle / kRadPerDeg);
+  const Vector3d dt = d.sym3() * p.get("start_mm") * 1e-3;
+  const Vector3d axis = d.direction();
+  const double angle = d.unit() * p.get("start_deg") * kRadPerDeg;
+  t.start.translation() += dt;
+  t.start.linear() = expSO3(axis * angle) * t.start.linear();
+  for (int k = 0; k < 3; ++k) col.push_back(dt(k) * 1e3);
+  col.push_back(angle / kRadPerDeg);
+  if (p.has("noise_deg")) {
+    const double n = p.get("noise_deg");
+    t.edge_noise_max_rad = n * kRadPerDeg;
+    t.stop.feature_error = std::max(t.stop.feature_error, 0.1 * n);
+  }
+  col.push_back(t.edge_noise_max_rad / kRadPerDeg);
+  if (p.has("joint_space")) {
+    const double js = p.get("joint_space");
+    if (js != 0.0 && js != 1.0) return "joint_space: must be 0 or 1, got " + formatNumber(js);
+    if (js == 1.0) {
+      t.control = HexapodControl::JointSpace;
+      t.controller.min_sigma = 0.0;
+    }
+  }
+  col.push_back(t.control == HexapodControl::JointSpace ? 1.0 : 0.0);
   t.seed = sim_seed;
   return t.validate();
 }
@@ -323,7 +405,8 @@ double nearestRankPercentile(std::vector<double> values, double p) {
 Sweep::Sweep(SweepSpec spec, Scenario base, std::string hash)
     : spec_(std::move(spec)), hash_(std::move(hash)), base_(std::move(base)) {
   if (!std::holds_alternative<I4rTask>(base_.task) && !std::holds_alternative<ArmIbvsTask>(base_.task) &&
-      !std::holds_alternative<PlanningArmTask>(base_.task) && !std::holds_alternative<PointIbvsTask>(base_.task))
+      !std::holds_alternative<PlanningArmTask>(base_.task) && !std::holds_alternative<PointIbvsTask>(base_.task) &&
+      !std::holds_alternative<HexapodTask>(base_.task))
     throw InvalidArgument("kind " + base_.kind + ": sweeps are not supported for this kind");
   if (spec_.runs < 1) throw InvalidArgument("runs: must be at least 1");
   if (spec_.runs > 100000000) throw InvalidArgument("runs: at most 1e8 per grid point");
@@ -365,6 +448,7 @@ Sweep::Sweep(SweepSpec spec, Scenario base, std::string hash)
     Scenario sc = base_;
     const std::string why = std::visit(
         Overloaded{[&](I4rTask& t) { return perturbI4r(t, p, d, 0, col); },
+                   [&](HexapodTask& t) { return perturbHexapod(t, p, d, 0, col); },
                    [&](ArmIbvsTask& t) { return t.validate(); },
                    [&](PlanningArmTask& t) { return t.validate(); },
                    [&](PointIbvsTask& t) { return perturbPointIbvs(t, p, d, 0, col); },
@@ -382,12 +466,14 @@ Sweep::Sweep(SweepSpec spec, Scenario base, std::string hash)
 
 std::vector<std::string> Sweep::perturbationColumns() const {
   if (std::holds_alternative<I4rTask>(base_.task)) return kI4rPerturbation;
+  if (std::holds_alternative<HexapodTask>(base_.task)) return kHexapodPerturbation;
   if (std::holds_alternative<PointIbvsTask>(base_.task)) return kIbvsPerturbation;
   return kArmPerturbation;
 }
 
 std::vector<std::string> Sweep::metricColumns() const {
   if (std::holds_alternative<I4rTask>(base_.task)) return kI4rMetrics;
+  if (std::holds_alternative<HexapodTask>(base_.task)) return kHexapodMetrics;
   if (std::holds_alternative<PointIbvsTask>(base_.task)) return kIbvsMetrics;
   return kArmMetrics;
 }
@@ -427,6 +513,7 @@ PerturbedRun Sweep::perturb(long index) const {
   pr.scenario = base_;
   pr.invalid = std::visit(
       Overloaded{[&](I4rTask& t) { return perturbI4r(t, p, d, sim_seed, r.perturbation); },
+                 [&](HexapodTask& t) { return perturbHexapod(t, p, d, sim_seed, r.perturbation); },
                  [&](ArmIbvsTask& t) {
                    const std::string why = perturbArm(t.setup, p, d, sim_seed, r.perturbation);
                    return why.empty() ? t.validate() : why;
@@ -462,6 +549,13 @@ RunRecord Sweep::run(long index, const RunControl& control, RunResult* result) c
       rec.metrics = {s.final_feature_error, std::abs(d.final_position_error_mm(0)), std::abs(d.final_position_error_mm(1)),
                      std::abs(d.final_position_error_mm(2)), s.final_position_error_m * 1e3, s.final_rotation_error_deg,
                      d.tail.tx_mm, d.tail.ty_mm, d.tail.tz_mm, d.tail.theta_deg, d.first_converged_s};
+    } else if (s.hexapod) {
+      const HexapodRunDetails& d = *s.hexapod;
+      rec.metrics = {s.final_feature_error, std::abs(d.final_position_error_mm(0)), std::abs(d.final_position_error_mm(1)),
+                     std::abs(d.final_position_error_mm(2)), s.final_position_error_m * 1e3, s.final_rotation_error_deg,
+                     d.tail.tx_mm, d.tail.ty_mm, d.tail.tz_mm, d.tail.theta_deg, d.first_converged_s, d.min_sigma,
+                     d.final_leg_length_error_mm};
+      if (d.wrong_pose_detected) rec.note = s.message;
     } else if (s.ibvs) {
       rec.metrics = {s.final_feature_error, s.ibvs->final_feature_error_px_max, s.final_position_error_m * 1e3,
                      s.final_rotation_error_deg, static_cast<double>(s.iterations)};
