@@ -219,6 +219,20 @@ void checkHexapod(std::ostream& o, const HexapodTask& t, const CheckArgs& args, 
       o << near(hn) << "\n";
     }
   }
+  if (args.camera_placement) {
+    const long n = std::max(1L, args.samples / 10);
+    const std::vector<CameraPlacement> ranked = searchCameraPlacement(t, n, args.seed);
+    o << "camera placements (looking at the platform's home position; " << toString(t.controller.feature)
+      << " with the file's legs; " << n << " poses, seed " << args.seed << "), best first:\n";
+    o << "  position bMc (mm)        every edge visible   workspace min sigma   least visible leg (px)\n";
+    for (const CameraPlacement& c : ranked) {
+      std::string pos = vec(c.position_b_m, 1e3, 4);
+      if (pos.size() < 25) pos += std::string(25 - pos.size(), ' ');
+      o << "  " << pos << (c.every_edge_visible ? "yes                  " : "no                   ")
+        << (c.every_edge_visible ? brief(c.min_sigma, 3) : std::string("-")) << "                 "
+        << brief(c.min_visible_px, 4) << "\n";
+    }
+  }
   if (!args.hidden_robot) return;
   HiddenRobotSearchSettings hs;
   hs.samples = args.samples;

@@ -31,6 +31,9 @@ struct CheckArgs {
   /// Hexapod scenarios: also search the workspace for the hidden robot's singularities for every
   /// choice of observed legs (experiments/hexapod.hpp searchHiddenRobotSingularities).
   bool hidden_robot = false;
+  /// Hexapod scenarios: also rank candidate camera placements by the workspace's smallest sigma_min
+  /// (experiments/hexapod.hpp searchCameraPlacement).
+  bool camera_placement = false;
   long samples = 3000;
   unsigned long seed = 1;
 };

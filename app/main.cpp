@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   check_cmd->add_option("scenario", check.scenario, "Scenario file (YAML)")->required();
   check_cmd->add_flag("--hidden-robot", check.hidden_robot,
                       "Hexapod: search the workspace for the hidden robot's singularities of every choice of observed legs");
+  check_cmd->add_flag("--camera-placement", check.camera_placement,
+                      "Hexapod: rank camera placements by the workspace's smallest singular value of the law (uses --samples / 10)");
   check_cmd->add_option("--samples", check.samples, "--hidden-robot: random poses sampled (default 3000)")
       ->check(CLI::Range(1L, 10000000L));
   check_cmd->add_option("--seed", check.seed, "--hidden-robot: seed of the sampling (default 1)");

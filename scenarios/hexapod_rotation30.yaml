@@ -11,9 +11,10 @@ camera:
   v0_px: 384
   width_px: 1024
   height_px: 768
-camera_pose:
+camera_pose:                # the placement chosen by vservo check --camera-placement (docs/hexapod.md)
   frame: bMc
-  translation_mm: [0, 0, -100]
+  translation_mm: [-200, 200, 100]
+  thetau_deg: [13.5646, 13.9698, -1.6699]   # looking at the platform's home position (0, 0, 900) mm
 start:
   translation_mm: [30, 40, 880]
   rpy_deg: [4, -3, 30]

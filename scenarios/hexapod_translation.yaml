@@ -1,7 +1,7 @@
 # The Gough-Stewart hexapod servoed from its legs' image edges (leg-direction law, Andreff,
 # Marchadier, Martinet 2005): an 87 mm translation of the platform, no rotation. The shipped 6-6
 # geometry of docs/hexapod.md (base joints on a 0.5 m circle, platform joints on a 0.3 m circle,
-# home 0.9 m up); a camera 0.1 m below the base centre looking up sees all twelve leg edges.
+# home 0.9 m up); the camera of docs/hexapod.md's placement search sees all twelve leg edges.
 # Noise-free: converges to machine precision.
 kind: hexapod
 name: hexapod_translation
@@ -14,9 +14,10 @@ camera:
   v0_px: 384
   width_px: 1024
   height_px: 768
-camera_pose:                # the camera in the base frame, looking up along z_b
+camera_pose:                # the placement chosen by vservo check --camera-placement (docs/hexapod.md)
   frame: bMc
-  translation_mm: [0, 0, -100]
+  translation_mm: [-200, 200, 100]
+  thetau_deg: [13.5646, 13.9698, -1.6699]   # looking at the platform's home position (0, 0, 900) mm
 start:                      # the platform pose bMp
   translation_mm: [60, -40, 950]
   rpy_deg: [0, 0, 0]

@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cmath>
 #include <random>
 
 #include "vservo/experiments/hexapod.hpp"
 #include "vservo/experiments/scenario.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 namespace {
@@ -126,6 +128,34 @@ TEST(HexapodRuns, BaseJointAndCameraPoseErrorsLeaveTheTaughtGoalExactForTheLegLa
   const RunResult joint = runHexapod(t);
   EXPECT_EQ(joint.summary.status, RunStatus::Converged);
   EXPECT_GT(joint.summary.final_position_error_m, 5e-4);
+}
+
+}  // namespace
+}  // namespace vservo
+
+namespace vservo {
+namespace {
+
+TEST(HexapodRuns, CameraPlacementRanksEligibleCandidatesByWorkspaceSigmaAndRefusesThoseThatLoseALeg) {
+  const std::vector<CameraPlacement> ranked = searchCameraPlacement(loadHexapod("hexapod_rotation30_edges"), 100);
+  ASSERT_EQ(ranked.size(), 72u);
+  bool seen_ineligible = false;
+  double previous = kInf, looking_up = kNaN;
+  for (const CameraPlacement& c : ranked) {
+    if (!c.every_edge_visible) {
+      seen_ineligible = true;
+      EXPECT_TRUE(std::isnan(c.min_sigma));
+      continue;
+    }
+    EXPECT_FALSE(seen_ineligible) << "an eligible candidate after an ineligible one";
+    EXPECT_LE(c.min_sigma, previous);
+    EXPECT_GE(c.min_visible_px, 60.0);
+    previous = c.min_sigma;
+    if ((c.position_b_m - Vector3d(0.0, 0.0, -0.1)).norm() < 1e-12) looking_up = c.min_sigma;
+  }
+  EXPECT_TRUE(seen_ineligible);  // the cameras near the platform lose legs
+  ASSERT_TRUE(std::isfinite(looking_up));
+  EXPECT_GT(ranked.front().min_sigma, 1.3 * looking_up);  // the design beats the first placement
 }
 
 }  // namespace

@@ -374,6 +374,84 @@ std::vector<HiddenRobotSearchResult> searchHiddenRobotSingularities(const Hexapo
   return out;
 }
 
+namespace {
+/// Reachable poses around home with every edge visible from (camera, cMb), deterministic.
+std::vector<Pose> sampleWorkspace(const HexapodTask& task, const HiddenRobotSearchSettings& settings) {
+  std::mt19937_64 rng(settings.seed);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::vector<Pose> poses;
+  poses.reserve(static_cast<std::size_t>(settings.samples));
+  long attempts = 0;
+  while (static_cast<long>(poses.size()) < settings.samples && attempts < 100 * settings.samples) {
+    ++attempts;
+    const Vector3d dt(U(rng) * settings.translation_m.x(), U(rng) * settings.translation_m.y(),
+                      U(rng) * settings.translation_m.z());
+    const Vector3d dr(U(rng) * settings.rotation_rad.x(), U(rng) * settings.rotation_rad.y(),
+                      U(rng) * settings.rotation_rad.z());
+    Pose bMp = task.robot.home;
+    bMp.translation() += dt;
+    bMp.linear() = expSO3(dr) * task.robot.home.linear();
+    if (hexapodReach(task.robot, bMp) == HexapodReach::Ok) poses.push_back(bMp);
+  }
+  return poses;
+}
+
+/// The camera at position (base frame) looking at `target`, its x axis horizontal.
+Pose lookAt(const Vector3d& position, const Vector3d& target) {
+  const Vector3d z = (target - position).normalized();
+  Vector3d x = Vector3d::UnitY().cross(z);
+  if (x.norm() < 1e-9) x = Vector3d::UnitX();
+  x.normalize();
+  const Vector3d y = z.cross(x);
+  Pose bMc = Pose::Identity();
+  bMc.linear().col(0) = x;
+  bMc.linear().col(1) = y;
+  bMc.linear().col(2) = z;
+  bMc.translation() = position;
+  return bMc.inverse();
+}
+}  // namespace
+
+std::vector<CameraPlacement> searchCameraPlacement(const HexapodTask& task, long samples, unsigned long seed) {
+  if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
+  if (samples < 1 || samples > 1000000) throw InvalidArgument("camera placement: samples must be in 1..1e6");
+  HiddenRobotSearchSettings hs;
+  hs.samples = samples;
+  hs.seed = seed;
+  const std::vector<Pose> poses = sampleWorkspace(task, hs);
+  std::vector<CameraPlacement> out;
+  for (int iz = -4; iz <= 3; ++iz)
+    for (double x : {-0.2, 0.0, 0.2})
+      for (double y : {-0.2, 0.0, 0.2}) {
+        CameraPlacement c;
+        c.position_b_m = Vector3d(x, y, 0.1 * iz);
+        c.cMb = lookAt(c.position_b_m, task.robot.home.translation());
+        c.min_sigma = kInf;
+        c.min_visible_px = kInf;
+        for (const Pose& bMp : poses) {
+          for (const RodImage& img : hexapodLegImages(task.robot, task.camera, c.cMb, bMp))
+            c.min_visible_px = std::min(c.min_visible_px, img.exists ? img.visible_px : 0.0);
+          const HexapodConditioning k =
+              hexapodConditioning(task.robot, task.camera, c.cMb, task.controller, bMp, task.min_visible_px);
+          if (k.status != StepStatus::Ok) {
+            c.every_edge_visible = false;
+            break;
+          }
+          c.min_sigma = std::min(c.min_sigma, k.sigma_min);
+        }
+        // Eligible: every edge visible at every sample, with a margin of 3 min_visible_px (room for an
+        // image tracker's window).
+        if (c.min_visible_px < 3.0 * task.min_visible_px) c.every_edge_visible = false;
+        if (!c.every_edge_visible) c.min_sigma = kNaN;
+        out.push_back(c);
+      }
+  std::stable_sort(out.begin(), out.end(), [](const CameraPlacement& a, const CameraPlacement& b) {
+    if (a.every_edge_visible != b.every_edge_visible) return a.every_edge_visible;
+    return a.every_edge_visible && a.min_sigma > b.min_sigma;
+  });
+  return out;
+}
+
 RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const HexapodModel model_robot = task.calibration_error.robotModel(task.robot);

@@ -64,8 +64,8 @@ std::string describeRun(const RunSummary& s) {
     return line;
   }
   // A converged ibvs / arm_ibvs run's message is describeFullTimeRun's (when it ran on).
-  const bool full_time_message = s.converged() && !s.i4r && !s.message.empty();
-  const double first = s.i4r ? s.i4r->first_converged_s : kNoValue;
+  const bool full_time_message = s.converged() && !s.i4r && !s.hexapod && !s.message.empty();
+  const double first = s.i4r ? s.i4r->first_converged_s : s.hexapod ? s.hexapod->first_converged_s : kNoValue;
   std::string line = full_time_message ? s.message + " (" + frames(s.iterations) + ")" : whenLine(s, first);
   if (s.arm && std::isfinite(s.arm->final_feature_error_px_max))
     line += ", final error " + formatNumber(s.arm->final_feature_error_px_max, 3) + " px";
@@ -73,9 +73,14 @@ std::string describeRun(const RunSummary& s) {
     line += ", final error " + formatNumber(s.ibvs->final_feature_error_px_max, 3) + " px";
   else if (s.i4r)
     line += ", final position error " + formatNumber(s.i4r->final_position_error_mm.norm(), 3) + " mm";
+  else if (s.hexapod)
+    line += ", final platform error " + formatNumber(s.hexapod->final_position_error_mm.norm(), 3) + " mm, " +
+            formatNumber(s.final_rotation_error_deg, 3) + " deg";
   if (std::isfinite(s.final_feature_error)) line += ", |e| = " + formatNumber(s.final_feature_error, 3);
   // Why a run stopped (the arm's bound, the loop's watchdog) is in the message.
   if (!s.message.empty() && !s.converged()) line += ": " + s.message;
+  // A hexapod whose image error converged at a wrong pose (the hidden robot's other mode).
+  if (s.hexapod && s.hexapod->wrong_pose_detected) line += "; WRONG POSE: " + s.message;
   return line;
 }
 

@@ -76,9 +76,16 @@ HexapodTask parseHexapodScenario(const Field& root, const std::string& name) {
     t.cMb = parsePose(*cp, {.frame_field = true});
     if (bMc) t.cMb = t.cMb.inverse();
   } else {
-    // The shipped placement (docs/hexapod.md): 0.1 m below the base centre, looking up along z_b.
-    t.cMb = Pose::Identity();
-    t.cMb.translation() = Vector3d(0.0, 0.0, 0.1);
+    // The shipped placement (docs/hexapod.md, "Camera placement"): bMc at (-200, 200, 100) mm looking
+    // at the platform's home position, the camera's x axis horizontal.
+    Pose bMc = Pose::Identity();
+    bMc.translation() = Vector3d(-0.2, 0.2, 0.1);
+    const Vector3d z = (Vector3d(0.0, 0.0, 0.9) - bMc.translation()).normalized();
+    const Vector3d x = Vector3d::UnitY().cross(z).normalized();
+    bMc.linear().col(0) = x;
+    bMc.linear().col(1) = z.cross(x);
+    bMc.linear().col(2) = z;
+    t.cMb = bMc.inverse();
   }
   t.start = parsePose(root.at("start"));
   t.goal = parsePose(root.at("goal"));

@@ -116,6 +116,24 @@ struct HiddenRobotSearchResult {
 std::vector<HiddenRobotSearchResult> searchHiddenRobotSingularities(const HexapodTask& task,
                                                                      const HiddenRobotSearchSettings& settings = {});
 
+/// Camera placement by control-based design: for every candidate camera position (base frame, a
+/// grid inside the base joints' circle and below the platform: x, y in {-0.2, 0, 0.2} m, z from
+/// -0.4 to 0.3 m by 0.1 m) looking at the platform's home position, the smallest sigma_min of the
+/// task's law (all its observed legs) over `samples` random reachable poses around home (the box
+/// of HiddenRobotSearchSettings), and whether every leg stayed visible over 3 min_visible_px at
+/// every sample (a margin for image trackers; a candidate below it is not eligible). Sorted: eligible first, largest
+/// workspace sigma_min first. Legs hiding each other are not modelled: inside the legs' cone the
+/// camera sees them side by side.
+struct CameraPlacement {
+  Pose cMb = Pose::Identity();
+  Vector3d position_b_m = Vector3d::Zero();
+  bool every_edge_visible = true;
+  double min_sigma = kNaN;     ///< over the samples (NaN when not eligible)
+  double min_visible_px = kNaN;  ///< the least visible leg over the samples
+};
+std::vector<CameraPlacement> searchCameraPlacement(const HexapodTask& task, long samples = 300,
+                                                   unsigned long seed = 1);
+
 RunResult runHexapod(const HexapodTask& task, const RunControl& control = {});
 
 }  // namespace vservo

@@ -11,7 +11,7 @@ camera:
   v0_px: 384
   width_px: 1024
   height_px: 768
-camera_pose:                # the camera in the base frame, looking up along z_b
+camera_pose:                # looking down, away from the legs
   frame: bMc
   translation_mm: [0, 0, -100]
   rpy_deg: [180, 0, 0]

@@ -1,5 +1,5 @@
 # expect: goal: not reachable: leg 5 would be at 53.2429 deg from the platform normal, above its platform joint's limit 
-# expect-line: 21
+# expect-line: 22
 kind: hexapod
 name: bad_hexapod
 description: "Leg-direction servoing, 90 mm translation, noise-free."
@@ -11,9 +11,10 @@ camera:
   v0_px: 384
   width_px: 1024
   height_px: 768
-camera_pose:                # the camera in the base frame, looking up along z_b
+camera_pose:                # the placement chosen by vservo check --camera-placement (docs/hexapod.md)
   frame: bMc
-  translation_mm: [0, 0, -100]
+  translation_mm: [-200, 200, 100]
+  thetau_deg: [13.5646, 13.9698, -1.6699]   # looking at the platform's home position (0, 0, 900) mm
 start:                      # the platform pose bMp
   translation_mm: [60, -40, 950]
   rpy_deg: [0, 0, 0]
