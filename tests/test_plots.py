@@ -51,7 +51,8 @@ class PlotsOfRealRuns(unittest.TestCase):
     def setUpClass(cls):
         cls.tmp = tempfile.TemporaryDirectory(prefix="vservo-plots-")
         cls.dir = Path(cls.tmp.name)
-        for name in ("ibvs_4pts", "i4r_paper_noise02", "i4r_paper_pixel_one_rod", "arm_ibvs_test3"):
+        for name in ("ibvs_4pts", "i4r_paper_noise02", "i4r_paper_pixel_one_rod", "arm_ibvs_test3",
+                     "hexapod_three_legs_singular"):
             run_scenario(name, cls.dir)
         r = subprocess.run(["/usr/bin/python3", str(SCRIPT), str(cls.dir)], capture_output=True, text=True)
         cls.cli = r
@@ -71,13 +72,22 @@ class PlotsOfRealRuns(unittest.TestCase):
 
     def test_cli_plots_every_run_of_a_results_folder(self):
         self.assertEqual(self.cli.returncode, 0, self.cli.stderr)
-        self.assertEqual(self.cli.stdout.count("figures"), 4, self.cli.stdout)
+        self.assertEqual(self.cli.stdout.count("figures"), 5, self.cli.stdout)
 
     def test_ibvs_figures(self):
         self.assertPictures("ibvs_4pts", ["image_paths.png", "feature_error.png", "camera_path.png", "velocity.png"])
 
     def test_i4r_figures(self):
         self.assertPictures("i4r_paper_noise02", ["edge_errors.png", "cartesian_error.png", "joint_angles.png"])
+
+    def test_hexapod_figures_and_the_value_that_stopped_the_run(self):
+        self.assertPictures("hexapod_three_legs_singular",
+                            ["cartesian_error.png", "hidden_robot.png", "leg_lengths.png", "hexapod_3d.png", "velocity.png"])
+        summary, cols, _ = vservo_plots.read_run(self.dir / "hexapod_three_legs_singular")
+        sigma = cols["sigma_min"][np.isfinite(cols["sigma_min"])]
+        # the run stopped because sigma_min fell below controller.min_sigma: the trajectory shows it
+        self.assertLess(sigma.min(), summary["hidden_robot"]["min_sigma_threshold"])
+        self.assertEqual(summary["last_step_status"], "singular")
 
     def test_i4r_run_ending_in_nan_rows_still_plots(self):
         self.assertPictures("i4r_paper_pixel_one_rod", ["edge_errors.png", "cartesian_error.png", "joint_angles.png"])

@@ -61,13 +61,20 @@ class HexapodRecorder final : public LoopObserver {
       speed_limited_ += leg_ctl_->speedLimited();
     }
     double sigma = kNaN, cond = kNaN, u_err = kNaN;
-    if (law_ok && leg_ctl_) {
+    // sigma_min and the condition also at a step refused for them (the value that stopped the run).
+    const bool conditioned = c.control_ran && c.new_frame && leg_ctl_ &&
+                             (law_ok || (leg_ctl_->law().lastStatus() == StepStatus::Singular &&
+                                         std::isfinite(leg_ctl_->law().sigmaMin())));
+    if (conditioned) {
       const HexapodLegIbvs& law = leg_ctl_->law();
       sigma = law.sigmaMin();
       cond = law.condition();
       min_sigma_ = std::isnan(min_sigma_) ? sigma : std::min(min_sigma_, sigma);
       max_cond_ = std::isnan(max_cond_) ? cond : std::max(max_cond_, cond);
       final_sigma_ = sigma;
+    }
+    if (law_ok && leg_ctl_) {
+      const HexapodLegIbvs& law = leg_ctl_->law();
       // Diagnostics against the truth (never given to the controller).
       const HexapodLegs truth = hexapodLegs(task_.robot, robot_.bMp());
       u_err = 0.0;

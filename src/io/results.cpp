@@ -164,6 +164,7 @@ nlohmann::json hexapodJson(const HexapodTask& task, const RunSummary& r) {
   s["tail"] = {{"start_s", d.tail.start_s}, {"end_s", d.tail.end_s},   {"tx_mm", d.tail.tx_mm},
                {"ty_mm", d.tail.ty_mm},     {"tz_mm", d.tail.tz_mm}, {"rotation_deg", d.tail.theta_deg}};
   s["hidden_robot"] = {{"min_sigma", jsonOrNull(d.min_sigma)},
+                       {"min_sigma_threshold", task.controller.min_sigma},
                        {"final_sigma", jsonOrNull(d.final_sigma)},
                        {"max_condition", jsonOrNull(d.max_condition)},
                        {"final_leg_length_consistency_mm", jsonOrNull(d.final_leg_length_consistency_mm)},

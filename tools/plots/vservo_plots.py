@@ -244,7 +244,7 @@ def fig_image_paths(summary, cols, out: Path) -> Path | None:
 def fig_velocity(summary, cols, out: Path, stage=None) -> Path | None:
     t = cols["time_s"]
     lin = [c for c in ("vx_m_s", "vy_m_s", "vz_m_s", "Vx_m_s", "Vy_m_s", "Vz_m_s") if c in cols]
-    ang = [c for c in ("wx_rad_s", "wy_rad_s", "wz_rad_s") if c in cols]
+    ang = [c for c in ("wx_rad_s", "wy_rad_s", "wz_rad_s", "Wx_rad_s", "Wy_rad_s", "Wz_rad_s") if c in cols]
     if not lin and not ang:
         return None
     fig, axes = plt.subplots(2, 1, figsize=(7, 5.2), sharex=True)
@@ -547,7 +547,123 @@ def plots_generic(summary, cols, status, out: Path) -> list[Path]:
     return [_save(fig, out / "timeseries.png")]
 
 
-PLOTTERS = {"ibvs": plots_ibvs, "i4r": plots_i4r, "arm_ibvs": plots_arm, "planning": plots_arm}
+def _hexapod_figure_3d(summary, cols, out: Path) -> Path | None:
+    """The hexapod at the start, the goal and where it ended, with the camera and the platform
+    origin's path (base frame)."""
+    g = summary.get("geometry") or {}
+    need = ("base_points_m", "platform_points_m", "bMp_start", "bMp_goal", "cMb")
+    if not all(k in g for k in need) or not all(c in cols for c in ("x_m", "y_m", "z_m", "rx_deg", "ry_deg", "rz_deg")):
+        return None
+    base = np.array(g["base_points_m"], dtype=float)
+    plat = np.array(g["platform_points_m"], dtype=float)
+
+    def pose(block):
+        return np.array(block["R"], dtype=float), np.array(block["t_m"], dtype=float)
+
+    fin = np.isfinite(cols["x_m"])
+    last = int(np.nonzero(fin)[0][-1]) if fin.any() else None
+    poses = [("start", *pose(g["bMp_start"]), "C0", "--"), ("goal", *pose(g["bMp_goal"]), "C2", ":")]
+    if last is not None:
+        r = np.radians([cols["rx_deg"][last], cols["ry_deg"][last], cols["rz_deg"][last]])
+        t = np.array([cols["x_m"][last], cols["y_m"][last], cols["z_m"][last]])
+        poses.append(("end", _rotvec_to_matrix(r), t, "C3", "-"))
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(111, projection="3d")
+    loop = list(range(6)) + [0]
+    ax.plot(base[loop, 0], base[loop, 1], base[loop, 2], color="0.3", lw=2, label="base joints")
+    for name, R, t, colour, style in poses:
+        p = (R @ plat.T).T + t
+        ax.plot(p[loop, 0], p[loop, 1], p[loop, 2], color=colour, lw=2, ls=style, label=f"platform ({name})")
+        for i in range(6):
+            ax.plot([base[i, 0], p[i, 0]], [base[i, 1], p[i, 1]], [base[i, 2], p[i, 2]], color=colour, lw=1,
+                    ls=style, alpha=0.8)
+    ax.plot(cols["x_m"][fin], cols["y_m"][fin], cols["z_m"][fin], color="k", lw=1, label="platform origin path")
+    cR, ct = pose(g["cMb"])
+    cam = -cR.T @ ct  # the camera centre in the base frame
+    axis = cR.T @ np.array([0.0, 0.0, 0.25])
+    ax.scatter([cam[0]], [cam[1]], [cam[2]], color="C1", s=30, label="camera")
+    ax.quiver(cam[0], cam[1], cam[2], axis[0], axis[1], axis[2], color="C1")
+    for i in range(6):
+        ax.text(base[i, 0], base[i, 1], base[i, 2] - 0.05, str(i + 1), fontsize=8)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    span = max(np.ptp(base[:, 0]), np.ptp(base[:, 1]), 1.0)
+    ax.set_xlim(-span / 2, span / 2)
+    ax.set_ylim(-span / 2, span / 2)
+    ax.set_zlim(min(0.0, cam[2]) - 0.05, span)
+    ax.legend(fontsize=7, loc="upper left")
+    legs = summary.get("legs_observed")
+    _title(fig, summary, f"the hexapod (legs observed: {', '.join(str(k) for k in legs) if legs else '?'})")
+    fig.tight_layout()
+    return _save(fig, out / "hexapod_3d.png")
+
+
+def plots_hexapod(summary, cols, status, out: Path) -> list[Path]:
+    t = cols["time_s"]
+    files = []
+    if all(c in cols for c in ("ex_mm", "ey_mm", "ez_mm", "erot_deg", "feature_error")):
+        fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
+        axes[0].semilogy(t, _positive(cols["feature_error"]), lw=1.2, label="|e| of the law")
+        axes[0].set_ylabel("|e|")
+        for c, lab in (("ex_mm", "x"), ("ey_mm", "y"), ("ez_mm", "z")):
+            axes[1].plot(t, cols[c], lw=1.1, label=lab)
+        axes[1].set_ylabel("position error (mm)")
+        axes[2].plot(t, cols["erot_deg"], lw=1.1, color="C3", label="rotation angle")
+        axes[2].set_ylabel("rotation error (deg)")
+        axes[2].set_xlabel("time (s)")
+        tail = summary.get("tail")
+        for ax in axes:
+            ax.grid(alpha=0.3, which="both")
+            if tail and tail.get("start_s", 0) > 0 and ax is not axes[0]:
+                ax.axvspan(tail["start_s"], tail["end_s"], color="#eeeeee", zorder=0)
+            ax.legend(fontsize=8, ncol=3)
+        _title(fig, summary, "platform error (against the truth) and the law's error")
+        fig.tight_layout()
+        files.append(_save(fig, out / "cartesian_error.png"))
+    if "sigma_min" in cols and np.isfinite(cols["sigma_min"]).any():
+        fig, ax = plt.subplots(figsize=(7, 4))
+        ax.semilogy(t, _positive(cols["sigma_min"]), lw=1.3, label=r"$\sigma_{min}$ of the stacked matrix")
+        hr = summary.get("hidden_robot") or {}
+        if hr.get("min_sigma_threshold"):
+            ax.axhline(hr["min_sigma_threshold"], color="C3", ls="--", lw=1, label="controller.min_sigma (stop)")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(r"$\sigma_{min}$")
+        ax.grid(alpha=0.3, which="both")
+        if "condition" in cols:
+            ax2 = ax.twinx()
+            ax2.semilogy(t, _positive(cols["condition"]), color="C1", lw=1.0, ls=":", label="condition")
+            ax2.set_ylabel("condition")
+            h1, l1 = ax.get_legend_handles_labels()
+            h2, l2 = ax2.get_legend_handles_labels()
+            ax.legend(h1 + h2, l1 + l2, fontsize=8)
+        else:
+            ax.legend(fontsize=8)
+        _title(fig, summary, "the hidden robot's conditioning")
+        fig.tight_layout()
+        files.append(_save(fig, out / "hidden_robot.png"))
+    qs = _numbered(cols, "q", "_m")
+    if qs:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for k, c in enumerate(qs):
+            ax.plot(t, np.asarray(cols[c]) * 1e3, lw=1.1, label=f"leg {k + 1}")
+        stroke = (summary.get("geometry") or {}).get("stroke_m")
+        if stroke:
+            for v in stroke:
+                ax.axhline(v * 1e3, color="k", ls="--", lw=0.8)
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("leg length (mm)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, ncol=3)
+        _title(fig, summary, "leg lengths (dashed: the stroke)")
+        fig.tight_layout()
+        files.append(_save(fig, out / "leg_lengths.png"))
+    files.append(_hexapod_figure_3d(summary, cols, out))
+    files.append(fig_velocity(summary, cols, out))
+    return [f for f in files if f]
+
+
+PLOTTERS = {"ibvs": plots_ibvs, "i4r": plots_i4r, "hexapod": plots_hexapod, "arm_ibvs": plots_arm, "planning": plots_arm}
 
 
 def plot_run(run_dir) -> list[Path]:
