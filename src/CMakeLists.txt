@@ -69,6 +69,7 @@ vservo_library(vservo_vision vision
   vision/edge_tracker.cpp
   vision/corner_tracker.cpp
   vision/rod_edge_extractor.cpp
+  vision/hexapod_edge_extractor.cpp
   vision/corner_extractor.cpp
   vision/image_sources.cpp
   vision/calibration.cpp
@@ -112,6 +113,7 @@ target_link_libraries(vservo_kinematic_sim PUBLIC vservo_core)
 vservo_library(vservo vservo
   $<TARGET_OBJECTS:vservo_kinematic_sim>
   simulation/rod_cameras.cpp
+  simulation/hexapod_images.cpp
   simulation/target_camera.cpp
   simulation/mujoco_model.cpp
   experiments/trajectory_log.cpp

@@ -77,7 +77,7 @@ vservo_add_test(test_predictive test_predictive.cpp)
 # The MuJoCo plant (skipped when vservo is built without MuJoCo).
 vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp SETS sanitizers memcheck)
 vservo_add_test(test_i4r test_i4r.cpp SETS sanitizers memcheck)
-vservo_add_test(test_vision test_vision.cpp test_pnp.cpp)
+vservo_add_test(test_vision test_vision.cpp test_pnp.cpp test_hexapod_images.cpp)
 vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp SETS sanitizers memcheck)
 # Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
 vservo_add_test(test_sweep test_sweep.cpp)

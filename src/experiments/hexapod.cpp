@@ -9,8 +9,12 @@
 #include "vservo/core/format.hpp"
 #include "vservo/core/units.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/features/cylinder_edge.hpp"
+#include "vservo/simulation/hexapod_images.hpp"
 #include "vservo/simulation/hexapod_robot.hpp"
 #include "vservo/vision/feature_extractor.hpp"
+#include "vservo/vision/hexapod_edge_extractor.hpp"
+#include "vservo/vision/opencv_image.hpp"
 
 namespace vservo {
 
@@ -44,9 +48,34 @@ class HexapodRecorder final : public LoopObserver {
     samples_.reserve(static_cast<std::size_t>(max_frames + 2));
   }
 
+  /// Images: the extractor whose lines are compared with the true edges, and where frames go.
+  void watchExtraction(const HexapodEdgeExtractor* extractor, FrameSink* sink) {
+    extractor_ = extractor;
+    sink_ = sink;
+  }
+
   void onCycle(const CycleInfo& c) override {
     if (!c.new_frame && !c.stop) return;
     const double t = c.new_frame ? frame_.capture_time_s : c.time_s;
+    if (extractor_ && c.new_frame && c.measurements) {
+      // Tracked lines against the true edges of this frame (diagnostics only).
+      const std::array<RodImage, 6> truth = hexapodLegImages(task_.robot, task_.camera, task_.cMb, robot_.bMp());
+      const Matrix3d K_true = task_.camera.K();
+      double worst = 0.0;
+      for (int k = 0; k < kHexapodEdges; ++k) {
+        if (c.measurements->line_status[static_cast<std::size_t>(k)] != FeatureStatus::Ok) continue;
+        const RodImage& img = truth[static_cast<std::size_t>(k / 2)];
+        if (!img.exists) continue;
+        const Vector3d a = img.n[k % 2], b = cameraNormal(K_true, c.measurements->lines.col(k));
+        worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad);
+      }
+      extraction_max_ = std::max(extraction_max_, worst);
+      if (sink_) {
+        Image ov;
+        fromMat(extractor_->overlay(toMat(frame_.image)), ov);
+        sink_->frame(frame_.index, t, frame_.image, ov);
+      }
+    }
     if (c.new_frame) {
       frame_index_ = frame_.index;
       frame_cycle_ = c.cycle;
@@ -156,7 +185,7 @@ class HexapodRecorder final : public LoopObserver {
   TrajectoryLog log_;
   std::vector<HexapodTailSample> samples_;
   double error_norm_ = kNaN;
-  double min_sigma_ = kNaN, max_cond_ = kNaN, final_sigma_ = kNaN, u_err_max_ = 0.0;
+  double min_sigma_ = kNaN, max_cond_ = kNaN, final_sigma_ = kNaN, u_err_max_ = 0.0, extraction_max_ = 0.0;
   long frame_index_ = 0, frame_cycle_ = 0, updates_ = 0, speed_limited_ = 0;
   double frame_time_ = 0.0;
   StepStatus last_ = StepStatus::Ok;
@@ -169,6 +198,8 @@ class HexapodRecorder final : public LoopObserver {
   const HexapodModel& model_robot_;
   Pose model_bMc_;
   const Frame& frame_;
+  const HexapodEdgeExtractor* extractor_ = nullptr;
+  FrameSink* sink_ = nullptr;
   std::array<LegLine, 6> lines_;
   bool have_lines_ = false;
 };
@@ -259,6 +290,14 @@ std::string HexapodTask::validate() const {
   if (!stop.hasTolerance()) return "stop.feature_error: must be > 0";
   if (!std::isfinite(stop.max_time_s)) return "stop.max_time_s: must be finite";
   if (!(tail_s > 0.0)) return "report.tail_s: must be > 0";
+  if (vision == VisionMode::Images) {
+    if (edge_noise_max_rad > 0.0)
+      return "simulation.edge_noise_deg: the rotation noise model is for vision: geometric; with vision: images "
+             "the noise comes from the image (rendering.noise_std_grey)";
+    if (control == HexapodControl::JointSpace) return "vision: images: the joint-space controller reads no image";
+    if (std::string why = render.validate(); !why.empty()) return "rendering." + why;
+    if (std::string why = extraction.validate(); !why.empty()) return "extraction." + why;
+  }
   for (const Pose* which : {&start, &goal}) {
     const std::string field = which == &start ? "start" : "goal";
     if (!which->matrix().allFinite()) return field + ": must be finite";
@@ -473,8 +512,29 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
   cs.min_visible_px = task.min_visible_px;
   cs.noise_max_rad = task.edge_noise_max_rad;
   cs.seed = task.seed;
-  HexapodEdgeCamera camera(cs, robot);
+  const bool images = task.vision == VisionMode::Images;
+  std::optional<HexapodEdgeCamera> edge_camera;
+  std::optional<RenderedHexapodCamera> rendered;
+  std::optional<HexapodEdgeExtractor> tracker;
   PassThroughExtractor pass(0, kHexapodEdges);
+  // Where the operator believes the platform is: the model's forward kinematics of the leg lengths
+  // the actuators report (no oracle), from the model's home.
+  auto believedPose = [&](const LegVector& q) {
+    const HexapodFkResult fk = hexapodForwardKinematics(model_robot, q, model_robot.home);
+    if (fk.status != HexapodFkStatus::Converged)
+      throw InvalidArgument("vision: images: the model's forward kinematics of the reported leg lengths " +
+                            std::string(toString(fk.status)) + ": the tracker cannot be initialised");
+    return fk.bMp;
+  };
+  if (images) {
+    rendered.emplace(cs, task.render.atResolutionOf(cs.camera), robot);
+    tracker.emplace(model_robot, law_model.camera, law_model.cMb, task.extraction);
+    tracker->initialiseAt(believedPose(robot.q()));
+  } else {
+    edge_camera.emplace(cs, robot);
+  }
+  CameraSource& camera = images ? static_cast<CameraSource&>(*rendered) : *edge_camera;
+  FeatureExtractor& extractor = images ? static_cast<FeatureExtractor&>(*tracker) : pass;
 
   std::optional<HexapodController> leg_ctl;
   std::optional<HexapodJointController> joint_ctl;
@@ -485,19 +545,40 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
                       task.speed_limit);
   } else {
     leg_ctl.emplace(law_model, task.controller, task.legSpeedLimit(), task.speed_limit);
-    // The desired edges: the true robot at the goal, noise-free (teach by showing).
+    // The desired edges: the true robot at the goal, noise-free (teach by showing); with images,
+    // extracted from an image taken there, the tracker initialised where the model puts the
+    // platform for the leg lengths the actuators reported at the goal.
     KinematicHexapod at_goal(task.robot, task.goal, task.joint_rate_hz);
     HexapodCameraSettings gs = cs;
     gs.noise_max_rad = 0.0;
-    HexapodEdgeCamera goal_camera(gs, at_goal);
     Measurements desired(0, kHexapodEdges);
-    goal_camera.observe(task.goal, 0.0, desired);
+    if (images) {
+      RenderedHexapodCamera teach_camera(gs, task.render.atResolutionOf(cs.camera), at_goal);
+      HexapodEdgeExtractor teach(model_robot, law_model.camera, law_model.cMb, task.extraction);
+      Frame goal_frame;
+      teach_camera.renderAt(task.goal, 0.0, goal_frame);
+      teach.initialiseAt(believedPose(at_goal.q()));
+      teach.extract(goal_frame, desired);
+      for (int k = 0; k < kHexapodEdges; ++k)
+        if (desired.line_status[static_cast<std::size_t>(k)] != FeatureStatus::Ok)
+          throw InvalidArgument("goal: edge " + std::to_string(k % 2 + 1) + " of leg " + std::to_string(k / 2 + 1) +
+                                " could not be found in the goal image");
+      if (control.frames) {
+        Image ov;
+        fromMat(teach.overlay(toMat(goal_frame.image)), ov);
+        control.frames->frame(-1, 0.0, goal_frame.image, ov);
+      }
+    } else {
+      HexapodEdgeCamera goal_camera(gs, at_goal);
+      goal_camera.observe(task.goal, 0.0, desired);
+    }
     leg_ctl->setDesired(desired);
   }
   Controller& ctl = joint_space ? static_cast<Controller&>(*joint_ctl) : *leg_ctl;
-  ServoLoop loop(robot, camera, pass);
+  ServoLoop loop(robot, camera, extractor);
   HexapodRecorder rec(task, robot, leg_ctl ? &*leg_ctl : nullptr, joint_ctl ? &*joint_ctl : nullptr, model_robot,
                       law_model.cMb, loop.frame());
+  if (images) rec.watchExtraction(&*tracker, control.frames);
   LoopRun run;
   run.controller = &ctl;
   run.stop = task.stop;
@@ -566,6 +647,11 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
     s.message = "the leg errors vanished but the actuators report leg lengths up to " +
                 formatNumber(d.final_leg_length_error_mm, 4) + " mm from those taught at the goal: the platform is in " +
                 "another assembly mode of the hidden robot of the observed legs (" + legList(task.controller.legs) + ")";
+  d.images = images;
+  if (images) {
+    d.max_extraction_error_deg = rec.extraction_max_;
+    d.edge_reinitialisations = tracker->reinitialisations();
+  }
   d.q_start_m = q_start;
   d.q_final_m = robot.q();
   d.q_goal_m = q_goal_true;

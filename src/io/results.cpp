@@ -172,6 +172,11 @@ nlohmann::json hexapodJson(const HexapodTask& task, const RunSummary& r) {
                        {"wrong_pose_detected", d.wrong_pose_detected}};
   s["max_u_reconstruction_error_deg"] = d.max_u_reconstruction_error_deg;
   s["speed_limited_fraction"] = d.speed_limited_fraction;
+  s["vision"] = d.images ? "images" : "geometric";
+  if (d.images) {
+    s["max_extraction_error_deg"] = jsonOrNull(d.max_extraction_error_deg);
+    s["edge_reinitialisations"] = d.edge_reinitialisations;
+  }
   s["q_start_m"] = vec(d.q_start_m);
   s["q_final_m"] = vec(d.q_final_m);
   s["q_goal_m"] = vec(d.q_goal_m);

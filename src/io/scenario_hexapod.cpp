@@ -61,7 +61,8 @@ HexapodCalibrationError parseHexapodCalibration(const Field& f) {
 
 HexapodTask parseHexapodScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "seed", "robot", "camera", "camera_pose", "start", "goal",
-                   "controller", "simulation", "calibration_error", "stop", "report"});
+                   "controller", "simulation", "calibration_error", "stop", "report", "vision", "rendering",
+                   "extraction"});
   HexapodTask t;
   t.name = name;
   t.seed = static_cast<unsigned long>(integerOr(root, "seed", 0, 0));
@@ -139,6 +140,16 @@ HexapodTask parseHexapodScenario(const Field& root, const std::string& name) {
     rp->expectKeys({"tail_s"});
     t.tail_s = positiveOr(*rp, "tail_s", t.tail_s);
   }
+  if (const auto v = root.find("vision"))
+    t.vision = v->oneOf({"geometric", "images"}) == "images" ? VisionMode::Images : VisionMode::Geometric;
+  if (const auto r = root.find("rendering")) t.render = parseRendering(*r, t.seed);
+  else t.render.seed = t.seed;
+  if (const auto e = root.find("extraction")) t.extraction = parseExtraction(*e);
+  if (t.vision == VisionMode::Geometric && (root.has("rendering") || root.has("extraction")))
+    root.at(root.has("rendering") ? "rendering" : "extraction").fail("only used with vision: images");
+  if (t.vision == VisionMode::Images && static_cast<double>(t.camera.width) * t.camera.height > 4096.0 * 4096.0)
+    root.at("camera").fail("vision: images renders every frame: at most 4096 x 4096 pixels (16.8 Mpx), got " +
+                           std::to_string(t.camera.width) + " x " + std::to_string(t.camera.height));
   if (t.stop.max_time_s * std::min(t.camera_rate_hz, t.joint_rate_hz) > static_cast<double>(kMaxLoggedSteps))
     failAtPath(root, "stop.max_time_s: " + formatNumber(t.stop.max_time_s) + " s at " +
                          formatNumber(t.camera_rate_hz) + " images per second is more than " +

@@ -232,6 +232,14 @@ HexapodFkResult hexapodForwardKinematics(const HexapodModel& model, const LegVec
 
 // ---------------------------------------------------------------- vision-based models
 
+std::array<RodImage, 6> hexapodLegImages(const HexapodModel& robot, const CameraIntrinsics& camera, const Pose& cMb,
+                                         const Pose& bMp) {
+  std::array<RodImage, 6> imgs;
+  for (std::size_t i = 0; i < 6; ++i)
+    imgs[i] = imageCylinder(camera, cMb * robot.base_points[i], cMb * (bMp * robot.platform_points[i]), robot.leg_radius);
+  return imgs;
+}
+
 StepStatus legLineFromEdges(const Vector3d& n1, const Vector3d& n2, double R, double min_separation, LegLine& line) {
   if (!n1.allFinite() || !n2.allFinite() || !std::isfinite(R)) return StepStatus::NotFinite;
   const Vector3d c = n1.cross(n2);

@@ -82,14 +82,6 @@ RobotLimits KinematicHexapod::limits() const {
   return l;
 }
 
-std::array<RodImage, 6> hexapodLegImages(const HexapodModel& robot, const CameraIntrinsics& camera, const Pose& cMb,
-                                         const Pose& bMp) {
-  std::array<RodImage, 6> imgs;
-  for (std::size_t i = 0; i < 6; ++i)
-    imgs[i] = imageCylinder(camera, cMb * robot.base_points[i], cMb * (bMp * robot.platform_points[i]), robot.leg_radius);
-  return imgs;
-}
-
 std::string HexapodCameraSettings::validate() const {
   if (std::string why = camera.validate(); !why.empty()) return "camera." + why;
   if (!cMb.matrix().allFinite()) return "camera_pose: must be finite";

@@ -288,6 +288,48 @@ cv::Mat SceneRenderer::renderRods(const std::vector<RodSilhouette>& rods) {
   return finish(canvas);
 }
 
+cv::Mat SceneRenderer::renderScene(const std::vector<FlatPolygon>& polygons, const std::vector<RodSilhouette>& rods) {
+  checkPolygons(polygons);
+  struct Shape {
+    double depth;
+    const FlatPolygon* polygon;
+    const RodSilhouette* rod;
+  };
+  std::vector<Shape> order;
+  for (const auto& p : polygons) order.push_back({p.depth, &p, nullptr});
+  for (const auto& r : rods) order.push_back({r.depth, nullptr, &r});
+  std::stable_sort(order.begin(), order.end(), [](const Shape& a, const Shape& b) { return a.depth > b.depth; });
+  cv::Mat canvas = background_.clone();
+  for (const Shape& s : order) {
+    if (s.polygon) {
+      std::vector<Vector2d> v = s.polygon->vertices;
+      if (distort_)
+        for (Vector2d& x : v) x += offset_;
+      drawPolygon(canvas, v, s.polygon->level, nullptr);
+      continue;
+    }
+    RodSilhouette r = *s.rod;
+    if (distort_) {
+      for (Vector3d& l : r.line) l.z() -= l.x() * offset_.x() + l.y() * offset_.y();
+      r.a_px += offset_;
+      r.b_px += offset_;
+    }
+    drawPolygon(canvas, rodPolygon(r), r.albedo, &r);
+  }
+  return finish(canvas);
+}
+
+void SceneRenderer::checkPolygons(const std::vector<FlatPolygon>& polygons) {
+  for (std::size_t k = 0; k < polygons.size(); ++k) {
+    const std::size_t n = polygons[k].vertices.size();
+    if (n < 3 || n > static_cast<std::size_t>(kMaxPolygonVertices))
+      throw InvalidArgument("renderPolygons: polygon " + std::to_string(k) + " has " + std::to_string(n) +
+                            " vertices (3 to " + std::to_string(kMaxPolygonVertices) + ")");
+    for (const Vector2d& v : polygons[k].vertices)
+      if (!v.allFinite()) throw InvalidArgument("renderPolygons: polygon " + std::to_string(k) + " has a non-finite vertex");
+  }
+}
+
 cv::Mat SceneRenderer::renderPolygons(const std::vector<FlatPolygon>& polygons) {
   for (std::size_t k = 0; k < polygons.size(); ++k) {
     const std::size_t n = polygons[k].vertices.size();

@@ -16,6 +16,7 @@
 //                                by showing); its model holds no platform geometry
 //   joint_space                  HexapodJointController: q* from the MODEL's inverse kinematics at
 //                                the goal pose (the model's platform points included)
+// With vision: images the edges come from rendered images through the edge tracker instead.
 // The plant's truth (the platform pose) is read only for the reported errors.
 #pragma once
 
@@ -26,7 +27,10 @@
 #include "vservo/control/hexapod_leg_ibvs.hpp"
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/experiments/run_result.hpp"
+#include "vservo/experiments/vision_mode.hpp"
 #include "vservo/robots/hexapod.hpp"
+#include "vservo/vision/edge_tracker.hpp"
+#include "vservo/vision/render.hpp"
 
 namespace vservo {
 
@@ -62,8 +66,14 @@ struct HexapodTask {
   Pose start = HexapodModel::homePose(), goal = HexapodModel::homePose();  ///< bMp
   double joint_rate_hz = 1000.0;
   double camera_rate_hz = 100.0;
-  double edge_noise_max_rad = 0.0;
+  double edge_noise_max_rad = 0.0;  ///< geometric mode only
   double min_visible_px = 20.0;
+  /// images: the camera renders the legs and the plate (simulation/hexapod_images.hpp) and a
+  /// HexapodEdgeExtractor tracks the 12 edges (vision/hexapod_edge_extractor.hpp), initialised at
+  /// the pose the model's forward kinematics gives for the reported leg lengths.
+  VisionMode vision = VisionMode::Geometric;
+  RenderSettings render;          ///< images: resolution is the camera's
+  MovingEdgeSettings extraction;  ///< images
   StopRule stop = [] {
     StopRule r;
     r.feature_error = 1e-9;

@@ -100,6 +100,9 @@ struct HexapodRunDetails {
   bool wrong_pose_detected = false;
   static constexpr double wrong_pose_tolerance_mm = 1.0;
   Vector6d q_start_m = Vector6d::Zero(), q_final_m = Vector6d::Zero(), q_goal_m = Vector6d::Zero();  ///< leg lengths
+  bool images = false;
+  double max_extraction_error_deg = kNoValue;  ///< images: tracked vs true edge normals, over the run
+  long edge_reinitialisations = 0;             ///< images
   double speed_limited_fraction = 0.0;
 };
 

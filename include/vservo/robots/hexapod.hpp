@@ -29,6 +29,8 @@
 #include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
 #include "vservo/core/units.hpp"
+#include "vservo/geometry/camera.hpp"
+#include "vservo/robots/i4r_rod_image.hpp"
 
 namespace vservo {
 
@@ -155,6 +157,12 @@ HexapodFkResult hexapodForwardKinematics(const HexapodModel& model, const LegVec
                                          const HexapodFkSettings& settings = {});
 
 // ---------------------------------------------------------------- vision-based models
+
+/// The closed-form images of the six legs of `robot` at bMp seen with (camera, cMb): each leg's
+/// segment [b_i, p_i] as a cylinder of radius leg_radius (robots/i4r_rod_image.hpp imageCylinder:
+/// its two edges, edge 1 labelled so that n1 x n2 points from b_i to p_i, and its visible part).
+std::array<RodImage, 6> hexapodLegImages(const HexapodModel& robot, const CameraIntrinsics& camera, const Pose& cMb,
+                                         const Pose& bMp);
 
 /// A leg's axis seen by the camera (camera frame): its unit direction u (b -> p) and its point B0
 /// nearest the optical centre; the Pluecker line is (u, B0 x u).

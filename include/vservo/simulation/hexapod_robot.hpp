@@ -71,10 +71,6 @@ class KinematicHexapod final : public Robot {
   std::string refusal_;
 };
 
-/// The closed-form images of the six legs of `robot` at bMp seen with (camera, cMb).
-std::array<RodImage, 6> hexapodLegImages(const HexapodModel& robot, const CameraIntrinsics& camera, const Pose& cMb,
-                                         const Pose& bMp);
-
 struct HexapodCameraSettings {
   CameraIntrinsics camera;       ///< the true camera
   Pose cMb = Pose::Identity();   ///< the true camera pose

@@ -98,12 +98,17 @@ class SceneRenderer {
   /// polygon with fewer than 3 or more than kMaxPolygonVertices vertices, or a non-finite one.
   cv::Mat renderPolygons(const std::vector<FlatPolygon>& polygons);
 
+  /// Renders flat polygons and rods together, every shape far to near by its depth (a rod in front
+  /// of a plate hides it, and the other way round). The same refusals as renderPolygons.
+  cv::Mat renderScene(const std::vector<FlatPolygon>& polygons, const std::vector<RodSilhouette>& rods);
+
   const RenderSettings& settings() const { return settings_; }
   /// Whether images go through a lens distortion.
   bool distorts() const { return distort_; }
 
  private:
   void buildBackground(int width, int height);
+  static void checkPolygons(const std::vector<FlatPolygon>& polygons);
   cv::Mat finish(cv::Mat& canvas);  // blur, illumination, noise, 8-bit
   void drawPolygon(cv::Mat& canvas, const std::vector<Vector2d>& poly, double level,
                    const RodSilhouette* shading);
