@@ -1,4 +1,4 @@
-# expect: kind: must be one of ibvs, i4r, arm_ibvs, planning; got '3'
+# expect: kind: must be one of ibvs, i4r, hexapod, arm_ibvs, planning; got '3'
 # expect-line: 3
 kind: 3
 name: bad_ibvs

@@ -1,4 +1,4 @@
-# expect: kind: must be one of ibvs, i4r, arm_ibvs, planning; got 'pbvs'
+# expect: kind: must be one of ibvs, i4r, hexapod, arm_ibvs, planning; got 'pbvs'
 # expect-line: 3
 kind: pbvs
 name: bad_ibvs
