@@ -478,3 +478,39 @@ TEST(HexapodRobot, RefusesWrongSizesNonFiniteAndTooFastCommandsAndStaysAtRest) {
 
 }  // namespace
 }  // namespace vservo
+
+namespace vservo {
+namespace {
+
+TEST(HexapodCalibration, BaseJointsFromLegLinesAtSeveralPosesAreExactWithoutNoiseAndRefuseTooFewOrParallelLines) {
+  const HexapodModel m;
+  const Pose cMb = hexCameraPose();
+  std::mt19937_64 rng(21);
+  std::vector<std::array<LegLine, 6>> lines;
+  for (int k = 0; k < 10; ++k) {
+    const Pose bMp = testing::randomPose(rng, 0.08, 0.2) * m.home;
+    const HexapodLegs legs = hexapodLegs(m, bMp);
+    std::array<LegLine, 6> pose;
+    for (std::size_t i = 0; i < 6; ++i) {
+      // The line as the camera rebuilds it from the closed-form edges.
+      Vector3d n1, n2;
+      ASSERT_TRUE(cylinderEdges(cMb * legs.b[i], cMb.linear() * legs.u[i], m.leg_radius, n1, n2));
+      ASSERT_EQ(legLineFromEdges(n1, n2, m.leg_radius, 1e-9, pose[i]), StepStatus::Ok);
+    }
+    lines.push_back(pose);
+  }
+  const BaseJointCalibration cal = calibrateBaseJoints(lines);
+  ASSERT_EQ(cal.status, StepStatus::Ok);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_LT((cal.c_b[i] - cMb * m.base_points[i]).norm(), 1e-9) << i;
+    EXPECT_LT(cal.rms_m[i], 1e-9);
+  }
+  EXPECT_EQ(calibrateBaseJoints({lines.front()}).status, StepStatus::InvalidInput);
+  EXPECT_EQ(calibrateBaseJoints({lines.front(), lines.front()}).status, StepStatus::Singular);  // parallel
+  std::vector<std::array<LegLine, 6>> bad = lines;
+  bad[3][2].u(0) = kNaN;
+  EXPECT_EQ(calibrateBaseJoints(bad).status, StepStatus::NotFinite);
+}
+
+}  // namespace
+}  // namespace vservo

@@ -160,3 +160,31 @@ TEST(HexapodRuns, CameraPlacementRanksEligibleCandidatesByWorkspaceSigmaAndRefus
 
 }  // namespace
 }  // namespace vservo
+
+namespace vservo {
+namespace {
+
+TEST(HexapodRuns, BaseJointsCalibratedFromLegImagesReplaceAWrongModelAndTheRunReportsTheirAccuracy) {
+  HexapodTask t = loadHexapod("hexapod_rotation30");
+  for (Vector3d& e : t.calibration_error.base_points) e = Vector3d(0.005, -0.004, 0.003);
+  t.calibration_error.camera_pose = poseFromTranslationRotationVector(Vector3d(0.003, -0.002, 0.004),
+                                                                      Vector3d(0.5, -0.3, 0.4) * kRadPerDeg);
+  t.calibrate_base_poses = 10;
+  const RunResult r = runHexapod(t);
+  ASSERT_TRUE(r.summary.hexapod.has_value());
+  EXPECT_EQ(r.summary.status, RunStatus::Converged);
+  EXPECT_LT(r.summary.hexapod->base_calibration_max_error_mm, 1e-6);  // noise-free: exact
+  EXPECT_LT(r.summary.final_position_error_m, 1e-6);
+  // With edge noise the calibration is off by millimetres (docs/hexapod.md's table).
+  t.edge_noise_max_rad = 0.1 * kRadPerDeg;
+  t.stop.feature_error = 0.01;
+  t.stop.max_time_s = 5.0;
+  const RunResult noisy = runHexapod(t);
+  EXPECT_GT(noisy.summary.hexapod->base_calibration_max_error_mm, 0.5);
+  EXPECT_LT(noisy.summary.hexapod->base_calibration_max_error_mm, 30.0);
+  t.calibrate_base_poses = 1;
+  EXPECT_NE(t.validate().find("calibrate_base_poses"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vservo

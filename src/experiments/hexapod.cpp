@@ -286,6 +286,10 @@ std::string HexapodTask::validate() const {
            " mm/s is above the actuators' limit robot.max_leg_speed_mm_s = " + formatNumber(robot.qdot_max * 1e3) +
            " (the robot would refuse the command)";
   if (!(warn_sigma >= 0.0) || !std::isfinite(warn_sigma)) return "controller.warn_sigma: must be >= 0";
+  if (calibrate_base_poses < 0 || calibrate_base_poses == 1 || calibrate_base_poses > 10000)
+    return "controller.calibrate_base_poses: must be 0 (off) or 2 to 10000";
+  if (calibrate_base_poses > 0 && control == HexapodControl::JointSpace)
+    return "controller.calibrate_base_poses: only used by leg_direction and edge_normal";
   if (std::string why = stop.validate(); !why.empty()) return "stop." + why;
   if (!stop.hasTolerance()) return "stop.feature_error: must be > 0";
   if (!std::isfinite(stop.max_time_s)) return "stop.max_time_s: must be finite";
@@ -498,10 +502,65 @@ std::vector<CameraPlacement> searchCameraPlacement(const HexapodTask& task, long
   return out;
 }
 
+namespace {
+/// The base joints calibrated from noisy images of the legs at `poses` random reachable poses with
+/// every edge visible (the true robot, observed by the true camera; nothing else is read).
+BaseJointCalibration calibrateFromLegImages(const HexapodTask& task, const HexapodLawModel& law_model) {
+  HiddenRobotSearchSettings hs;
+  hs.samples = 4 * task.calibrate_base_poses;
+  hs.seed = task.seed ^ 0xCA11B7A7EULL;
+  const std::vector<Pose> candidates = sampleWorkspace(task, hs);
+  KinematicHexapod at(task.robot, task.robot.home, task.joint_rate_hz);
+  HexapodCameraSettings cs;
+  cs.camera = task.camera;
+  cs.cMb = task.cMb;
+  cs.min_visible_px = task.min_visible_px;
+  cs.noise_max_rad = task.edge_noise_max_rad;
+  cs.seed = task.seed ^ 0x5EED0CA1ULL;
+  HexapodEdgeCamera camera(cs, at);
+  const Matrix3d K = law_model.camera.K();
+  std::vector<std::array<LegLine, 6>> lines;
+  Measurements m(0, kHexapodEdges);
+  for (const Pose& bMp : candidates) {
+    if (static_cast<long>(lines.size()) == task.calibrate_base_poses) break;
+    camera.observe(bMp, task.edge_noise_max_rad, m);
+    std::array<LegLine, 6> pose;
+    bool ok = true;
+    for (int i = 0; i < 6 && ok; ++i) {
+      const auto a = static_cast<std::size_t>(2 * i), b = a + 1;
+      ok = m.line_status[a] == FeatureStatus::Ok && m.line_status[b] == FeatureStatus::Ok &&
+           legLineFromEdges(cameraNormal(K, m.lines.col(static_cast<Eigen::Index>(a))),
+                            cameraNormal(K, m.lines.col(static_cast<Eigen::Index>(b))), law_model.leg_radius, 1e-6,
+                            pose[static_cast<std::size_t>(i)]) == StepStatus::Ok;
+    }
+    if (ok) lines.push_back(pose);
+  }
+  if (static_cast<long>(lines.size()) < task.calibrate_base_poses)
+    throw InvalidArgument("controller.calibrate_base_poses: only " + std::to_string(lines.size()) + " of " +
+                          std::to_string(task.calibrate_base_poses) +
+                          " calibration poses with every edge visible were found around home");
+  const BaseJointCalibration cal = calibrateBaseJoints(lines);
+  if (cal.status != StepStatus::Ok)
+    throw InvalidArgument("controller.calibrate_base_poses: the base joints cannot be calibrated from these poses (" +
+                          std::string(toString(cal.status)) + ")");
+  return cal;
+}
+}  // namespace
+
 RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const HexapodModel model_robot = task.calibration_error.robotModel(task.robot);
-  const HexapodLawModel law_model = task.calibration_error.lawModel(task.robot, task.camera, task.cMb);
+  HexapodLawModel law_model = task.calibration_error.lawModel(task.robot, task.camera, task.cMb);
+  // The model's camera pose (for the tracker's prediction and the diagnostics), whatever the law
+  // is given.
+  const Pose model_cMb = law_model.cMb;
+  std::optional<BaseJointCalibration> base_cal;
+  if (task.calibrate_base_poses > 0) {
+    // The law's base joints from the images: in the camera frame, so its cMb is the identity.
+    base_cal = calibrateFromLegImages(task, law_model);
+    law_model.base_points = base_cal->c_b;
+    law_model.cMb = Pose::Identity();
+  }
   const bool joint_space = task.control == HexapodControl::JointSpace;
 
   KinematicHexapod robot(task.robot, task.start, task.joint_rate_hz);
@@ -528,7 +587,7 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
   };
   if (images) {
     rendered.emplace(cs, task.render.atResolutionOf(cs.camera), robot);
-    tracker.emplace(model_robot, law_model.camera, law_model.cMb, task.extraction);
+    tracker.emplace(model_robot, law_model.camera, model_cMb, task.extraction);
     tracker->initialiseAt(believedPose(robot.q()));
   } else {
     edge_camera.emplace(cs, robot);
@@ -554,7 +613,7 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
     Measurements desired(0, kHexapodEdges);
     if (images) {
       RenderedHexapodCamera teach_camera(gs, task.render.atResolutionOf(cs.camera), at_goal);
-      HexapodEdgeExtractor teach(model_robot, law_model.camera, law_model.cMb, task.extraction);
+      HexapodEdgeExtractor teach(model_robot, law_model.camera, model_cMb, task.extraction);
       Frame goal_frame;
       teach_camera.renderAt(task.goal, 0.0, goal_frame);
       teach.initialiseAt(believedPose(at_goal.q()));
@@ -577,7 +636,7 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
   Controller& ctl = joint_space ? static_cast<Controller&>(*joint_ctl) : *leg_ctl;
   ServoLoop loop(robot, camera, extractor);
   HexapodRecorder rec(task, robot, leg_ctl ? &*leg_ctl : nullptr, joint_ctl ? &*joint_ctl : nullptr, model_robot,
-                      law_model.cMb, loop.frame());
+                      model_cMb, loop.frame());
   if (images) rec.watchExtraction(&*tracker, control.frames);
   LoopRun run;
   run.controller = &ctl;
@@ -647,6 +706,16 @@ RunResult runHexapod(const HexapodTask& task, const RunControl& control) {
     s.message = "the leg errors vanished but the actuators report leg lengths up to " +
                 formatNumber(d.final_leg_length_error_mm, 4) + " mm from those taught at the goal: the platform is in " +
                 "another assembly mode of the hidden robot of the observed legs (" + legList(task.controller.legs) + ")";
+  d.base_calibration_poses = task.calibrate_base_poses;
+  if (base_cal) {
+    d.base_calibration_max_error_mm = 0.0;
+    d.base_calibration_rms_mm = 0.0;
+    for (std::size_t i = 0; i < 6; ++i) {
+      d.base_calibration_max_error_mm =
+          std::max(d.base_calibration_max_error_mm, (base_cal->c_b[i] - task.cMb * task.robot.base_points[i]).norm() * 1e3);
+      d.base_calibration_rms_mm = std::max(d.base_calibration_rms_mm, base_cal->rms_m[i] * 1e3);
+    }
+  }
   d.images = images;
   if (images) {
     d.max_extraction_error_deg = rec.extraction_max_;

@@ -172,6 +172,10 @@ nlohmann::json hexapodJson(const HexapodTask& task, const RunSummary& r) {
                        {"wrong_pose_detected", d.wrong_pose_detected}};
   s["max_u_reconstruction_error_deg"] = d.max_u_reconstruction_error_deg;
   s["speed_limited_fraction"] = d.speed_limited_fraction;
+  if (d.base_calibration_poses > 0)
+    s["base_calibration"] = {{"poses", d.base_calibration_poses},
+                             {"max_error_mm", jsonOrNull(d.base_calibration_max_error_mm)},
+                             {"max_rms_mm", jsonOrNull(d.base_calibration_rms_mm)}};
   s["vision"] = d.images ? "images" : "geometric";
   if (d.images) {
     s["max_extraction_error_deg"] = jsonOrNull(d.max_extraction_error_deg);

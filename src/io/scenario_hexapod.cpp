@@ -93,7 +93,7 @@ HexapodTask parseHexapodScenario(const Field& root, const std::string& name) {
 
   const Field ctl = root.at("controller");
   ctl.expectKeys({"type", "lambda", "legs", "edges_per_leg", "inverse", "max_leg_speed_mm_s", "speed_limit",
-                  "min_sigma", "warn_sigma"});
+                  "min_sigma", "warn_sigma", "calibrate_base_poses"});
   const std::string type = ctl.at("type").oneOf({"leg_direction", "edge_normal", "joint_space"});
   t.control = type == "joint_space" ? HexapodControl::JointSpace : HexapodControl::LegIbvs;
   t.controller.feature = type == "edge_normal" ? HexapodFeature::EdgeNormal : HexapodFeature::LegDirection;
@@ -121,6 +121,10 @@ HexapodTask parseHexapodScenario(const Field& root, const std::string& name) {
   if (const auto ms = ctl.find("min_sigma")) {
     if (t.control == HexapodControl::JointSpace) ms->fail("only used by leg_direction and edge_normal");
     t.controller.min_sigma = ms->nonNegative();
+  }
+  if (const auto cb = ctl.find("calibrate_base_poses")) {
+    if (t.control == HexapodControl::JointSpace) cb->fail("only used by leg_direction and edge_normal");
+    t.calibrate_base_poses = cb->integerInRange(2, 10000);
   }
   if (const auto ws = ctl.find("warn_sigma")) {
     if (t.control == HexapodControl::JointSpace) ws->fail("only used by leg_direction and edge_normal");

@@ -329,4 +329,40 @@ HexapodPoseFromLines hexapodPoseFromLines(const HexapodModel& model, const std::
   return res;
 }
 
+BaseJointCalibration calibrateBaseJoints(const std::vector<std::array<LegLine, 6>>& lines, double max_condition) {
+  BaseJointCalibration out;
+  for (Vector3d& b : out.c_b) b = Vector3d::Constant(kNaN);
+  if (lines.size() < 2) return out;  // InvalidInput
+  for (std::size_t i = 0; i < 6; ++i) {
+    Matrix3d A = Matrix3d::Zero();
+    Vector3d rhs = Vector3d::Zero();
+    for (const std::array<LegLine, 6>& pose : lines) {
+      const LegLine& l = pose[i];
+      if (!l.u.allFinite() || !l.B0.allFinite()) {
+        out.status = StepStatus::NotFinite;
+        return out;
+      }
+      const Matrix3d P = Matrix3d::Identity() - l.u * l.u.transpose();
+      A += P;
+      rhs += P * l.B0;
+    }
+    const Eigen::JacobiSVD<Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const double cond = svd.singularValues()(0) / svd.singularValues()(2);
+    out.condition[i] = cond;
+    if (!(cond < max_condition)) {
+      out.status = StepStatus::Singular;
+      return out;
+    }
+    out.c_b[i] = svd.solve(rhs);
+    double sq = 0.0;
+    for (const std::array<LegLine, 6>& pose : lines) {
+      const LegLine& l = pose[i];
+      sq += ((Matrix3d::Identity() - l.u * l.u.transpose()) * (out.c_b[i] - l.B0)).squaredNorm();
+    }
+    out.rms_m[i] = std::sqrt(sq / static_cast<double>(lines.size()));
+  }
+  out.status = StepStatus::Ok;
+  return out;
+}
+
 }  // namespace vservo

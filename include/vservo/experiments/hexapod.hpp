@@ -61,6 +61,10 @@ struct HexapodTask {
   HexapodLawSettings controller;  ///< leg_direction / edge_normal (lambda also for joint_space)
   double max_leg_speed = 0.0;     ///< m/s, largest |q_dot_i| sent; 0: the robot's qdot_max
   SpeedLimitAction speed_limit = SpeedLimitAction::Scale;
+  /// > 0: before the run the base joints are calibrated from images of the legs at this many random
+  /// reachable poses (robots/hexapod.hpp calibrateBaseJoints; the camera's edge noise applies), and
+  /// the law uses the calibrated joints (camera frame) instead of its model's base joints and cMb.
+  long calibrate_base_poses = 0;
   /// check warns when sigma_min of the stacked matrix at the start or goal is below this.
   double warn_sigma = 0.0;
   Pose start = HexapodModel::homePose(), goal = HexapodModel::homePose();  ///< bMp

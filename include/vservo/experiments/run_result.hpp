@@ -100,6 +100,10 @@ struct HexapodRunDetails {
   bool wrong_pose_detected = false;
   static constexpr double wrong_pose_tolerance_mm = 1.0;
   Vector6d q_start_m = Vector6d::Zero(), q_final_m = Vector6d::Zero(), q_goal_m = Vector6d::Zero();  ///< leg lengths
+  long base_calibration_poses = 0;  ///< controller.calibrate_base_poses
+  /// Largest |calibrated - true| base joint (camera frame, mm) and the largest rms distance of a
+  /// leg's lines from its calibrated point (mm); NaN without calibration.
+  double base_calibration_max_error_mm = kNoValue, base_calibration_rms_mm = kNoValue;
   bool images = false;
   double max_extraction_error_deg = kNoValue;  ///< images: tracked vs true edge normals, over the run
   long edge_reinitialisations = 0;             ///< images

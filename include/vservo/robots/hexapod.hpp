@@ -25,6 +25,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
@@ -203,5 +204,23 @@ struct HexapodPoseFromLines {
 HexapodPoseFromLines hexapodPoseFromLines(const HexapodModel& model, const std::array<LegLine, 6>& b_lines,
                                           const std::array<bool, 6>& used, const Pose& guess,
                                           int max_iterations = 30, double tolerance_m = 1e-12);
+
+/// Calibration of the base joints from leg observation (Renaud, Andreff, Martinet 2005; Andreff &
+/// Martinet 2006): the camera is fixed to the base, so every observed line of leg i, at every
+/// pose, passes through the same base joint centre c_b_i (camera frame). Linear least squares over
+/// K poses: (sum_k P_k) c_b_i = sum_k P_k B0_k with P_k = I - u_k u_k^T (the point nearest to all
+/// the lines). That is all the leg-observation law needs of the robot (with cMb = identity and
+/// base_points = c_b_i, HexapodLawModel). No joint value, no platform parameter.
+struct BaseJointCalibration {
+  StepStatus status = StepStatus::InvalidInput;  ///< Ok; Singular (a leg's lines are (nearly) parallel
+                                                 ///< over the poses); NotFinite; InvalidInput (< 2 poses)
+  std::array<Vector3d, 6> c_b;      ///< camera frame (m)
+  std::array<double, 6> rms_m{};    ///< rms distance of each leg's lines from its point
+  std::array<double, 6> condition{};  ///< of each leg's 3x3 system
+};
+/// `lines[k][i]`: the line of leg i at pose k (camera frame, legLineFromEdges). Returns the
+/// struct above: status Ok, Singular, NotFinite or InvalidInput.
+BaseJointCalibration calibrateBaseJoints(const std::vector<std::array<LegLine, 6>>& lines,
+                                         double max_condition = 1e8);
 
 }  // namespace vservo
