@@ -8,7 +8,9 @@
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
+#include "vservo/simulation/hexapod_images.hpp"
 #include "vservo/vision/corner_tracker.hpp"
+#include "vservo/vision/hexapod_edge_extractor.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 
 using namespace vservo;
@@ -69,6 +71,59 @@ void BM_TrackRodEdges_8Edges_OneRodPerLeg(benchmark::State& s) { trackEdges(s, 1
 void BM_TrackRodEdges_16Edges_BothRods(benchmark::State& s) { trackEdges(s, 2); }
 BENCHMARK(BM_TrackRodEdges_8Edges_OneRodPerLeg)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackRodEdges_16Edges_BothRods)->Unit(benchmark::kMillisecond);
+
+/// The hexapod's frame: the legs and the plate rendered (1024 x 768), and its 12 edges tracked by
+/// HexapodEdgeExtractor (the extractor's whole per-frame work: image conversion, 12 trackEdge).
+struct HexapodFrame {
+  HexapodModel robot;
+  CameraIntrinsics cam{500, 500, 512, 384, 1024, 768};
+  Pose cMb = Pose::Identity();
+  RenderSettings rs;
+  HexapodFrame() {
+    Pose bMc = Pose::Identity();
+    bMc.translation() = Vector3d(-0.2, 0.2, 0.1);
+    const Vector3d z = (Vector3d(0.0, 0.0, 0.9) - bMc.translation()).normalized();
+    const Vector3d x = Vector3d::UnitY().cross(z).normalized();
+    bMc.linear().col(0) = x;
+    bMc.linear().col(1) = z.cross(x);
+    bMc.linear().col(2) = z;
+    cMb = bMc.inverse();
+    rs.noise_std = 2.0;
+  }
+};
+
+void BM_RenderHexapodFrame1024x768(benchmark::State& state) {
+  HexapodFrame f;
+  KinematicHexapod robot(f.robot, f.robot.home, 1000.0);
+  HexapodCameraSettings cs;
+  cs.camera = f.cam;
+  cs.cMb = f.cMb;
+  RenderedHexapodCamera camera(cs, f.rs, robot);
+  Frame frame;
+  for (auto _ : state) camera.renderAt(f.robot.home, 0.0, frame);
+}
+BENCHMARK(BM_RenderHexapodFrame1024x768)->Unit(benchmark::kMillisecond);
+
+void BM_TrackHexapodEdges_12Edges(benchmark::State& state) {
+  HexapodFrame f;
+  KinematicHexapod robot(f.robot, f.robot.home, 1000.0);
+  HexapodCameraSettings cs;
+  cs.camera = f.cam;
+  cs.cMb = f.cMb;
+  RenderedHexapodCamera camera(cs, f.rs, robot);
+  Frame frame;
+  camera.renderAt(f.robot.home, 0.0, frame);
+  HexapodEdgeExtractor tracker(f.robot, f.cam, f.cMb, {});
+  Measurements m(0, kHexapodEdges);
+  tracker.initialiseAt(f.robot.home);
+  tracker.extract(frame, m);  // found once by LSD; then tracked at every iteration
+  for (auto _ : state) {
+    tracker.extract(frame, m);
+    benchmark::DoNotOptimize(m.lines.data());
+  }
+  state.counters["lost"] = tracker.lostEdges();
+}
+BENCHMARK(BM_TrackHexapodEdges_12Edges)->Unit(benchmark::kMillisecond);
 
 void BM_DetectSegmentsLsd1024x768(benchmark::State& state) {
   I4rFrame f;
