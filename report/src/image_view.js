@@ -126,9 +126,58 @@ function i4rRods(run, data) {
   };
 }
 
+function hexapodLegs(run, data) {
+  // The six legs' axes in the image (the fixed camera), the goal's dashed; the legs observed by
+  // the law drawn solid, the others faint.
+  const g = run.summary.geometry;
+  const c = data.col;
+  if (!g || !g.base_points_m || !g.platform_points_m || !g.camera || !g.cMb || !c.rx_deg) return null;
+  const cam = g.camera;
+  const observed = new Set(run.summary.legs_observed || [1, 2, 3, 4, 5, 6]);
+  const platformAt = (R, t) => g.platform_points_m.map((p) => K.add(K.matVec(R, p), t));
+  const segments = (P) => g.base_points_m.map((b, k) =>
+    K.imageSegment(cam, K.applyPose(g.cMb, b), K.applyPose(g.cMb, P[k])));
+  const goal = segments(platformAt(g.bMp_goal.R, g.bMp_goal.t_m));
+  const good = K.lastGoodRows(data.n, (i) => [c.x_m[i], c.y_m[i], c.z_m[i], c.rx_deg[i], c.ry_deg[i], c.rz_deg[i]].every(Number.isFinite));
+  return {
+    cam,
+    draw(ctx, i, px) {
+      ctx.setLineDash([8, 6]);
+      ctx.lineWidth = 2;
+      ctx.strokeStyle = '#999';
+      goal.forEach((seg) => {
+        if (!seg) return;
+        ctx.beginPath();
+        ctx.moveTo(...px(seg[0]));
+        ctx.lineTo(...px(seg[1]));
+        ctx.stroke();
+      });
+      ctx.setLineDash([]);
+      const last = good[i];
+      const R = K.rotvecToMatrix([c.rx_deg[last], c.ry_deg[last], c.rz_deg[last]].map((v) => (v * Math.PI) / 180));
+      segments(platformAt(R, [c.x_m[last], c.y_m[last], c.z_m[last]])).forEach((seg, k) => {
+        if (!seg) return;
+        ctx.strokeStyle = COLOURS[k % COLOURS.length];
+        ctx.globalAlpha = observed.has(k + 1) ? 1 : 0.35;
+        ctx.lineWidth = 5;
+        ctx.beginPath();
+        ctx.moveTo(...px(seg[0]));
+        ctx.lineTo(...px(seg[1]));
+        ctx.stroke();
+        ctx.globalAlpha = 1;
+        ctx.fillStyle = '#000';
+        ctx.font = '12px sans-serif';
+        const m = px([(seg[0][0] + seg[1][0]) / 2, (seg[0][1] + seg[1][1]) / 2]);
+        ctx.fillText(`leg ${k + 1}`, m[0] + 6, m[1]);
+      });
+    },
+  };
+}
+
 /** The image-plane view of one run in `container`. Returns { setRow(i), canvas }. */
 export function createImageView(container, run, data) {
-  const view = run.summary.kind === 'i4r' ? i4rRods(run, data) : pointFeatures(run, data);
+  const view = run.summary.kind === 'i4r' ? i4rRods(run, data)
+    : run.summary.kind === 'hexapod' ? hexapodLegs(run, data) : pointFeatures(run, data);
   const canvas = document.createElement('canvas');
   canvas.className = 'image-canvas';
   const width = container.clientWidth || 560;

@@ -19,7 +19,7 @@ export function plotSpecs(run, data) {
   const specs = [];
   const velocity = () => {
     const lin = ['vx_m_s', 'vy_m_s', 'vz_m_s', 'Vx_m_s', 'Vy_m_s', 'Vz_m_s'].filter(has);
-    const ang = ['wx_rad_s', 'wy_rad_s', 'wz_rad_s'].filter(has);
+    const ang = ['wx_rad_s', 'wy_rad_s', 'wz_rad_s', 'Wx_rad_s', 'Wy_rad_s', 'Wz_rad_s'].filter(has);
     if (lin.length) specs.push({ title: 'Linear velocity', y: 'm/s', series: lin.map((n) => S(n, n.split('_')[0])) });
     if (ang.length) specs.push({ title: 'Angular velocity', y: 'rad/s', series: ang.map((n) => S(n, n.split('_')[0])) });
   };
@@ -40,6 +40,15 @@ export function plotSpecs(run, data) {
     if (has('etheta_deg')) specs.push({ title: 'Orientation error', y: 'deg', series: [S('etheta_deg', 'theta')] });
     const g = run.summary.geometry;
     joints(g && g.joint_range_rad ? [0, 1, 2, 3].map(() => g.joint_range_rad) : null);
+    velocity();
+  } else if (kind === 'hexapod') {
+    if (has('feature_error')) specs.push({ title: "The law's error |e|", y: '|e|', log: true, series: [S('feature_error', '|e|')] });
+    if (has('ex_mm')) specs.push({ title: 'Platform position error', y: 'mm', series: [S('ex_mm', 'x'), S('ey_mm', 'y'), S('ez_mm', 'z')] });
+    if (has('erot_deg')) specs.push({ title: 'Platform rotation error', y: 'deg', series: [S('erot_deg', 'angle')] });
+    if (has('sigma_min')) specs.push({ title: 'Hidden robot: smallest singular value of the stacked matrix', y: 'sigma_min', log: true,
+      series: [S('sigma_min', 'sigma_min')] });
+    const qs = K.numbered(c, 'q', '_m');
+    if (qs.length) specs.push({ title: 'Leg lengths', y: 'mm', series: qs.map((n, k) => S(n, `leg ${k + 1}`, (v) => v * 1000)) });
     velocity();
   } else if (kind === 'ibvs' || kind === 'arm_ibvs' || kind === 'planning') {
     const errs = K.numbered(c, 'err', '_px');

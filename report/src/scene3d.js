@@ -263,13 +263,63 @@ function buildPointIbvs(run, data, scene) {
   };
 }
 
+function buildHexapod(run, data, scene) {
+  // The hexapod (kind hexapod): base joints, six legs, the platform, the fixed camera, the
+  // platform origin's path; the goal as a grey ghost. Base frame b, z up, metres.
+  const g = run.summary.geometry;
+  const col = data.col;
+  const base = g.base_points_m, plat = g.platform_points_m;
+  const place = (R, t, p) => K.add(t, [R[0][0] * p[0] + R[0][1] * p[1] + R[0][2] * p[2],
+    R[1][0] * p[0] + R[1][1] * p[1] + R[1][2] * p[2], R[2][0] * p[0] + R[2][1] * p[1] + R[2][2] * p[2]]);
+  const ring = (P) => [...P, P[0]];
+  scene.add(polyline(ring(base), 0x444444));
+  base.forEach((p) => {
+    const m = ball(Math.max(0.02, 1.2 * g.leg_radius_m), 0x555566);
+    m.position.copy(v3(p));
+    scene.add(m);
+  });
+  const goal = plat.map((p) => place(g.bMp_goal.R, g.bMp_goal.t_m, p));
+  scene.add(polyline(ring(goal), 0x999999, 0.8, true));
+  goal.forEach((p, i) => scene.add(polyline([base[i], p], 0x999999, 0.7, true)));
+  const legs = base.map(() => stick(Math.max(g.leg_radius_m, 0.006), 0xe07b22));
+  legs.forEach((l) => scene.add(l));
+  const plate = new THREE.Group();
+  scene.add(plate);
+  const poseAt = (i) => ({
+    R: K.rotvecToMatrix([col.rx_deg[i], col.ry_deg[i], col.rz_deg[i]].map((v) => (v * Math.PI) / 180)),
+    t: [col.x_m[i], col.y_m[i], col.z_m[i]],
+  });
+  const path = [];
+  for (let i = 0; i < data.n; i++) if (finite3([col.x_m[i], col.y_m[i], col.z_m[i]])) path.push([col.x_m[i], col.y_m[i], col.z_m[i]]);
+  if (path.length > 1) scene.add(polyline(path, 0xc0392b, 0.8));
+  const bMc = K.inversePose(g.cMb);
+  const cam = frustum(g.camera, 0.15, 0x222222);
+  cam.userData.setPose(bMc.R, bMc.t_m);
+  scene.add(cam);
+  const good = K.lastGoodRows(data.n, (i) => finite3([col.x_m[i], col.y_m[i], col.z_m[i]]) && finite3([col.rx_deg[i], col.ry_deg[i], col.rz_deg[i]]));
+  let plateLine = null;
+  return {
+    points: [...base, ...goal, bMc.t_m],
+    up: [0, 0, 1],
+    view: [1.4, -2.0, 0.9],
+    pose(i) {
+      const { R, t } = poseAt(good[i]);
+      const P = plat.map((p) => place(R, t, p));
+      legs.forEach((l, k) => l.userData.place(base[k], P[k]));
+      if (plateLine) plate.remove(plateLine);
+      plateLine = polyline(ring(P), 0x2a9d5c);
+      plate.add(plateLine);
+    },
+  };
+}
+
 function buildGeneric(run, data, scene) {
   // Unknown kind: the camera path if the trajectory has one, else the axes only.
   if (cameraPoses(data)) return buildPointIbvs(run, data, scene);
   return { points: [[-0.5, -0.5, -0.5], [0.5, 0.5, 0.5]], up: [0, 0, 1], view: [1.5, -2, 1], pose() {} };
 }
 
-const BUILDERS = { i4r: buildI4r, ibvs: buildPointIbvs, arm_ibvs: buildPointIbvs, planning: buildPointIbvs };
+const BUILDERS = { i4r: buildI4r, hexapod: buildHexapod, ibvs: buildPointIbvs, arm_ibvs: buildPointIbvs, planning: buildPointIbvs };
 
 /** The 3D view of one run in `container`. Returns { setRow(i), dispose(), canvas }. */
 export function createScene3d(container, run, data) {
@@ -286,7 +336,9 @@ export function createScene3d(container, run, data) {
   sun.position.set(2, -3, 4);
   scene.add(sun);
 
-  const hasGeometry = run.summary.kind === 'i4r' ? !!(run.summary.geometry && run.summary.geometry.legs) : true;
+  const geo = run.summary.geometry;
+  const hasGeometry = run.summary.kind === 'i4r' ? !!(geo && geo.legs)
+    : run.summary.kind === 'hexapod' ? !!(geo && geo.base_points_m && geo.platform_points_m && data.col.rx_deg) : true;
   const build = hasGeometry ? BUILDERS[run.summary.kind] || buildGeneric : buildGeneric;
   const model = build(run, data, scene);
 

@@ -20,7 +20,7 @@ run() {  # run SCENARIO FOLDER
   "$cli" run "$root/scenarios/$1.yaml" --out "$work/$2" --quiet || rc=$?
   [ "$rc" -le 1 ] || { echo "vservo run $1 failed ($rc)" >&2; exit 1; }
 }
-for sc in ibvs_4pts i4r_paper i4r_paper_noise02 i4r_paper_pixel_one_rod planning_test1 arm_ibvs_test3; do run "$sc" "$sc"; done
+for sc in ibvs_4pts i4r_paper i4r_paper_noise02 i4r_paper_pixel_one_rod planning_test1 arm_ibvs_test3 hexapod_three_legs_singular; do run "$sc" "$sc"; done
 run ibvs_4pts ibvs_4pts_again
 sed 's/max_iterations: 3000/max_iterations: 1700/' "$root/scenarios/ibvs_4pts.yaml" > "$work/ibvs_short.yaml"
 sweep=("$cli" sweep "$work/ibvs_short.yaml" --runs 4 --grid start_mm=0,100 --start-deg 10)
