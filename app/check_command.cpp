@@ -114,7 +114,11 @@ void checkIbvs(std::ostream& o, const PointIbvsTask& t, int& nears) {
 }
 
 void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
-  o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << " (camera_pose is cMb)\n";
+  // Said as the file gave it: camera_pose with frame: bMc is the camera in the base frame.
+  const std::string given = t.camera_pose_frame == "bMc"   ? " (camera_pose is bMc, frame: bMc)"
+                            : t.camera_pose_frame == "cMb" ? " (camera_pose is cMb, the base in the camera frame)"
+                                                           : " (no camera_pose: the default, at the base origin looking down)";
+  o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << given << "\n";
   for (const auto* which : {&t.start, &t.goal}) {
     o << (which == &t.start ? "start:\n" : "goal:\n");
     o << "  E = " << vec(which->E, 1e3) << " mm, theta = " << brief(which->theta * kDegPerRad) << " deg\n";

@@ -20,6 +20,7 @@
 #include "commands.hpp"
 #include "report_sweep.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/version.hpp"
 #include "vservo/core/format.hpp"
@@ -36,26 +37,32 @@ struct ReportInputError {
   std::string message;
 };
 
-std::string readFile(const fs::path& p) {
+// Named limits of what the report reads, checked before anything is read or allocated.
+constexpr std::uintmax_t kMaxSummaryBytes = 16u << 20;   ///< summary.json (shipped ones: < 1 MiB)
+constexpr std::uintmax_t kMaxFigureBytes = 32u << 20;    ///< each PNG figure inlined
+constexpr std::uintmax_t kMaxAssetBytes = 64u << 20;     ///< the report's own bundle
+/// trajectory.csv is streamed (only the kept rows are held), but a row longer than this is not
+/// a vservo trajectory (a 1000-point run's rows are about 60 KB).
+constexpr std::size_t kMaxRowBytes = 256u << 10;
+/// Largest trajectory.csv read: 2000000 rows of a 1000-point run would be about 120 GB; the
+/// loader refuses runs of more than 1e8 values (about 1.5 GB).
+constexpr std::uintmax_t kMaxTrajectoryBytes = 4ull << 30;
+
+std::string mib(std::uintmax_t bytes) { return formatNumber(static_cast<double>(bytes) / (1024.0 * 1024.0), 4) + " MiB"; }
+
+/// The whole file, refused before reading when it is not a regular file or larger than `max_bytes`.
+std::string readFile(const fs::path& p, std::uintmax_t max_bytes) {
+  if (const std::string why = whyNotARegularFile(p); !why.empty()) throw ReportInputError{p.string() + ": " + why};
+  std::error_code ec;
+  const std::uintmax_t bytes = fs::file_size(p, ec);
+  if (!ec && bytes > max_bytes)
+    throw ReportInputError{p.string() + ": too large for the report (" + mib(bytes) + ", at most " + mib(max_bytes) +
+                           "); not read"};
   std::ifstream f(p, std::ios::binary);
   if (!f) throw ReportInputError{"cannot read '" + p.string() + "'"};
   std::ostringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-std::vector<std::string> splitLines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (!line.empty()) lines.push_back(std::move(line));
-    start = end + 1;
-  }
-  return lines;
 }
 
 /// One CSV row with every number rewritten to 7 significant digits (text fields kept).
@@ -81,48 +88,82 @@ std::string compactRow(const std::string& row) {
   return out;
 }
 
-/// Rows per value of the `stage` column (the arm runs' stages), counted over the whole
-/// trajectory: {"1": rows, ...}; empty when there is no such column.
-nlohmann::json stageRows(const std::vector<std::string>& lines) {
-  nlohmann::json counts = nlohmann::json::object();
+/// The index of column `name` in a CSV header, or npos.
+std::size_t columnIndex(const std::string& header, const std::string& name) {
   std::size_t col = 0, start = 0;
-  const std::string& header = lines.front();
-  bool found = false;
   for (std::size_t end = 0; end != std::string::npos; start = end + 1, ++col) {
     end = header.find(',', start);
-    if (header.compare(start, end == std::string::npos ? std::string::npos : end - start, "stage") == 0) {
-      found = true;
-      break;
-    }
+    if (header.compare(start, end == std::string::npos ? std::string::npos : end - start, name) == 0) return col;
   }
-  if (!found) return counts;
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    std::size_t b = 0;
-    for (std::size_t k = 0; k < col && b != std::string::npos; ++k) {
-      b = lines[i].find(',', b);
-      if (b != std::string::npos) ++b;
-    }
-    if (b == std::string::npos) continue;
-    const std::string v = lines[i].substr(b, lines[i].find(',', b) - b);
-    counts[v] = counts.value(v, 0L) + 1;
-  }
-  return counts;
+  return std::string::npos;
 }
 
-/// trajectory.csv thinned to at most kMaxRows rows: every k-th row and the last one.
+/// Field `col` of a CSV row into `v`; false when the row is shorter.
+bool fieldAt(const std::string& row, std::size_t col, std::string& v) {
+  std::size_t b = 0;
+  for (std::size_t k = 0; k < col && b != std::string::npos; ++k) {
+    b = row.find(',', b);
+    if (b != std::string::npos) ++b;
+  }
+  if (b == std::string::npos) return false;
+  v = row.substr(b, row.find(',', b) - b);
+  return true;
+}
+
+/// trajectory.csv thinned to at most kMaxRows rows: every k-th row and the last one. Streamed
+/// twice (count, then keep), so that memory holds the kept rows only, whatever the file's size;
+/// `stage_rows`: rows per value of the `stage` column (the arm runs' stages) over every row.
 std::string thinTrajectory(const fs::path& csv, std::size_t& rows_total, nlohmann::json& stage_rows) {
-  const std::vector<std::string> lines = splitLines(readFile(csv));
-  if (lines.empty()) throw ReportInputError{csv.string() + ": empty file (no header row)"};
-  const std::string& header = lines.front();
+  if (const std::string why = whyNotARegularFile(csv); !why.empty()) throw ReportInputError{csv.string() + ": " + why};
+  std::error_code ec;
+  if (const std::uintmax_t bytes = fs::file_size(csv, ec); !ec && bytes > kMaxTrajectoryBytes)
+    throw ReportInputError{csv.string() + ": too large for the report (" + mib(bytes) + ", at most " +
+                           mib(kMaxTrajectoryBytes) + "); not read"};
+  auto open = [&] {
+    std::ifstream f(csv, std::ios::binary);
+    if (!f) throw ReportInputError{"cannot read '" + csv.string() + "'"};
+    return f;
+  };
+  // Reads the next non-empty line into `line` (without its \r\n), refusing one longer than kMaxRowBytes.
+  std::size_t line_no = 0;
+  auto next = [&](std::istream& in, std::string& line) {
+    while (true) {
+      line.clear();
+      char c;
+      while (in.get(c) && c != '\n') {
+        if (line.size() >= kMaxRowBytes)
+          throw ReportInputError{csv.string() + ":" + std::to_string(line_no + 1) + ": a row longer than " +
+                                 mib(kMaxRowBytes) + " (not a vservo trajectory)"};
+        line += c;
+      }
+      if (line.empty() && !in) return false;
+      ++line_no;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (!line.empty()) return true;
+      if (!in) return false;
+    }
+  };
+  std::string header, line;
+  std::ifstream in = open();
+  if (!next(in, header)) throw ReportInputError{csv.string() + ": empty file (no header row)"};
   if (header.rfind("time_s,", 0) != 0 && header != "time_s")
     throw ReportInputError{csv.string() + ": the header does not start with time_s (not a vservo trajectory)"};
-  rows_total = lines.size() - 1;
-  stage_rows = stageRows(lines);
+  const std::size_t stage_col = columnIndex(header, "stage");
+  stage_rows = nlohmann::json::object();
+  rows_total = 0;
+  while (next(in, line)) {
+    ++rows_total;
+    std::string v;
+    if (stage_col != std::string::npos && fieldAt(line, stage_col, v)) stage_rows[v] = stage_rows.value(v, 0L) + 1;
+  }
   std::string out = header + "\n";
   if (rows_total == 0) return out;
   const std::size_t stride = (rows_total + kMaxRows - 1) / kMaxRows;
-  for (std::size_t i = 1; i < lines.size(); i += stride) out += compactRow(lines[i]) + "\n";
-  if ((rows_total - 1) % stride != 0) out += compactRow(lines.back()) + "\n";
+  std::ifstream again = open();
+  line_no = 0;
+  next(again, line);  // the header
+  for (std::size_t i = 0; i < rows_total && next(again, line); ++i)
+    if (i % stride == 0 || i + 1 == rows_total) out += compactRow(line) + "\n";
   return out;
 }
 
@@ -204,7 +245,7 @@ nlohmann::json loadRun(const fs::path& run, const std::string& name) {
   const fs::path summary_path = run / "summary.json";
   nlohmann::json summary;
   try {
-    summary = nlohmann::json::parse(readFile(summary_path));
+    summary = nlohmann::json::parse(readFile(summary_path, kMaxSummaryBytes));
   } catch (const nlohmann::json::parse_error& e) {
     throw ReportInputError{summary_path.string() + ": malformed JSON: " + e.what()};
   }
@@ -229,7 +270,7 @@ nlohmann::json loadRun(const fs::path& run, const std::string& name) {
   std::sort(pngs.begin(), pngs.end());
   r["figures"] = nlohmann::json::array();
   for (const fs::path& p : pngs)
-    r["figures"].push_back({{"name", p.filename().string()}, {"src", "data:image/png;base64," + base64(readFile(p))}});
+    r["figures"].push_back({{"name", p.filename().string()}, {"src", "data:image/png;base64," + base64(readFile(p, kMaxFigureBytes))}});
   return r;
 }
 
@@ -326,8 +367,8 @@ int reportCommand(const ReportArgs& args) {
   }
   std::string js, css;
   try {
-    js = readFile(assets / "vservo-report.js");
-    css = readFile(assets / "vservo-report.css");
+    js = readFile(assets / "vservo-report.js", kMaxAssetBytes);
+    css = readFile(assets / "vservo-report.css", kMaxAssetBytes);
   } catch (const ReportInputError& e) {
     std::cerr << "vservo report: " << e.message << "\n";
     return kInternalError;
@@ -341,7 +382,7 @@ int reportCommand(const ReportArgs& args) {
   html += "<meta name=\"generator\" content=\"vservo " + std::string(kVersion) + "\">\n";
   html += "<title>" + title + "</title>\n<style>\n" + css + "\n</style>\n</head>\n<body>\n";
   html += "<noscript>This report needs JavaScript.</noscript>\n<div id=\"app\"></div>\n";
-  html += "<script id=\"vservo-data\" type=\"application/json\">" + scriptSafe(data.dump()) + "</script>\n";
+  html += "<script id=\"vservo-data\" type=\"application/json\">" + scriptSafe(data.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)) + "</script>\n";
   html += "<script>\n" + scriptSafe(js) + "\n</script>\n</body>\n</html>\n";
   try {
     writeFileAtomically(out, html);

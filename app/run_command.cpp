@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "output_folder.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/text.hpp"
 #include "vservo/io/atomic_file.hpp"
 #include "vservo/io/results.hpp"
 #include "vservo/io/scenario_file.hpp"
@@ -130,16 +131,25 @@ int runCommand(const RunArgs& args) {
     return kBadInput;
   }
   try {
-    // trajectory first, summary last: a summary on disk means the run's files are complete.
-    writeFileAtomically(args.out / "trajectory.csv", trajectoryCsv(res.trajectory));
-    writeFileAtomically(args.out / "summary.json", summary.dump(2) + "\n");
+    // Both files are made in memory before either is written (a summary that cannot be
+    // serialised must not leave a trajectory.csv behind); then the trajectory first, the summary
+    // last: a summary on disk means the run's files are complete.
+    const std::string summary_text = summary.dump(2) + "\n";
+    const std::string trajectory_text = trajectoryCsv(res.trajectory);
+    writeFileAtomically(args.out / "trajectory.csv", trajectory_text);
+    writeFileAtomically(args.out / "summary.json", summary_text);
+  } catch (const nlohmann::json::exception& e) {
+    // Not the output folder's fault: a value the loader should have refused (a bug).
+    std::cerr << "vservo: internal error: the results cannot be serialised (nothing was written): " << e.what() << "\n";
+    removeIfCreatedAndEmpty(args.out, created);
+    return kInternalError;
   } catch (const std::exception& e) {
     std::cerr << "vservo: --out: " << e.what() << "\n";
     return kBadInput;
   }
   const RunSummary& rs = res.summary;
   if (!args.quiet) {
-    std::cout << sc.name << ": " << describeRun(rs) << " -> " << (args.out / "summary.json").string() << "\n";
+    std::cout << printableText(sc.name) << ": " << describeRun(rs) << " -> " << (args.out / "summary.json").string() << "\n";
   }
   return rs.converged() ? kConverged : kNotConverged;
 }

@@ -197,7 +197,8 @@ CLI::App* addSweepCommand(CLI::App& app, SweepArgs& a) {
     const std::string desc = std::string(p.setting ? "[setting, " : "[amplitude, ") + std::string(p.unit) +
                              ", " + std::string(p.kinds) + "] " + std::string(p.meaning);
     a.given[std::string(p.key)] =
-        c->add_option("--" + dashedOption(p.key), a.values[std::string(p.key)], desc)->check(CLI::NonNegativeNumber);
+        c->add_option("--" + dashedOption(p.key), a.values[std::string(p.key)], desc)
+            ->check(CLI::Range(0.0, sweep::parameterLimit(p)));
   }
   c->add_option("--threads,-j", a.threads, "Worker threads (default: every core, hardware_concurrency)")
       ->check(CLI::Range(0, 4096));

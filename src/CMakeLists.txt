@@ -25,6 +25,7 @@ endfunction()
 
 vservo_library(vservo_core core
   core/error.cpp
+  core/text.cpp
   geometry/se3.cpp
   geometry/camera.cpp
   features/cylinder_edge.cpp

@@ -101,6 +101,17 @@ TEST_P(BadScenario, CommandLineExitsWithTwoPrintsTheMessageAndWritesNothing) {
   fs::remove_all(out);
 }
 
+// `vservo check` makes every check `vservo run` makes (issue 25, L4): each file of the corpus is
+// refused by check with the same one-line message and exit status 2.
+TEST_P(BadScenario, CheckRefusesItWithTheSameMessageAsRun) {
+  const BadCase& c = GetParam();
+  const Output o = runCli("check '" + c.path.string() + "'");
+  EXPECT_EQ(o.status, 2) << o.text;
+  EXPECT_EQ(o.text.rfind("vservo: " + location(c), 0), 0u) << o.text;
+  EXPECT_NE(o.text.find(c.expect), std::string::npos) << o.text;
+  EXPECT_EQ(std::count(o.text.begin(), o.text.end(), '\n'), 1) << "one line of message:\n" << o.text;
+}
+
 INSTANTIATE_TEST_SUITE_P(Corpus, BadScenario, ::testing::ValuesIn(loadCorpus()),
                          [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -289,3 +290,198 @@ TEST_P(CliInterrupt, SignalDuringTheRunWritesACompleteResultMarkedInterrupted) {
 
 INSTANTIATE_TEST_SUITE_P(LongRuns, CliInterrupt, ::testing::ValuesIn(interruptCases()),
                          [](const ::testing::TestParamInfo<InterruptCase>& info) { return info.param.name; });
+
+// ------------------------------------------------------------------ issue 25, the command line (L1-L8)
+
+namespace {
+
+/// Runs `vservo ARGS` under timeout(1): a hang is a failure (exit status 124 or 137), not a stuck suite.
+Output runCliWithin(int seconds, const std::string& args) {
+  return vservo::testing::runShell("timeout -s KILL " + std::to_string(seconds) + " " + std::string(VSERVO_CLI) + " " + args);
+}
+
+/// A copy of a shipped scenario with `from` replaced by `to` (once), written to `path`.
+void editedScenario(const std::string& shipped, const std::string& from, const std::string& to, const fs::path& path) {
+  std::string text = slurp(scenario(shipped));
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  fs::create_directories(path.parent_path());
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+/// A grey PGM image (P5) of the given size, mid-grey with a dark disc in the middle.
+void writePgm(const fs::path& p, int w, int h) {
+  std::ofstream f(p, std::ios::binary);
+  f << "P5\n" << w << " " << h << "\n255\n";
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int dx = x - w / 2, dy = y - h / 2;
+      f.put(static_cast<char>(dx * dx + dy * dy < 100 ? 20 : 200));
+    }
+}
+
+}  // namespace
+
+// L1: calibrate read a FIFO given as an image and never returned.
+TEST(CliInputFiles, CalibrateRefusesAFifoAmongTheImagesAtOnceInsteadOfBlockingOnIt) {
+  const fs::path dir = cliScratchDir("calib_fifo");
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "img1.png";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Output r = runCliWithin(60, "calibrate " + fifo.string() + " " + (dir / "img2.png").string() +
+                                        " --pattern circles --size 6x6 --spacing-mm 30 --out " + (dir / "x").string());
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 2) << r.text;
+  EXPECT_TRUE(contains(r.text, fifo.string() + ": is a FIFO (named pipe), not a file")) << r.text;
+  EXPECT_LT(s, 30.0);
+  EXPECT_FALSE(fs::exists(dir / "x"));
+  fs::remove_all(dir);
+}
+
+// L7: FIFOs, folders and symbolic link loops were all "no such file".
+TEST(CliInputFiles, AScenarioThatIsAFifoAFolderOrASymlinkLoopIsNamedAsSuchByRunAndCheck) {
+  const fs::path dir = cliScratchDir("not_files");
+  fs::create_directories(dir / "folder.yaml");
+  const fs::path fifo = dir / "fifo.yaml", a = dir / "a.yaml", b = dir / "b.yaml";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  fs::create_symlink(b, a);
+  fs::create_symlink(a, b);
+  const std::vector<std::pair<fs::path, std::string>> cases = {
+      {fifo, ": is not a regular file: it is a FIFO (named pipe)"},
+      {dir / "folder.yaml", ": is a directory, not a scenario file"},
+      {a, ": is not a regular file: it is a symbolic link loop"},
+      {dir / "none.yaml", ": no such file"},
+  };
+  for (const auto& [path, message] : cases)
+    for (const std::string cmd : {"run", "check"}) {
+      const Output r = runCliWithin(60, cmd + " " + path.string() + (cmd == "run" ? " --out " + (dir / "out").string() : ""));
+      EXPECT_EQ(r.status, 2) << cmd << " " << path << "\n" << r.text;
+      EXPECT_TRUE(contains(r.text, path.string() + message)) << cmd << " " << path << "\n" << r.text;
+    }
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+// L2: a name holding the byte 0xFF passed check, ran, wrote trajectory.csv, then died on summary.json.
+TEST(CliInputFiles, InvalidUtf8InANameIsRefusedAtLoadByRunCheckAndSweepAndNothingIsWritten) {
+  const fs::path dir = cliScratchDir("utf8");
+  const fs::path sc = dir / "bad.yaml";
+  editedScenario("ibvs_4pts.yaml", "name: ibvs_4pts", "name: ibvs\xff_4pts", sc);
+  for (const std::string cmd : {"run", "check", "sweep"}) {
+    const std::string args = cmd == "run"     ? "run " + sc.string() + " --out " + (dir / "out").string()
+                             : cmd == "check" ? "check " + sc.string()
+                                              : "sweep " + sc.string() + " --runs 2 --out " + (dir / "out").string();
+    const Output r = runCliWithin(120, args);
+    EXPECT_EQ(r.status, 2) << cmd << "\n" << r.text;
+    EXPECT_TRUE(contains(r.text, sc.string() + ":")) << r.text;
+    EXPECT_TRUE(contains(r.text, "name: not valid UTF-8 text (the byte 0xFF at character 5)")) << cmd << "\n" << r.text;
+    EXPECT_TRUE(contains(r.text, "ibvs\\xFF_4pts") || !contains(r.text, "ibvs_4pts")) << r.text;
+    EXPECT_FALSE(fs::exists(dir / "out")) << cmd;
+  }
+  fs::remove_all(dir);
+}
+
+// L7: an RTL override in a name was echoed raw to the terminal.
+TEST(CliMessages, ControlAndBidiCharactersOfTheUsersTextAreEscapedInMessagesAndTheRunLine) {
+  const fs::path dir = cliScratchDir("bidi");
+  const fs::path sc = dir / "bidi.yaml", typo = dir / "typo.yaml";
+  editedScenario("ibvs_4pts.yaml", "name: ibvs_4pts", "name: \"evil\\u202Egnp.exe\\e[31m\"", sc);
+  Output r = runCliWithin(120, "run " + sc.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 0) << r.text;
+  EXPECT_TRUE(contains(r.text, "evil\\u202Egnp.exe\\x1B[31m: converged")) << r.text;
+  EXPECT_FALSE(contains(r.text, "\xE2\x80\xAE")) << r.text;
+  EXPECT_FALSE(contains(r.text, "\x1B")) << r.text;
+  editedScenario("ibvs_4pts.yaml", "  lambda:", "  lam\xE2\x80\xAE" "bda:", typo);
+  r = runCliWithin(60, "check " + typo.string());
+  EXPECT_EQ(r.status, 2) << r.text;
+  EXPECT_TRUE(contains(r.text, "controller.lam\\u202Ebda: unknown field")) << r.text;
+  EXPECT_FALSE(contains(r.text, "\xE2\x80\xAE")) << r.text;
+  fs::remove_all(dir);
+}
+
+// L7: check printed "(camera_pose is cMb)" for a file that says frame: bMc.
+TEST(CliCheck, TheI4rCameraPoseIsDescribedInTheFrameTheFileGaveIt) {
+  const fs::path dir = cliScratchDir("bmc");
+  const fs::path sc = dir / "bmc.yaml";
+  editedScenario("i4r_paper.yaml", "camera_pose:", "camera_pose:\n  frame: bMc", sc);
+  Output r = runCliWithin(60, "check " + sc.string());
+  EXPECT_EQ(r.status, 0) << r.text;
+  EXPECT_TRUE(contains(r.text, "(camera_pose is bMc, frame: bMc)")) << r.text;
+  EXPECT_FALSE(contains(r.text, "camera_pose is cMb")) << r.text;
+  r = runCliWithin(60, "check " + scenario("i4r_paper.yaml"));
+  EXPECT_TRUE(contains(r.text, "(camera_pose is cMb, the base in the camera frame)")) << r.text;
+  fs::remove_all(dir);
+}
+
+// L7: a camera of 640 x 480 on 384 x 288 images was blamed on "the sequence's frames".
+TEST(CliTrack, ACameraOfAnotherSizeThanTheImagesIsNamedWithItsFileLineAndColumn) {
+  const fs::path dir = cliScratchDir("track_size");
+  fs::create_directories(dir / "img");
+  for (int k = 0; k < 3; ++k) writePgm(dir / "img" / ("f_" + std::to_string(k) + ".pgm"), 384, 288);
+  std::ofstream(dir / "camera.yaml") << "# calibrated elsewhere\ncamera:\n  fx_px: 600\n  fy_px: 600\n  u0_px: 320\n"
+                                        "  v0_px: 240\n  width_px: 640\n  height_px: 480\n";
+  std::ofstream(dir / "track.yaml") << "source:\n  path: img/f_%d.pgm\ncamera_file: camera.yaml\nfeatures:\n"
+                                       "  - {name: d, type: dot, at_px: [192, 144]}\n";
+  const Output r = runCliWithin(120, "track " + (dir / "track.yaml").string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(r.status, 2) << r.text;
+  EXPECT_TRUE(contains(r.text, (dir / "camera.yaml").string() + ":3:3: camera (camera_file): is 640 x 480 px, but the "
+                                                                "images are 384 x 288 px (first frame: f_0.pgm)"))
+      << r.text;
+  EXPECT_FALSE(contains(r.text, "the sequence's frames")) << r.text;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+// L7: --pixel-noise-px -1 printed a 309-digit bound; --grid start_mm=1e308 made every run invalid and exited 0.
+TEST(CliSweep, AmplitudesAndSettingsOutOfTheirRangeAreBadInputWithAShortBound) {
+  const fs::path out = cliScratchDir("sweep_range");
+  Output r = runCliWithin(60, "sweep " + scenario("ibvs_4pts.yaml") + " --runs 2 --pixel-noise-px -1 --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.text;
+  EXPECT_TRUE(contains(r.text, "--pixel-noise-px")) << r.text;
+  EXPECT_LT(r.text.size(), 300u) << r.text;
+  EXPECT_FALSE(contains(r.text, "179769313486231")) << r.text;
+  r = runCliWithin(60, "sweep " + scenario("ibvs_4pts.yaml") + " --runs 2 --grid start_mm=0,1e308 --out " + out.string());
+  EXPECT_EQ(r.status, 2) << r.text;
+  EXPECT_TRUE(contains(r.text, "start_mm: at most 10000 mm")) << r.text;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// L3: report read a 1 GB trajectory.csv whole (20 GB resident) and a 1 GB summary.json before failing.
+TEST(CliReport, OversizedInputsAreRefusedBeforeTheyAreReadWithTheirNamedLimit) {
+  const fs::path root = cliScratchDir("report_limits");
+  const fs::path run = root / "run";
+  ASSERT_EQ(runCli("run " + scenario("ibvs_4pts.yaml") + " --out " + run.string() + " -q").status, 0);
+  const std::string summary = slurp(run / "summary.json"), csv = slurp(run / "trajectory.csv");
+  {
+    // A summary.json of 1 GiB (sparse: no disk used), refused by its size.
+    std::ofstream(run / "summary.json", std::ios::binary) << summary;
+    fs::resize_file(run / "summary.json", 1ull << 30);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Output r = runCliWithin(60, "report " + root.string() + " --out " + (root / "r.html").string());
+    EXPECT_EQ(r.status, 2) << r.text;
+    EXPECT_TRUE(contains(r.text, "summary.json: too large for the report (1024 MiB, at most 16 MiB); not read")) << r.text;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+  }
+  std::ofstream(run / "summary.json", std::ios::binary) << summary;
+  {
+    // A trajectory.csv padded to 5 GiB.
+    std::ofstream(run / "trajectory.csv", std::ios::binary) << csv;
+    fs::resize_file(run / "trajectory.csv", 5ull << 30);
+    const Output r = runCliWithin(60, "report " + root.string() + " --out " + (root / "r.html").string());
+    EXPECT_EQ(r.status, 2) << r.text;
+    EXPECT_TRUE(contains(r.text, "trajectory.csv: too large for the report (5120 MiB, at most 4096 MiB); not read")) << r.text;
+  }
+  {
+    // A row of 1 MiB: not a trajectory, refused at its line without holding the file.
+    std::ofstream f(run / "trajectory.csv", std::ios::binary | std::ios::trunc);
+    f << csv.substr(0, csv.find('\n') + 1) << std::string(1u << 20, '7') << "\n";
+    f.close();
+    const Output r = runCliWithin(60, "report " + root.string() + " --out " + (root / "r.html").string());
+    EXPECT_EQ(r.status, 2) << r.text;
+    EXPECT_TRUE(contains(r.text, "trajectory.csv:2: a row longer than 0.25 MiB (not a vservo trajectory)")) << r.text;
+  }
+  EXPECT_FALSE(fs::exists(root / "r.html"));
+  fs::remove_all(root);
+}

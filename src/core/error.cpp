@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "vservo/core/text.hpp"
+
 namespace vservo {
 
 namespace {
@@ -16,7 +18,9 @@ std::string formatScenarioError(const std::string& file, int line, int column,
   msg << ": ";
   if (!field.empty()) msg << field << ": ";
   msg << reason;
-  return msg.str();
+  // The file, the field and the reason may echo the user's text (a name, a path, a key): one
+  // printable line, with control and bidirectional characters and invalid bytes escaped.
+  return printableText(msg.str());
 }
 }  // namespace
 

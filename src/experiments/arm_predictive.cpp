@@ -6,6 +6,7 @@
 #include "arm_common.hpp"
 #include "fault_seam.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/format.hpp"
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/plan_player.hpp"
 #include "vservo/core/units.hpp"
@@ -15,6 +16,50 @@ namespace vservo {
 namespace {
 constexpr int kDepthStage = 1;
 constexpr int kPredictiveStage = 5;
+/// Solves that fail one after the other (no solve succeeding in between) before the run ends
+/// `failed`: the plan runs out and the arm stands still, so going on to the time budget would
+/// only report `max_iterations` (docs/predictive.md).
+constexpr long kMaxConsecutiveFailedSolves = 30;
+
+/// The predictive controller, which declares itself finished after kMaxConsecutiveFailedSolves
+/// failed solves in a row; the run then ends `failed` with a message saying so.
+class GiveUpOnFailedSolves final : public Controller {
+ public:
+  GiveUpOnFailedSolves(Controller& inner, const PredictiveController& mpc) : inner_(inner), mpc_(mpc) {}
+  std::string_view name() const override { return inner_.name(); }
+  CommandKinds produces() const override { return inner_.produces(); }
+  void start(const ControlInput& in) override { inner_.start(in); }
+  StepStatus update(const ControlInput& in, Command& command) override {
+    const StepStatus st = inner_.update(in, command);
+    const PredictiveStats& s = mpc_.stats();
+    if (s.solved > solved_) run_ = 0;
+    if (s.failed > failed_) {
+      if (run_ == 0) first_failure_s_ = in.time_s;
+      run_ += s.failed - failed_;
+    }
+    solved_ = s.solved;
+    failed_ = s.failed;
+    if (run_ >= kMaxConsecutiveFailedSolves && !gave_up_) {
+      gave_up_ = true;
+      solver_status_ = mpc_.lastReport().solver_status;
+    }
+    return st;
+  }
+  double errorNorm() const override { return inner_.errorNorm(); }
+  const InverseReport* inverseReport() const override { return inner_.inverseReport(); }
+  bool finished() const override { return gave_up_ || inner_.finished(); }
+  bool gaveUp() const { return gave_up_; }
+  double firstFailureS() const { return first_failure_s_; }
+  const char* solverStatus() const { return solver_status_; }
+
+ private:
+  Controller& inner_;
+  const PredictiveController& mpc_;
+  long solved_ = 0, failed_ = 0, run_ = 0;
+  double first_failure_s_ = kNaN;
+  bool gave_up_ = false;
+  const char* solver_status_ = "";
+};
 
 /// The predictive run's own trajectory.csv columns (after the shared arm columns).
 const std::vector<std::string> kExtraColumns = {
@@ -271,10 +316,19 @@ RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
       c.setDepth(&faulty_depth);
       faulty_extractor.arm();
     }
-    const LoopResult lr = runStage(faulty ? static_cast<Controller&>(faulty_ctl) : c, stageRule(task.stop),
-                                   rec.desiredPixels());
+    GiveUpOnFailedSolves watched(faulty ? static_cast<Controller&>(faulty_ctl) : c, c);
+    const LoopResult lr = runStage(watched, stageRule(task.stop), rec.desiredPixels());
     stop = lr.status;
     if (lr.last_step != StepStatus::Ok) ob.last = lr.last_step;
+    if (watched.gaveUp() && lr.finished) {
+      const PredictiveStats& st = c.stats();
+      stop = RunStatus::Failed;
+      message = "the predictive controller's solves failed " + std::to_string(kMaxConsecutiveFailedSolves) +
+                " times in a row from t = " + formatNumber(watched.firstFailureS(), 4) + " s (IPOPT: " +
+                std::string(*watched.solverStatus() ? watched.solverStatus() : "no status") + "; " +
+                std::to_string(st.failed) + " of " + std::to_string(st.solves) +
+                " solves failed): the plan ran out and the arm was stopped; see docs/predictive.md, \"When solves fail\"";
+    }
   }
 
   const PredictiveStats& st = c.stats();

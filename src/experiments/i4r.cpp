@@ -290,6 +290,41 @@ std::string I4rTask::validate() const {
 
 long I4rTask::cyclesPerFrame() const { return std::max(1L, std::lround(joint_rate_hz / camera_rate_hz)); }
 
+std::string checkI4rGoalImage(const I4rTask& task) {
+  if (task.vision != VisionMode::Images) return {};
+  if (const std::string why = task.validate(); !why.empty()) return why;
+  const LegEdgeModel model = task.calibration_error.apply(task.robot, task.camera, task.cMb);
+  const LegEdgeController ctl(model, task.controller, task.max_joint_speed, task.speed_limit);
+  const int rods = task.controller.rods == RodsUsed::Both ? 2 : 1;
+  JointVector4 q_goal;
+  inverseKinematics(task.robot, task.goal, q_goal);
+  KinematicI4r robot(task.robot, task.start, task.joint_rate_hz);
+  RodCameraSettings cs;
+  cs.camera = task.camera;
+  cs.cMb = task.cMb;
+  cs.cycles_per_frame = task.cyclesPerFrame();
+  cs.min_visible_px = task.min_visible_px;
+  cs.noise_max_rad = task.edge_noise_max_rad;
+  cs.rods_with_noise = rods;
+  cs.seed = task.seed;
+  // As runI4r teaches the goal: the same image, the same extractor.
+  RenderedRodCamera teach_camera(cs, task.render.atResolutionOf(cs.camera), robot);
+  RodEdgeExtractor teach(model, task.extraction, rods);
+  Frame goal_frame;
+  Measurements desired(0, 16);
+  teach_camera.renderAt(q_goal, task.goal, 0.0, goal_frame);
+  teach.initialiseAt(task.goal);
+  teach.extract(goal_frame, desired);
+  for (int k = 0; k < task.controller.edgesUsed(); ++k) {
+    const int idx = ctl.law().usedEdge(k);
+    if (desired.line_status[static_cast<std::size_t>(idx)] != FeatureStatus::Ok)
+      return "goal: " + edgeName(idx) + " could not be found in the goal image (rendered at " +
+             std::to_string(task.camera.width) + " x " + std::to_string(task.camera.height) +
+             " px: move the goal, the camera, or loosen extraction)";
+  }
+  return {};
+}
+
 RunResult runI4r(const I4rTask& task, const RunControl& control) {
   if (const std::string why = task.validate(); !why.empty()) throw InvalidArgument(why);
   const LegEdgeModel model = task.calibration_error.apply(task.robot, task.camera, task.cMb);

@@ -280,6 +280,14 @@ const ParameterInfo* findParameter(std::string_view key) {
   return nullptr;
 }
 
+double parameterLimit(const ParameterInfo& p) {
+  if (p.unit == "mm") return 10000.0;
+  if (p.unit == "deg") return 180.0;
+  if (p.unit == "px") return 1000.0;
+  if (p.unit == "%") return 100.0;
+  return 1e6;
+}
+
 long SweepSpec::gridPoints() const {
   return grid_keys.empty() || grid_values.empty() ? 1 : static_cast<long>(grid_values.front().size());
 }
@@ -337,6 +345,9 @@ Sweep::Sweep(SweepSpec spec, Scenario base, std::string hash)
     if (!appliesTo(*p, base_.kind))
       throw InvalidArgument(key + ": does not apply to kind " + base_.kind + " (only " + std::string(p->kinds) + ")");
     if (!std::isfinite(v) || v < 0.0) throw InvalidArgument(key + ": must be a finite number >= 0 (got " + formatNumber(v, 10) + ")");
+    if (v > parameterLimit(*p))
+      throw InvalidArgument(key + ": at most " + formatNumber(parameterLimit(*p)) + " " + std::string(p->unit) + " (got " +
+                            formatNumber(v, 10) + "; beyond it every perturbed run would be invalid)");
   };
   for (const auto& [k, v] : spec_.params) check(k, v);
   if (spec_.grid_keys.size() != spec_.grid_values.size())

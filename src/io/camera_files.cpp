@@ -6,6 +6,7 @@
 
 #include "scenario_common.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/core/format.hpp"
 #include "yaml_field.hpp"
@@ -37,8 +38,15 @@ std::string cameraBlockYaml(const CameraIntrinsics& c, const std::string& commen
 }
 
 CameraIntrinsics loadCameraFile(const std::filesystem::path& file) {
+  std::string where;
+  return loadCameraFile(file, where);
+}
+
+CameraIntrinsics loadCameraFile(const std::filesystem::path& file, std::string& where) {
+  // A FIFO, a folder or a symbolic link loop is named as such, not as a missing file.
+  if (const std::string why = whyNotARegularFile(file); !why.empty())
+    throw ScenarioError(file.string(), 0, 0, "", why == "no such file" ? "no such camera file" : why);
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) throw ScenarioError(file.string(), 0, 0, "", "no such camera file");
   if (std::filesystem::file_size(file, ec) > (1u << 20))
     throw ScenarioError(file.string(), 0, 0, "", "is too large for a camera file (at most 1 MiB)");
   std::ifstream in(file, std::ios::binary);
@@ -48,7 +56,10 @@ CameraIntrinsics loadCameraFile(const std::filesystem::path& file) {
   const std::string text = ss.str();
   const yaml::Field root = yaml::parseDocument(&name, text);
   if (!root.isMap()) root.fail("a camera file is a mapping with a 'camera:' block");
-  return yaml::parseCamera(root.at("camera"));
+  const yaml::Field cam = root.at("camera");
+  const YAML::Mark m = cam.node().Mark();
+  where = name + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+  return yaml::parseCamera(cam);
 }
 
 nlohmann::json calibrationReportJson(const CalibrationResult& r, const CalibrationSettings& s) {

@@ -54,6 +54,9 @@ void common(nlohmann::json& s, const RunSummary& r) {
   s["final_feature_error"] = jsonOrNull(r.final_feature_error);
   s["final_position_error_m"] = jsonOrNull(r.final_position_error_m);
   s["final_rotation_error_deg"] = jsonOrNull(r.final_rotation_error_deg);
+  // Every summary says in words what ended the run: the run's own message (the bound, the
+  // solver, the loop's watchdog) or, when it has none, the line `vservo run` prints.
+  s["message"] = r.message.empty() ? describeRun(r) : r.message;
 }
 
 // ------------------------------------------------------------------ ibvs
@@ -269,7 +272,6 @@ nlohmann::json depthEstimateJson(const DepthEstimateReport& de) {
 void predictiveJson(nlohmann::json& s, const ArmIbvsTask& task, const RunSummary& r) {
   const PredictiveRunDetails& p = *r.predictive;
   s["controller"] = "predictive";
-  s["message"] = r.message;
   s["min_image_margin_px"] = jsonOrNull(r.arm->min_image_margin_px);
   nlohmann::json j;
   j["depth"] = p.depth;
@@ -326,7 +328,6 @@ nlohmann::json planningJson(const PlanningArmTask& task, const RunSummary& r) {
   nlohmann::json s;
   common(s, r);
   armJson(s, task.setup, r);
-  s["message"] = r.message;
   const ArmRunDetails& a = *r.arm;
   if (a.images) s["tracker_initialisations"] = a.tracker_initialisations;
   const PlanningRunDetails& p = *r.planning;

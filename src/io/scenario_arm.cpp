@@ -84,6 +84,11 @@ ArmSetup parseArmSetup(const Field& root) {
   const Field tg = root.at("target");
   tg.expectKeys({"side_m", "pose_in_base"});
   s.target.side_m = tg.at("side_m").positive();
+  // A square under a millimetre is a dot in any image: its corners coincide and the interaction
+  // matrix is singular from the first frame (the run would fail at t = 0).
+  if (s.target.side_m < 1e-3)
+    tg.at("side_m").fail("must be at least 0.001 m (1 mm): a smaller square's corners fall on the same pixels, got " +
+                         tg.at("side_m").node().Scalar() + " (side_m is in metres)");
   s.target.bMo = parsePose(tg.at("pose_in_base"));
 
   if (const auto sim = root.find("simulation")) {
@@ -115,6 +120,15 @@ ArmSetup parseArmSetup(const Field& root) {
     if (const auto r = sim->find("camera_fps")) s.sim.camera_fps = r->positiveAtMost(kMaxRateHz);
     if (const auto inv = sim->find("inverse")) s.sim.inverse = parseInverse(*inv);
     if (const std::string why = s.sim.validate(); !why.empty()) failAtPath(*sim, why);
+    if (const auto mj = sim->find("mujoco")) {
+      // The checks the MuJoCo plant makes when it is built, made here so that `vservo check`
+      // refuses the file too, with the field's line.
+      const double dt = 1.0 / s.sim.joint_rate_hz, ratio = dt / s.mujoco.timestep_s;
+      const double substeps = std::round(ratio);
+      if (substeps < 1.0 || std::abs(ratio - substeps) > 1e-9 * ratio)
+        failAtPath(*mj, "timestep_s: must divide the joint period " + formatNumber(dt) + " s (1 / simulation.joint_rate_hz), got " +
+                            formatNumber(s.mujoco.timestep_s) + " s (" + formatNumber(ratio, 4) + " steps per period)");
+    }
   }
   const WorkspaceBounds defaults = defaultWorkspace(arm, s.eMc);
   s.workspace = root.has("workspace") ? parseWorkspace(root.at("workspace"), defaults) : defaults;
@@ -286,6 +300,12 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   } else {
     if (const auto d = root.find("depth_estimate")) d->fail("only used with controller.type: predictive");
     parsePointIbvsController(ctl, t.controller, t.depth, t.constant_depth_m, t.saturation);
+    // The law is applied once per camera frame: lambda T >= 2 overshoots the goal at every frame.
+    const double period = 1.0 / t.setup.sim.camera_fps;
+    if (t.controller.lambda * period >= 2.0)
+      ctl.at("lambda").fail("lambda / camera_fps = " + formatNumber(t.controller.lambda * period, 3) +
+                            " >= 2: each frame's step overshoots the goal and the law diverges; at most " +
+                            formatNumber(2.0 / period, 4) + " 1/s at " + formatNumber(t.setup.sim.camera_fps) + " frames per second");
   }
   t.stop = parseArmStop(root, defaultArmStopRule());
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);

@@ -20,6 +20,12 @@ constexpr long kMaxImageSidePx = 100000;
 /// Largest number of control steps or camera frames a run may log (rows of trajectory.csv):
 /// a longer run is a typo in a time or a rate, and would need gigabytes.
 constexpr long kMaxLoggedSteps = 2000000;
+/// Largest number of target points of the free-camera kind (`target.points_m`): each point is 5
+/// columns of trajectory.csv and a 2 x 6 block of the interaction matrix at every step.
+constexpr long kMaxTargetPoints = 1000;
+/// Largest number of values (rows x columns) a run may log in trajectory.csv: 1e8 values are
+/// about 1.5 GB of CSV and 0.8 GB in memory. A 4-point run at kMaxLoggedSteps stays below it.
+constexpr double kMaxTrajectoryValues = 1e8;
 /// Largest joint or camera rate accepted (Hz).
 constexpr double kMaxRateHz = 100000.0;
 

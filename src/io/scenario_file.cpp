@@ -5,6 +5,8 @@
 
 #include "scenario_parsers.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
+#include "vservo/core/text.hpp"
 
 namespace vservo {
 
@@ -31,13 +33,17 @@ Scenario parseScenario(const std::string& yaml_text, const std::string& file) {
 
 Scenario loadScenario(const std::filesystem::path& file) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec))
-    throw ScenarioError(file.string(), 0, 0, "", "no such file");
-  if (std::filesystem::is_directory(file, ec))
-    throw ScenarioError(file.string(), 0, 0, "", "is a directory, not a scenario file");
-  // Not a device, FIFO or socket (reading /dev/zero would never end), and of a sane size.
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw ScenarioError(file.string(), 0, 0, "", "is not a regular file");
+  // Not a folder, device, FIFO or socket (reading /dev/zero would never end, a FIFO blocks), and
+  // of a sane size. A symbolic link loop is named as such, not as a missing file.
+  if (const std::string why = whyNotARegularFile(file); !why.empty()) {
+    if (why == "no such file") throw ScenarioError(file.string(), 0, 0, "", "no such file");
+    if (std::filesystem::is_directory(file, ec))
+      throw ScenarioError(file.string(), 0, 0, "", "is a directory, not a scenario file");
+    throw ScenarioError(file.string(), 0, 0, "", "is not a regular file: it " + why.substr(3, why.find(',') - 3));
+  }
+  if (!isValidUtf8(file.string()))
+    throw ScenarioError(file.string(), 0, 0, "",
+                        "the file name is not valid UTF-8 (summary.json must name it): rename the file");
   constexpr std::uintmax_t kMaxBytes = 16u << 20;
   if (const std::uintmax_t bytes = std::filesystem::file_size(file, ec); !ec && bytes > kMaxBytes)
     throw ScenarioError(file.string(), 0, 0, "",

@@ -106,6 +106,7 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
     const bool bMc = cp->has("frame") && cp->at("frame").oneOf({"cMb", "bMc"}) == "bMc";
     t.cMb = parsePose(*cp, {.frame_field = true});
     if (bMc) t.cMb = t.cMb.inverse();
+    t.camera_pose_frame = bMc ? "bMc" : "cMb";
   } else {
     t.cMb = Pose::Identity();
     t.cMb.linear() = Vector3d(1.0, -1.0, -1.0).asDiagonal();  // at the base origin, looking down
@@ -168,6 +169,8 @@ I4rTask parseI4rScenario(const Field& root, const std::string& name) {
         why += " (E_mm is in millimetres)";
     failAtPath(root, why);
   }
+  // With rendered images the goal's edges must be found in the goal image (the run's teach step).
+  if (const std::string why = checkI4rGoalImage(t); !why.empty()) failAtPath(root, why);
   return t;
 }
 

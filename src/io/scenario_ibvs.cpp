@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "scenario_common.hpp"
@@ -19,7 +20,16 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
   const Field target = root.at("target");
   target.expectKeys({"points_m"});
   const Field pts = target.at("points_m");
+  // Bounded before anything is read into a matrix: every point costs memory and time at every step.
+  if (pts.size() > static_cast<std::size_t>(kMaxTargetPoints))
+    pts.fail("at most " + std::to_string(kMaxTargetPoints) + " points, got " + std::to_string(pts.size()));
   t.oP = pts.matrixColumns(3, 3, "points");
+  // The same point twice makes the interaction matrix singular: the run would fail at its first step.
+  for (Eigen::Index i = 0; i < t.oP.cols(); ++i)
+    for (Eigen::Index j = i + 1; j < t.oP.cols(); ++j)
+      if ((t.oP.col(i) - t.oP.col(j)).norm() < 1e-6)
+        pts.fail("points " + std::to_string(i + 1) + " and " + std::to_string(j + 1) + " are the same point (" +
+                 formatNumber((t.oP.col(i) - t.oP.col(j)).norm()) + " m apart); IBVS needs distinct points");
 
   t.cMo = parsePose(root.at("initial_pose"));
   const bool has_pose = root.has("desired_pose"), has_pixels = root.has("desired_pixels");
@@ -49,6 +59,11 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
   const Field sim = root.at("simulation");
   sim.expectKeys({"dt_s", "pixel_noise_px"});
   t.dt_s = sim.at("dt_s").positive();
+  // The law is applied once per step: lambda dt >= 2 overshoots the goal at every step.
+  if (t.controller.lambda * t.dt_s >= 2.0)
+    root.at("controller").at("lambda").fail("lambda dt_s = " + formatNumber(t.controller.lambda * t.dt_s, 3) +
+                                            " >= 2: each step overshoots the goal and the law diverges; at most " +
+                                            formatNumber(2.0 / t.dt_s, 4) + " 1/s with simulation.dt_s = " + formatNumber(t.dt_s) + " s");
   t.pixel_noise_px = nonNegativeOr(sim, "pixel_noise_px", 0.0);
 
   StopRule defaults;
@@ -57,6 +72,17 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
   defaults.divergence_error = 100.0;
   defaults.max_depth_m = 100.0;
   t.stop = root.has("stop") ? parseStopRule(root.at("stop"), defaults) : defaults;
+  {
+    // trajectory.csv: one row per step, 5 columns per point and 17 others (docs/cli.md).
+    const double by_time = std::ceil(t.stop.max_time_s / t.dt_s) + 1.0;  // infinite without max_time_s
+    const double rows = t.stop.max_iterations > 0 ? std::min(static_cast<double>(t.stop.max_iterations) + 1.0, by_time)
+                                                  : by_time;
+    const double values = rows * (5.0 * static_cast<double>(t.oP.cols()) + 17.0);
+    if (values > kMaxTrajectoryValues)
+      pts.fail(std::to_string(t.oP.cols()) + " points over " + std::to_string(static_cast<long long>(rows)) + " steps make " + formatNumber(values, 3) +
+               " values in trajectory.csv, more than " + formatNumber(kMaxTrajectoryValues, 3) +
+               " (about 1.5 GB): fewer points or a shorter run (stop.max_iterations)");
+  }
 
   if (const std::string why = t.validate(); !why.empty()) {
     // Point the message at the scenario field it names (desired_* reads the desired block).

@@ -12,6 +12,7 @@
 
 #include "scenario_common.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
 #include "vservo/vision/image_files.hpp"
 #include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
@@ -65,14 +66,19 @@ TrackingConfig parseTrackingFile(const std::string& text, const std::string& fil
   const bool has_cam = root.has("camera"), has_file = root.has("camera_file");
   if (has_cam == has_file) root.fail("give the camera as a camera: block or as camera_file:, exactly one");
   if (has_cam) {
-    c.camera = yaml::parseCamera(root.at("camera"));
+    const yaml::Field cam = root.at("camera");
+    c.camera = yaml::parseCamera(cam);
+    const YAML::Mark m = cam.node().Mark();
+    c.camera_where = file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": camera";
   } else {
     const yaml::Field cf = root.at("camera_file");
     fs::path p = cf.text();
     if (p.is_relative()) p = fs::path(file).parent_path() / p;
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) cf.fail("'" + p.string() + "': no such camera file");
-    c.camera = loadCameraFile(p);
+    // A FIFO would block the reader; a folder or a symbolic link loop is not "missing".
+    if (const std::string why = whyNotARegularFile(p); !why.empty())
+      cf.fail("'" + p.string() + "': " + (why == "no such file" ? std::string("no such camera file") : why));
+    c.camera = loadCameraFile(p, c.camera_where);
+    c.camera_where += ": camera (camera_file)";
   }
   // Tracker settings.
   if (const auto l = root.find("line")) {
@@ -257,8 +263,10 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
                            const std::function<void(const TrackingProgress&)>& progress) {
   ImageSourceSettings ss = cfg.source_settings;
   ss.colour = ImageColour::Grey;
-  ss.width = cfg.camera.width;
-  ss.height = cfg.camera.height;
+  // The size is fixed by the first frame and compared with the camera's below, so that a camera
+  // of another size is named as the mistake (not "the sequence's frames").
+  ss.width = 0;
+  ss.height = 0;
   std::unique_ptr<CameraSource> source = openImageSource(cfg.source, ss);
   long total = -1;
   if (auto* files = dynamic_cast<ImageFileSource*>(source.get()))
@@ -284,6 +292,12 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
     const std::string why = st == FrameStatus::Failed ? lastError() : std::string("the source has no frame");
     throw InvalidArgument(cfg.file + ": source: the first frame cannot be used: " + why);
   }
+  if (frame.image.width != cfg.camera.width || frame.image.height != cfg.camera.height)
+    throw InvalidArgument((cfg.camera_where.empty() ? cfg.file + ": camera" : cfg.camera_where) + ": is " +
+                          std::to_string(cfg.camera.width) + " x " + std::to_string(cfg.camera.height) +
+                          " px, but the images are " + std::to_string(frame.image.width) + " x " +
+                          std::to_string(frame.image.height) + " px (first frame: " + frameName(frame) +
+                          "): a camera calibrated at another resolution, or the wrong camera file");
   std::optional<AprilTagDetector> tags;
   for (const auto& f : cfg.features)
     if (f.kind == TrackedKind::Tag && !tags) tags.emplace(cfg.apriltag, cfg.camera);

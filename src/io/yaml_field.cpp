@@ -8,10 +8,12 @@
 #include <set>
 #include <sstream>
 
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/parser.h>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/text.hpp"
 
 namespace vservo::yaml {
 
@@ -281,6 +283,49 @@ void guardAgainstStuckParser(const std::string& text) {
     }
   }
 }
+/// Every key and text value must be valid UTF-8 (summary.json, sweep.json and the report are
+/// JSON, which holds UTF-8 only; a name with the byte 0xFF would pass the load and fail when the
+/// results are written), and the document nests at most kMaxDepth levels. Refuses the first
+/// offending node, naming its field.
+constexpr int kMaxDepth = 64;
+void checkTextAndDepth(const std::string* file, const YAML::Node& node, const std::string& path, int depth) {
+  if (depth > kMaxDepth)
+    Field(file, node, path.substr(0, path.find('['))).fail("nested " + std::to_string(depth) + " levels deep (lists or mappings inside each other; at most " +
+                                 std::to_string(kMaxDepth) + ")");
+  if (node.IsScalar()) {
+    const std::string& v = node.Scalar();
+    if (const std::size_t bad = firstInvalidUtf8(v); bad != std::string::npos) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(static_cast<unsigned char>(v[bad])));
+      Field(file, node, path).fail(std::string("not valid UTF-8 text (the byte ") + hex + " at character " +
+                                   std::to_string(bad + 1) + "); write names and text in UTF-8");
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      checkTextAndDepth(file, node[i], path + "[" + std::to_string(i) + "]", depth + 1);
+  } else if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+      const std::string child = path.empty() ? key : path + "." + key;
+      checkTextAndDepth(file, kv.first, child, depth + 1);
+      checkTextAndDepth(file, kv.second, child, depth + 1);
+    }
+  }
+}
+
+/// The rest of the file (comments) must be UTF-8 too: the scenario's text is kept in sweep.json.
+void checkUtf8Text(const std::string* file, const std::string& text) {
+  const std::size_t bad = firstInvalidUtf8(text);
+  if (bad == std::string::npos) return;
+  const auto before = text.begin() + static_cast<std::ptrdiff_t>(bad);
+  const int line = 1 + static_cast<int>(std::count(text.begin(), before, '\n'));
+  const std::size_t line_start = text.rfind('\n', bad == 0 ? 0 : bad - 1);
+  const int column = static_cast<int>(bad - (line_start == std::string::npos || bad == 0 ? 0 : line_start + 1)) + 1;
+  char hex[8];
+  std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(static_cast<unsigned char>(text[bad])));
+  throw ScenarioError(*file, line, column, "",
+                      std::string("not valid UTF-8 text (the byte ") + hex + "); the file must be UTF-8 throughout");
+}
 }  // namespace
 
 Field parseDocument(const std::string* file, const std::string& text) {
@@ -298,12 +343,18 @@ Field parseDocument(const std::string* file, const std::string& text) {
     for (std::size_t i = 1; i < docs.size(); ++i)
       if (docs[i].IsDefined() && !docs[i].IsNull())
         Field(file, docs[i], "").fail("the file holds more than one YAML document (separated by ---); a scenario is one document");
+  } catch (const YAML::DeepRecursion& e) {
+    throw ScenarioError(*file, e.mark.line + 1, e.mark.column + 1, "",
+                        "YAML nested " + std::to_string(e.depth()) + " levels deep (lists or mappings inside each other; "
+                        "at most " + std::to_string(kMaxDepth) + ")");
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(*file, e.mark.line + 1, e.mark.column + 1, "",
                         "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(*file, e.mark.line + 1, e.mark.column + 1, "", "cannot read YAML: " + e.msg);
   }
+  checkTextAndDepth(file, root, "", 0);
+  checkUtf8Text(file, text);
   Field f(file, root, "");
   if (!root.IsMap()) {
     if (!root.IsDefined() || root.IsNull()) throw ScenarioError(*file, 0, 0, "", "the file is empty");

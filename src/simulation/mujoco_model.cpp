@@ -2,8 +2,14 @@
 #include <cstdio>
 
 #include "vservo/simulation/mujoco_arm.hpp"
+#include "vservo/core/format.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
+
+/// Largest 2 pi servo_bandwidth_hz timestep_s of the MuJoCo velocity servo (MujocoArmSettings).
+constexpr double kMaxServoBandwidthTimestep = 0.25;
+
 
 namespace {
 
@@ -80,6 +86,14 @@ ArmInertia densoVs6556gInertia() {
 std::string MujocoArmSettings::validate() const {
   if (!(timestep_s > 0.0) || !std::isfinite(timestep_s)) return "timestep_s: must be a finite number > 0";
   if (!(servo_bandwidth_hz > 0.0) || !std::isfinite(servo_bandwidth_hz)) return "servo_bandwidth_hz: must be > 0";
+  // The servo torque K_v (qd_cmd - qd) is integrated once per timestep (explicit Euler): with
+  // 2 pi f timestep above kMaxServoBandwidthTimestep the coupled joints overshoot and the plant
+  // goes unstable (300 Hz at 0.5 ms did: the run ended feature_lost).
+  if (const double max_hz = kMaxServoBandwidthTimestep / (kTwoPi * timestep_s); servo_bandwidth_hz > max_hz)
+    return "servo_bandwidth_hz: at most " + formatNumber(max_hz, 4) + " Hz with timestep_s = " + formatNumber(timestep_s) +
+           " s (2 pi servo_bandwidth_hz timestep_s <= " + formatNumber(kMaxServoBandwidthTimestep) +
+           ": the servo is integrated once per timestep, and a faster one makes the arm unstable; a smaller timestep_s "
+           "allows more), got " + formatNumber(servo_bandwidth_hz) + " Hz";
   for (int i = 0; i < 6; ++i)
     if (!(torque_limit_nm(i) > 0.0) || !std::isfinite(torque_limit_nm(i)))
       return "torque_limits_nm: joint " + std::to_string(i + 1) + " must be > 0";

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
 #include "vservo/vision/image_files.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/core/format.hpp"
@@ -71,6 +72,10 @@ CalibrationResult calibrateFromImages(const std::vector<std::string>& files, con
   std::vector<CalibrationView> views;
   int width = 0, height = 0;
   std::string size_from;
+  // Every file is examined before any is read: a FIFO would block the reader forever, a device
+  // never end, and a folder or a symbolic link loop is not "unreadable" but a mistake to name.
+  for (const std::string& f : files)
+    if (const std::string why = whyNotARegularFile(f); !why.empty()) throw InvalidArgument(f + ": " + why);
   for (const std::string& f : files) {
     const cv::Mat grey = readImageFile(f, true);
     if (grey.empty()) throw InvalidArgument(f + ": cannot be read as an image (missing, unreadable or corrupt)");

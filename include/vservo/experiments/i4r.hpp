@@ -46,6 +46,9 @@ struct I4rTask {
   I4rModel robot;              ///< the true robot
   CameraIntrinsics camera;     ///< the true camera
   Pose cMb = Pose::Identity(); ///< the true camera pose
+  /// How the scenario file gave it (`camera_pose.frame`: "cMb", "bMc"; "default" when absent):
+  /// for messages only, cMb above is always the base in the camera frame.
+  std::string camera_pose_frame = "default";
   I4rCalibrationError calibration_error;
   LegEdgeSettings controller;
   double max_joint_speed = 0.0;  ///< rad/s, largest |q_dot_i| sent; 0 = none
@@ -73,5 +76,10 @@ struct I4rTask {
 };
 
 RunResult runI4r(const I4rTask& task, const RunControl& control = {});
+/// With vision: images, renders the goal image and extracts the edges the controller uses, as
+/// runI4r's teach step does: "" when every one is found, else "goal: edge 1 of rod 2 of leg 2
+/// could not be found in the goal image ..." (the scenario loader refuses such a file, so that
+/// `vservo check` does too). "" for geometric vision.
+std::string checkI4rGoalImage(const I4rTask& task);
 
 }  // namespace vservo

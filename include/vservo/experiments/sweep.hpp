@@ -46,6 +46,9 @@ struct ParameterInfo {
 const std::vector<ParameterInfo>& parameters();
 /// The entry for `key`, or nullptr.
 const ParameterInfo* findParameter(std::string_view key);
+/// Largest value a parameter accepts, by its unit: 10000 mm, 180 deg, 1000 px, 100 %. Beyond it
+/// every perturbed run would be invalid (or the perturbation meaningless): bad input, not a sweep.
+double parameterLimit(const ParameterInfo& p);
 
 /// What a sweep is: everything its results depend on (hashed), nothing about how it is run
 /// (threads, shard, output folder).

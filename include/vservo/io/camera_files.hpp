@@ -23,6 +23,9 @@ std::string cameraBlockYaml(const CameraIntrinsics& camera, const std::string& c
 /// A YAML file whose top level holds `camera:` (other top-level keys are ignored). Throws
 /// ScenarioError naming the file, line and field.
 CameraIntrinsics loadCameraFile(const std::filesystem::path& file);
+/// The same, and `where` = "FILE:LINE:COLUMN" of its `camera:` block, for later messages about
+/// the camera (an image of another size).
+CameraIntrinsics loadCameraFile(const std::filesystem::path& file, std::string& where);
 
 /// The calibration's report: RMS, per-view errors and poses, each parameter with its 1-sigma.
 nlohmann::json calibrationReportJson(const CalibrationResult& result, const CalibrationSettings& settings);

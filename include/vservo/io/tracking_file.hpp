@@ -60,6 +60,9 @@ struct TrackingConfig {
   std::string source;            ///< as given, resolved relative to the file
   ImageSourceSettings source_settings;
   CameraIntrinsics camera;
+  /// Where the camera was given, "FILE:LINE:COLUMN: camera" (the tracking file's camera: block)
+  /// or the camera file's camera: block: named when the images are not the camera's size.
+  std::string camera_where;
   std::vector<TrackedFeatureSpec> features;
   LineTrackerSettings line;
   DotTrackerSettings dot;

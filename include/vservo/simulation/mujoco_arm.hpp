@@ -56,6 +56,8 @@ ArmInertia densoVs6556gInertia();
 
 struct MujocoArmSettings {
   double timestep_s = 0.0005;  ///< physics step (divides the joint period)
+  /// Velocity-servo bandwidth; validate() refuses 2 pi servo_bandwidth_hz timestep_s > 0.25 (80 Hz at
+  /// 0.5 ms): the servo is integrated once per timestep and is unstable beyond.
   double servo_bandwidth_hz = 25.0;
   Vector6d torque_limit_nm = (Vector6d() << 300, 300, 150, 40, 40, 20).finished();
   bool gravity_compensation = true;
