@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/core/format.hpp"
+#include "vservo/core/text.hpp"
 #include "vservo/experiments/arm_check.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
@@ -178,14 +179,14 @@ int checkCommand(const CheckArgs& args) {
   }
   std::ostringstream o;
   int nears = 0;
-  o << sc.file << ": " << sc.name << " (" << sc.kind << ") loads: every load-time check passed\n";
+  o << printableText(sc.file) << ": " << printableText(sc.name) << " (" << sc.kind << ") loads: every load-time check passed\n";
   try {
     if (const auto* t = std::get_if<PointIbvsTask>(&sc.task)) checkIbvs(o, *t, nears);
     else if (const auto* t = std::get_if<I4rTask>(&sc.task)) checkI4r(o, *t, nears);
     else if (const auto* t = std::get_if<ArmIbvsTask>(&sc.task)) checkArm(o, t->setup, nears);
     else if (const auto* t = std::get_if<PlanningArmTask>(&sc.task)) checkArm(o, t->setup, nears);
   } catch (const InvalidArgument& e) {
-    std::cerr << "vservo: " << sc.file << ": " << e.what() << "\n";
+    std::cerr << "vservo: " << printableText(sc.file) << ": " << printableText(e.what()) << "\n";
     return kBadInput;
   }
   o << (nears == 0 ? "nothing near a bound\n"

@@ -107,7 +107,7 @@ int runCommand(const RunArgs& args) {
   try {
     res = runScenario(sc, control);
   } catch (const InvalidArgument& e) {
-    std::cerr << "vservo: " << sc.file << ": " << e.what() << "\n";
+    std::cerr << "vservo: " << printableText(sc.file) << ": " << printableText(e.what()) << "\n";
     removeIfCreatedAndEmpty(args.out, created);
     return kBadInput;
   } catch (...) {

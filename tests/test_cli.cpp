@@ -167,3 +167,57 @@ TEST(Cli, TheWorkedArmExampleOfTheDocsChecksAndConverges) {
   EXPECT_NE(r.text.find("my_arm_task: converged at t = "), std::string::npos) << r.text;
   fs::remove_all(out);
 }
+
+// ------------------------------------------------------------------ issue 25, L5 and L6
+
+namespace {
+/// A copy of a shipped scenario with `from` replaced by `to`, in `dir`.
+fs::path editedScenario(const std::string& shipped, const std::string& from, const std::string& to, const fs::path& dir) {
+  std::string text = slurp(scenario(shipped));
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  fs::create_directories(dir);
+  const fs::path p = dir / shipped;
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+}  // namespace
+
+// L6: docs/cli.md says summary.json's message says what ended a run; arm_ibvs summaries had none.
+TEST(Cli, EverySummaryHasAMessageSayingWhatEndedTheRun) {
+  for (const char* name : {"ibvs_4pts.yaml", "ibvs_rot180.yaml", "i4r_paper.yaml", "arm_ibvs_test1.yaml", "arm_ibvs_test3.yaml"}) {
+    const fs::path out = scratch(std::string("message_") + name);
+    const Output o = runCli("run " + scenario(name) + " --out " + out.string() + " -q");
+    EXPECT_LE(o.status, 1) << name << "\n" << o.text;
+    const auto s = nlohmann::json::parse(slurp(out / "summary.json"));
+    ASSERT_TRUE(s.contains("message")) << name;
+    ASSERT_TRUE(s["message"].is_string()) << name;
+    EXPECT_FALSE(s["message"].get<std::string>().empty()) << name;
+    if (s["status"] != "converged")
+      EXPECT_NE(s["message"].get<std::string>().find(s["status"].get<std::string>()), std::string::npos)
+          << name << ": " << s["message"];
+    fs::remove_all(out);
+  }
+}
+
+// L5: 1766 of 1801 solves failed from t = 1.17 s and the run went on to max_iterations with an
+// empty message and last_step_status ok. Solves that cannot converge in 2 IPOPT iterations fail
+// from the first frame here.
+TEST(Cli, PredictiveRunWhoseSolvesKeepFailingEndsFailedAndSaysSo) {
+  const fs::path dir = scratch("predictive_failing");
+  const fs::path sc = editedScenario("predictive_test1.yaml", "  point_weight: 10", "  solver: {max_iterations: 2}\n  point_weight: 10", dir);
+  const Output o = runCli("run " + sc.string() + " --out " + (dir / "out").string());
+  EXPECT_EQ(o.status, 1) << o.text;
+  const auto s = nlohmann::json::parse(slurp(dir / "out" / "summary.json"));
+  EXPECT_EQ(s["status"], "failed") << s.dump(1);
+  const std::string m = s["message"].get<std::string>();
+  EXPECT_NE(m.find("the predictive controller's solves failed 30 times in a row from t = 0 s (IPOPT: "
+                   "Maximum_Iterations_Exceeded; 30 of 30 solves failed): the run ends and the arm is stopped"),
+            std::string::npos)
+      << m;
+  EXPECT_LT(s["sim_time_s"].get<double>(), 10.0) << m;
+  EXPECT_GE(s["predictive"]["max_consecutive_unsolved"].get<long>(), 30);
+  EXPECT_NE(o.text.find(m), std::string::npos) << "the run's line ends with the message:\n" << o.text;
+  fs::remove_all(dir);
+}

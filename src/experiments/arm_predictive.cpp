@@ -6,6 +6,7 @@
 #include "arm_common.hpp"
 #include "fault_seam.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/experiments/arm_check.hpp"
 #include "vservo/core/format.hpp"
 #include "vservo/planning/depth_estimation.hpp"
 #include "vservo/planning/plan_player.hpp"
@@ -327,7 +328,7 @@ RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
                 " times in a row from t = " + formatNumber(watched.firstFailureS(), 4) + " s (IPOPT: " +
                 std::string(*watched.solverStatus() ? watched.solverStatus() : "no status") + "; " +
                 std::to_string(st.failed) + " of " + std::to_string(st.solves) +
-                " solves failed): the plan ran out and the arm was stopped; see docs/predictive.md, \"When solves fail\"";
+                " solves failed): the run ends and the arm is stopped (docs/predictive.md, \"When solves fail\")";
     }
   }
 
@@ -362,6 +363,8 @@ RunResult runArmPredictive(const ArmIbvsTask& task, const RunControl& control) {
   s.kind = "arm_ibvs";
   s.status = stop ? *stop : RunStatus::MaxIterations;
   s.last_step = ob.last;
+  // The bound that stopped the run (the lost point, the joint, the workspace), as arm_ibvs says it.
+  if (message.empty() && stop) message = describeArmStop(*stop, setup, sim.q(), sim.bMc(), sim.time());
   s.message = message;
   s.iterations = ob.frames;
   s.max_condition = 0.0;

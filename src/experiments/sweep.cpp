@@ -492,6 +492,13 @@ RunRecord Sweep::run(long index, const RunControl& control, RunResult* result) c
       if (!rec.note.empty()) rec.note += "; ";
       rec.note += s.message;
     }
+    // A predictive run that did not converge: its solves say why (issue 25, L8).
+    if (!rec.converged && s.predictive) {
+      const PredictiveRunDetails& p = *s.predictive;
+      if (!rec.note.empty()) rec.note += "; ";
+      rec.note += "predictive solves: " + std::to_string(p.failed) + " of " + std::to_string(p.solves) + " failed, " +
+                  std::to_string(p.late) + " late, at most " + std::to_string(p.max_consecutive_unsolved) + " unsolved in a row";
+    }
     if (result) *result = std::move(res);
   } catch (const InvalidArgument& e) {
     rec.status = "invalid";

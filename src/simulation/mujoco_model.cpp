@@ -88,7 +88,9 @@ std::string MujocoArmSettings::validate() const {
   if (!(servo_bandwidth_hz > 0.0) || !std::isfinite(servo_bandwidth_hz)) return "servo_bandwidth_hz: must be > 0";
   // The servo torque K_v (qd_cmd - qd) is integrated once per timestep (explicit Euler): with
   // 2 pi f timestep above kMaxServoBandwidthTimestep the coupled joints overshoot and the plant
-  // goes unstable (300 Hz at 0.5 ms did: the run ended feature_lost).
+  // goes unstable. Measured at 0.5 ms on arm_ibvs_test2_mujoco: 200 Hz (2 pi f dt = 0.63)
+  // converges as 25 Hz does, 250 Hz (0.79) ends max_iterations 7.4 px off, 1000 Hz feature_lost
+  // at 0.97 s; the bound 0.25 keeps a factor 2.5 below the onset.
   if (const double max_hz = kMaxServoBandwidthTimestep / (kTwoPi * timestep_s); servo_bandwidth_hz > max_hz)
     return "servo_bandwidth_hz: at most " + formatNumber(max_hz, 4) + " Hz with timestep_s = " + formatNumber(timestep_s) +
            " s (2 pi servo_bandwidth_hz timestep_s <= " + formatNumber(kMaxServoBandwidthTimestep) +
