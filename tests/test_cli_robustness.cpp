@@ -375,8 +375,7 @@ TEST(CliInputFiles, InvalidUtf8InANameIsRefusedAtLoadByRunCheckAndSweepAndNothin
                                               : "sweep " + sc.string() + " --runs 2 --out " + (dir / "out").string();
     const Output r = runCliWithin(120, args);
     EXPECT_EQ(r.status, 2) << cmd << "\n" << r.text;
-    EXPECT_TRUE(contains(r.text, sc.string() + ":")) << r.text;
-    EXPECT_TRUE(contains(r.text, "name: not valid UTF-8 text (the byte 0xFF at character 5)")) << cmd << "\n" << r.text;
+    EXPECT_TRUE(contains(r.text, "bad.yaml:4:7: name: not valid UTF-8 text (the byte 0xFF at character 5)")) << cmd << "\n" << r.text;
     EXPECT_TRUE(contains(r.text, "ibvs\\xFF_4pts") || !contains(r.text, "ibvs_4pts")) << r.text;
     EXPECT_FALSE(fs::exists(dir / "out")) << cmd;
   }

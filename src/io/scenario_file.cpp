@@ -39,7 +39,7 @@ Scenario loadScenario(const std::filesystem::path& file) {
     if (why == "no such file") throw ScenarioError(file.string(), 0, 0, "", "no such file");
     if (std::filesystem::is_directory(file, ec))
       throw ScenarioError(file.string(), 0, 0, "", "is a directory, not a scenario file");
-    throw ScenarioError(file.string(), 0, 0, "", "is not a regular file: it " + why.substr(3, why.find(',') - 3));
+    throw ScenarioError(file.string(), 0, 0, "", "is not a regular file: it " + why.substr(0, why.find(',')));
   }
   if (!isValidUtf8(file.string()))
     throw ScenarioError(file.string(), 0, 0, "",

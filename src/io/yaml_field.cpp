@@ -343,10 +343,10 @@ Field parseDocument(const std::string* file, const std::string& text) {
     for (std::size_t i = 1; i < docs.size(); ++i)
       if (docs[i].IsDefined() && !docs[i].IsNull())
         Field(file, docs[i], "").fail("the file holds more than one YAML document (separated by ---); a scenario is one document");
-  } catch (const YAML::DeepRecursion& e) {
+  } catch (const YAML::DeepRecursion& e) {  // yaml-cpp's own limit, before ours is checked
     throw ScenarioError(*file, e.mark.line + 1, e.mark.column + 1, "",
-                        "YAML nested " + std::to_string(e.depth()) + " levels deep (lists or mappings inside each other; "
-                        "at most " + std::to_string(kMaxDepth) + ")");
+                        "YAML nested deeper than the parser allows (lists or mappings inside each other; a "
+                        "scenario nests at most " + std::to_string(kMaxDepth) + " levels)");
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(*file, e.mark.line + 1, e.mark.column + 1, "",
                         "YAML syntax error: " + e.msg);
