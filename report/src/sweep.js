@@ -121,6 +121,11 @@ export function createSweepPage(container, sw, { el, runs, openRun }) {
     missing: `${replay.scenario_path} no longer exists: write the scenario text of sweep.json there to replay.`,
     not_recorded: `sweep.json does not record where the scenario file was (an older sweep): replace ${replay.scenario_path} by its path.`,
   }[replay.scenario_status];
+  // What this run drew: every perturbation column that is not zero (runs.csv's columns and units).
+  const drawn = (p) => {
+    const parts = Object.entries(p || {}).filter(([, v]) => v !== null && v !== 0).map(([k, v]) => `${k} ${fmt(v)}`);
+    return parts.length ? parts.join(', ') : 'none (the scenario itself)';
+  };
   const replayed = (w) => {
     const prefix = runs.includes(`${sw.name}/${w.replay_folder}`) ? `${sw.name}/` : '';
     const name = `${prefix}${w.replay_folder}`;
@@ -130,12 +135,15 @@ export function createSweepPage(container, sw, { el, runs, openRun }) {
     el('p', { class: 'meta' }, `Up to ${sw.worst.length} runs, worst first: internal errors, runs that did not converge, invalid perturbed tasks, then converged runs, each by ${head[0]} (largest first). ` +
       'The command writes the run as `vservo run` would (summary.json with its perturbation, trajectory.csv); `vservo report` on the sweep folder then shows it.'),
     warn ? el('p', { class: 'reason reason-failed', id: 'sweep-replay-warning' }, warn) : '',
-    table('sweep-worst', ['run', ...keys, 'status', 'note', ...head, 'replay command', 'replayed'],
+    table('sweep-worst', ['run', 'seed', ...keys, 'status', 'note', 'drawn perturbation', ...head, 'replay command', 'replayed'],
       sw.worst.map((w) => el('tr', { 'data-index': String(w.index) },
         el('td', {}, String(w.index)),
+        // The run's seed whole (a string: a JavaScript number would round it), to copy.
+        el('td', {}, el('code', { class: 'seed' }, String(w.seed))),
         keys.map((k) => el('td', {}, String(w.grid[k]))),
         el('td', { class: `status status-${w.status}` }, w.status),
         el('td', { class: 'note' }, w.note || DASH),
+        el('td', { class: 'note perturbation' }, drawn(w.perturbation)),
         head.map((m) => el('td', {}, fmt(w.metrics[m]))),
         el('td', {}, el('code', { class: 'command' }, w.command)),
         el('td', {}, replayed(w))))));
