@@ -328,3 +328,35 @@ TEST(ImageCodecs, LoadedOnlyWhenAnImageFileIsReadAndASwitchedOffCodecIsNamed) {
   EXPECT_FALSE(fs::exists(dir / "track_off"));
   fs::remove_all(dir);
 }
+
+// Issue 25, L8: the track overlay had no feature names and no frame number. Synthetic images (a
+// dark disc on grey, whose every pixel has equal channels): the overlay's label colour (yellow)
+// must appear where the frame label and the feature's name are written.
+TEST(TrackOverlay, NamesEachFeatureAndTheFrame) {
+  const fs::path dir = scratch("overlay_labels");
+  fs::create_directories(dir / "img");
+  for (int k = 0; k < 2; ++k) {
+    cv::Mat m(120, 160, CV_8UC1, cv::Scalar(200));
+    cv::circle(m, cv::Point(100, 70), 8, cv::Scalar(20), -1);
+    ASSERT_TRUE(cv::imwrite((dir / "img" / ("f_" + std::to_string(k) + ".png")).string(), m));
+  }
+  std::ofstream(dir / "track.yaml") << "source:\n  path: img/f_%d.png\ncamera:\n  fx_px: 200\n  fy_px: 200\n  u0_px: 80\n"
+                                       "  v0_px: 60\n  width_px: 160\n  height_px: 120\nfeatures:\n"
+                                       "  - {name: spot, type: dot, at_px: [100, 70]}\n";
+  const auto o = runCli("track " + (dir / "track.yaml").string() + " --out " + (dir / "out").string() + " --quiet");
+  ASSERT_EQ(o.status, 0) << o.text;
+  const cv::Mat ov = cv::imread((dir / "out" / "overlay" / "frame_000000.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(ov.empty());
+  auto labelled = [&](cv::Rect r) {
+    int n = 0;
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        const cv::Vec3b p = ov.at<cv::Vec3b>(y, x);
+        n += p[2] > 180 && p[1] > 180 && p[0] < 120;  // yellow (BGR 40, 220, 240)
+      }
+    return n;
+  };
+  EXPECT_GT(labelled(cv::Rect(0, 0, 100, 20)), 10) << "no frame label at the top left";
+  EXPECT_GT(labelled(cv::Rect(104, 52, 50, 16)), 5) << "no feature name beside the dot";
+  fs::remove_all(dir);
+}

@@ -1,6 +1,7 @@
 #include "vservo/io/atomic_file.hpp"
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -54,6 +55,14 @@ void writeFileAtomically(const std::filesystem::path& path, std::string_view con
 }
 
 std::string readTextFile(const std::filesystem::path& path) {
+  // Checked before anything is read: a FIFO would block, a device never end, and a file beyond
+  // the limit (sweep.json, runs.csv, aggregate.json of the largest sweeps are far below it) is
+  // not one of vservo's.
+  constexpr std::uintmax_t kMaxTextFileBytes = 1ull << 30;
+  if (const std::string why = whyNotARegularFile(path); !why.empty()) throw InvalidArgument("'" + path.string() + "': " + why);
+  std::error_code ec;
+  if (const std::uintmax_t bytes = std::filesystem::file_size(path, ec); !ec && bytes > kMaxTextFileBytes)
+    throw InvalidArgument("'" + path.string() + "': too large (" + std::to_string(bytes) + " bytes, at most 1 GiB); not read");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InvalidArgument("cannot read '" + path.string() + "'");
   std::ostringstream s;

@@ -473,9 +473,29 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
     if (cfg.overlay != OverlayKind::None && frames % cfg.overlay_every == 0) {
       cv::Mat o;
       cv::cvtColor(grey, o, cv::COLOR_GRAY2BGR);
-      const cv::Scalar ok_c(60, 220, 60), lost_c(40, 40, 240);
+      const cv::Scalar ok_c(60, 220, 60), lost_c(40, 40, 240), label_c(40, 220, 240);
+      // Which frame this is (the file's name for a sequence), top left; each feature's name beside it.
+      const std::string frame_label = "frame " + std::to_string(frames) + ": " + frameName(frame);
+      cv::putText(o, frame_label, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+      cv::putText(o, frame_label, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, label_c, 1, cv::LINE_AA);
+      auto name = [&](const std::string& text, const Vector2d& at, bool ok) {
+        if (!at.allFinite()) return;
+        const cv::Point p(cvRound(at.x()) + 6, cvRound(at.y()) - 6);
+        cv::putText(o, text, p, cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+        cv::putText(o, text, p, cv::FONT_HERSHEY_SIMPLEX, 0.35, ok ? label_c : lost_c, 1, cv::LINE_AA);
+      };
       for (const auto& l : live) {
         const TrackedFeatureSpec& f = *l.spec;
+        if (!l.lines.empty()) {
+          const auto& lt = l.lines.front();
+          name(f.name, lt.lens().toImage(0.5 * (lt.edge().p0 + lt.edge().p1)), lt.status() == FeatureStatus::Ok);
+        } else if (l.dot) {
+          name(f.name, l.dot->centroid(), l.dot->status() == FeatureStatus::Ok);
+        } else if (l.corner) {
+          name(f.name, l.corner->position(), l.corner->status() == FeatureStatus::Ok);
+        } else if (l.tag && l.was_ok) {
+          name(f.name, l.tag->centre, true);
+        }
         if (!l.lines.empty()) {
           for (const auto& lt : l.lines) {
             std::vector<cv::Point> curve;

@@ -12,7 +12,8 @@ namespace vservo {
 /// Throws std::runtime_error naming the path on failure; the temporary is removed.
 void writeFileAtomically(const std::filesystem::path& path, std::string_view content);
 
-/// The whole content of a file (bytes as they are). Throws InvalidArgument "cannot read 'PATH'".
+/// The whole content of a regular file of at most 1 GiB (bytes as they are). Throws InvalidArgument
+/// naming the path when it is not a regular file (a FIFO, a folder, ...), is larger, or cannot be read.
 std::string readTextFile(const std::filesystem::path& path);
 
 }  // namespace vservo
