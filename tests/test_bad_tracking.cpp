@@ -337,7 +337,9 @@ TEST(TrackOverlay, NamesEachFeatureAndTheFrame) {
   fs::create_directories(dir / "img");
   for (int k = 0; k < 2; ++k) {
     cv::Mat m(120, 160, CV_8UC1, cv::Scalar(200));
-    cv::circle(m, cv::Point(100, 70), 8, cv::Scalar(20), -1);
+    for (int y = 62; y <= 78; ++y)
+      for (int x = 92; x <= 108; ++x)
+        if ((x - 100) * (x - 100) + (y - 70) * (y - 70) <= 64) m.at<unsigned char>(y, x) = 20;
     ASSERT_TRUE(cv::imwrite((dir / "img" / ("f_" + std::to_string(k) + ".png")).string(), m));
   }
   std::ofstream(dir / "track.yaml") << "source:\n  path: img/f_%d.png\ncamera:\n  fx_px: 200\n  fy_px: 200\n  u0_px: 80\n"
