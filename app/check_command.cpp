@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/core/format.hpp"
+#include "vservo/core/text.hpp"
 #include "vservo/experiments/arm_check.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
@@ -115,7 +116,11 @@ void checkIbvs(std::ostream& o, const PointIbvsTask& t, int& nears) {
 }
 
 void checkI4r(std::ostream& o, const I4rTask& t, int& nears) {
-  o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << " (camera_pose is cMb)\n";
+  // Said as the file gave it: camera_pose with frame: bMc is the camera in the base frame.
+  const std::string given = t.camera_pose_frame == "bMc"   ? " (camera_pose is bMc, frame: bMc)"
+                            : t.camera_pose_frame == "cMb" ? " (camera_pose is cMb, the base in the camera frame)"
+                                                           : " (no camera_pose: the default, at the base origin looking down)";
+  o << "  " << poseLine(t.cMb.inverse(), "camera bMc") << given << "\n";
   for (const auto* which : {&t.start, &t.goal}) {
     o << (which == &t.start ? "start:\n" : "goal:\n");
     o << "  E = " << vec(which->E, 1e3) << " mm, theta = " << brief(which->theta * kDegPerRad) << " deg\n";
@@ -267,7 +272,7 @@ int checkCommand(const CheckArgs& args) {
   }
   std::ostringstream o;
   int nears = 0;
-  o << sc.file << ": " << sc.name << " (" << sc.kind << ") loads: every load-time check passed\n";
+  o << printableText(sc.file) << ": " << printableText(sc.name) << " (" << sc.kind << ") loads: every load-time check passed\n";
   try {
     if (const auto* t = std::get_if<PointIbvsTask>(&sc.task)) checkIbvs(o, *t, nears);
     else if (const auto* t = std::get_if<I4rTask>(&sc.task)) checkI4r(o, *t, nears);
@@ -275,7 +280,7 @@ int checkCommand(const CheckArgs& args) {
     else if (const auto* t = std::get_if<ArmIbvsTask>(&sc.task)) checkArm(o, t->setup, nears);
     else if (const auto* t = std::get_if<PlanningArmTask>(&sc.task)) checkArm(o, t->setup, nears);
   } catch (const InvalidArgument& e) {
-    std::cerr << "vservo: " << sc.file << ": " << e.what() << "\n";
+    std::cerr << "vservo: " << printableText(sc.file) << ": " << printableText(e.what()) << "\n";
     return kBadInput;
   }
   o << (nears == 0 ? "nothing near a bound\n"

@@ -12,6 +12,7 @@
 
 #include "scenario_common.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/files.hpp"
 #include "vservo/vision/image_files.hpp"
 #include "vservo/vision/pnp.hpp"
 #include "vservo/geometry/se3.hpp"
@@ -65,14 +66,19 @@ TrackingConfig parseTrackingFile(const std::string& text, const std::string& fil
   const bool has_cam = root.has("camera"), has_file = root.has("camera_file");
   if (has_cam == has_file) root.fail("give the camera as a camera: block or as camera_file:, exactly one");
   if (has_cam) {
-    c.camera = yaml::parseCamera(root.at("camera"));
+    const yaml::Field cam = root.at("camera");
+    c.camera = yaml::parseCamera(cam);
+    const YAML::Mark m = cam.node().Mark();
+    c.camera_where = file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": camera";
   } else {
     const yaml::Field cf = root.at("camera_file");
     fs::path p = cf.text();
     if (p.is_relative()) p = fs::path(file).parent_path() / p;
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) cf.fail("'" + p.string() + "': no such camera file");
-    c.camera = loadCameraFile(p);
+    // A FIFO would block the reader; a folder or a symbolic link loop is not "missing".
+    if (const std::string why = whyNotARegularFile(p); !why.empty())
+      cf.fail("'" + p.string() + "': " + (why == "no such file" ? std::string("no such camera file") : why));
+    c.camera = loadCameraFile(p, c.camera_where);
+    c.camera_where += ": camera (camera_file)";
   }
   // Tracker settings.
   if (const auto l = root.find("line")) {
@@ -257,8 +263,10 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
                            const std::function<void(const TrackingProgress&)>& progress) {
   ImageSourceSettings ss = cfg.source_settings;
   ss.colour = ImageColour::Grey;
-  ss.width = cfg.camera.width;
-  ss.height = cfg.camera.height;
+  // The size is fixed by the first frame and compared with the camera's below, so that a camera
+  // of another size is named as the mistake (not "the sequence's frames").
+  ss.width = 0;
+  ss.height = 0;
   std::unique_ptr<CameraSource> source = openImageSource(cfg.source, ss);
   long total = -1;
   if (auto* files = dynamic_cast<ImageFileSource*>(source.get()))
@@ -284,6 +292,12 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
     const std::string why = st == FrameStatus::Failed ? lastError() : std::string("the source has no frame");
     throw InvalidArgument(cfg.file + ": source: the first frame cannot be used: " + why);
   }
+  if (frame.image.width != cfg.camera.width || frame.image.height != cfg.camera.height)
+    throw InvalidArgument((cfg.camera_where.empty() ? cfg.file + ": camera" : cfg.camera_where) + ": is " +
+                          std::to_string(cfg.camera.width) + " x " + std::to_string(cfg.camera.height) +
+                          " px, but the images are " + std::to_string(frame.image.width) + " x " +
+                          std::to_string(frame.image.height) + " px (first frame: " + frameName(frame) +
+                          "): a camera calibrated at another resolution, or the wrong camera file");
   std::optional<AprilTagDetector> tags;
   for (const auto& f : cfg.features)
     if (f.kind == TrackedKind::Tag && !tags) tags.emplace(cfg.apriltag, cfg.camera);
@@ -459,9 +473,29 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
     if (cfg.overlay != OverlayKind::None && frames % cfg.overlay_every == 0) {
       cv::Mat o;
       cv::cvtColor(grey, o, cv::COLOR_GRAY2BGR);
-      const cv::Scalar ok_c(60, 220, 60), lost_c(40, 40, 240);
+      const cv::Scalar ok_c(60, 220, 60), lost_c(40, 40, 240), label_c(40, 220, 240);
+      // Which frame this is (the file's name for a sequence), top left; each feature's name beside it.
+      const std::string frame_label = "frame " + std::to_string(frames) + ": " + frameName(frame);
+      cv::putText(o, frame_label, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+      cv::putText(o, frame_label, cv::Point(4, 14), cv::FONT_HERSHEY_SIMPLEX, 0.4, label_c, 1, cv::LINE_AA);
+      auto name = [&](const std::string& text, const Vector2d& at, bool ok) {
+        if (!at.allFinite()) return;
+        const cv::Point p(cvRound(at.x()) + 6, cvRound(at.y()) - 6);
+        cv::putText(o, text, p, cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+        cv::putText(o, text, p, cv::FONT_HERSHEY_SIMPLEX, 0.35, ok ? label_c : lost_c, 1, cv::LINE_AA);
+      };
       for (const auto& l : live) {
         const TrackedFeatureSpec& f = *l.spec;
+        if (!l.lines.empty()) {
+          const auto& lt = l.lines.front();
+          name(f.name, lt.lens().toImage(0.5 * (lt.edge().p0 + lt.edge().p1)), lt.status() == FeatureStatus::Ok);
+        } else if (l.dot) {
+          name(f.name, l.dot->centroid(), l.dot->status() == FeatureStatus::Ok);
+        } else if (l.corner) {
+          name(f.name, l.corner->position(), l.corner->status() == FeatureStatus::Ok);
+        } else if (l.tag && l.was_ok) {
+          name(f.name, l.tag->centre, true);
+        }
         if (!l.lines.empty()) {
           for (const auto& lt : l.lines) {
             std::vector<cv::Point> curve;
