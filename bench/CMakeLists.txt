@@ -9,6 +9,8 @@ endfunction()
 vservo_add_bench(bench_planning bench_planning.cpp)
 vservo_add_bench(bench_vision bench_vision.cpp)
 vservo_add_bench(bench_control bench_control.cpp)
+# The stacked task, PBVS and 2 1/2 D steps (docs/tasks.md).
+vservo_add_bench(bench_laws bench_laws.cpp)
 vservo_add_bench(bench_loop bench_loop.cpp)
 target_compile_definitions(bench_loop PRIVATE VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

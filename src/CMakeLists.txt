@@ -41,6 +41,9 @@ vservo_library(vservo_core core
   control/aibvs.cpp
   control/leg_edge_ibvs.cpp
   control/point_controllers.cpp
+  control/task.cpp
+  control/pbvs.cpp
+  control/two_half_d.cpp
   control/leg_edge_controller.cpp
   vision/threaded_camera.cpp
   loop/servo_loop.cpp

@@ -54,7 +54,7 @@ endfunction()
 vservo_add_test(test_geometry test_geometry.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_features test_point_feature.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_robots test_arm.cpp LINK vservo::core SETS release sanitizers)
-vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp LINK vservo::core SETS release sanitizers)
+vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp test_tasks.cpp LINK vservo::core SETS release sanitizers)
 # The servo loop: simulated time, the wall clock and its watchdog.
 vservo_add_test(test_loop test_servo_loop.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
 # No silent wrong answers at the API boundary (sizes, models, cameras).
@@ -166,7 +166,7 @@ vservo_add_test(test_report_cli test_report_cli.cpp test_report_sweep.cpp SETS r
 
 # Only with ViSP (scripts/install-deps.sh --visp): the same twist as ViSP, allocation counts.
 if(TARGET vservo_visp_bridge AND NOT VSERVO_TESTS STREQUAL "sanitizers")
-  vservo_add_test(test_visp test_visp.cpp alloc_counter.cpp SETS release)
+  vservo_add_test(test_visp test_visp.cpp test_visp_tasks.cpp alloc_counter.cpp SETS release)
   target_include_directories(test_visp PRIVATE ${PROJECT_SOURCE_DIR}/bench)
   target_link_libraries(test_visp PRIVATE vservo_visp_bridge)
 endif()

@@ -49,6 +49,9 @@ CANNOT_PARSE = {
     "PointIbvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
     "PointAibvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
     "LegEdgeIbvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
+    "Task::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
+    "Pbvs::lastStatus": "returns the member status_ stored by step(): its comment points to step()",
+    "TwoHalfD::lastStatus": "returns the member status_ stored by step() and stepFromPose(): its comment points to them",
     "ArmJointLimitConstraint::lastStatus": "returns the member last_status_ stored by evaluate() "
                                            "(SerialArm::ikNearest with IkLimits::Ignore): its comment lists them",
     "MujocoArm::refuse": "private: returns its argument; the callers' arguments (refuse(StepStatus::X)) "

@@ -7,6 +7,10 @@
 
 #include "alloc_counter.hpp"
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/pbvs.hpp"
+#include "vservo/control/task.hpp"
+#include "vservo/control/two_half_d.hpp"
+#include "vservo/features/line.hpp"
 #include "vservo/control/leg_edge_ibvs.hpp"
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
@@ -92,6 +96,101 @@ TEST_F(NoAllocation, PointIbvsControlStepNormalEquations) {
   InverseSettings inv;
   inv.method = InverseMethod::NormalEquations;
   checkPointIbvsStepDoesNotAllocate(inv, InteractionAt::Current, 4);
+}
+
+// The stacked task (control/task.hpp): setting the current features and the step, with every
+// kind of feature, each interaction choice, each inverse and an adaptive gain.
+TEST_F(NoAllocation, StackedTaskFeaturesAndStep) {
+  for (InverseMethod m : {InverseMethod::NormalEquations, InverseMethod::Svd, InverseMethod::DampedLeastSquares})
+    for (InteractionAt at : {InteractionAt::Current, InteractionAt::Desired, InteractionAt::Mean}) {
+      TaskSettings ts;
+      ts.features = {TaskFeatureKind::Point, TaskFeatureKind::Point, TaskFeatureKind::Line,
+                     TaskFeatureKind::LogDepth, TaskFeatureKind::TranslationCdMc, TaskFeatureKind::TranslationCMo,
+                     TaskFeatureKind::ThetaUCdRc, TaskFeatureKind::ThetaUCRcd};
+      ts.gain = AdaptiveGain::adaptive(4.0, 0.4, 30.0);
+      ts.interaction = at;
+      ts.inverse.method = m;
+      ts.inverse.damping = 0.01;
+      Task task(ts);
+      TaskFeatures d = task.makeFeatures(), c = task.makeFeatures();
+      LineFeature l;
+      l.rho = 0.05;
+      l.plane << 0.1, 0.2, 1.0, -0.9;
+      d.setPoint(0, 0.1, 0.1, 0.8);
+      d.setPoint(1, -0.1, 0.05, 0.8);
+      d.setLine(2, l);
+      d.setLogDepth(3, 0.0, 0.0, 0.8, 1.0);
+      d.setTranslationCMo(5, Vector3d(0.0, 0.0, 0.8));
+      task.setDesired(d);
+      const Pose cdMc = poseFromTranslationRotationVector({0.1, -0.2, 0.05}, {0.1, 0.2, -0.3});
+      Twist v;
+      std::size_t allocations;
+      {
+        AllocationGuard g;
+        for (int k = 0; k < 10; ++k) {
+          const double a = 0.01 * k;
+          c.setPoint(0, 0.12 + a, 0.09, 0.9);
+          c.setPoint(1, -0.08, 0.06 - a, 0.85);
+          c.setLine(2, l);
+          c.setLogDepth(3, 0.01, 0.0, 0.9, 0.9 / 0.8);
+          c.setTranslationCdMc(4, cdMc);
+          c.setTranslationCMo(5, Vector3d(0.01, a, 0.9));
+          c.setThetaU(6, cdMc.linear());
+          c.setThetaU(7, cdMc.linear().transpose());
+          EXPECT_EQ(task.step(c, v), StepStatus::Ok);
+        }
+        allocations = g.count();
+      }
+      EXPECT_EQ(allocations, 0u) << toString(m) << " " << toString(at);
+    }
+}
+
+TEST_F(NoAllocation, PbvsAndTwoHalfDSteps) {
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.75}, Vector3d::Zero());
+  const Pose cMo = poseFromTranslationRotationVector({0.1, -0.1, 1.1}, {0.2, -0.1, 0.8});
+  for (PbvsError err : {PbvsError::CdMc, PbvsError::CMo}) {
+    PbvsSettings s;
+    s.error = err;
+    s.gain = AdaptiveGain::adaptive(2.0, 0.2, 20.0);
+    Pbvs pbvs(s);
+    pbvs.setDesired(cdMo);
+    Twist v;
+    std::size_t allocations;
+    {
+      AllocationGuard g;
+      for (int k = 0; k < 10; ++k) EXPECT_EQ(pbvs.step(cMo, v), StepStatus::Ok);
+      allocations = g.count();
+    }
+    EXPECT_EQ(allocations, 0u) << toString(err);
+  }
+  TwoHalfD law({});
+  law.setDesired(Vector2d(0.01, 0.02), 0.75);
+  Twist v;
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    for (int k = 0; k < 10; ++k) {
+      EXPECT_EQ(law.stepFromPose(cMo, cdMo, Vector3d(0.01, 0.02, 0.0), v), StepStatus::Ok);
+      EXPECT_EQ(law.step(Vector2d(0.1, 0.0), 0.9, cdMo.linear() * cMo.linear().transpose(), v), StepStatus::Ok);
+    }
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, PointIbvsWithAdaptiveGain) {
+  PointIbvsSettings s;
+  s.adaptive = AdaptiveGain::adaptive(4.0, 0.4, 30.0);
+  PointIbvs ibvs(s, 4);
+  Eigen::Matrix2Xd star(2, 4), xy(2, 4);
+  star << 0.1, -0.1, -0.1, 0.1, 0.1, 0.1, -0.1, -0.1;
+  xy = 1.2 * star;
+  const Eigen::VectorXd Z = Eigen::VectorXd::Constant(4, 0.8);
+  ibvs.setDesired(star, Z);
+  Twist v;
+  AllocationGuard g;
+  for (int k = 0; k < 10; ++k) ibvs.step(xy, Z, v);
+  EXPECT_EQ(g.count(), 0u);
 }
 
 TEST_F(NoAllocation, TwistIntegrationAndProjection) {

@@ -13,6 +13,8 @@ namespace vservo {
 std::string PointIbvsSettings::validate() const {
   if (!std::isfinite(lambda) || lambda <= 0.0) return "lambda: must be a finite number > 0 (1/s)";
   if (std::string why = inverse.validate(); !why.empty()) return "inverse." + why;
+  if (adaptive)
+    if (std::string why = adaptive->validate(); !why.empty()) return "adaptive." + why;
   return {};
 }
 
@@ -66,6 +68,7 @@ StepStatus PointIbvs::step(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
 StepStatus PointIbvs::stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z,
                                         Twist& cV) {
   cV.setZero();
+  lambda_ = kNaN;
   if (!has_desired_) return StepStatus::InvalidInput;  // no goal: setDesired() was not called
   if (xy.cols() != n_ || Z.size() != n_) return StepStatus::InvalidInput;  // a programming error
   if (!xy.allFinite() || !Z.allFinite()) return StepStatus::NotFinite;
@@ -93,7 +96,8 @@ StepStatus PointIbvs::stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd
     if (rep.rank < full_rank || !(rep.condition <= settings_.inverse.max_condition))
       return StepStatus::Singular;
   }
-  cV = -settings_.lambda * x_;
+  lambda_ = settings_.adaptive ? (*settings_.adaptive)(x_.cwiseAbs().maxCoeff()) : settings_.lambda;
+  cV = -lambda_ * x_;
   if (!cV.allFinite()) {
     cV.setZero();
     return StepStatus::NotFinite;

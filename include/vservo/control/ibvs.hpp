@@ -2,6 +2,8 @@
 //
 //   e = s - s*                        (s: stacked normalised point coordinates, 2n)
 //   cV = -lambda L^+ e                (cV: camera twist in the camera frame, m/s and rad/s)
+// with lambda the constant `lambda`, or, when `adaptive` is set, lambda(|L^+ e|_inf) of that
+// adaptive gain (control/gain.hpp, ViSP's vpAdaptiveGain)
 // with L the stacked point interaction matrix (features/point.hpp) taken at the current
 // features (L(s, Z)), at the desired ones (L(s*, Z*)) or at their mean ((L + L*)/2).
 //
@@ -10,9 +12,11 @@
 // on bad input (NaN, non-positive depth) or a singular L it returns a status and a zero twist.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
+#include "vservo/control/gain.hpp"
 #include "vservo/control/least_squares.hpp"
 #include "vservo/core/status.hpp"
 #include "vservo/core/types.hpp"
@@ -31,7 +35,9 @@ constexpr std::string_view toString(InteractionAt v) {
 }
 
 struct PointIbvsSettings {
-  double lambda = 0.5;  ///< gain, 1/s
+  double lambda = 0.5;  ///< gain, 1/s (when `adaptive` is not set)
+  /// An adaptive gain instead of `lambda` (control/gain.hpp).
+  std::optional<AdaptiveGain> adaptive;
   InteractionAt interaction = InteractionAt::Current;
   InverseSettings inverse;
   std::string validate() const;
@@ -70,6 +76,8 @@ class PointIbvs {
   const StackedL& interactionMatrix() const { return L_; }      ///< L used at the last step
   const InverseReport& inverseReport() const { return solver_.report(); }
   const Eigen::Matrix2Xd& desired() const { return xy_star_; }
+  /// The gain of the last step (1/s): lambda, or the adaptive gain's value.
+  double gainUsed() const { return lambda_; }
 
  private:
   StepStatus stepImpl(const Eigen::Matrix2Xd& xy, const Eigen::VectorXd& Z, Twist& cV);
@@ -85,6 +93,7 @@ class PointIbvs {
   Eigen::VectorXd rhs_;
   LeastSquares<6> solver_;
   Vector6d x_;
+  double lambda_ = kNaN;
 };
 
 /// Stacks the point interaction matrices of the n points (xy 2 x n, Z n) into L (2n x 6,
