@@ -78,7 +78,7 @@ endif()
 # Optional: ViSP 3.5 (Debian libvisp-dev, scripts/install-deps.sh --visp) for the side-by-side
 # benchmark and the equivalence test. Never needed to build or use vservo.
 if(VSERVO_WITH_VISP AND (VSERVO_BUILD_TESTS OR VSERVO_BUILD_BENCH))
-  find_package(VISP QUIET COMPONENTS visp_core visp_visual_features visp_vs)
+  find_package(VISP QUIET COMPONENTS visp_core visp_visual_features visp_vs visp_robot)
   if(VISP_FOUND)
     message(STATUS "vservo: ViSP ${VISP_VERSION} found: benchmarks and tests compare against it")
     add_subdirectory(bench/visp_bridge)

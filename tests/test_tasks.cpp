@@ -408,12 +408,13 @@ TEST(Pbvs, CdMcMovesTheCameraOnAStraightLineCMoTheTarget) {
       wMc = integrateBodyTwist(wMc, v, 1e-3);
     }
     const double cam = straightness(camera), tgt = straightness(target);
-    // straight to O(dt) (the twist is held over each 1 ms step); the other path bends by > 1 %
+    // straight to O(dt) (the twist is held over each 1 ms step: 1.4e-4 measured); the other path
+    // bends by more than 1 %
     if (err == PbvsError::CdMc) {
-      EXPECT_LT(cam, 1e-4);
+      EXPECT_LT(cam, 1e-3);
       EXPECT_GT(tgt, 1e-2);
     } else {
-      EXPECT_LT(tgt, 1e-4);
+      EXPECT_LT(tgt, 1e-3);
       EXPECT_GT(cam, 1e-2);
     }
     EXPECT_LT(pbvs.error().norm(), 1e-2);

@@ -190,8 +190,11 @@ Agreement compare(const LawRun& ours, const VispRunResult& visp, const char* wha
     for (int r = 0; r < visp.rows; ++r)
       for (int c = 0; c < 6; ++c) a.max_dL = std::max(a.max_dL, std::abs(ours.L0(r, c) - visp.L[6 * r + c]));
   EXPECT_LT(a.max_dL, 1e-12) << what;
-  std::printf("%-44s iterations vservo %4d ViSP %4d   max |dv| (50 it.) %.2e   |dL0| %.2e\n", what,
-              ours.iterations, visp.iterations, a.max_dv, a.max_dL);
+  double all = 0.0;  // over every common iteration (reported, not required)
+  for (int k = 0; k < std::min<int>(static_cast<int>(ours.v.size()), visp.iterations); ++k)
+    for (int c = 0; c < 6; ++c) all = std::max(all, std::abs(ours.v[k](c) - visp.v[6 * k + c]));
+  std::printf("%-50s iterations vservo %4d ViSP %4d  max |dv| first 50 %.1e, all %.1e  |dL0| %.1e\n", what,
+              ours.iterations, visp.iterations, a.max_dv, all, a.max_dL);
   return a;
 }
 
@@ -232,9 +235,13 @@ std::vector<VispFeatureSpec> fourPoints() {
 
 TEST(VispOracle, StackedTaskOfPointsEveryInteractionChoiceAndBothInverses) {
   for (InverseMethod m : {InverseMethod::NormalEquations, InverseMethod::Svd}) {
-    checkTask("task 4 points, current", fourPoints(), kStart, AdaptiveGain::constant(0.5), InteractionAt::Current, m);
-    checkTask("task 4 points, desired", fourPoints(), kStart, AdaptiveGain::constant(0.5), InteractionAt::Desired, m);
-    checkTask("task 4 points, mean", fourPoints(), kStart, AdaptiveGain::constant(0.5), InteractionAt::Mean, m);
+    const bool svd = m == InverseMethod::Svd;
+    checkTask(svd ? "task 4 points, current, SVD" : "task 4 points, current", fourPoints(), kStart,
+              AdaptiveGain::constant(0.5), InteractionAt::Current, m);
+    checkTask(svd ? "task 4 points, desired, SVD" : "task 4 points, desired", fourPoints(), kStart,
+              AdaptiveGain::constant(0.5), InteractionAt::Desired, m);
+    checkTask(svd ? "task 4 points, mean, SVD" : "task 4 points, mean", fourPoints(), kStart,
+              AdaptiveGain::constant(0.5), InteractionAt::Mean, m);
   }
 }
 
