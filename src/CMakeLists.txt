@@ -44,6 +44,7 @@ vservo_library(vservo_core core
   control/task.cpp
   control/pbvs.cpp
   control/two_half_d.cpp
+  control/pose_controllers.cpp
   control/leg_edge_controller.cpp
   vision/threaded_camera.cpp
   loop/servo_loop.cpp

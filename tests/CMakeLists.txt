@@ -56,7 +56,7 @@ vservo_add_test(test_features test_point_feature.cpp LINK vservo::core SETS rele
 vservo_add_test(test_robots test_arm.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp test_tasks.cpp LINK vservo::core SETS release sanitizers)
 # The servo loop: simulated time, the wall clock and its watchdog.
-vservo_add_test(test_loop test_servo_loop.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
+vservo_add_test(test_loop test_servo_loop.cpp test_task_loops.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
 # No silent wrong answers at the API boundary (sizes, models, cameras).
 vservo_add_test(test_api_boundary test_api_boundary.cpp)
 # Point IBVS runs of the free camera (experiments/point_ibvs.hpp).
