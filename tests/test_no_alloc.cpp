@@ -8,6 +8,7 @@
 #include "alloc_counter.hpp"
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/pbvs.hpp"
+#include "vservo/control/pose_controllers.hpp"
 #include "vservo/control/task.hpp"
 #include "vservo/control/two_half_d.hpp"
 #include "vservo/features/line.hpp"
@@ -176,6 +177,26 @@ TEST_F(NoAllocation, PbvsAndTwoHalfDSteps) {
     allocations = g.count();
   }
   EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, PbvsControllerUpdate) {
+  PbvsController pbvs({}, Pose::Identity());
+  pbvs.setDesired(poseFromTranslationRotationVector({0.0, 0.0, 0.6}, Vector3d::Zero()));
+  Measurements m;
+  RobotState state;
+  state.has_camera_pose = true;
+  state.bMc = poseFromTranslationRotationVector({0.1, 0.0, -1.0}, Vector3d(0, 0.2, 0));
+  ControlInput in;
+  in.measurements = &m;
+  in.robot = &state;
+  Command c = Command::cameraTwist(Twist::Zero());
+  ASSERT_EQ(pbvs.update(in, c), StepStatus::Ok);
+  AllocationGuard g;
+  for (int k = 0; k < 10; ++k) {
+    in.measurements = (k % 2) ? &m : nullptr;
+    pbvs.update(in, c);
+  }
+  EXPECT_EQ(g.count(), 0u);
 }
 
 TEST_F(NoAllocation, PointIbvsWithAdaptiveGain) {
