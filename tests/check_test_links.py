@@ -6,7 +6,9 @@ Lists the shared libraries every test program of the build loads (ldd) and fails
     loads any OpenCV library, an image codec, or a vservo library other than libvservo_core;
   - any other test program, the vservo libraries or the command line load an image codec or a
     video back end (OpenCV's imgcodecs and videoio, libjxl, libhwy, GDAL, FFmpeg's codecs), except
-    the image-file tests, which read image files themselves;
+    the image-file tests, which read image files themselves, and test_visp (optional, only with
+    ViSP), whose oracle runs ViSP's simulated camera: vpSimulatorCamera is in libvisp_robot, which
+    links libvisp_io and OpenCV's codecs;
   - a program listed in tests/memcheck_tests.txt is an image-file test or loads an image codec
     (valgrind cannot run the codecs' load-time code on every CPU: docs/robustness.md).
 Usage: check_test_links.py SOURCE_DIR BUILD_DIR
@@ -19,6 +21,8 @@ import sys
 
 CORE_TESTS = ["test_geometry", "test_features", "test_robots", "test_control", "test_loop", "test_fast_numerics"]
 IMAGE_FILE_TESTS = {"test_image_sources", "test_real_trackers", "test_calibration", "test_bad_tracking"}
+# ViSP's vpSimulatorCamera (libvisp_robot) links libvisp_io and its codecs (tests/test_visp_tasks.cpp).
+VISP_ROBOT_TESTS = {"test_visp"}
 CODEC = re.compile(r"lib(opencv_imgcodecs|opencv_videoio|jxl|hwy|gdal|avcodec|avformat|gst)[^ ]*\.so")
 OPENCV = re.compile(r"libopencv_[a-z0-9_]+\.so")
 VSERVO_NON_CORE = re.compile(r"libvservo(_planning|_vision)?\.so")
@@ -81,7 +85,7 @@ def main():
             bad = sorted({l for l in libs if OPENCV.search(l) or CODEC.search(l) or VSERVO_NON_CORE.search(l)})
             if bad:
                 failures.append(f"{name}: a test of vservo::core loads {' '.join(bad)}")
-        elif codecs and name not in IMAGE_FILE_TESTS:
+        elif codecs and name not in IMAGE_FILE_TESTS and name not in VISP_ROBOT_TESTS:
             failures.append(f"{name}: loads the image codecs ({' '.join(codecs)}) though it reads no image file "
                             "(they belong in the plugin libvservo_image_codecs.so, loaded on first use)")
         if name in memcheck and (codecs or name in IMAGE_FILE_TESTS):
