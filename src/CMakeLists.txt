@@ -27,6 +27,7 @@ vservo_library(vservo_core core
   core/error.cpp
   geometry/se3.cpp
   geometry/camera.cpp
+  geometry/homography.cpp
   features/cylinder_edge.cpp
   features/six_features.cpp
   robots/i4r.cpp

@@ -11,6 +11,7 @@
 #include "vservo/control/pose_controllers.hpp"
 #include "vservo/control/task.hpp"
 #include "vservo/control/two_half_d.hpp"
+#include "vservo/geometry/homography.hpp"
 #include "vservo/features/line.hpp"
 #include "vservo/control/leg_edge_ibvs.hpp"
 #include "vservo/experiments/i4r.hpp"
@@ -173,6 +174,34 @@ TEST_F(NoAllocation, PbvsAndTwoHalfDSteps) {
     for (int k = 0; k < 10; ++k) {
       EXPECT_EQ(law.stepFromPose(cMo, cdMo, Vector3d(0.01, 0.02, 0.0), v), StepStatus::Ok);
       EXPECT_EQ(law.step(Vector2d(0.1, 0.0), 0.9, cdMo.linear() * cMo.linear().transpose(), v), StepStatus::Ok);
+    }
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, HomographyAndTwoHalfDFromIt) {
+  Eigen::Matrix3Xd oP(3, 4);
+  oP << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1, 0, 0, 0, 0;
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.75}, Vector3d::Zero());
+  const Pose cMo = poseFromTranslationRotationVector({0.1, -0.1, 1.1}, {0.2, -0.1, 0.8});
+  Eigen::Matrix2Xd xs(2, 4), x(2, 4);
+  for (int i = 0; i < 4; ++i) {
+    const Vector3d Pd = cdMo * Vector3d(oP.col(i)), P = cMo * Vector3d(oP.col(i));
+    xs.col(i) = Pd.head<2>() / Pd.z();
+    x.col(i) = P.head<2>() / P.z();
+  }
+  HomographyEstimator est(4);
+  TwoHalfD law({});
+  law.setDesired(xs.col(0), 0.75);
+  Matrix3d H;
+  Twist v;
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    for (int k = 0; k < 10; ++k) {
+      EXPECT_TRUE(est.estimate(xs, x, H));
+      EXPECT_EQ(law.stepFromHomography(H, Vector3d::UnitZ(), x.col(0), v), StepStatus::Ok);
     }
     allocations = g.count();
   }

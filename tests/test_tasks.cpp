@@ -16,6 +16,7 @@
 #include "vservo/features/line.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/features/pose_features.hpp"
+#include "vservo/geometry/homography.hpp"
 #include "vservo/geometry/se3.hpp"
 
 using namespace vservo;
@@ -477,4 +478,108 @@ TEST(TwoHalfD, StatusesAndErrors) {
   EXPECT_EQ(law.step(Vector2d(0.1, 0.0), 1.0, 2.0 * Matrix3d::Identity(), v), StepStatus::InvalidInput);
   EXPECT_EQ(law.step(Vector2d(0.1, 0.0), 1.0, Matrix3d::Identity(), v), StepStatus::Ok);
   EXPECT_NEAR(law.error()(2), std::log(1.0 / 0.8), 1e-15);
+}
+
+// ---- the homography of the target's plane and 2 1/2 D from it (geometry/homography.hpp) ----
+
+namespace {
+// n points of the plane z = 0 of the target frame o (not all on a line).
+Eigen::Matrix3Xd planePoints(int n) {
+  Eigen::Matrix3Xd P(3, n);
+  for (int i = 0; i < n; ++i) {
+    const double t = kTwoPi * i / n + 0.3;
+    P.col(i) << (0.1 + 0.02 * i) * std::cos(t), 0.12 * std::sin(t), 0.0;
+  }
+  return P;
+}
+void imageOf(const Pose& cMo, const Eigen::Matrix3Xd& oP, Eigen::Matrix2Xd& xy) {
+  xy.resize(2, oP.cols());
+  for (Eigen::Index i = 0; i < oP.cols(); ++i) {
+    const Vector3d P = cMo * Vector3d(oP.col(i));
+    xy.col(i) = P.head<2>() / P.z();
+  }
+}
+}  // namespace
+
+TEST(Homography, EuclideanHomographyDepthRatiosAndRotationFromPoints) {
+  for (int n : {4, 5, 9}) {
+    const Eigen::Matrix3Xd oP = planePoints(n);
+    HomographyEstimator est(n);
+    for (const Pose& cMo : {kCMo, Pose(poseFromTranslationRotationVector({-0.2, 0.1, 1.4}, Vector3d(0.2, 0.1, 2.8)))}) {
+      Eigen::Matrix2Xd xs, x;
+      imageOf(kCdMo, oP, xs);
+      imageOf(cMo, oP, x);
+      Matrix3d H;
+      ASSERT_TRUE(est.estimate(xs, x, H));
+      const Pose cMcd = cMo * kCdMo.inverse();
+      const Vector3d n_star = kCdMo.linear() * Vector3d::UnitZ();
+      const double d_star = n_star.dot(kCdMo.translation());
+      const Matrix3d H_true = cMcd.linear() + cMcd.translation() * n_star.transpose() / d_star;
+      EXPECT_LT(maxDiff(H, H_true), 1e-9) << "n " << n;
+      for (int i = 0; i < n; ++i) {
+        const double ratio = (cMo * Vector3d(oP.col(i))).z() / (kCdMo * Vector3d(oP.col(i))).z();
+        EXPECT_NEAR((H * Vector3d(xs(0, i), xs(1, i), 1.0)).z(), ratio, 1e-9);
+      }
+      Matrix3d R;
+      ASSERT_TRUE(rotationFromHomography(H, n_star, R));
+      EXPECT_LT(maxDiff(R, cMcd.linear()), 1e-9);
+      ASSERT_TRUE(rotationFromHomography(H, -n_star, R));  // the normal's sign does not matter
+      EXPECT_LT(maxDiff(R, cMcd.linear()), 1e-9);
+    }
+  }
+}
+
+TEST(Homography, DegenerateAndBadInputAreRefused) {
+  EXPECT_THROW(HomographyEstimator(3), InvalidArgument);
+  HomographyEstimator est(4);
+  Eigen::Matrix2Xd line(2, 4), other(2, 4);
+  line << 0.0, 0.1, 0.2, 0.3, 0.0, 0.1, 0.2, 0.3;  // collinear
+  other << 0.1, -0.1, -0.1, 0.1, 0.1, 0.1, -0.1, -0.1;
+  Matrix3d H = Matrix3d::Identity();
+  EXPECT_FALSE(est.estimate(line, other, H));
+  EXPECT_EQ(H, Matrix3d::Identity());
+  EXPECT_FALSE(est.estimate(other, Eigen::Matrix2Xd::Zero(2, 3), H));
+  other(0, 0) = kNaN;
+  EXPECT_FALSE(est.estimate(line, other, H));
+  Matrix3d R;
+  EXPECT_FALSE(rotationFromHomography(Matrix3d::Zero(), Vector3d::UnitZ(), R));
+  EXPECT_FALSE(rotationFromHomography(Matrix3d::Identity(), Vector3d::Zero(), R));
+}
+
+TEST(TwoHalfD, FromTheHomographyOfTheTargetsPointsAsFromThePose) {
+  const Eigen::Matrix3Xd oP = planePoints(4);
+  const Vector3d ref = oP.col(1);  // the reference point, on the plane
+  TwoHalfDSettings s;
+  s.gain = AdaptiveGain::constant(1.0);
+  TwoHalfD from_pose(s), from_h(s);
+  const Vector3d Pd = kCdMo * ref;
+  from_pose.setDesired(Pd.head<2>() / Pd.z(), Pd.z());
+  from_h.setDesired(Pd.head<2>() / Pd.z(), Pd.z());
+  const Vector3d n_star = kCdMo.linear() * Vector3d::UnitZ();
+  HomographyEstimator est(4);
+  Eigen::Matrix2Xd xs, x;
+  imageOf(kCdMo, oP, xs);
+  Pose wMc = Pose::Identity();
+  const Pose wMo = kCMo;
+  double worst = 0.0;
+  for (int k = 0; k < 400; ++k) {
+    const Pose cMo = wMc.inverse() * wMo;
+    imageOf(cMo, oP, x);
+    Matrix3d H;
+    ASSERT_TRUE(est.estimate(xs, x, H));
+    Twist v1, v2;
+    ASSERT_EQ(from_pose.stepFromPose(cMo, kCdMo, ref, v1), StepStatus::Ok);
+    ASSERT_EQ(from_h.stepFromHomography(H, n_star, x.col(1), v2), StepStatus::Ok);
+    worst = std::max(worst, (v1 - v2).cwiseAbs().maxCoeff());
+    wMc = integrateBodyTwist(wMc, v2, 0.02);
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(from_h.error().norm(), 1e-3);
+  Twist v;
+  EXPECT_EQ(from_h.stepFromHomography(Matrix3d::Constant(kNaN), n_star, x.col(1), v), StepStatus::NotFinite);
+  EXPECT_EQ(from_h.stepFromHomography(-Matrix3d::Identity(), n_star, x.col(1), v), StepStatus::FeatureLost);
+  EXPECT_EQ(from_h.stepFromHomography(Matrix3d::Zero() + Vector3d(0, 0, 1).asDiagonal().toDenseMatrix(), n_star,
+                                      x.col(1), v),
+            StepStatus::Singular);
+  EXPECT_TRUE(v.isZero());
 }

@@ -5,6 +5,7 @@
 #include "vservo/control/pbvs.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/core/format.hpp"
+#include "vservo/geometry/homography.hpp"
 
 namespace vservo {
 
@@ -40,6 +41,7 @@ void TwoHalfD::setDesired(const Vector2d& xy_star, double Z_star) {
   d.setLogDepth(1, xy_star.x(), xy_star.y(), Z_star, 1.0);
   task_.setDesired(d);
   Z_star_ = Z_star;
+  xy_star_ = xy_star;
 }
 
 StepStatus TwoHalfD::step(const Vector2d& xy, double Z, const Matrix3d& cdRc, Twist& cV) {
@@ -62,6 +64,17 @@ StepStatus TwoHalfD::stepFromPose(const Pose& cMo, const Pose& cdMo, const Vecto
   if (!(cP.z() > 0.0)) return status_ = StepStatus::FeatureLost;
   const Vector2d xy = cP.head<2>() / cP.z();
   return step(xy, cP.z(), cdMo.linear() * cMo.linear().transpose(), cV);
+}
+
+StepStatus TwoHalfD::stepFromHomography(const Matrix3d& H, const Vector3d& n_star, const Vector2d& xy, Twist& cV) {
+  cV.setZero();
+  if (!task_.hasDesired()) return status_ = StepStatus::InvalidInput;
+  if (!H.allFinite() || !n_star.allFinite() || !xy.allFinite()) return status_ = StepStatus::NotFinite;
+  const double ratio = (H * Vector3d(xy_star_.x(), xy_star_.y(), 1.0)).z();  // Z / Z*
+  if (!(ratio > 0.0)) return status_ = StepStatus::FeatureLost;
+  Matrix3d cRcd;
+  if (!rotationFromHomography(H, n_star, cRcd)) return status_ = StepStatus::Singular;
+  return step(xy, ratio * Z_star_, cRcd.transpose(), cV);
 }
 
 }  // namespace vservo

@@ -15,6 +15,8 @@
 // of the target's points (no model): c*Rc and the ratio r = Z/Z* from its decomposition, Z = r Z*
 // with Z* an estimate (its error only scales the translation gain: Malis 1999, Sec. V).
 // ViSP: vpServo with vpFeaturePoint, vpFeatureDepth and vpFeatureThetaU(cdRc), in that order.
+// stepFromHomography() takes the homography (geometry/homography.hpp) and the plane's normal in
+// the desired frame.
 #pragma once
 
 #include "vservo/control/task.hpp"
@@ -50,6 +52,16 @@ class TwoHalfD {
   /// camera) or Singular as step(), and a zero cV whenever it is not Ok.
   StepStatus stepFromPose(const Pose& cMo, const Pose& cdMo, const Vector3d& oP, Twist& cV);
 
+  /// The same from the Euclidean homography H of the target's plane (x ~ H x*, scaled as
+  /// HomographyEstimator gives it: geometry/homography.hpp), the plane's unit normal n* in the
+  /// desired camera frame and the reference point's current image xy; the reference point must
+  /// lie on the plane. c*Rc = (cRc*)^T from rotationFromHomography(), Z = (H x*)_z Z* (the depth
+  /// ratio times the Z* of setDesired(), an estimate: its error scales the translation only).
+  /// No model of the target. Returns Ok, InvalidInput, NotFinite (also a NaN in H or n*),
+  /// FeatureLost (also a ratio (H x*)_z <= 0) or Singular (also an H that gives no rotation) as
+  /// step(), and a zero cV whenever it is not Ok.
+  StepStatus stepFromHomography(const Matrix3d& H, const Vector3d& n_star, const Vector2d& xy, Twist& cV);
+
   const TwoHalfDSettings& settings() const { return settings_; }
   StepStatus lastStatus() const { return status_; }
   const Eigen::VectorXd& error() const { return task_.error(); }  ///< (x - x*, y - y*, log(Z/Z*), theta u)
@@ -63,6 +75,7 @@ class TwoHalfD {
   Task task_;
   TaskFeatures current_;
   double Z_star_ = 1.0;
+  Vector2d xy_star_ = Vector2d::Zero();
   StepStatus status_ = StepStatus::Ok;
 };
 
