@@ -12,6 +12,7 @@
 #include "vservo/control/task.hpp"
 #include "vservo/control/two_half_d.hpp"
 #include "vservo/features/line.hpp"
+#include "vservo/geometry/homography.hpp"
 #include "vservo/geometry/se3.hpp"
 
 using namespace vservo;
@@ -127,6 +128,22 @@ void BM_TwoHalfD(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_TwoHalfD);
+
+// The homography of the 4 points (DLT) and 2 1/2 D from it.
+void BM_TwoHalfD_FromHomography(benchmark::State& state) {
+  const SquareTask t = SquareTask::make(4);
+  TwoHalfD law({});
+  law.setDesired(t.s_star.col(0), t.Z_star(0));
+  HomographyEstimator est(4);
+  Matrix3d H;
+  Twist v;
+  for (auto _ : state) {
+    est.estimate(t.s_star, t.s, H);
+    benchmark::DoNotOptimize(law.stepFromHomography(H, Vector3d::UnitZ(), t.s.col(0), v));
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_TwoHalfD_FromHomography);
 
 }  // namespace
 

@@ -2,10 +2,11 @@
 //
 //   e = s - s*                        (s: stacked normalised point coordinates, 2n)
 //   cV = -lambda L^+ e                (cV: camera twist in the camera frame, m/s and rad/s)
-// with lambda the constant `lambda`, or, when `adaptive` is set, lambda(|L^+ e|_inf) of that
-// adaptive gain (control/gain.hpp, ViSP's vpAdaptiveGain)
 // with L the stacked point interaction matrix (features/point.hpp) taken at the current
-// features (L(s, Z)), at the desired ones (L(s*, Z*)) or at their mean ((L + L*)/2).
+// features (L(s, Z)), at the desired ones (L(s*, Z*)) or at their mean ((L + L*)/2), and lambda
+// the constant `lambda` or, when `adaptive` is set, lambda(|L^+ e|_inf) of that adaptive gain
+// (control/gain.hpp, ViSP's vpAdaptiveGain). The stacked task (control/task.hpp) gives the same
+// twist on points; this is its fast path.
 //
 // Model/data split: PointIbvsSettings is the immutable description, PointIbvs owns the
 // preallocated workspace for n points. step() allocates nothing and never throws;
