@@ -206,6 +206,19 @@ TEST_F(NoAllocation, HomographyAndTwoHalfDFromIt) {
     allocations = g.count();
   }
   EXPECT_EQ(allocations, 0u);
+  // behind the Controller interface, from the measured points
+  TwoHalfDController ctl({}, 4, 0, Vector3d::UnitZ());
+  ctl.setDesired(xs, 0.75);
+  Measurements m(4, 0);
+  m.xy = x;
+  for (auto& s : m.point_status) s = FeatureStatus::Ok;
+  ControlInput in;
+  in.measurements = &m;
+  Command c = Command::cameraTwist(Twist::Zero());
+  ASSERT_EQ(ctl.update(in, c), StepStatus::Ok);
+  AllocationGuard g;
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(ctl.update(in, c), StepStatus::Ok);
+  EXPECT_EQ(g.count(), 0u);
 }
 
 TEST_F(NoAllocation, PbvsControllerUpdate) {

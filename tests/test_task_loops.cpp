@@ -108,3 +108,52 @@ TEST(PbvsLoop, NoCameraPoseIsNotFiniteAndHoldsBetweenFrames) {
   scaled.linear() *= 2.0;
   EXPECT_THROW(PbvsController({}, scaled), InvalidArgument);
 }
+
+TEST(TwoHalfDLoop, FromTheHomographyOfTheSquareConvergesOnTheFreeCamera) {
+  const Pose bMo = Pose::Identity();
+  const Pose cMo0 = poseFromTranslationRotationVector({0.08, -0.05, 1.0}, Vector3d(10, -10, 40) * kRadPerDeg);
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.6}, Vector3d::Zero());
+  const Eigen::Matrix3Xd oP = targetSquare();
+  Eigen::Matrix2Xd xy_star(2, 4);
+  for (int i = 0; i < 4; ++i) {
+    const Vector3d P = cdMo * Vector3d(oP.col(i));
+    xy_star.col(i) = P.head<2>() / P.z();
+  }
+  FreeCameraRobot robot(bMo * cMo0.inverse(), 0.01);
+  PointCameraSettings cs;
+  cs.camera = kTaskCam;
+  PointCamera camera(cs, oP, [&] { return robot.bMc(); });
+  PassThroughExtractor ex(4, 0);
+  TwoHalfDSettings law;
+  law.gain = AdaptiveGain::constant(1.0);
+  // n* = (0, 0, 1): the goal faces the target; Z* of the reference point 10 % off (an estimate)
+  TwoHalfDController ctl(law, 4, 0, Vector3d::UnitZ());
+  ctl.setDesired(xy_star, 1.1 * (cdMo * Vector3d(oP.col(0))).z());
+  ServoLoop loop(robot, camera, ex);
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop.feature_error = 1e-6;
+  run.stop.max_time_s = 30.0;
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::Converged);
+  const Pose cMo = robot.bMc().inverse() * bMo;
+  EXPECT_LT((cMo.matrix() - cdMo.matrix()).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_EQ(ctl.pointCount(), 4);
+  // bad setup
+  EXPECT_THROW(TwoHalfDController(law, 4, 4, Vector3d::UnitZ()), InvalidArgument);
+  EXPECT_THROW(TwoHalfDController(law, 4, 0, Vector3d::Zero()), InvalidArgument);
+  EXPECT_THROW(TwoHalfDController(law, 3, 0, Vector3d::UnitZ()), InvalidArgument);
+  Eigen::Matrix2Xd collinear(2, 4);
+  collinear << 0.0, 0.1, 0.2, 0.3, 0.0, 0.1, 0.2, 0.3;
+  EXPECT_THROW(ctl.setDesired(collinear, 0.6), InvalidArgument);
+  // a lost point
+  Measurements m(4, 0);
+  m.xy = xy_star;
+  ControlInput in;
+  in.measurements = &m;
+  Command c;
+  EXPECT_EQ(ctl.update(in, c), StepStatus::FeatureLost);
+  EXPECT_TRUE(c.value.isZero());
+  for (auto& s : m.point_status) s = FeatureStatus::Ok;
+  EXPECT_EQ(ctl.update(in, c), StepStatus::Ok);
+}
