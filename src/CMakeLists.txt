@@ -28,6 +28,7 @@ vservo_library(vservo_core core
   core/text.cpp
   geometry/se3.cpp
   geometry/camera.cpp
+  geometry/homography.cpp
   features/cylinder_edge.cpp
   features/six_features.cpp
   robots/i4r.cpp
@@ -43,6 +44,10 @@ vservo_library(vservo_core core
   control/aibvs.cpp
   control/leg_edge_ibvs.cpp
   control/point_controllers.cpp
+  control/task.cpp
+  control/pbvs.cpp
+  control/two_half_d.cpp
+  control/pose_controllers.cpp
   control/leg_edge_controller.cpp
   control/hexapod_leg_ibvs.cpp
   vision/threaded_camera.cpp
