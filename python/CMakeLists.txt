@@ -85,10 +85,15 @@ if(VSERVO_BUILD_TESTS)
   # pytest (python/tests): the API, errors, a run bit for bit as the command line, Ctrl-C, Python
   # robots in the loop.
   add_test(NAME python_pytest
-    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+      --ignore=${CMAKE_CURRENT_SOURCE_DIR}/tests/test_properties.py ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  # Property-based tests (python3-hypothesis): hostile arguments to every public function that
+  # takes arrays or indices, each case in a worker process under a timeout (python/tests/test_properties.py).
+  add_test(NAME python_properties
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_properties.py)
   # The examples (examples/python/) and the notebook (examples/notebooks/), run as a user would.
   file(GLOB vservo_py_examples ${PROJECT_SOURCE_DIR}/examples/python/*.py)
-  set(vservo_py_tests python_pytest)
+  set(vservo_py_tests python_pytest python_properties)
   foreach(ex IN LISTS vservo_py_examples)
     get_filename_component(n ${ex} NAME_WE)
     add_test(NAME python_example_${n} COMMAND ${Python3_EXECUTABLE} ${ex})

@@ -35,7 +35,7 @@ packages=(
   visp-images-data opencv-doc
   clang libclang-rt-14-dev valgrind
   python3 python3-numpy python3-matplotlib
-  pybind11-dev python3-dev python3-pytest python3-yaml python3-pandas jupyter-nbconvert python3-ipykernel python3-nbformat
+  pybind11-dev python3-dev python3-pytest python3-hypothesis python3-yaml python3-pandas jupyter-nbconvert python3-ipykernel python3-nbformat
   chromium
   parallel slurm-wlm munge
 )

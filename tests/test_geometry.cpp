@@ -125,6 +125,15 @@ TEST(Camera, ProjectionReportsVisibility) {
   EXPECT_EQ(project(cam, {1.0, 0.0, 1.0}).visibility, Visibility::OutsideImage);
   EXPECT_EQ(project(cam, {0.0, 0.0, -1.0}).visibility, Visibility::BehindCamera);
   EXPECT_EQ(project(cam, {0.0, 0.0, 0.0}).visibility, Visibility::BehindCamera);
+  // Issue 25 P5: NaN in, NaN out - never a pixel of 0 for a point that was not projected.
+  EXPECT_FALSE(project(cam, {0.0, 0.0, -1.0}).uv.allFinite());
+  EXPECT_FALSE(project(cam, {0.0, 0.0, -1.0}).xy.allFinite());
+  for (const Vector3d& bad : {Vector3d(kNaN, 0.0, 1.0), Vector3d(0.0, kInf, 1.0), Vector3d(0.0, 0.0, kNaN)}) {
+    const Projection p = project(cam, bad);
+    EXPECT_EQ(p.visibility, Visibility::NotFinite) << bad.transpose();
+    EXPECT_TRUE(p.uv.array().isNaN().all() && p.xy.array().isNaN().all() && std::isnan(p.Z)) << bad.transpose();
+  }
+  EXPECT_EQ(toString(Visibility::NotFinite), "not_finite");
 }
 
 TEST(Se3Jacobians, LeftJacobianOfSo3MatchesFiniteDifferencesOfExpIncludingTheSeriesBranch) {

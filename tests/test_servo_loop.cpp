@@ -256,6 +256,65 @@ TEST(ServoLoop, AnEndedCameraAndAnInterruptStopTheRobotAndSaySo) {
   EXPECT_EQ(robot.stops, 2);
 }
 
+/// A camera that never has a frame (NoFrame at every cycle) or whose frames carry `points` points.
+class ShortCamera final : public CameraSource {
+ public:
+  std::string_view name() const override { return "short"; }
+  FrameStatus grab(const FrameRequest& r, Frame& f) override {
+    if (points < 0) return FrameStatus::None;
+    f.has_features = true;
+    f.features.resize(points, 0);
+    f.capture_time_s = r.time_s;
+    f.index = index++;
+    return FrameStatus::New;
+  }
+  int points = -1;
+  long index = 0;
+};
+
+TEST(ServoLoop, AnExtractorMeasuringAnotherPointCountThanItDeclaresEndsFailedNamingBothCounts) {
+  // Issue 25 P7: a camera of 3 points through a 4-point pass-through extractor.
+  ProbeRobot robot;
+  ShortCamera camera;
+  camera.points = 3;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  ScriptedController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = budget(1.0);
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::Failed);
+  EXPECT_EQ(r.last_step, StepStatus::InvalidInput);
+  EXPECT_EQ(ctl.updates, 0) << "the law never sees measurements of the wrong size";
+  EXPECT_EQ(robot.sends, 0);
+  EXPECT_EQ(robot.stops, 1);
+  EXPECT_NE(r.message.find("extractor 'pass_through' measured 3 points and 0 lines in frame 0 of camera 'short', "
+                           "but declares 4 points and 0 lines"),
+            std::string::npos)
+      << r.message;
+}
+
+TEST(ServoLoop, ACameraThatNeverDeliversSaysSoWhenTheBudgetRunsOutAndTheDurationIsTheRunsOwn) {
+  ProbeRobot robot(0.01);
+  ShortCamera camera;
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  ScriptedController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = budget(0.3);
+  LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::MaxIterations);
+  EXPECT_EQ(r.frames, 0);
+  EXPECT_EQ(r.message, "camera 'short' delivered no frame in 30 cycles (0.3 s): grab() never returned New");
+  EXPECT_NEAR(r.duration_s, 0.3, 1e-12);
+  run.stop = budget(0.2);
+  r = loop.run(run);  // the loop's clock goes on across runs; the duration is this run's
+  EXPECT_NEAR(r.duration_s, 0.2, 1e-12);
+  EXPECT_NEAR(r.time_s, 0.5, 1e-12);
+}
+
 TEST(ServoLoop, ARobotThatFallsSilentEndsTheRunWithRobotSilent) {
   ProbeRobot robot;
   robot.silent_after = 20;

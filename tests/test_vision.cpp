@@ -393,6 +393,31 @@ TEST(TrackerMisuse, ADotTrackerSeededAtNaNFindsNoDot) {
   EXPECT_TRUE(dot.initialise(dotImage(), {190, 140}));
 }
 
+TEST(TrackerMisuse, ALostDotOrCornerHasNaNCoordinatesNotTheLastOnes) {
+  // Issue 25 P6: a lost feature is NaN and its status, everywhere; the tracker keeps where it
+  // was last seen (lastCentroid(), lastPosition()) to find it again.
+  const cv::Mat blank(288, 384, CV_8UC1, cv::Scalar(200));
+  DotTracker dot(DotTrackerSettings{}, kSmallCam);
+  EXPECT_FALSE(dot.centroid().allFinite()) << "nothing tracked yet";
+  ASSERT_TRUE(dot.initialise(dotImage(), {190, 140}));
+  EXPECT_NEAR((dot.centroid() - Vector2d(190, 140)).norm(), 0.0, 0.2);
+  EXPECT_FALSE(dot.track(blank));
+  EXPECT_EQ(dot.status(), FeatureStatus::NotFound);
+  EXPECT_TRUE(dot.centroid().array().isNaN().all()) << dot.centroid().transpose();
+  EXPECT_TRUE(dot.normalized().array().isNaN().all());
+  EXPECT_NEAR((dot.lastCentroid() - Vector2d(190, 140)).norm(), 0.0, 0.2);
+  EXPECT_TRUE(dot.track(dotImage()));
+  EXPECT_NEAR((dot.centroid() - Vector2d(190, 140)).norm(), 0.0, 0.2);
+
+  cv::Mat square(288, 384, CV_8UC1, cv::Scalar(200));
+  cv::rectangle(square, cv::Rect(150, 100, 80, 70), cv::Scalar(40), cv::FILLED);
+  CornerPointTracker corner(CornerPointTrackerSettings{}, kSmallCam);
+  ASSERT_TRUE(corner.initialise(square, {151, 101}));
+  EXPECT_FALSE(corner.track(blank));
+  EXPECT_TRUE(corner.position().array().isNaN().all()) << corner.position().transpose();
+  EXPECT_TRUE(corner.lastPosition().allFinite());
+}
+
 TEST(TrackerMisuse, ATrackerWhoseCameraModelHasAnotherSizeThanTheImageThrows) {
   const CameraIntrinsics big{800, 800, 512, 384, 1024, 768};
   DotTracker dot(DotTrackerSettings{}, big);

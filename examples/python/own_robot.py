@@ -55,6 +55,6 @@ loop = vservo.ServoLoop(MyArm(), vservo.PointCamera(cs, bP, sim), vservo.PassThr
 stop = vservo.StopRule()
 stop.feature_error, stop.max_time_s = 1e-6, 10.0
 result = loop.run(ibvs, stop)                                # releases the GIL; Ctrl-C stops the arm
-print(f"{result.status.text} after {result.cycles} cycles ({result.time_s:.2f} s), |e| = {ibvs.error_norm():.1e}, "
+print(f"{result.status.text} after {result.cycles} cycles ({result.duration_s:.2f} s), |e| = {ibvs.error_norm():.1e}, "
       f"camera {np.linalg.norm(sim.bMc[:3, 3] - goal[:3, 3]) * 1e3:.3f} mm from the goal")
 sys.exit(0 if result.status == vservo.RunStatus.Converged else 1)

@@ -150,8 +150,15 @@ void bindControl(py::module_& m) {
       .def_readwrite("min_edge_separation", &LegEdgeSettings::min_edge_separation, "sin of the angle between a rod's two interpretation planes below which u cannot be rebuilt.")
       .def("edges_used", &LegEdgeSettings::edgesUsed, "16 with both rods, 8 with one")
       .def("validate", &LegEdgeSettings::validate, "\'\' when valid, else \'field: reason\' (the reason setup raises as ValueError)");
-  m.def("edge_index", &LegEdgeMeasurement::index, py::arg("leg"), py::arg("rod"), py::arg("edge"),
-        "Row of an edge in the (16, 3) line arrays: (leg * 2 + rod) * 2 + edge (leg 0..3, rod 0..1, edge 0..1).");
+  m.def("edge_index",
+        [](py::object leg, py::object rod, py::object edge) {
+          const int l = readIndex(leg, "edge_index", "leg", 4);  // in order: the first bad argument is named
+          const int r = readIndex(rod, "edge_index", "rod", 2);
+          return LegEdgeMeasurement::index(l, r, readIndex(edge, "edge_index", "edge", 2));
+        },
+        py::arg("leg"), py::arg("rod"), py::arg("edge"),
+        "Row of an edge in the (16, 3) line arrays: (leg * 2 + rod) * 2 + edge (leg 0..3, rod 0..1, edge 0..1).\n"
+        "IndexError naming the argument and its range outside them.");
   py::class_<LegReconstruction>(m, "LegReconstruction", "The variables rebuilt from one image (camera frame).")
       .def_property_readonly("u", [](const LegReconstruction& r) { return std::vector<Vector3d>(r.u.begin(), r.u.end()); },
                              "leg directions A -> B (4 unit vectors)")
@@ -186,8 +193,16 @@ void bindControl(py::module_& m) {
       .def_property_readonly("inverse_differential", [](const LegEdgeIbvs& c) { return Matrix4d(c.inverseDifferential()); },
                              "D_inv (4x4) at the last step")
       .def_property_readonly("inverse_report", &LegEdgeIbvs::inverseReport, "InverseReport of N^+ at the last step")
-      .def("edge_error", &LegEdgeIbvs::edgeError, py::arg("k"), "e^T e of used edge k")
-      .def("used_edge", &LegEdgeIbvs::usedEdge, py::arg("k"), "edge_index of used edge k");
+      .def("edge_error",
+           [](const LegEdgeIbvs& c, py::object k) {
+             return c.edgeError(readIndex(k, "LegEdgeIbvs.edge_error", "k", c.settings().edgesUsed()));
+           },
+           py::arg("k"), "e^T e of used edge k (0 .. settings.edges_used() - 1; IndexError outside)")
+      .def("used_edge",
+           [](const LegEdgeIbvs& c, py::object k) {
+             return c.usedEdge(readIndex(k, "LegEdgeIbvs.used_edge", "k", c.settings().edgesUsed()));
+           },
+           py::arg("k"), "edge_index of used edge k (0 .. settings.edges_used() - 1; IndexError outside)");
 
   // ---- the stop rule ----
   py::class_<StopRule>(m, "StopRule", "When a servo-loop run ends (control/stop_rule.hpp). Times in s, tolerances SI / px.")

@@ -1,5 +1,7 @@
 // python/src/bind_geometry.cpp - SE(3), twist transforms, the pinhole camera, and the image
 // features: points and their interaction matrix, cylinder edges, the six planning features.
+#include <cmath>
+
 #include "common.hpp"
 #include "vservo/core/format.hpp"
 #include "vservo/features/cylinder_edge.hpp"
@@ -13,17 +15,23 @@ namespace vservo::python {
 namespace {
 Vector3d v3(py::handle o, const char* n) { return readFixed<3, 1>(o, n); }
 Vector6d v6(py::handle o, const char* n) { return readFixed<6, 1>(o, n); }
+Vector3d finite3(py::handle o, const char* n) { return requireFinite(v3(o, n), n); }
+Vector6d finite6(py::handle o, const char* n) { return requireFinite(v6(o, n), n); }
+double finiteNumber(double x, const char* n) {
+  if (!std::isfinite(x)) throwValue(std::string(n) + ": not finite (a NaN or Inf)");
+  return x;
+}
 }  // namespace
 
 void bindGeometry(py::module_& m) {
   // ---- SE(3) ----
   m.def("skew", [](Arr w) { return Matrix3d(skew(v3(w, "w"))); }, py::arg("w"),
         "Skew-symmetric matrix [w]x (3x3) with [w]x p = w x p.");
-  m.def("exp_so3", [](Arr phi) { return Matrix3d(expSO3(v3(phi, "phi"))); }, py::arg("phi"),
-        "Rotation matrix exp([phi]x) of a rotation vector phi = theta u (rad), 3x3.");
+  m.def("exp_so3", [](Arr phi) { return Matrix3d(expSO3(finite3(phi, "phi"))); }, py::arg("phi"),
+        "Rotation matrix exp([phi]x) of a rotation vector phi = theta u (rad), 3x3. ValueError if not finite.");
   m.def("log_so3", [](Arr R) { return Vector3d(logSO3(readFixed<3, 3>(R, "R"))); }, py::arg("R"),
         "Rotation vector theta u (rad, theta in [0, pi]) of the 3x3 rotation R.");
-  m.def("exp_se3", [](Arr xi) { return poseMatrix(expSE3(v6(xi, "xi"))); }, py::arg("xi"),
+  m.def("exp_se3", [](Arr xi) { return poseMatrix(expSE3(finite6(xi, "xi"))); }, py::arg("xi"),
         "exp of the se(3) element xi = (rho, phi) (m, rad): the 4x4 motion after moving along the\n"
         "constant body twist xi for unit time (closed form).");
   m.def("log_se3", [](Arr M) { return Vector6d(logSE3(readPose(M, "M"))); }, py::arg("M"),
@@ -34,21 +42,25 @@ void bindGeometry(py::module_& m) {
         "aVb = [aRb [atb]x aRb; 0 aRb].");
   m.def("integrate_body_twist",
         [](Arr wMc, Arr cV, double dt) {
-          return poseMatrix(integrateBodyTwist(readPose(wMc, "wMc"), v6(cV, "cV"), dt));
+          return poseMatrix(integrateBodyTwist(readPose(wMc, "wMc"), finite6(cV, "cV"), finiteNumber(dt, "dt")));
         },
         py::arg("wMc"), py::arg("cV"), py::arg("dt"),
         "wMc(t + dt) = wMc(t) exp(cV dt): the pose after dt seconds of the constant twist cV (m/s, rad/s)\n"
         "expressed in the moving frame c. Exact for any dt.");
   m.def("rotation_angle", [](Arr R) { return rotationAngle(readFixed<3, 3>(R, "R")); }, py::arg("R"),
         "Rotation angle of the 3x3 rotation R, rad, in [0, pi].");
-  m.def("rotation_from_rpy", [](double r, double p, double y) { return Matrix3d(rotationFromRpy(r, p, y)); },
-        py::arg("roll"), py::arg("pitch"), py::arg("yaw"), "R = Rz(yaw) Ry(pitch) Rx(roll) (rad), 3x3.");
+  m.def("rotation_from_rpy",
+        [](double r, double p, double y) {
+          return Matrix3d(rotationFromRpy(finiteNumber(r, "roll"), finiteNumber(p, "pitch"), finiteNumber(y, "yaw")));
+        },
+        py::arg("roll"), py::arg("pitch"), py::arg("yaw"), "R = Rz(yaw) Ry(pitch) Rx(roll) (rad), 3x3. ValueError if not finite.");
   m.def("pose",
         [](Arr t, Arr thetau) {
-          return poseMatrix(poseFromTranslationRotationVector(v3(t, "t"), v3(thetau, "thetau")));
+          return poseMatrix(poseFromTranslationRotationVector(finite3(t, "t"), finite3(thetau, "thetau")));
         },
         py::arg("t"), py::arg("thetau") = Vector3d::Zero(),
-        "4x4 pose aMb from the translation t (m) and the rotation vector theta u (rad) of b in a.");
+        "4x4 pose aMb from the translation t (m) and the rotation vector theta u (rad) of b in a.\n"
+        "ValueError naming t or thetau when it is not 3 finite numbers.");
   m.def("left_jacobian_so3", [](Arr phi) { return Matrix3d(leftJacobianSO3(v3(phi, "phi"))); },
         py::arg("phi"), "SO(3) left Jacobian J_l(phi) (3x3): exp(phi + d) = exp(J_l d) exp(phi) + O(|d|^2).");
   m.def("right_jacobian_se3", [](Arr xi) { return Matrix6d(rightJacobianSE3(v6(xi, "xi"))); },
@@ -144,7 +156,8 @@ void bindGeometry(py::module_& m) {
   m.def("project",
         [](const CameraIntrinsics& k, Arr cP, double min_depth) { return project(k, v3(cP, "cP"), min_depth); },
         py::arg("camera"), py::arg("cP"), py::arg("min_depth") = 1e-6,
-        "Projects the point cP (m, camera frame). Z <= min_depth: BehindCamera; an invalid camera: InvalidCamera.");
+        "Projects the point cP (m, camera frame). Z <= min_depth: BehindCamera; an invalid camera: InvalidCamera;\n"
+        "a NaN or Inf coordinate: NotFinite (uv, xy and Z NaN). uv and xy are NaN unless projected.");
   m.def("project_points",
         [](const CameraIntrinsics& k, Arr cP) {
           const Eigen::MatrixXd P = readMatrix(cP, "cP", 3, -1);
@@ -162,7 +175,8 @@ void bindGeometry(py::module_& m) {
         },
         py::arg("camera"), py::arg("cP"),
         "Projects n points cP (3 x n, m, camera frame): (uv 2 x n px, xy 2 x n normalised, Z (n,) m,\n"
-        "list of Visibility).");
+        "list of Visibility). A point not projected (BehindCamera, InvalidCamera, NotFinite: a NaN or Inf\n"
+        "coordinate) has NaN uv and xy (and NaN Z when NotFinite): NaN in, NaN out, never a number.");
 
   // ---- point features ----
   m.def("point_interaction_matrix", &pointInteractionMatrix, py::arg("x"), py::arg("y"), py::arg("Z"),

@@ -96,13 +96,13 @@ class PyRobot final : public Robot {
     py::gil_scoped_acquire gil;
     py::function f = py::get_override(static_cast<const Robot*>(this), "accepts");
     if (!f) throw py::type_error("Robot.accepts() is not implemented (return a list of CommandKind)");
-    return kindsOf(f().cast<std::vector<CommandKind>>());
+    return kindsOf(castReturn<std::vector<CommandKind>>(f(), self(), "accepts", "a list of CommandKind"));
   }
   double period_s() const override {
     py::gil_scoped_acquire gil;
     py::function f = py::get_override(static_cast<const Robot*>(this), "period_s");
     if (!f) throw py::type_error("Robot.period_s() is not implemented (return the control period in s)");
-    return f().cast<double>();
+    return castReturn<double>(f(), self(), "period_s", "a number (the control period, s)");
   }
   StepStatus send(const Command& command) override {
     py::gil_scoped_acquire gil;
@@ -110,7 +110,7 @@ class PyRobot final : public Robot {
       py::function f = py::get_override(static_cast<const Robot*>(this), "send");
       if (!f) throw py::type_error("Robot.send(command) is not implemented");
       py::object r = f(command);
-      return r.is_none() ? StepStatus::Ok : r.cast<StepStatus>();
+      return r.is_none() ? StepStatus::Ok : castReturn<StepStatus>(r, self(), "send", "a StepStatus or None");
     } catch (py::error_already_set& e) {
       return callbackFailed(e, StepStatus::RobotSilent);
     }
@@ -121,7 +121,7 @@ class PyRobot final : public Robot {
       py::function f = py::get_override(static_cast<const Robot*>(this), "state");
       if (!f) throw py::type_error("Robot.state(state) is not implemented");
       py::object r = f(py::cast(&s, py::return_value_policy::reference));
-      return r.is_none() ? StepStatus::Ok : r.cast<StepStatus>();
+      return r.is_none() ? StepStatus::Ok : castReturn<StepStatus>(r, self(), "state", "a StepStatus or None");
     } catch (py::error_already_set& e) {
       return callbackFailed(e, StepStatus::RobotSilent);
     }
@@ -130,7 +130,7 @@ class PyRobot final : public Robot {
     py::gil_scoped_acquire gil;
     py::function f = py::get_override(static_cast<const Robot*>(this), "limits");
     if (!f) return {};
-    return f().cast<RobotLimits>();
+    return castReturn<RobotLimits>(f(), self(), "limits", "a RobotLimits");
   }
   void stop() override {
     py::gil_scoped_acquire gil;
@@ -143,6 +143,7 @@ class PyRobot final : public Robot {
   }
 
  private:
+  py::object self() const { return py::cast(static_cast<const Robot*>(this), py::return_value_policy::reference); }
   mutable std::string name_;
 };
 
@@ -164,13 +165,16 @@ class PyCameraSource final : public CameraSource {
       py::function f = py::get_override(static_cast<const CameraSource*>(this), "grab");
       if (!f) throw py::type_error("CameraSource.grab(request, frame) is not implemented");
       py::object r = f(request, py::cast(&frame, py::return_value_policy::reference));
-      return r.is_none() ? FrameStatus::None : r.cast<FrameStatus>();
+      return r.is_none() ? FrameStatus::None : castReturn<FrameStatus>(r, self(), "grab", "a FrameStatus or None");
     } catch (py::error_already_set& e) {
       return callbackFailed(e, FrameStatus::Failed);
     }
   }
 
  private:
+  py::object self() const {
+    return py::cast(static_cast<const CameraSource*>(this), py::return_value_policy::reference);
+  }
   mutable std::string name_;
 };
 
@@ -180,12 +184,12 @@ class PyFeatureExtractor final : public FeatureExtractor {
   int pointCount() const override {
     py::gil_scoped_acquire gil;
     py::function f = py::get_override(static_cast<const FeatureExtractor*>(this), "point_count");
-    return f ? f().cast<int>() : 0;
+    return f ? castReturn<int>(f(), self(), "point_count", "an int") : 0;
   }
   int lineCount() const override {
     py::gil_scoped_acquire gil;
     py::function f = py::get_override(static_cast<const FeatureExtractor*>(this), "line_count");
-    return f ? f().cast<int>() : 0;
+    return f ? castReturn<int>(f(), self(), "line_count", "an int") : 0;
   }
   void extract(const Frame& frame, Measurements& out) override {
     py::gil_scoped_acquire gil;
@@ -198,6 +202,11 @@ class PyFeatureExtractor final : public FeatureExtractor {
     } catch (py::error_already_set& e) {
       callbackFailed(e, 0);
     }
+  }
+
+ private:
+  py::object self() const {
+    return py::cast(static_cast<const FeatureExtractor*>(this), py::return_value_policy::reference);
   }
 };
 
@@ -243,6 +252,14 @@ py::array imageArray(const Image& img) {
   py::array_t<std::uint8_t> a(shape);
   std::memcpy(a.mutable_data(), img.data(), img.pixels.size());
   return a;
+}
+
+/// A feature count from Python: 0 .. kMaxFeatures (ValueError naming it otherwise).
+constexpr int kMaxFeatures = 1000000;
+int featureCount(long long n, const char* name) {
+  if (n < 0 || n > kMaxFeatures)
+    throwValue(std::string(name) + ": expected 0 to " + std::to_string(kMaxFeatures) + ", got " + std::to_string(n));
+  return static_cast<int>(n);
 }
 
 std::vector<FeatureStatus> statuses(py::handle obj, std::size_t n, const char* name) {
@@ -370,10 +387,17 @@ void bindLoop(py::module_& m) {
 
   // ---- measurements, frames, sources ----
   py::class_<Measurements>(m, "Measurements",
-                           "What an extractor measured in one frame (core/measurement.hpp): n points (uv px, xy normalised,\n"
-                           "status, depth m) and m pixel-frame lines (3 x m, unit) with statuses.")
-      .def(py::init<int, int>(), py::arg("points") = 0, py::arg("lines") = 0)
-      .def("resize", &Measurements::resize, py::arg("points"), py::arg("lines"), "every feature NotFound, values NaN")
+                           "What an extractor measured in one frame (core/measurement.hpp): n points (uv px, xy normalised:\n"
+                           "2 x n, status, depth m) and m pixel-frame lines ((m, 3), one line per row) with statuses.")
+      .def(py::init([](long long points, long long lines) {
+             return Measurements(featureCount(points, "points"), featureCount(lines, "lines"));
+           }),
+           py::arg("points") = 0, py::arg("lines") = 0, "n points, m lines (0 to 1000000 each; ValueError otherwise)")
+      .def("resize",
+           [](Measurements& m, long long points, long long lines) {
+             m.resize(featureCount(points, "points"), featureCount(lines, "lines"));
+           },
+           py::arg("points"), py::arg("lines"), "every feature NotFound, values NaN (0 to 1000000 each)")
       .def_readwrite("frame", &Measurements::frame, "index of the frame they come from (-1: none yet)")
       .def_readwrite("time_s", &Measurements::time_s, "capture time of that frame (s)")
       .def_property("uv", [](const Measurements& s) { return Eigen::MatrixXd(s.uv); },
@@ -385,29 +409,63 @@ void bindLoop(py::module_& m) {
                     [](Measurements& s, Arr v) { s.depth_m = readVector(v, "depth_m", s.pointCount()); }, "depth of each point along the optical axis (n,), m; NaN: not measured")
       .def_property("point_status", [](const Measurements& s) { return s.point_status; },
                     [](Measurements& s, Arr v) { s.point_status = statuses(v, s.point_status.size(), "point_status"); }, "FeatureStatus of each point (a list of n)")
-      .def_property("lines", [](const Measurements& s) { return Eigen::MatrixXd(s.lines); },
-                    [](Measurements& s, Arr v) { s.lines = readMatrix(v, "lines", 3, s.lineCount()); }, "pixel lines (3 x m)")
+      .def_property("lines", [](const Measurements& s) { return Eigen::MatrixXd(s.lines.transpose()); },
+                    [](Measurements& s, Arr v) { s.lines = readMatrix(v, "lines", s.lineCount(), 3).transpose(); },
+                    "pixel-frame lines, one per row: (m, 3), row k = (a, b, c) with a u + b v + c = 0 and (a, b) unit\n"
+                    "(the layout of i4r_edges and LegEdgeIbvs: row edge_index(leg, rod, edge) for the I4R's 16 edges)")
       .def_property("line_status", [](const Measurements& s) { return s.line_status; },
                     [](Measurements& s, Arr v) { s.line_status = statuses(v, s.line_status.size(), "line_status"); }, "FeatureStatus of each line (a list of m)")
       .def("set_points",
            [](Measurements& s, Arr uv, Arr xy, Arr depth, Arr status) {
              const Eigen::MatrixXd u = readMatrix(uv, "uv", 2, -1);
-             if (u.cols() != s.pointCount()) s.resize(static_cast<int>(u.cols()), s.lineCount());
+             if (u.cols() != s.pointCount()) {  // the points only: the lines are kept
+               s.uv.setConstant(2, u.cols(), kNaN);
+               s.xy.setConstant(2, u.cols(), kNaN);
+               s.point_status.assign(static_cast<std::size_t>(u.cols()), FeatureStatus::NotFound);
+               s.point_sigma_px.setConstant(u.cols(), kNaN);
+               s.depth_m.setConstant(u.cols(), kNaN);
+             }
              s.uv = u;
              s.xy = readMatrix(xy, "xy", 2, u.cols());
-             if (!depth.is_none()) s.depth_m = readVector(depth, "depth_m", u.cols());
+             if (!depth.is_none())
+               s.depth_m = readVector(depth, "depth", u.cols());
+             else
+               s.depth_m.setConstant(u.cols(), kNaN);  // not measured (never the last frame's depths)
              if (status.is_none())
                std::fill(s.point_status.begin(), s.point_status.end(), FeatureStatus::Ok);
              else
                s.point_status = statuses(status, static_cast<std::size_t>(u.cols()), "status");
            },
            py::arg("uv"), py::arg("xy"), py::arg("depth") = py::none(), py::arg("status") = py::none(),
-           "Sets the n points: uv (2 x n px), xy (2 x n normalised), depth (n,) m or None, status (list) or None (all Ok).")
+           "Sets the n points: uv (2 x n px), xy (2 x n normalised), depth (n,) m or None (NaN: not measured),\n"
+           "status (list) or None (all Ok).\n"
+           "The lines are kept.")
+      .def("set_lines",
+           [](Measurements& s, Arr lines, Arr status) {
+             const Eigen::MatrixXd L = readMatrix(lines, "lines", -1, 3);
+             if (L.rows() != s.lineCount()) {  // the lines only: the points are kept
+               s.lines.setConstant(3, L.rows(), kNaN);
+               s.line_status.assign(static_cast<std::size_t>(L.rows()), FeatureStatus::NotFound);
+               s.line_sigma_rad.setConstant(L.rows(), kNaN);
+             }
+             s.lines = L.transpose();
+             if (status.is_none())
+               std::fill(s.line_status.begin(), s.line_status.end(), FeatureStatus::Ok);
+             else
+               s.line_status = statuses(status, static_cast<std::size_t>(L.rows()), "status");
+           },
+           py::arg("lines"), py::arg("status") = py::none(),
+           "Sets the m lines: lines (m, 3) pixel-frame lines, one per row (as i4r_edges returns them), status\n"
+           "(list of m FeatureStatus) or None (all Ok). The points are kept.")
       .def_property_readonly("point_count", &Measurements::pointCount, "number of points n")
       .def_property_readonly("line_count", &Measurements::lineCount, "number of lines m");
   py::class_<Frame>(m, "Frame", "One capture: index, capture time (s, loop clock), an image and/or features.")
       .def(py::init<>())
-      .def_readwrite("index", &Frame::index, "capture counter of the source (0, 1, ...)")
+      .def_readwrite("index", &Frame::index,
+                     "the source's number for this frame, increasing (-1: none yet). Not a count of delivered frames:\n"
+                     "failed frames and ImageSourceSettings.step advance it too, so it need not start at 0 (ImageFileSource:\n"
+                     "the position in its file list from `first`, missing files included; a video: the frame's number).\n"
+                     "Detect the first frame with a flag (or enumerate(vservo.frames(...))), not with index == 0.")
       .def_readwrite("capture_time_s", &Frame::capture_time_s, "on the loop's clock")
       .def_readwrite("has_image", &Frame::has_image, "the frame carries an image (set by assigning .image)")
       .def_readwrite("has_features", &Frame::has_features, "the frame carries measured features (.features)")
@@ -439,7 +497,10 @@ void bindLoop(py::module_& m) {
       .def("extract", &FeatureExtractor::extract, py::arg("frame"), py::arg("out"), "measures `frame` into `out` (Measurements)");
   py::class_<PassThroughExtractor, FeatureExtractor>(m, "PassThroughExtractor",
                                                      "For sources that deliver features (Frame.has_features): copies them.")
-      .def(py::init<int, int>(), py::arg("points"), py::arg("lines") = 0);
+      .def(py::init([](long long points, long long lines) {
+             return new PassThroughExtractor(featureCount(points, "points"), featureCount(lines, "lines"));
+           }),
+           py::arg("points"), py::arg("lines") = 0, "n points, m lines (0 to 1000000 each; ValueError otherwise)");
 
   py::class_<PointCameraSettings>(m, "PointCameraSettings", "The simulated point camera (simulation/point_camera.hpp).")
       .def(py::init<>())
@@ -511,6 +572,27 @@ void bindLoop(py::module_& m) {
         return c.robot ? py::cast(*c.robot) : py::none();
       }, "a copy of the robot's state")
       .def_property_readonly("stopped", [](const CycleInfo& c) { return c.stop.has_value(); }, "True at the cycle that ends the run");
+  py::class_<DurationSummary>(m, "DurationSummary",
+                              "p50, p99, max and mean of one duration over a wall-clock run (loop/timing_stats.hpp: a histogram\n"
+                              "with 1 % bins), in seconds; NaN (count 0) in simulated timing or when nothing was measured.")
+      .def_readonly("count", &DurationSummary::count, "number of samples")
+      .def_readonly("p50_s", &DurationSummary::p50_s, "median, s")
+      .def_readonly("p99_s", &DurationSummary::p99_s, "99th percentile, s")
+      .def_readonly("max_s", &DurationSummary::max_s, "largest sample, s")
+      .def_readonly("mean_s", &DurationSummary::mean_s, "mean, s")
+      .def("__repr__", [](const DurationSummary& d) {
+        return "DurationSummary(count=" + std::to_string(d.count) + ", p50_s=" + formatNumber(d.p50_s) +
+               ", p99_s=" + formatNumber(d.p99_s) + ", max_s=" + formatNumber(d.max_s) + ")";
+      });
+  py::class_<LoopTimingReport>(m, "LoopTimingReport",
+                               "The wall-clock loop's timing (LoopSettings.timing = WallClock; docs/architecture.md): each a\n"
+                               "DurationSummary in seconds. In simulated timing every summary is empty (count 0, NaN).")
+      .def_readonly("compute", &LoopTimingReport::compute, "wake-up to the return of send(), per cycle")
+      .def_readonly("jitter", &LoopTimingReport::jitter, "wake-up lateness against the cycle's deadline, per cycle")
+      .def_readonly("image_age", &LoopTimingReport::image_age, "age of each new frame when measured (loop clock - capture_time_s)")
+      .def_readonly("latency", &LoopTimingReport::latency, "capture to the return of send(), per new frame")
+      .def_readonly("deadline_misses", &LoopTimingReport::deadline_misses, "cycles that ended after their deadline (or were skipped)")
+      .def_readonly("failed_frames", &LoopTimingReport::failed_frames, "grab() returned Failed (both timings)");
   py::class_<LoopResult>(m, "LoopResult", "How one ServoLoop.run() ended.")
       .def_readonly("status", &LoopResult::status, "RunStatus of the run")
       .def_readonly("last_step", &LoopResult::last_step, "the step status that ended the run (Ok for budgets, convergence)")
@@ -519,12 +601,18 @@ void bindLoop(py::module_& m) {
       .def_readonly("cycles", &LoopResult::cycles, "cycles run by this run()")
       .def_readonly("frames", &LoopResult::frames, "new frames measured")
       .def_readonly("updates", &LoopResult::updates, "controller updates that returned Ok at a new frame")
-      .def_readonly("time_s", &LoopResult::time_s, "the loop's clock at the end")
+      .def_readonly("duration_s", &LoopResult::duration_s,
+                    "this run's length on the loop's clock, s (simulated: cycles x period; wall clock: elapsed time)")
+      .def_readonly("end_time_s", &LoopResult::time_s,
+                    "the loop's clock at the end, s: simulated time (cycle x period, counted across runs), or the\n"
+                    "monotonic clock's reading (time.monotonic()) in wall-clock timing - not the run's duration")
+      .def_readonly("time_s", &LoopResult::time_s, "the same as end_time_s (the older name, kept): use duration_s for the run's length")
+      .def_readonly("timing", &LoopResult::timing, "LoopTimingReport (wall clock): compute time, jitter, image age, latency, deadline misses")
       .def_readonly("first_converged_s", &LoopResult::first_converged_s, "capture time at which the tolerances first held, s (NaN: never)")
       .def_readonly("realtime", &LoopResult::realtime, "wall clock with realtime: \"SCHED_FIFO 80, memory locked\" or why not")
       .def("__repr__", [](const LoopResult& r) {
         return "LoopResult(status=" + std::string(toString(r.status)) + ", cycles=" + std::to_string(r.cycles) +
-               ", time_s=" + formatNumber(r.time_s) + ")";
+               ", duration_s=" + formatNumber(r.duration_s) + ")";
       });
 
   py::class_<ServoLoop>(m, "ServoLoop",

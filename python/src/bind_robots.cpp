@@ -90,13 +90,14 @@ void bindRobots(py::module_& m) {
         },
         py::arg("model"), py::arg("q"), py::arg("pose"),
         "D_inv (4x4) of the robot at (q, pose), base frame: q_dot = D_inv V, V = (v_E, w_z) (m/s, rad/s).");
-  m.def("i4r_arm_tip", [](const I4rModel& model, int i, double q) { return armTip(model, i, q); }, py::arg("model"), py::arg("leg"),
-        py::arg("q"), "A_i (m, base frame); NaN for a leg index outside 0..3.");
-  m.def("i4r_plate_attachment", [](const I4rModel& model, int i, const I4rPose& p) { return plateAttachment(model, i, p); },
+  m.def("i4r_arm_tip", [](const I4rModel& model, py::object i, double q) { return armTip(model, readIndex(i, "i4r_arm_tip", "leg", 4), q); }, py::arg("model"), py::arg("leg"),
+        py::arg("q"), "A_i (m, base frame); IndexError for a leg index outside 0..3.");
+  m.def("i4r_plate_attachment", [](const I4rModel& model, py::object i, const I4rPose& p) { return plateAttachment(model, readIndex(i, "i4r_plate_attachment", "leg", 4), p); },
         py::arg("model"), py::arg("leg"), py::arg("pose"), "B_i (m, base frame).");
   m.def("i4r_rod",
-        [](const I4rModel& model, int i, int j, double q, const I4rPose& p) {
-          const Rod r = rod(model, i, j, q, p);
+        [](const I4rModel& model, py::object i, py::object j, double q, const I4rPose& p) {
+          const int leg = readIndex(i, "i4r_rod", "leg", 4);
+          const Rod r = rod(model, leg, readIndex(j, "i4r_rod", "rod", 2), q, p);
           return py::make_tuple(r.A, r.B);
         },
         py::arg("model"), py::arg("leg"), py::arg("rod"), py::arg("q"), py::arg("pose"),
@@ -110,8 +111,10 @@ void bindRobots(py::module_& m) {
       .def_readonly("visible_px", &RodImage::visible_px, "length of the visible part (px)")
       .def_readonly("visible_fraction", &RodImage::visible_fraction, "visible length / projected length");
   m.def("i4r_image_rod",
-        [](const I4rModel& model, const CameraIntrinsics& cam, Arr cMb, int leg, int rodj, double q, const I4rPose& p) {
-          return imageRod(model, cam, readPose(cMb, "cMb"), leg, rodj, q, p);
+        [](const I4rModel& model, const CameraIntrinsics& cam, Arr cMb, py::object leg, py::object rodj, double q, const I4rPose& p) {
+          const Pose c = readPose(cMb, "cMb");
+          const int l = readIndex(leg, "i4r_image_rod", "leg", 4);
+          return imageRod(model, cam, c, l, readIndex(rodj, "i4r_image_rod", "rod", 2), q, p);
         },
         py::arg("model"), py::arg("camera"), py::arg("cMb"), py::arg("leg"), py::arg("rod"), py::arg("q"), py::arg("pose"),
         "Closed-form image of rod `rod` of leg `leg` at (q_leg, pose) seen by (camera, cMb).");
@@ -173,7 +176,7 @@ void bindRobots(py::module_& m) {
                         "A serial arm of revolute joints from standard DH parameters (robots/serial_arm.hpp).\n"
                         "Frames: base b, link frames 0..N (0 = b), flange e = N. Twists (v, w), linear first.\n"
                         "bJ (6 x N): (v, w) of the flange in b; eJe: the same in the flange frame. Units m, rad, s.\n"
-                        "A joint vector of the wrong size gives NaN results (never a number from missing entries).")
+                        "A joint vector of another size than dof is a ValueError naming the argument.")
       .def(py::init([](const std::vector<DhJoint>& joints, const std::string& name) {
              return SerialArm(SerialArmParameters{name, joints});
            }),
@@ -184,32 +187,35 @@ void bindRobots(py::module_& m) {
       .def_property_readonly("lower_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.lowerLimits()); }, "q_min per joint, rad")
       .def_property_readonly("upper_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.upperLimits()); }, "q_max per joint, rad")
       .def_property_readonly("speed_limits", [](const SerialArm& a) { return Eigen::VectorXd(a.speedLimits()); }, "qdot_max per joint, rad/s")
-      .def("within_limits", [](const SerialArm& a, Arr q, double tol) { return a.withinLimits(readJoints(q, "q"), tol); },
+      .def("within_limits", [](const SerialArm& a, Arr q, double tol) { return a.withinLimits(readJoints(q, "q", a.dof()), tol); },
            py::arg("q"), py::arg("tol") = 0.0, "q_min - tol <= q <= q_max + tol for every joint (rad)")
-      .def("limit_margins", [](const SerialArm& a, Arr q) { return Eigen::VectorXd(a.limitMargins(readJoints(q, "q"))); },
+      .def("limit_margins", [](const SerialArm& a, Arr q) { return Eigen::VectorXd(a.limitMargins(readJoints(q, "q", a.dof()))); },
            py::arg("q"), "per joint min(q - q_min, q_max - q), rad (negative when violated)")
-      .def("fk", [](const SerialArm& a, Arr q) { return poseMatrix(a.fk(readJoints(q, "q"))); }, py::arg("q"),
+      .def("fk", [](const SerialArm& a, Arr q) { return poseMatrix(a.fk(readJoints(q, "q", a.dof()))); }, py::arg("q"),
            "flange pose bMe(q) (4x4)")
-      .def("link_pose", [](const SerialArm& a, Arr q, int k) { return poseMatrix(a.linkPose(readJoints(q, "q"), k)); },
+      .def("link_pose", [](const SerialArm& a, Arr q, py::object k) {
+             const JointVector qq = readJoints(q, "q", a.dof());
+             return poseMatrix(a.linkPose(qq, readIndex(k, "SerialArm.link_pose", "k", a.dof() + 1)));
+           },
            py::arg("q"), py::arg("k"), "pose of link frame k (0 = base, N = flange) in b (4x4)")
       .def("jacobian", [](const SerialArm& a, Arr q) {
              ArmJacobian J;
-             a.jacobian(readJoints(q, "q"), J);
+             a.jacobian(readJoints(q, "q", a.dof()), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), "geometric Jacobian bJ (6 x N) in the base frame")
       .def("jacobian_flange", [](const SerialArm& a, Arr q) {
              ArmJacobian J;
-             a.jacobianFlange(readJoints(q, "q"), J);
+             a.jacobianFlange(readJoints(q, "q", a.dof()), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), "eJe (6 x N) in the flange frame")
       .def("jacobian_derivative", [](const SerialArm& a, Arr q, Arr qd) {
              ArmJacobian J;
-             a.jacobianDerivative(readJoints(q, "q"), readJoints(qd, "q_dot"), J);
+             a.jacobianDerivative(readJoints(q, "q", a.dof()), readJoints(qd, "q_dot", a.dof()), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), py::arg("q_dot"), "d/dt bJ(q(t)) along q_dot (6 x N)")
       .def("jacobian_flange_derivative", [](const SerialArm& a, Arr q, Arr qd) {
              ArmJacobian J;
-             a.jacobianFlangeDerivative(readJoints(q, "q"), readJoints(qd, "q_dot"), J);
+             a.jacobianFlangeDerivative(readJoints(q, "q", a.dof()), readJoints(qd, "q_dot", a.dof()), J);
              return Eigen::MatrixXd(J);
            }, py::arg("q"), py::arg("q_dot"), "d/dt eJe(q(t)) along q_dot (6 x N)")
       .def_property_readonly("ik_supported", &SerialArm::ikSupported, "True when the closed-form IK applies (6 joints, spherical wrist, ...)")

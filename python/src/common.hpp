@@ -66,6 +66,20 @@ Eigen::MatrixXd mapPoints(py::handle obj, const char* name, F&& f) {
 /// A joint vector (1-D, 1..kMaxArmJoints values, or exactly n when n > 0).
 JointVector readJoints(py::handle obj, const char* name, int n = -1);
 
+/// An index argument checked against [0, n): a Python int (any size) or a numpy integer.
+/// IndexError "<what>: <name> = <i> is not in 0..<n - 1>" outside the range (also for ints beyond
+/// 64 bits), TypeError for anything else. Returns the index.
+int readIndex(py::handle obj, const char* what, const char* name, long n);
+
+/// The Python object behind a C++ object created from Python (a subclass instance), for messages.
+std::string pythonClassName(py::handle self);
+
+/// Casts what a Python override returned to T, or raises TypeError (as an error_already_set)
+/// saying which method of which class returned what, and what was expected:
+/// "MyRobot.send() returned 'ok' (str); expected a StepStatus or None".
+template <typename T>
+T castReturn(const py::object& r, py::handle self, const char* method, const char* expected);
+
 /// A rigid transform aMb from a 4x4 homogeneous matrix: finite, last row (0, 0, 0, 1), an
 /// orthonormal rotation with determinant +1 (within 1e-6). ValueError otherwise.
 Pose readPose(py::handle obj, const char* name);
@@ -80,6 +94,24 @@ inline Matrix4d poseMatrix(const Pose& p) { return p.matrix(); }
 /// Checks the library's validate() result: empty, or ValueError "<what>: <reason>".
 inline void checkValid(const std::string& why, const char* what) {
   if (!why.empty()) throwValue(std::string(what) + ": " + why);
+}
+
+/// ValueError "<name>: not finite (a NaN or Inf)" unless every coefficient of m is finite.
+template <typename M>
+const M& requireFinite(const M& m, const char* name) {
+  if (!m.allFinite()) throwValue(std::string(name) + ": not finite (a NaN or Inf)");
+  return m;
+}
+
+[[noreturn]] void throwReturnType(const py::object& r, py::handle self, const char* method, const char* expected);
+
+template <typename T>
+T castReturn(const py::object& r, py::handle self, const char* method, const char* expected) {
+  try {
+    return r.cast<T>();
+  } catch (const py::cast_error&) {
+    throwReturnType(r, self, method, expected);
+  }
 }
 
 void bindGeometry(py::module_& m);

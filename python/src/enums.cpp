@@ -69,11 +69,12 @@ void bindEnums(py::module_& m) {
   bindEnum<FrameStatus>(m, "FrameStatus", "What CameraSource.grab() returns: New, NoFrame (nothing new; text 'none'), Failed, Ended.",
                         {{"New", FrameStatus::New}, {"NoFrame", FrameStatus::None}, {"Failed", FrameStatus::Failed},
                          {"Ended", FrameStatus::Ended}});
-  bindEnum<Visibility>(m, "Visibility", "Where a projected point falls.",
+  bindEnum<Visibility>(m, "Visibility", "Where a projected point falls (NotFinite: a NaN or Inf coordinate, nothing projected).",
                        {{"InView", Visibility::InView},
                         {"OutsideImage", Visibility::OutsideImage},
                         {"BehindCamera", Visibility::BehindCamera},
-                        {"InvalidCamera", Visibility::InvalidCamera}});
+                        {"InvalidCamera", Visibility::InvalidCamera},
+                        {"NotFinite", Visibility::NotFinite}});
   bindEnum<InteractionAt>(m, "InteractionAt", "Where classic IBVS takes L: at the current, desired or mean features.",
                           {{"Current", InteractionAt::Current}, {"Desired", InteractionAt::Desired},
                            {"Mean", InteractionAt::Mean}});

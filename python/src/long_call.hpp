@@ -62,10 +62,16 @@ LongCallResult<R> runLongCall(F&& f) {
     py::gil_scoped_release release;
     std::thread worker([&] {
       callbackContext() = &ctx;
-      try {
-        out.value = f(&interrupt);
-      } catch (...) {
-        failure = std::current_exception();
+      {
+        // One Python thread state for the whole call: the callbacks' gil_scoped_acquire then
+        // reuse it instead of creating and destroying one per call into Python.
+        py::gil_scoped_acquire keep_thread_state;
+        py::gil_scoped_release run_without_gil;
+        try {
+          out.value = f(&interrupt);
+        } catch (...) {
+          failure = std::current_exception();
+        }
       }
       callbackContext() = nullptr;
       std::lock_guard<std::mutex> lock(mu);

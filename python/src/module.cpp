@@ -78,6 +78,36 @@ JointVector readJoints(py::handle obj, const char* name, int n) {
   return v;
 }
 
+int readIndex(py::handle obj, const char* what, const char* name, long n) {
+  py::object o = py::reinterpret_borrow<py::object>(obj);
+  if (py::isinstance<py::bool_>(o) || !PyIndex_Check(o.ptr()))
+    throwType(std::string(what) + ": " + name + ": expected an int, got " +
+              std::string(py::str(py::type::handle_of(o).attr("__name__"))));
+  py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(o.ptr()));
+  if (!i) throw py::error_already_set();
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow != 0 || v < 0 || v >= n) {
+    const std::string shown = overflow != 0 ? std::string(py::str(i)) : std::to_string(v);
+    throw py::index_error(std::string(what) + ": " + name + " = " + shown + " is not in 0.." + std::to_string(n - 1));
+  }
+  return static_cast<int>(v);
+}
+
+std::string pythonClassName(py::handle self) {
+  if (!self) return "?";
+  return std::string(py::str(py::type::handle_of(self).attr("__qualname__")));
+}
+
+void throwReturnType(const py::object& r, py::handle self, const char* method, const char* expected) {
+  std::string shown = py::repr(r).cast<std::string>();
+  if (shown.size() > 60) shown = shown.substr(0, 57) + "...";
+  const std::string msg = pythonClassName(self) + "." + method + "() returned " + shown + " (" +
+                          std::string(py::str(py::type::handle_of(r).attr("__name__"))) + "); expected " + expected;
+  PyErr_SetString(PyExc_TypeError, msg.c_str());
+  throw py::error_already_set();
+}
+
 Pose readPose(py::handle obj, const char* name) {
   const Eigen::MatrixXd M = readMatrix(obj, name, 4, 4);
   if (!M.allFinite()) throwValue(std::string(name) + ": not finite (a NaN or Inf in the 4x4 matrix)");

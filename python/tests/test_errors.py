@@ -53,8 +53,10 @@ def test_wrong_shape_is_refused_with_the_expected_shape():
         ibvs.step(XY, np.ones(3))
     with pytest.raises(ValueError, match=r"cV: expected shape \(6,\)"):
         vservo.integrate_body_twist(np.eye(4), np.zeros(5), 0.1)
-    with pytest.raises(ValueError, match=r"q: expected 1 to 8 joint values, got 9"):
+    with pytest.raises(ValueError, match=r"q: expected shape \(6,\), got \(9,\)"):
         vservo.denso_vs6556g().fk(np.zeros(9))
+    with pytest.raises(ValueError, match=r"q: expected 1 to 8 joint values, got 9"):
+        vservo.RobotState().q = np.zeros(9)
 
 
 def test_any_strides_are_read_correctly_for_small_arrays():

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json as _json
 import os as _os
+import time as _time
 from pathlib import Path as _Path
 
 import numpy as _np
@@ -49,18 +50,20 @@ def scenario(source, name: str | None = None) -> "_vservo.Scenario":
     raise TypeError(f"scenario: expected a path, a dict or a Scenario, got {type(source).__name__}")
 
 
-def frames(source, skip_failed: bool = True):
-    """The New frames of an image source (ImageFileSource, VideoFileSource, LiveCameraSource, or
-    the result of open_image_source), in order, until it ends: each a Frame with ``.image`` (uint8
-    numpy array), ``.index`` and ``.capture_time_s``.
+def frames(source, skip_failed: bool = True, poll_s: float = 0.001):
+    """The New frames of an image source (ImageFileSource, VideoFileSource, LiveCameraSource,
+    ThreadedCamera, or the result of open_image_source), in order, until it ends: each a Frame
+    with ``.image`` (uint8 numpy array), ``.index`` (the source's number of the frame: not a count
+    of the delivered frames, see Frame.index) and ``.capture_time_s``.
 
     A Failed frame (a missing, unreadable or wrong-size file, a frame the decoder could not
     return) is skipped when ``skip_failed`` (``source.last_error`` says why), else raises
-    ``RuntimeError`` with that reason. A source with nothing new (``FrameStatus.NoFrame``) is polled
-    again.
+    ``RuntimeError`` with that reason. A source with nothing new yet (``FrameStatus.NoFrame``: a
+    ThreadedCamera between two captures) is polled again after sleeping ``poll_s`` seconds (not a
+    busy wait; a ThreadedCamera never ends: break out of the loop).
 
-        for f in vservo.frames(vservo.ImageFileSource("seq/image.%04d.pgm")):
-            tracker.track(f.image)
+        for k, f in enumerate(vservo.frames(vservo.ImageFileSource("seq/image.%04d.pgm"))):
+            ok = tracker.initialise(f.image, seed) if k == 0 else tracker.track(f.image)
     """
     while True:
         status, frame = source.grab_next()
@@ -68,8 +71,11 @@ def frames(source, skip_failed: bool = True):
             yield frame
         elif status == _vservo.FrameStatus.Ended:
             return
-        elif status == _vservo.FrameStatus.Failed and not skip_failed:
-            raise RuntimeError(f"{source.name()}: frame failed: {source.last_error}")
+        elif status == _vservo.FrameStatus.Failed:
+            if not skip_failed:
+                raise RuntimeError(f"{source.name()}: frame failed: {source.last_error}")
+        else:
+            _time.sleep(poll_s)
 
 
 def trajectory_array(columns, data, text_column, text):

@@ -239,6 +239,7 @@ void ArmCameraParts::truth(Measurements& m) const {
     const Projection p = project(setup_.camera, cMb * Vector3d(bP_.col(i)));
     m.point_status[static_cast<std::size_t>(i)] =
         p.visibility == Visibility::InView ? FeatureStatus::Ok
+                                           : p.visibility == Visibility::NotFinite ? FeatureStatus::NotFound
                                            : (p.visibility == Visibility::BehindCamera ? FeatureStatus::BehindCamera
                                                                                        : FeatureStatus::OutOfView);
   }

@@ -135,6 +135,11 @@ Projection project(const CameraIntrinsics& cam, const Vector3d& cP, double min_d
     p.visibility = Visibility::InvalidCamera;
     return p;
   }
+  if (!cP.allFinite()) {
+    p.Z = kNaN;
+    p.visibility = Visibility::NotFinite;
+    return p;
+  }
   if (!(cP.z() > min_depth)) {
     p.visibility = Visibility::BehindCamera;
     return p;

@@ -466,19 +466,19 @@ TrackingResult runTracking(const TrackingConfig& cfg, const fs::path& out, const
           for (const auto& lt : l.lines) {
             std::vector<cv::Point> curve;
             for (int k = 0; k <= 16; ++k) {
-              const Vector2d p = lt.lens().toImage(lt.edge().p0 + (lt.edge().p1 - lt.edge().p0) * (k / 16.0));
+              const Vector2d p = lt.lens().toImage(lt.lastEdge().p0 + (lt.lastEdge().p1 - lt.lastEdge().p0) * (k / 16.0));
               if (p.allFinite()) curve.emplace_back(cvRound(p.x() * 16), cvRound(p.y() * 16));
             }
             if (curve.size() >= 2)
               cv::polylines(o, curve, false, lt.status() == FeatureStatus::Ok ? ok_c : lost_c, 1, cv::LINE_AA, 4);
           }
         } else if (l.dot) {
-          const Vector2d c = l.dot->centroid();
+          const Vector2d c = l.dot->lastCentroid();
           cv::drawMarker(o, cv::Point(cvRound(c.x()), cvRound(c.y())), l.dot->status() == FeatureStatus::Ok ? ok_c : lost_c,
                          cv::MARKER_CROSS, 9, 1, cv::LINE_AA);
           cv::rectangle(o, l.dot->box(), l.dot->status() == FeatureStatus::Ok ? ok_c : lost_c, 1);
         } else if (l.corner) {
-          const Vector2d c = l.corner->position();
+          const Vector2d c = l.corner->lastPosition();
           cv::drawMarker(o, cv::Point(cvRound(c.x()), cvRound(c.y())), l.corner->status() == FeatureStatus::Ok ? ok_c : lost_c,
                          cv::MARKER_TILTED_CROSS, 9, 1, cv::LINE_AA);
         } else if (l.tag && l.was_ok) {

@@ -55,6 +55,9 @@ ServoLoop::ServoLoop(Robot& robot, CameraSource& camera, FeatureExtractor& extra
   if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("LoopSettings: " + why);
   if (!(period_ > 0.0) || !std::isfinite(period_))
     throw InvalidArgument("ServoLoop: robot '" + std::string(robot.name()) + "': period_s() must be a finite number > 0");
+  if (extractor.pointCount() < 0 || extractor.lineCount() < 0)
+    throw InvalidArgument("ServoLoop: extractor '" + std::string(extractor.name()) + "': pointCount() and lineCount() must be >= 0, got " +
+                          std::to_string(extractor.pointCount()) + " and " + std::to_string(extractor.lineCount()));
   meas_.resize(extractor.pointCount(), extractor.lineCount());
   command_ = Command::zero(CommandKind::CameraTwist);
 }
@@ -158,6 +161,15 @@ LoopResult ServoLoop::runCycles(const LoopRun& r) {
       const FrameStatus fs = camera_.grab(FrameRequest{cycle_, c.time_s}, frame_);
       if (fs == FrameStatus::New) {
         extractor_.extract(frame_, meas_);
+        if (meas_.pointCount() != extractor_.pointCount() || meas_.lineCount() != extractor_.lineCount()) {
+          stop = StopDecision{RunStatus::Failed, StepStatus::InvalidInput};
+          res.message = "extractor '" + std::string(extractor_.name()) + "' measured " +
+                        std::to_string(meas_.pointCount()) + " points and " + std::to_string(meas_.lineCount()) +
+                        " lines in frame " + std::to_string(frame_.index) + " of camera '" +
+                        std::string(camera_.name()) + "', but declares " + std::to_string(extractor_.pointCount()) +
+                        " points and " + std::to_string(extractor_.lineCount()) +
+                        " lines (pointCount(), lineCount(); a pass-through extractor copies the camera's features)";
+        }
         c.new_frame = true;
         c.frame = &frame_;
         ++res.frames;
@@ -274,6 +286,13 @@ LoopResult ServoLoop::runCycles(const LoopRun& r) {
   }
   res.cycles = cycle_ - start_cycle;
   res.time_s = now();
+  res.duration_s = res.time_s - run_start_s;
+  if (res.status == RunStatus::MaxIterations && res.frames == 0 && res.message.empty())
+    res.message = "camera '" + std::string(camera_.name()) + "' delivered no frame in " + std::to_string(res.cycles) +
+                  " cycles (" + formatNumber(res.duration_s) + " s)" +
+                  (res.timing.failed_frames > 0
+                       ? ": grab() returned Failed " + std::to_string(res.timing.failed_frames) + " times"
+                       : ": grab() never returned New");
   res.first_converged_s = monitor.firstConvergedTime();
   if (wall) {
     res.timing.compute = DurationSummary::of(h_compute);

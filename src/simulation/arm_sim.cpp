@@ -229,7 +229,8 @@ PointObservation observePoints(const CameraIntrinsics& camera, const Pose& bMc, 
   for (int i = 0; i < 4; ++i) {
     const Projection p = project(camera, cMb * Vector3d(bP.col(i)));
     o.Z(i) = p.Z;
-    if (p.visibility == Visibility::BehindCamera || p.visibility == Visibility::InvalidCamera) {
+    if (p.visibility == Visibility::BehindCamera || p.visibility == Visibility::InvalidCamera ||
+        p.visibility == Visibility::NotFinite) {
       o.all_in_front = false;
       o.all_in_image = false;
       o.xy.col(i).setConstant(kNaN);

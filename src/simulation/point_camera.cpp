@@ -44,8 +44,8 @@ void PointCamera::observeExact(const Pose& bMc, Measurements& m) const {
     const Projection p = project(s_.camera, cMb * Vector3d(bP_.col(i)));
     auto& st = m.point_status[static_cast<std::size_t>(i)];
     m.depth_m(i) = p.Z;
-    if (p.visibility == Visibility::BehindCamera) {
-      st = FeatureStatus::BehindCamera;
+    if (p.visibility == Visibility::BehindCamera || p.visibility == Visibility::NotFinite) {
+      st = p.visibility == Visibility::BehindCamera ? FeatureStatus::BehindCamera : FeatureStatus::NotFound;
       m.uv.col(i).setConstant(kNaN);
       m.xy.col(i).setConstant(kNaN);
       continue;

@@ -42,8 +42,19 @@ LineTracker::LineTracker(const LineTrackerSettings& s, const CameraIntrinsics& c
   if (const std::string why = camera.validate(); !why.empty()) throw InvalidArgument("line tracker: camera." + why);
 }
 
+TrackedEdge LineTracker::edge() const {
+  TrackedEdge e = edge_;
+  if (status_ != FeatureStatus::Ok) {
+    e.line.setConstant(kNaN);
+    e.p0.setConstant(kNaN);
+    e.p1.setConstant(kNaN);
+  }
+  return e;
+}
+
 Vector2d LineTracker::endImage(int k) const {
   checkedIndex("LineTracker::endImage", "k", k, 2);
+  if (status_ != FeatureStatus::Ok) return Vector2d::Constant(kNaN);
   const Vector2d d = (edge_.p1 - edge_.p0).normalized();
   const Vector2d p = k == 0 ? Vector2d(edge_.p0 + s_.edge.end_margin_px * d) : Vector2d(edge_.p1 - s_.edge.end_margin_px * d);
   return lens_.toImage(p);

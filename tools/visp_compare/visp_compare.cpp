@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
       if (!ok) ++lost_o;
       if (!visp.ok[k]) ++lost_v;
       if (!ok || !visp.ok[k]) continue;
-      const Vector3d& l = lt.edge().line;
+      const Vector3d l = lt.edge().line;
       const auto& e = visp.ends[k];
       dist.push_back(std::max(std::abs(l.x() * e[0] + l.y() * e[1] + l.z()), std::abs(l.x() * e[2] + l.y() * e[3] + l.z())));
       if (k == 16) {

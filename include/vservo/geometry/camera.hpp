@@ -22,6 +22,7 @@
 #include <string_view>
 
 #include "vservo/core/types.hpp"
+#include "vservo/core/units.hpp"
 
 namespace vservo {
 
@@ -108,8 +109,9 @@ struct CameraIntrinsics {
 };
 
 /// InvalidCamera: the intrinsics do not validate (fx or fy not > 0, a size not > 0, a NaN): no
-/// projection is computed (xy and uv are NaN).
-enum class Visibility { InView, OutsideImage, BehindCamera, InvalidCamera };
+/// projection is computed (xy and uv are NaN). NotFinite: the point has a NaN or Inf coordinate
+/// (xy, uv and Z are NaN).
+enum class Visibility { InView, OutsideImage, BehindCamera, InvalidCamera, NotFinite };
 
 constexpr std::string_view toString(Visibility v) {
   switch (v) {
@@ -117,26 +119,28 @@ constexpr std::string_view toString(Visibility v) {
     case Visibility::OutsideImage: return "outside_image";
     case Visibility::BehindCamera: return "behind_camera";
     case Visibility::InvalidCamera: return "invalid_camera";
+    case Visibility::NotFinite: return "not_finite";
   }
   return "behind_camera";
 }
 
 /// Projection of one 3D point.
 struct Projection {
-  Vector2d xy = Vector2d::Zero();  ///< normalised, undistorted (undefined when behind the camera)
-  Vector2d uv = Vector2d::Zero();  ///< image pixel, distorted (undefined when behind the camera)
-  double Z = 0.0;                  ///< depth along the optical axis, metres
+  Vector2d xy = Vector2d::Constant(kNaN);  ///< normalised, undistorted (NaN unless projected)
+  Vector2d uv = Vector2d::Constant(kNaN);  ///< image pixel, distorted (NaN unless projected)
+  double Z = kNaN;                         ///< depth along the optical axis, metres (NaN: not finite)
   Visibility visibility = Visibility::BehindCamera;
 };
 
 /// Projects cP (metres, camera frame) through the lens. Projection::visibility:
 ///   InView         in front of the camera (Z > min_depth), its pixel inside the image
 ///   OutsideImage   in front of the camera, its pixel outside the image, or beyond the
-///                  distortion's fold (LensDistortion::maxRadius) (also a NaN X or Y: the pixel
-///                  is then NaN)
-///   BehindCamera   Z <= min_depth, or a NaN Z (xy and uv are not computed)
+///                  distortion's fold (LensDistortion::maxRadius)
+///   BehindCamera   Z <= min_depth (xy and uv are NaN: not computed)
 ///   InvalidCamera  the intrinsics do not validate (checked at every call: a few comparisons);
 ///                  xy and uv are NaN
+///   NotFinite      a NaN or Inf coordinate in cP (checked first after the camera): xy, uv and
+///                  Z are NaN - never a number made from a NaN
 Projection project(const CameraIntrinsics& cam, const Vector3d& cP, double min_depth = 1e-6);
 
 }  // namespace vservo

@@ -136,7 +136,8 @@ struct LoopResult {
   long cycles = 0;         ///< cycles run by this run()
   long frames = 0;         ///< new frames measured
   long updates = 0;        ///< controller updates that returned Ok at a new frame
-  double time_s = 0.0;     ///< the loop's clock at the end
+  double time_s = 0.0;     ///< the loop's clock at the end (simulated: cycle * period; wall clock: monotonicSeconds())
+  double duration_s = 0.0; ///< this run's length on the loop's clock, s (time_s minus its value at the start)
   double first_converged_s = kNaN;
   LoopTimingReport timing;  ///< wall clock only
   std::string realtime;     ///< wall clock with realtime: "SCHED_FIFO 80, memory locked" or why not
@@ -153,8 +154,8 @@ struct LoopRun {
 
 class ServoLoop {
  public:
-  /// The parts must outlive the loop. Throws InvalidArgument on bad settings or a robot period
-  /// that is not a finite number > 0.
+  /// The parts must outlive the loop. Throws InvalidArgument on bad settings, a robot period
+  /// that is not a finite number > 0, or an extractor declaring a negative number of points or lines.
   ServoLoop(Robot& robot, CameraSource& camera, FeatureExtractor& extractor, const LoopSettings& settings = {});
 
   /// Runs one controller to its stop rule (or its end). Throws InvalidArgument, before anything
@@ -182,9 +183,15 @@ class ServoLoop {
   ///   Failed          [FeatureLost] the camera has no more frames (grab() returned Ended; the
   ///                   message says "camera '...' has no more frames": the end of an image
   ///                   sequence or video, not a lost feature)
+  ///   Failed          [InvalidInput] the extractor wrote another number of points or lines than
+  ///                   it declares (FeatureExtractor::pointCount(), lineCount()), e.g. a camera
+  ///                   delivering 3 points through a PassThroughExtractor of 4 (the message names
+  ///                   the extractor, the camera and both counts)
   ///   RobotSilent     [RobotSilent] state() or send() reported RobotSilent (message)
   ///   StaleImage      [StaleImage] wall clock: the newest image older than max_image_age_s
   ///   DeadlineMissed  [DeadlineMissed] wall clock: more than max_deadline_misses late cycles
+  /// A run that ends MaxIterations without having measured any frame says so in the message
+  /// ("camera '...' delivered no frame in N cycles").
   LoopResult run(const LoopRun& run);
 
   long cycle() const { return cycle_; }

@@ -56,7 +56,8 @@ class PointCamera final : public CameraSource {
   /// like any frame.
   void capture(double time_s, Frame& frame);
   /// The exact projection at a camera pose (no noise). Per point: Ok inside the image, OutOfView
-  /// outside it, BehindCamera (NaN pixels) at Z <= 1e-6 m.
+  /// outside it, BehindCamera (NaN pixels) at Z <= 1e-6 m, NotFound (NaN pixels and depth) for a
+  /// non-finite camera pose or point.
   void observeExact(const Pose& bMc, Measurements& m) const;
   const PointCameraSettings& settings() const { return s_; }
   int points() const { return static_cast<int>(bP_.cols()); }

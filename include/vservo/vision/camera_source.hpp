@@ -24,7 +24,13 @@
 namespace vservo {
 
 struct Frame {
-  long index = -1;  ///< capture counter of the source (0, 1, ...)
+  /// The source's number for this frame, increasing (-1: none yet). Not a count of delivered
+  /// frames: failed frames and ImageSourceSettings::step advance it too, so it need not start at
+  /// 0 nor be contiguous among delivered frames (ImageFileSource: the position in its file list,
+  /// counted from `first`, missing files included; a video: the frame's number in the file; the
+  /// simulated cameras: their frame counter, from the loop's cycle for the rod cameras). Test
+  /// "first frame" with a flag, not with index == 0.
+  long index = -1;
   double capture_time_s = kNaN;  ///< on the loop's clock
   bool has_image = false;
   Image image;             ///< when has_image

@@ -74,8 +74,12 @@ class LineTracker {
   /// of the camera's size (checkTrackerImage).
   bool track(const cv::Mat& grey);
   FeatureStatus status() const { return status_; }
-  const TrackedEdge& edge() const { return edge_; }  ///< ideal pixels
-  /// The extent's two ends in image pixels: k = 0 or 1 (IndexError, core/error.hpp, otherwise).
+  /// The measured edge, ideal pixels. A lost edge (status() not Ok) has NaN line, p0 and p1
+  /// (never the last frame's values); lastEdge() is where it was last measured.
+  TrackedEdge edge() const;
+  const TrackedEdge& lastEdge() const { return edge_; }  ///< ideal pixels, the last measured edge
+  /// The extent's two ends in image pixels: k = 0 or 1 (IndexError, core/error.hpp, otherwise);
+  /// NaN when the edge is lost.
   Vector2d endImage(int k) const;
   long reinitialisations() const { return reinit_; }
   long lostFrames() const { return lost_; }
@@ -122,8 +126,12 @@ class DotTracker {
   /// of the camera's size (checkTrackerImage).
   bool track(const cv::Mat& grey);
   FeatureStatus status() const { return status_; }
-  const Vector2d& centroid() const { return c_; }  ///< image pixels
-  Vector2d normalized() const { return camera_.normalizedFromImage(c_); }
+  /// Image pixels; NaN when the dot is lost (status() not Ok: never the last frame's centroid).
+  Vector2d centroid() const { return status_ == FeatureStatus::Ok ? c_ : Vector2d(Vector2d::Constant(kNaN)); }
+  /// Where the dot was last measured (image pixels), also while it is lost: for overlays.
+  const Vector2d& lastCentroid() const { return c_; }
+  /// Undistorted normalised coordinates of centroid() (NaN when lost).
+  Vector2d normalized() const { return camera_.normalizedFromImage(centroid()); }
   double area() const { return m00_; }
   double mu20() const { return mu20_; }
   double mu11() const { return mu11_; }
@@ -178,7 +186,10 @@ class CornerPointTracker {
   /// of the camera's size (checkTrackerImage).
   bool track(const cv::Mat& grey);
   FeatureStatus status() const { return status_; }
-  const Vector2d& position() const { return p_; }
+  /// Image pixels; NaN when the corner is lost (status() not Ok: never the last frame's position).
+  Vector2d position() const { return status_ == FeatureStatus::Ok ? p_ : Vector2d(Vector2d::Constant(kNaN)); }
+  /// Where the corner was last measured (image pixels), also while it is lost: for overlays.
+  const Vector2d& lastPosition() const { return p_; }
   double sigmaPx() const { return sigma_; }
   long reinitialisations() const { return reinit_; }
   long lostFrames() const { return lost_; }
