@@ -60,7 +60,9 @@ set_target_properties(vservo_python PROPERTIES
   INSTALL_RPATH "$ORIGIN/${vservo_py_to_lib}")
 
 # The pure-Python part of the package, copied next to the module at every build.
-file(GLOB vservo_py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vservo/*.py)
+# With the type stubs of the extension module (_vservo.pyi, from gen_stubs.py) and py.typed.
+file(GLOB vservo_py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vservo/*.py
+  ${CMAKE_CURRENT_SOURCE_DIR}/vservo/*.pyi ${CMAKE_CURRENT_SOURCE_DIR}/vservo/py.typed)
 set(vservo_py_copied)
 foreach(f IN LISTS vservo_py_sources)
   get_filename_component(n ${f} NAME)
@@ -91,9 +93,12 @@ if(VSERVO_BUILD_TESTS)
   # takes arrays or indices, each case in a worker process under a timeout (python/tests/test_properties.py).
   add_test(NAME python_properties
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_properties.py)
+  # The shipped type stubs (python/vservo/_vservo.pyi) are what the built module gives: they cannot drift.
+  add_test(NAME python_stubs
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gen_stubs.py --check ${CMAKE_CURRENT_SOURCE_DIR}/vservo/_vservo.pyi)
   # The examples (examples/python/) and the notebook (examples/notebooks/), run as a user would.
   file(GLOB vservo_py_examples ${PROJECT_SOURCE_DIR}/examples/python/*.py)
-  set(vservo_py_tests python_pytest python_properties)
+  set(vservo_py_tests python_pytest python_properties python_stubs)
   foreach(ex IN LISTS vservo_py_examples)
     get_filename_component(n ${ex} NAME_WE)
     add_test(NAME python_example_${n} COMMAND ${Python3_EXECUTABLE} ${ex})

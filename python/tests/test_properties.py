@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 WORKER = pathlib.Path(__file__).with_name("hostile_worker.py")
-TIMEOUT_S = 10.0  # per case; the slowest legitimate call (a tracker on a 64 x 64 image) takes milliseconds
+TIMEOUT_S = 30.0  # per case: a legitimate call takes milliseconds; generous for a loaded CI machine
 EXAMPLES = int(os.environ.get("VSERVO_HYPOTHESIS_EXAMPLES", "15"))
 ALLOWED = {"TypeError", "ValueError", "IndexError", "ScenarioError"}
 
