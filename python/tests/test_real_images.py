@@ -338,8 +338,9 @@ def test_a_threaded_camera_delivers_a_file_sources_frames_without_waiting(tmp_pa
         assert status != vservo.FrameStatus.Ended
         if status == vservo.FrameStatus.New:
             seen.append(int(frame.image[0, 0]))
-        elif captured_before >= 4:
+        elif status == vservo.FrameStatus.NoFrame and captured_before >= 4:
             break  # all four were published before this grab, which found none pending
+        # (Failed: the capture after the last file; a frame may still be pending behind it)
     cam.stop()
     # every frame taken is one of the files, in order; any the loop missed are counted as dropped
     assert seen and seen == sorted(seen) and set(seen) <= {50, 51, 52, 53}
