@@ -21,6 +21,15 @@ namespace vservo::python {
 
 namespace {
 
+/// A point count from Python: at most kMaxPoints (the library refuses n < 1 itself); a larger n
+/// would be a MemoryError at best.
+constexpr Eigen::Index kMaxPoints = 100000;
+Eigen::Index pointCountArg(Eigen::Index n) {
+  if (n > kMaxPoints)
+    throwValue("n_points: at most " + std::to_string(kMaxPoints) + " points, got " + std::to_string(n));
+  return n;
+}
+
 /// The measured edges from numpy: lines (16, 3) pixel-frame lines, valid (16,) booleans (default:
 /// all True).
 LegEdgeMeasurement readEdges(py::handle lines, py::handle valid) {
@@ -70,8 +79,8 @@ void bindControl(py::module_& m) {
                         "Classic image-based visual servoing with n point features (control/ibvs.hpp).\n"
                         "e = s - s* (normalised points), cV = -lambda L^+ e, cV the camera twist (v, w) in the\n"
                         "camera frame (m/s, rad/s). Preallocated for n points; step() never raises.")
-      .def(py::init<const PointIbvsSettings&, Eigen::Index>(), py::arg("settings"), py::arg("n_points"),
-           "ValueError on bad settings or n_points < 1.")
+      .def(py::init([](const PointIbvsSettings& s, Eigen::Index n) { return new PointIbvs(s, pointCountArg(n)); }),
+           py::arg("settings"), py::arg("n_points"), "ValueError on bad settings or n_points outside 1..100000.")
       .def("set_desired",
            [](PointIbvs& c, Arr xy_star, Arr Z_star) {
              const Eigen::Matrix2Xd s = readMatrix(xy_star, "xy_star", 2, c.size());
@@ -110,7 +119,8 @@ void bindControl(py::module_& m) {
   py::class_<PointAibvs>(m, "PointAibvs",
                          "Acceleration-command IBVS (control/aibvs.hpp): cA (m/s^2, rad/s^2, camera frame) from the\n"
                          "normalised points, their depths and the current camera twist cV.")
-      .def(py::init<const AibvsSettings&, Eigen::Index>(), py::arg("settings"), py::arg("n_points"))
+      .def(py::init([](const AibvsSettings& s, Eigen::Index n) { return new PointAibvs(s, pointCountArg(n)); }),
+           py::arg("settings"), py::arg("n_points"), "ValueError on bad settings or n_points outside 1..100000.")
       .def("set_desired", [](PointAibvs& c, Arr xy_star) { c.setDesired(readMatrix(xy_star, "xy_star", 2, c.size())); },
            py::arg("xy_star"), "Desired normalised points (2 x n).")
       .def("step",
@@ -237,10 +247,21 @@ void bindControl(py::module_& m) {
       .def_property_readonly("name", [](const Controller& c) { return std::string(c.name()); }, "the law's name ('point_ibvs', 'aibvs', 'leg_edge_ibvs', 'hold_still')")
       .def("error_norm", &Controller::errorNorm, "|e| at the last update with measurements (NaN before)");
   py::class_<HoldStill, Controller>(m, "HoldStill", "Holds the robot still: a zero command of one kind.")
-      .def(py::init<CommandKind, int>(), py::arg("kind") = CommandKind::CameraTwist, py::arg("size") = 6);
+      .def(py::init([](CommandKind kind, long long size) {
+             const bool camera = kind == CommandKind::CameraTwist || kind == CommandKind::CameraAcceleration;
+             if (camera ? size != 6 : (size < 1 || size > kMaxCommandSize))
+               throwValue("size: a " + std::string(toString(kind)) + " command has " +
+                          (camera ? std::string("6 values") : "1 to " + std::to_string(kMaxCommandSize) + " values (one per joint)") +
+                          ", got " + std::to_string(size));
+             return new HoldStill(kind, static_cast<int>(size));
+           }),
+           py::arg("kind") = CommandKind::CameraTwist, py::arg("size") = 6,
+           "size: 6 for the camera kinds, the number of joints (1 to 8) for the joint kinds (ValueError otherwise).");
   py::class_<PointIbvsController, Controller>(m, "PointIbvsController",
                                               "Classic IBVS behind the Controller interface: reads Measurements.xy, commands cV.")
-      .def(py::init<const PointIbvsSettings&, Eigen::Index, const PointDepthSettings&, const VelocityLimits&>(),
+      .def(py::init([](const PointIbvsSettings& s, Eigen::Index n, const PointDepthSettings& d, const VelocityLimits& v) {
+             return new PointIbvsController(s, pointCountArg(n), d, v);
+           }),
            py::arg("law"), py::arg("n_points"), py::arg("depth") = PointDepthSettings{}, py::arg("saturation") = VelocityLimits{})
       .def("set_desired",
            [](PointIbvsController& c, Arr xy_star, Arr Z_star) {
@@ -251,8 +272,10 @@ void bindControl(py::module_& m) {
       .def_property_readonly("law", &PointIbvsController::law, py::return_value_policy::reference_internal, "the PointIbvs law (its error, interaction matrix, report)")
       .def_property_readonly("twist", [](const PointIbvsController& c) { return Twist(c.twist()); }, "the twist cV (6,) computed at the last frame, camera frame (m/s, rad/s)");
   py::class_<AibvsController, Controller>(m, "AibvsController", "AIBVS behind the Controller interface: commands cA.")
-      .def(py::init<const AibvsSettings&, Eigen::Index, const PointDepthSettings&>(), py::arg("law"), py::arg("n_points"),
-           py::arg("depth") = PointDepthSettings{})
+      .def(py::init([](const AibvsSettings& s, Eigen::Index n, const PointDepthSettings& d) {
+             return new AibvsController(s, pointCountArg(n), d);
+           }),
+           py::arg("law"), py::arg("n_points"), py::arg("depth") = PointDepthSettings{})
       .def("set_desired", [](AibvsController& c, Arr xy_star) {
              c.setDesired(readMatrix(xy_star, "xy_star", 2, c.law().size()));
            }, py::arg("xy_star"), "Desired normalised points (2 x n). ValueError on a size mismatch or a NaN.");

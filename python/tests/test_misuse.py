@@ -425,6 +425,20 @@ def test_p9_non_finite_poses_and_rotations_raise_value_error_naming_the_argument
         vservo.integrate_body_twist(np.full((4, 4), np.nan), np.zeros(6), 0.1)
 
 
+def test_p9_counts_beyond_what_the_library_can_hold_raise_value_error_not_memory_error_or_overflow():
+    # found by the hypothesis suite (test_properties.py)
+    with pytest.raises(ValueError, match=r"n_points: at most 100000 points, got 2147483648"):
+        vservo.PointIbvs(vservo.PointIbvsSettings(), 2**31)
+    with pytest.raises(ValueError, match=r"points: expected 0 to 1000000, got -1"):
+        vservo.Measurements(-1, 0)
+    with pytest.raises(ValueError, match=r"lines: expected 0 to 1000000, got -1"):
+        vservo.PassThroughExtractor(4, -1)
+    with pytest.raises(ValueError, match=r"size: a joint_velocity command has 1 to 8 values"):
+        vservo.HoldStill(vservo.CommandKind.JointVelocity, 100)
+    with pytest.raises(ValueError, match=r"size: a camera_twist command has 6 values, got 3"):
+        vservo.HoldStill(vservo.CommandKind.CameraTwist, 3)
+
+
 # ---------------------------------------------------------------- P11: one line layout
 
 

@@ -10,7 +10,9 @@
 //
 // Every tracker: initialise() from the operator's hint (two points, a pixel, a tag id), track()
 // at each following frame. A frame where the feature cannot be measured makes it NotFound (never
-// a guess); the next frames try to re-initialise it through the detector path (LSD segments near
+// a guess: its coordinates are NaN, centroid(), position(), edge().line; lastCentroid(),
+// lastPosition(), lastEdge() say where it was last measured); the next frames try to
+// re-initialise it through the detector path (LSD segments near
 // the last line, blobs near the last dot, corners near the last corner, the tag detector), and
 // each success is counted (reinitialisations()). Fast motion: each tracker predicts the feature
 // from its last two positions (constant velocity) and, when the normal search fails there, widens
