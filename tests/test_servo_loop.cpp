@@ -697,3 +697,13 @@ TEST(ServoLoopWallClock, BadLoopSettingsAreRefusedNamingTheField) {
   ls.max_image_age_s = -1.0;
   EXPECT_THROW(ServoLoop(robot, camera, ex, ls), InvalidArgument);
 }
+
+TEST(HoldStill, RefusesASizeItsCommandKindCannotHold) {
+  EXPECT_THROW(vservo::HoldStill(vservo::CommandKind::JointVelocity, 9), vservo::InvalidArgument);
+  EXPECT_THROW(vservo::HoldStill(vservo::CommandKind::JointVelocity, 0), vservo::InvalidArgument);
+  EXPECT_THROW(vservo::HoldStill(vservo::CommandKind::CameraTwist, 4), vservo::InvalidArgument);
+  vservo::HoldStill ok(vservo::CommandKind::JointVelocity, vservo::kMaxCommandSize);
+  vservo::Command c;
+  EXPECT_EQ(ok.update({}, c), vservo::StepStatus::Ok);
+  EXPECT_EQ(c.value.size(), vservo::kMaxCommandSize);
+}

@@ -20,7 +20,10 @@
 #include <string_view>
 
 #include "vservo/control/least_squares.hpp"
+#include <string>
+
 #include "vservo/core/command.hpp"
+#include "vservo/core/error.hpp"
 #include "vservo/core/measurement.hpp"
 #include "vservo/core/status.hpp"
 #include "vservo/robots/robot.hpp"
@@ -78,7 +81,14 @@ class Controller {
 /// averaged before a motion). Never fails.
 class HoldStill final : public Controller {
  public:
-  explicit HoldStill(CommandKind kind = CommandKind::CameraTwist, int size = 6) : kind_(kind), size_(size) {}
+  /// Throws InvalidArgument for a size the kind cannot hold (6 for the camera kinds, 1 to
+  /// kMaxCommandSize for the joint kinds): a larger one would not fit the command's storage.
+  explicit HoldStill(CommandKind kind = CommandKind::CameraTwist, int size = 6) : kind_(kind), size_(size) {
+    const bool camera = kind == CommandKind::CameraTwist || kind == CommandKind::CameraAcceleration;
+    if (camera ? size != 6 : (size < 1 || size > kMaxCommandSize))
+      throw InvalidArgument("HoldStill: size " + std::to_string(size) + " for a " + std::string(toString(kind)) +
+                            " command (" + (camera ? std::string("6") : "1 to " + std::to_string(kMaxCommandSize)) + ")");
+  }
   std::string_view name() const override { return "hold_still"; }
   CommandKinds produces() const override { return {kind_}; }
   /// Returns Ok (never fails) with a zero command.
