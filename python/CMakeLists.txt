@@ -48,7 +48,8 @@ pybind11_add_module(vservo_python MODULE NO_EXTRAS
   src/bind_loop.cpp
   src/bind_experiments.cpp
   src/bind_vision.cpp
-  src/bind_real_images.cpp)
+  src/bind_real_images.cpp
+  src/bind_hexapod.cpp)
 target_link_libraries(vservo_python PRIVATE vservo::vservo)
 target_include_directories(vservo_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(vservo_python PRIVATE -Wall -Wextra)

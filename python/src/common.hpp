@@ -122,6 +122,7 @@ void bindLoop(py::module_& m);
 void bindExperiments(py::module_& m);
 void bindVision(py::module_& m);
 void bindRealImages(py::module_& m);
+void bindHexapod(py::module_& m);
 
 }  // namespace vservo::python
 

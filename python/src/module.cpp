@@ -164,4 +164,5 @@ PYBIND11_MODULE(_vservo, m) {
   bindExperiments(m);
   bindVision(m);
   bindRealImages(m);
+  bindHexapod(m);
 }
