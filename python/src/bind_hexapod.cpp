@@ -100,11 +100,11 @@ void bindHexapod(py::module_& m) {
         py::arg("b"), py::arg("u"),
         "J (6, 6): q_dot = J tau, row i = [u_i, b_i x u_i], with b, u (6, 3) and tau in one frame.");
   py::class_<HexapodFkResult>(m, "HexapodFkResult", "The hexapod's forward kinematics and the assembly mode it landed in.")
-      .def_readonly("status", &HexapodFkResult::status)
+      .def_readonly("status", &HexapodFkResult::status, "HexapodFkStatus")
       .def_property_readonly("bMp", [](const HexapodFkResult& r) { return poseMatrix(r.bMp); }, "platform pose (4x4)")
-      .def_readonly("iterations", &HexapodFkResult::iterations)
+      .def_readonly("iterations", &HexapodFkResult::iterations, "Newton iterations")
       .def_readonly("residual_m", &HexapodFkResult::residual_m, "max |q_i(bMp) - q_i|, m")
-      .def_readonly("platform_above_base", &HexapodFkResult::platform_above_base)
+      .def_readonly("platform_above_base", &HexapodFkResult::platform_above_base, "the platform on the +z_b side of the base plane")
       .def_readonly("assembly_mode_changed", &HexapodFkResult::assembly_mode_changed,
                     "True when the result is not in the guess's assembly mode (never a silent mirror)");
   m.def("hexapod_forward_kinematics",
@@ -130,17 +130,17 @@ void bindHexapod(py::module_& m) {
              return HexapodLawModel::from(h, camera, readPose(cMb, "cMb"));
            }),
            py::arg("model"), py::arg("camera"), py::arg("cMb"))
-      .def("validate", &HexapodLawModel::validate);
+      .def("validate", &HexapodLawModel::validate, "'' when valid, else 'field: reason'");
   py::class_<HexapodLawSettings>(m, "HexapodLawSettings", "Settings of the hexapod's leg-observation law.")
       .def(py::init<>())
       .def_readwrite("lambda_", &HexapodLawSettings::lambda, "gain, 1/s")
-      .def_readwrite("feature", &HexapodLawSettings::feature)
+      .def_readwrite("feature", &HexapodLawSettings::feature, "HexapodFeature.LegDirection or EdgeNormal")
       .def_property("legs", [](const HexapodLawSettings& s) { return legList(s.legs); },
                     [](HexapodLawSettings& s, const std::vector<long long>& legs) { s.legs = legMask(legs); },
                     "the observed legs, 3 to 6 numbers 1..6")
       .def_readwrite("edges_per_leg", &HexapodLawSettings::edges_per_leg, "edge_normal: 1 or 2")
       .def_readwrite("min_sigma", &HexapodLawSettings::min_sigma, "refuse a step below this sigma_min (0: off)")
-      .def("validate", &HexapodLawSettings::validate);
+      .def("validate", &HexapodLawSettings::validate, "'' when valid, else 'field: reason'");
   py::class_<HexapodLegIbvs>(m, "HexapodLegIbvs", "The hexapod servoed from its legs' edges (the law itself).")
       .def(py::init<const HexapodLawModel&, const HexapodLawSettings&>(), py::arg("model"), py::arg("settings"))
       .def("set_desired", &HexapodLegIbvs::setDesired, py::arg("desired"),
@@ -155,18 +155,18 @@ void bindHexapod(py::module_& m) {
            py::arg("measurements"), py::arg("q"),
            "one step from 12 measured lines and the reported leg lengths q (6,) m: (status, tau (6,) camera frame,\n"
            "q_dot (6,) m/s)")
-      .def_property_readonly("error", [](const HexapodLegIbvs& l) { return Eigen::VectorXd(l.error()); })
-      .def_property_readonly("interaction_matrix", [](const HexapodLegIbvs& l) { return Eigen::MatrixXd(l.interactionMatrix()); })
+      .def_property_readonly("error", [](const HexapodLegIbvs& l) { return Eigen::VectorXd(l.error()); }, "the stacked error e (3 per leg or edge)")
+      .def_property_readonly("interaction_matrix", [](const HexapodLegIbvs& l) { return Eigen::MatrixXd(l.interactionMatrix()); }, "the stacked N (camera-frame twist at the camera origin)")
       .def_property_readonly("sigma_min", &HexapodLegIbvs::sigmaMin, "smallest singular value of the stacked matrix")
-      .def_property_readonly("condition", &HexapodLegIbvs::condition);
+      .def_property_readonly("condition", &HexapodLegIbvs::condition, "condition number of the stacked matrix");
   py::class_<HexapodController, Controller>(m, "HexapodController",
                                             "The hexapod's law behind the Controller interface: 12 lines and the reported\n"
                                             "leg lengths in, leg velocities (m/s) out.")
       .def(py::init<const HexapodLawModel&, const HexapodLawSettings&, double, SpeedLimitAction>(), py::arg("model"),
            py::arg("settings"), py::arg("max_leg_speed") = 0.0, py::arg("speed_limit") = SpeedLimitAction::Scale)
-      .def("set_desired", &HexapodController::setDesired, py::arg("desired"))
-      .def_property_readonly("law", &HexapodController::law, py::return_value_policy::reference_internal)
-      .def_property_readonly("leg_velocity", [](const HexapodController& c) { return Eigen::VectorXd(c.legVelocity()); });
+      .def("set_desired", &HexapodController::setDesired, py::arg("desired"), "desired edges: Measurements with the 12 lines (ValueError when one is missing)")
+      .def_property_readonly("law", &HexapodController::law, py::return_value_policy::reference_internal, "the HexapodLegIbvs law (sigma_min, condition, error)")
+      .def_property_readonly("leg_velocity", [](const HexapodController& c) { return Eigen::VectorXd(c.legVelocity()); }, "q_dot (6,) m/s of the last frame");
 
   py::class_<KinematicHexapod, Robot>(m, "KinematicHexapod",
                                       "The kinematic hexapod: leg velocities in (m/s), the platform pose from the forward\n"
@@ -180,13 +180,13 @@ void bindHexapod(py::module_& m) {
       .def_property_readonly("last_refusal", &KinematicHexapod::lastRefusal, "why the last refused send() was refused");
   py::class_<HexapodCameraSettings>(m, "HexapodCameraSettings", "The simulated camera fixed to the hexapod's base.")
       .def(py::init<>())
-      .def_readwrite("camera", &HexapodCameraSettings::camera)
+      .def_readwrite("camera", &HexapodCameraSettings::camera, "the true camera (CameraIntrinsics)")
       .def_property("cMb", [](const HexapodCameraSettings& s) { return poseMatrix(s.cMb); },
                     [](HexapodCameraSettings& s, Arr v) { s.cMb = readPose(v, "cMb"); }, "the true camera pose (4x4)")
-      .def_readwrite("cycles_per_frame", &HexapodCameraSettings::cycles_per_frame)
-      .def_readwrite("min_visible_px", &HexapodCameraSettings::min_visible_px)
-      .def_readwrite("noise_max_rad", &HexapodCameraSettings::noise_max_rad)
-      .def_readwrite("seed", &HexapodCameraSettings::seed);
+      .def_readwrite("cycles_per_frame", &HexapodCameraSettings::cycles_per_frame, "a frame every this many loop cycles")
+      .def_readwrite("min_visible_px", &HexapodCameraSettings::min_visible_px, "a leg with a shorter visible axis is out of view, px")
+      .def_readwrite("noise_max_rad", &HexapodCameraSettings::noise_max_rad, "edge noise: each normal turned by up to this angle, rad")
+      .def_readwrite("seed", &HexapodCameraSettings::seed, "seed of the noise generator");
   py::class_<HexapodEdgeCamera, CameraSource>(m, "HexapodEdgeCamera",
                                               "The hexapod's 12 leg edges from the true geometry (lines (12, 3) in the frames'\n"
                                               "features: edge k of leg i in row 2 i + k).")
