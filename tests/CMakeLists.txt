@@ -19,6 +19,16 @@ set_property(CACHE VSERVO_TESTS PROPERTY STRINGS all release sanitizers)
 if(NOT VSERVO_TESTS MATCHES "^(all|release|sanitizers)$")
   message(FATAL_ERROR "VSERVO_TESTS must be all, release or sanitizers, not '${VSERVO_TESTS}'")
 endif()
+# How CTest runs a test program's GoogleTest cases (VSERVO_TEST_SHARDS):
+#   0   each case is its own CTest test (gtest_discover_tests): a developer's view, one line per case.
+#   N   each program is N CTest tests <program>.shard<k>of<N>, each running every N-th case in one
+#       process (GoogleTest's sharding: GTEST_TOTAL_SHARDS, GTEST_SHARD_INDEX). The sanitizer build
+#       (scripts/configure-sanitizers.sh) uses it: an ASan + UBSan program takes about 0.2 s of CPU
+#       to start, which one process per case paid over a thousand times (docs/robustness.md).
+set(VSERVO_TEST_SHARDS "0" CACHE STRING "0: one CTest test per GoogleTest case; N > 0: N shards per test program")
+if(NOT VSERVO_TEST_SHARDS MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "VSERVO_TEST_SHARDS must be a whole number (0: one CTest test per case), not '${VSERVO_TEST_SHARDS}'")
+endif()
 function(vservo_add_test name)
   cmake_parse_arguments(T "" "LABEL" "LINK;SETS" ${ARGN})
   if(NOT T_SETS)
@@ -44,7 +54,16 @@ function(vservo_add_test name)
   target_compile_definitions(${name} PRIVATE
     VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     VSERVO_CLI="$<TARGET_FILE:vservo_cli>")
-  if(register)
+  if(register AND VSERVO_TEST_SHARDS GREATER 0)
+    math(EXPR last "${VSERVO_TEST_SHARDS} - 1")
+    foreach(k RANGE 0 ${last})
+      math(EXPR shown "${k} + 1")
+      set(shard ${name}.shard${shown}of${VSERVO_TEST_SHARDS})
+      add_test(NAME ${shard} COMMAND ${name})
+      set_tests_properties(${shard} PROPERTIES LABELS ${T_LABEL}
+        ENVIRONMENT "GTEST_TOTAL_SHARDS=${VSERVO_TEST_SHARDS};GTEST_SHARD_INDEX=${k}")
+    endforeach()
+  elseif(register)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${T_LABEL})
   endif()
 endfunction()

@@ -13,10 +13,6 @@
 namespace vservo::python {
 
 namespace {
-Vector3d v3(py::handle o, const char* n) { return readFixed<3, 1>(o, n); }
-Vector6d v6(py::handle o, const char* n) { return readFixed<6, 1>(o, n); }
-Vector3d finite3(py::handle o, const char* n) { return requireFinite(v3(o, n), n); }
-Vector6d finite6(py::handle o, const char* n) { return requireFinite(v6(o, n), n); }
 double finiteNumber(double x, const char* n) {
   if (!std::isfinite(x)) throwValue(std::string(n) + ": not finite (a NaN or Inf)");
   return x;

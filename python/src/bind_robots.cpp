@@ -12,7 +12,6 @@
 namespace vservo::python {
 
 namespace {
-Vector3d v3(py::handle o, const char* n) { return readFixed<3, 1>(o, n); }
 JointVector4 q4(py::handle o) { return readFixed<4, 1>(o, "q"); }
 }  // namespace
 

@@ -103,6 +103,13 @@ const M& requireFinite(const M& m, const char* name) {
   return m;
 }
 
+/// A 3- or 6-vector argument: ValueError naming `name` for a wrong shape (readFixed), and with
+/// finite3 / finite6 also for a NaN or an infinity.
+inline Vector3d v3(py::handle o, const char* name) { return readFixed<3, 1>(o, name); }
+inline Vector6d v6(py::handle o, const char* name) { return readFixed<6, 1>(o, name); }
+inline Vector3d finite3(py::handle o, const char* name) { return requireFinite(v3(o, name), name); }
+inline Vector6d finite6(py::handle o, const char* name) { return requireFinite(v6(o, name), name); }
+
 [[noreturn]] void throwReturnType(const py::object& r, py::handle self, const char* method, const char* expected);
 
 template <typename T>
