@@ -70,17 +70,19 @@ endfunction()
 
 # The tests of vservo::core (geometry, features, robots, control, the loop): core alone, plus the
 # kinematic simulators (src/simulation, Eigen only) where a test needs a plant.
+# The shared vocabulary (core/): formatting, text, files, commands, statuses, images, measurements.
+vservo_add_test(test_core test_core.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_geometry test_geometry.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_features test_point_feature.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_robots test_arm.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp test_tasks.cpp LINK vservo::core SETS release sanitizers)
 # The servo loop: simulated time, the wall clock and its watchdog.
-vservo_add_test(test_loop test_servo_loop.cpp test_task_loops.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
+vservo_add_test(test_loop test_servo_loop.cpp test_task_loops.cpp test_timing_stats.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)
 # No silent wrong answers at the API boundary (sizes, models, cameras).
 vservo_add_test(test_api_boundary test_api_boundary.cpp)
 # Point IBVS runs of the free camera (experiments/point_ibvs.hpp).
 vservo_add_test(test_experiments test_point_ibvs_runs.cpp test_hexapod_runs.cpp)
-vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
+vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp test_atomic_file.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
 vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_cli_robustness.cpp)
@@ -96,8 +98,8 @@ vservo_add_test(test_predictive test_predictive.cpp)
 # The MuJoCo plant (skipped when vservo is built without MuJoCo).
 vservo_add_test(test_mujoco_arm test_mujoco_arm.cpp SETS sanitizers memcheck)
 vservo_add_test(test_i4r test_i4r.cpp SETS sanitizers memcheck)
-vservo_add_test(test_vision test_vision.cpp test_pnp.cpp test_hexapod_images.cpp)
-vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp SETS sanitizers memcheck)
+vservo_add_test(test_vision test_vision.cpp test_pnp.cpp test_hexapod_images.cpp test_corner_extractor.cpp)
+vservo_add_test(test_planning test_six_features.cpp test_planning.cpp test_aibvs.cpp test_plan_player.cpp SETS sanitizers memcheck)
 # Robustness sweeps: perturbations, determinism over threads and shards, merge, the CLI.
 vservo_add_test(test_sweep test_sweep.cpp)
 # Every shipped scenario against its recorded result (tests/data/shipped_results.json). Not run
@@ -125,6 +127,9 @@ set_tests_properties(docs_excerpts PROPERTIES LABELS unit)
 # Every status a function can return is listed at its declaration (tests/check_status_docs.py).
 add_test(NAME status_docs COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_status_docs.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(status_docs PROPERTIES LABELS unit)
+# Every public header is included by a test (tests/check_headers.py).
+add_test(NAME headers_tested COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_headers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(headers_tested PROPERTIES LABELS unit)
 # pi, the degree factors, NaN and infinity come from vservo/core/units.hpp only (tests/check_units.py).
 add_test(NAME units_constants COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_units.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(units_constants PROPERTIES LABELS unit)
@@ -202,7 +207,7 @@ endif()
 # sanitizers, whose run covers the same distortion code in test_distortion).
 vservo_add_test(test_distortion_loops test_distortion_loops.cpp LABEL shipped SETS release)
 # Camera sources of real images: files, folders, videos, the live camera's refusal.
-vservo_add_test(test_image_sources test_image_sources.cpp)
+vservo_add_test(test_image_sources test_image_sources.cpp test_image_files.cpp)
 if(TARGET test_image_sources)
   target_link_libraries(test_image_sources PRIVATE opencv_imgcodecs opencv_videoio)
 endif()

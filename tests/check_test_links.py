@@ -19,7 +19,7 @@ import re
 import subprocess
 import sys
 
-CORE_TESTS = ["test_geometry", "test_features", "test_robots", "test_control", "test_loop", "test_fast_numerics", "test_hexapod"]
+CORE_TESTS = ["test_core", "test_geometry", "test_features", "test_robots", "test_control", "test_loop", "test_fast_numerics", "test_hexapod"]
 IMAGE_FILE_TESTS = {"test_image_sources", "test_real_trackers", "test_calibration", "test_bad_tracking"}
 # ViSP's vpSimulatorCamera (libvisp_robot) links libvisp_io and its codecs (tests/test_visp_tasks.cpp).
 VISP_ROBOT_TESTS = {"test_visp"}

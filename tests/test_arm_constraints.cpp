@@ -7,10 +7,12 @@
 #include <random>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/planning/arm_constraints.hpp"
+#include "vservo/planning/constraints.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
-#include "vservo/core/units.hpp"
+#include "vservo/robots/workspace.hpp"
 
 using namespace vservo;
 

@@ -6,10 +6,11 @@
 #include <numbers>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/robots/denso_vs6556g.hpp"
+#include "vservo/simulation/arm_plant.hpp"
 #include "vservo/simulation/arm_sim.hpp"
-#include "vservo/core/units.hpp"
 
 using namespace vservo;
 

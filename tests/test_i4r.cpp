@@ -8,14 +8,15 @@
 #include "test_helpers.hpp"
 #include "vservo/control/leg_edge_ibvs.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/experiments/trajectory_log.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/io/results.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/i4r.hpp"
-#include "vservo/experiments/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
-#include "vservo/core/units.hpp"
 
 using namespace vservo;
 using vservo::testing::numericJacobian;

@@ -17,6 +17,7 @@
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/robots/serial_arm.hpp"
 #include "vservo/core/units.hpp"
+#include "vservo/experiments/run_result.hpp"
 
 using namespace vservo;
 using Fault = detail::FaultInjection::Kind;

@@ -13,13 +13,16 @@
 #include <thread>
 
 #include "vservo/control/point_controllers.hpp"
+#include "vservo/control/point_depth.hpp"
 #include "vservo/core/clock.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
 #include "vservo/loop/servo_loop.hpp"
+#include "vservo/robots/robot.hpp"
 #include "vservo/simulation/free_camera.hpp"
 #include "vservo/simulation/point_camera.hpp"
+#include "vservo/vision/camera_source.hpp"
 #include "vservo/vision/threaded_camera.hpp"
-#include "vservo/core/units.hpp"
 
 using namespace vservo;
 
@@ -293,6 +296,36 @@ TEST(ServoLoop, AnExtractorMeasuringAnotherPointCountThanItDeclaresEndsFailedNam
                            "but declares 4 points and 0 lines"),
             std::string::npos)
       << r.message;
+}
+
+TEST(ServoLoop, AnExtractorWhosePointStatusesAreShorterThanItsPointsEndsFailedBeforeTheLawReadsThem) {
+  // The counts agree (4 x 0) but one per-point member is short: a law indexing the statuses by
+  // point would read past it.
+  struct ShortStatuses final : public FeatureExtractor {
+    std::string_view name() const override { return "short_statuses"; }
+    int pointCount() const override { return 4; }
+    int lineCount() const override { return 0; }
+    void extract(const Frame& frame, Measurements& out) override {
+      out = frame.features;
+      out.point_status.resize(2);
+    }
+  };
+  ProbeRobot robot;
+  ShortCamera camera;
+  camera.points = 4;
+  ShortStatuses ex;
+  ServoLoop loop(robot, camera, ex);
+  ScriptedController ctl;
+  LoopRun run;
+  run.controller = &ctl;
+  run.stop = budget(1.0);
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::Failed);
+  EXPECT_EQ(r.last_step, StepStatus::InvalidInput);
+  EXPECT_EQ(ctl.updates, 0);
+  EXPECT_EQ(robot.sends, 0);
+  EXPECT_EQ(robot.stops, 1);
+  EXPECT_NE(r.message.find("its statuses, sigmas or depths have other sizes"), std::string::npos) << r.message;
 }
 
 TEST(ServoLoop, ACameraThatNeverDeliversSaysSoWhenTheBudgetRunsOutAndTheDurationIsTheRunsOwn) {

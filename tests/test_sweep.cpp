@@ -17,10 +17,11 @@
 #include <sstream>
 
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
+#include "vservo/experiments/sweep.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/io/scenario_file.hpp"
 #include "vservo/io/sweep_files.hpp"
-#include "vservo/core/units.hpp"
 
 namespace fs = std::filesystem;
 using namespace vservo;

@@ -4,14 +4,15 @@
 
 #include "test_helpers.hpp"
 #include "vservo/core/error.hpp"
+#include "vservo/core/units.hpp"
+#include "vservo/experiments/i4r.hpp"
+#include "vservo/experiments/vision_mode.hpp"
 #include "vservo/features/cylinder_edge.hpp"
 #include "vservo/io/scenario_file.hpp"
-#include "vservo/experiments/i4r.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
-#include "vservo/core/units.hpp"
 #include "vservo/vision/trackers.hpp"
 
 #include <opencv2/imgproc.hpp>

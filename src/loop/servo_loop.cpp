@@ -161,7 +161,7 @@ LoopResult ServoLoop::runCycles(const LoopRun& r) {
       const FrameStatus fs = camera_.grab(FrameRequest{cycle_, c.time_s}, frame_);
       if (fs == FrameStatus::New) {
         extractor_.extract(frame_, meas_);
-        if (meas_.pointCount() != extractor_.pointCount() || meas_.lineCount() != extractor_.lineCount()) {
+        if (!meas_.hasSize(extractor_.pointCount(), extractor_.lineCount())) {
           stop = StopDecision{RunStatus::Failed, StepStatus::InvalidInput};
           res.message = "extractor '" + std::string(extractor_.name()) + "' measured " +
                         std::to_string(meas_.pointCount()) + " points and " + std::to_string(meas_.lineCount()) +
@@ -169,6 +169,8 @@ LoopResult ServoLoop::runCycles(const LoopRun& r) {
                         std::string(camera_.name()) + "', but declares " + std::to_string(extractor_.pointCount()) +
                         " points and " + std::to_string(extractor_.lineCount()) +
                         " lines (pointCount(), lineCount(); a pass-through extractor copies the camera's features)";
+          if (meas_.pointCount() == extractor_.pointCount() && meas_.lineCount() == extractor_.lineCount())
+            res.message += ": its statuses, sigmas or depths have other sizes (Measurements::hasSize)";
         }
         c.new_frame = true;
         c.frame = &frame_;

@@ -29,7 +29,10 @@ LateralMotion::LateralMotion(double baseline_m, double duration_s, double period
     throw InvalidArgument("LateralMotion: duration_s and period_s must be > 0");
   n_ = std::max<long>(1, std::lround(duration_s / period_s));
   duration_ = static_cast<double>(n_) * period_s;
-  v_peak_ = baseline_m * kPi / (2.0 * duration_);  // int_0^T v_peak sin(pi t / T) dt = b
+  // sum_{k<n} sin(pi (k + 1/2) / n) = 1 / sin(pi / (2 n)): with this peak the n commands held
+  // over one period each move the camera by b exactly (the continuous-time peak pi b / (2 T)
+  // overshot by (pi / 2n) / sin(pi / 2n) - 1: 4.1e-7 at 1 kHz over 1 s, 1.7 % over 5 periods).
+  v_peak_ = baseline_m * std::sin(kPi / (2.0 * static_cast<double>(n_))) / period_s;
 }
 
 StepStatus LateralMotion::update(const ControlInput&, Command& command) {

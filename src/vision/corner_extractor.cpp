@@ -25,6 +25,7 @@ void CornerExtractor::reinitialise(const Eigen::Matrix2Xd& uv) {
 }
 
 void CornerExtractor::extract(const Frame& frame, Measurements& out) {
+  out.fitTo(pointCount(), lineCount());
   out.frame = frame.index;
   out.time_s = frame.capture_time_s;
   const bool has_depth = frame.features.depth_m.size() == 4;

@@ -23,6 +23,7 @@ void HexapodEdgeExtractor::initialiseAt(const Pose& coarse_bMp) {
 }
 
 void HexapodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
+  m.fitTo(pointCount(), lineCount());
   m.frame = frame.index;
   m.time_s = frame.capture_time_s;
   for (auto& s : m.line_status) s = FeatureStatus::NotFound;

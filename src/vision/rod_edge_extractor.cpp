@@ -22,6 +22,7 @@ void RodEdgeExtractor::initialiseAt(const I4rPose& coarse_pose) {
 }
 
 void RodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
+  m.fitTo(pointCount(), lineCount());
   m.frame = frame.index;
   m.time_s = frame.capture_time_s;
   for (auto& s : m.line_status) s = FeatureStatus::NotFound;

@@ -72,6 +72,19 @@ struct Measurements {
     line_status.assign(static_cast<std::size_t>(lines), FeatureStatus::NotFound);
     line_sigma_rad.setConstant(lines, kNaN);
   }
+  /// Every per-point and per-line member holds `points` and `lines` entries (uv and xy 2 x points,
+  /// lines 3 x lines, the statuses, sigmas and depths).
+  bool hasSize(int points, int lines) const {
+    const auto n = static_cast<Eigen::Index>(points), m = static_cast<Eigen::Index>(lines);
+    return uv.rows() == 2 && uv.cols() == n && xy.rows() == 2 && xy.cols() == n &&
+           point_status.size() == static_cast<std::size_t>(points) && point_sigma_px.size() == n &&
+           depth_m.size() == n && this->lines.rows() == 3 && this->lines.cols() == m &&
+           line_status.size() == static_cast<std::size_t>(lines) && line_sigma_rad.size() == m;
+  }
+  /// resize(points, lines) unless hasSize(points, lines): allocates only when the sizes differ.
+  void fitTo(int points, int lines) {
+    if (!hasSize(points, lines)) resize(points, lines);
+  }
   int pointCount() const { return static_cast<int>(uv.cols()); }
   int lineCount() const { return static_cast<int>(lines.cols()); }
 

@@ -38,7 +38,7 @@ class PlanPlayer final : public Controller {
 };
 
 /// Stage 1 of the planned method: the camera moves by `baseline_m` along its own x axis with a
-/// half-sine speed, v_x(k) = v_peak sin(pi (k + 1/2) / n), v_peak = pi b / (2 n period_s), over
+/// half-sine speed, v_x(k) = v_peak sin(pi (k + 1/2) / n), v_peak = b sin(pi / (2 n)) / period_s, over
 /// n = max(1, round(duration_s / period_s)) cycles, so that the commands sum to b exactly.
 class LateralMotion final : public Controller {
  public:

@@ -24,7 +24,10 @@ class FeatureExtractor {
   /// Sizes of the measurements this extractor writes (points, lines).
   virtual int pointCount() const = 0;
   virtual int lineCount() const = 0;
-  /// Measures `frame` into `out` (sized pointCount() x lineCount()); out.frame and out.time_s are
+  /// Measures `frame` into `out`, which the shipped image extractors first fit to pointCount() x
+  /// lineCount() (Measurements::fitTo: no allocation when the caller sized it, as the servo loop
+  /// does; a Measurements of other sizes is resized, never written past; PassThroughExtractor
+  /// copies the frame's features whatever their sizes); out.frame and out.time_s are
   /// the frame's index and capture time. Per feature (Measurements::point_status, line_status),
   /// what an implementation may report:
   ///   Ok            measured
@@ -50,7 +53,7 @@ class PassThroughExtractor final : public FeatureExtractor {
   int lineCount() const override { return lines_; }
   /// Copies the frame's features, their statuses included.
   void extract(const Frame& frame, Measurements& out) override {
-    out = frame.features;  // same sizes: no allocation
+    out = frame.features;  // same sizes: no allocation (the servo loop refuses other sizes by name)
     out.frame = frame.index;
     out.time_s = frame.capture_time_s;
   }
