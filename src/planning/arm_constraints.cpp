@@ -75,7 +75,7 @@ bool WorkspaceConstraint::derivative(Eigen::Ref<Eigen::Matrix<double, Eigen::Dyn
 ArmJointLimitConstraint::ArmJointLimitConstraint(SerialArm arm, const Pose& eMc,
                                                  const JointVector& q_start, double margin_rad)
     : arm_(std::move(arm)), eMc_(eMc), cMe_(eMc.inverse()), margin_(margin_rad) {
-  if (!arm_.ikSupported())
+  if (!arm_.hasIk())
     throw InvalidArgument("ArmJointLimitConstraint: arm '" + arm_.name() + "': " + arm_.ikSupportReason());
   if (!eMc.matrix().allFinite()) throw InvalidArgument("ArmJointLimitConstraint: eMc: must be finite");
   if (!std::isfinite(margin_rad) || margin_rad < 0.0)

@@ -7,6 +7,8 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/core/units.hpp"
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 
 namespace vservo {
 
@@ -22,16 +24,6 @@ Pose dhTransform(double theta, double d, double a, double alpha) {
       0.0, sa, ca, d,                           //
       0.0, 0.0, 0.0, 1.0;
   return M;
-}
-
-/// Link frames T[0] = identity ... T[n] = bMe.
-void linkFrames(const SerialArmParameters& p, const JointVector& q,
-                std::array<Pose, kMaxArmJoints + 1>& T) {
-  T[0] = Pose::Identity();
-  for (std::size_t i = 0; i < p.joints.size(); ++i) {
-    const DhJoint& j = p.joints[i];
-    T[i + 1] = T[i] * dhTransform(q(static_cast<Eigen::Index>(i)) + j.theta_offset, j.d, j.a, j.alpha);
-  }
 }
 
 /// theta + 2 pi k nearest to ref; with `enforce`, only among the values inside [lo, hi]
@@ -73,14 +65,24 @@ JointVector jointsFromDegrees(std::initializer_list<double> deg) {
 }
 
 SerialArm::SerialArm(SerialArmParameters parameters) : p_(std::move(parameters)) {
-  const std::size_t n = p_.joints.size();
+  if (!p_.joints.empty() && !p_.chain.empty())
+    throw InvalidArgument("SerialArm '" + p_.name + "': joints and chain: give one description, not both");
+  const bool dh = !p_.joints.empty();
+  const std::size_t n = dh ? p_.joints.size() : p_.chain.size();
   if (n < 1 || n > static_cast<std::size_t>(kMaxArmJoints))
-    throw InvalidArgument("SerialArm '" + p_.name + "': joints: expected 1 to " +
-                          std::to_string(kMaxArmJoints) + " joints, got " + std::to_string(n));
+    throw InvalidArgument("SerialArm '" + p_.name + "': " + (dh || n == 0 ? "joints" : "chain") +
+                          ": expected 1 to " + std::to_string(kMaxArmJoints) + " joints, got " +
+                          std::to_string(n));
   n_ = static_cast<int>(n);
   q_min_.resize(n_);
   q_max_.resize(n_);
   qdot_max_.resize(n_);
+  if (!dh) {
+    initChain();
+    ik_reason_ = "closed-form IK needs a DH arm (this arm is a general chain: numerical IK)";
+    return;
+  }
+  base_ = Pose::Identity();
   for (std::size_t i = 0; i < n; ++i) {
     const DhJoint& j = p_.joints[i];
     const std::pair<const char*, double> fields[] = {{"theta_offset", j.theta_offset}, {"d", j.d},
@@ -98,6 +100,18 @@ SerialArm::SerialArm(SerialArmParameters parameters) : p_(std::move(parameters))
     q_min_(static_cast<Eigen::Index>(i)) = j.q_min;
     q_max_(static_cast<Eigen::Index>(i)) = j.q_max;
     qdot_max_(static_cast<Eigen::Index>(i)) = j.qdot_max;
+    // F_i = Tz(d) Tx(a) Rx(alpha); the motion Rz(q + theta_offset) comes before it.
+    const double ca = std::cos(j.alpha), sa = std::sin(j.alpha);
+    Pose F;
+    F.matrix() << 1.0, 0.0, 0.0, j.a,  //
+        0.0, ca, -sa, 0.0,             //
+        0.0, sa, ca, j.d,              //
+        0.0, 0.0, 0.0, 1.0;
+    fixed_[i] = F;
+    axis_[i] = Vector3d::UnitZ();
+    offset_[i] = j.theta_offset;
+    type_[i] = JointType::Revolute;
+    z_axis_[i] = true;
   }
 
   // Closed-form IK applicability.
@@ -181,15 +195,49 @@ JointVector SerialArm::limitMargins(const JointVector& q) const {
   return m;
 }
 
+Pose SerialArm::motion(int i, double qi) const {
+  const auto si = static_cast<std::size_t>(i);
+  const Pose& F = fixed_[si];
+  const double theta = qi + offset_[si];
+  Pose M;
+  if (type_[si] == JointType::Prismatic) {
+    M = F;
+    M.translation() += theta * axis_[si];
+    return M;
+  }
+  if (z_axis_[si]) {
+    // Rz(theta) F written out by rows: for the DH form this is exactly the
+    // Rz(theta) Tz(d) Tx(a) Rx(alpha) of the standard convention (the same operations, the same
+    // rounding as the closed formula).
+    const double c = std::cos(theta), s = std::sin(theta);
+    const auto& A = F.matrix();
+    auto& m = M.matrix();
+    for (int k = 0; k < 4; ++k) {
+      m(0, k) = c * A(0, k) - s * A(1, k);
+      m(1, k) = s * A(0, k) + c * A(1, k);
+      m(2, k) = A(2, k);
+      m(3, k) = A(3, k);
+    }
+    return M;
+  }
+  const Matrix3d R = Eigen::AngleAxisd(theta, axis_[si]).toRotationMatrix();
+  M.linear() = R * F.linear();
+  M.translation() = R * F.translation();
+  M.matrix().row(3) << 0.0, 0.0, 0.0, 1.0;
+  return M;
+}
+
+void SerialArm::frames(const JointVector& q, std::array<Pose, kMaxArmJoints + 1>& T) const {
+  T[0] = base_;
+  for (int i = 0; i < n_; ++i) T[static_cast<std::size_t>(i) + 1] = T[static_cast<std::size_t>(i)] * motion(i, q(i));
+}
+
 Pose SerialArm::fk(const JointVector& q) const { return linkPose(q, n_); }
 
 Pose SerialArm::linkPose(const JointVector& q, int k) const {
   if (q.size() != n_ || k < 0 || k > n_) return nanPose();
-  Pose T = Pose::Identity();
-  for (int i = 0; i < k && i < n_; ++i) {
-    const DhJoint& j = p_.joints[static_cast<std::size_t>(i)];
-    T = T * dhTransform(q(i) + j.theta_offset, j.d, j.a, j.alpha);
-  }
+  Pose T = base_;
+  for (int i = 0; i < k && i < n_; ++i) T = T * motion(i, q(i));
   return T;
 }
 
@@ -200,11 +248,17 @@ void SerialArm::jacobian(const JointVector& q, ArmJacobian& bJ) const {
     return;
   }
   std::array<Pose, kMaxArmJoints + 1> T;
-  linkFrames(p_, q, T);
+  frames(q, T);
   const Vector3d pe = T[static_cast<std::size_t>(n_)].translation();
   for (int i = 0; i < n_; ++i) {
-    const Vector3d z = T[static_cast<std::size_t>(i)].linear().col(2);
-    const Vector3d o = T[static_cast<std::size_t>(i)].translation();
+    const auto si = static_cast<std::size_t>(i);
+    const Vector3d z = z_axis_[si] ? Vector3d(T[si].linear().col(2)) : Vector3d(T[si].linear() * axis_[si]);
+    if (type_[si] == JointType::Prismatic) {
+      bJ.block<3, 1>(0, i) = z;
+      bJ.block<3, 1>(3, i).setZero();
+      continue;
+    }
+    const Vector3d o = T[si].translation();
     bJ.block<3, 1>(0, i) = z.cross(pe - o);
     bJ.block<3, 1>(3, i) = z;
   }
@@ -227,21 +281,34 @@ void SerialArm::jacobianDerivative(const JointVector& q, const JointVector& q_do
     return;
   }
   std::array<Pose, kMaxArmJoints + 1> T;
-  linkFrames(p_, q, T);
+  frames(q, T);
+  std::array<Vector3d, kMaxArmJoints> zs;
+  for (int i = 0; i < n_; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    zs[si] = z_axis_[si] ? Vector3d(T[si].linear().col(2)) : Vector3d(T[si].linear() * axis_[si]);
+  }
   const Vector3d pe = T[static_cast<std::size_t>(n_)].translation();
   // Flange origin velocity.
   Vector3d pe_dot = Vector3d::Zero();
   for (int j = 0; j < n_; ++j) {
-    const Vector3d z = T[static_cast<std::size_t>(j)].linear().col(2);
-    pe_dot += q_dot(j) * z.cross(pe - T[static_cast<std::size_t>(j)].translation());
+    const auto sj = static_cast<std::size_t>(j);
+    if (type_[sj] == JointType::Prismatic) pe_dot += q_dot(j) * zs[sj];
+    else pe_dot += q_dot(j) * zs[sj].cross(pe - T[sj].translation());
   }
   // omega: angular velocity of link i (frame i); o_dot: velocity of origin o_i.
   Vector3d omega = Vector3d::Zero(), o_dot = Vector3d::Zero();
   for (int i = 0; i < n_; ++i) {
     const auto si = static_cast<std::size_t>(i);
-    const Vector3d z = T[si].linear().col(2);
+    const Vector3d& z = zs[si];
     const Vector3d o = T[si].translation();
     const Vector3d z_dot = omega.cross(z);
+    if (type_[si] == JointType::Prismatic) {
+      // Column (z, 0): its derivative (omega x z, 0); the slide moves the next origins.
+      bJ_dot.block<3, 1>(0, i) = z_dot;
+      bJ_dot.block<3, 1>(3, i).setZero();
+      o_dot += omega.cross(T[si + 1].translation() - o) + q_dot(i) * z;
+      continue;
+    }
     bJ_dot.block<3, 1>(0, i) = z_dot.cross(pe - o) + z.cross(pe_dot - o_dot);
     bJ_dot.block<3, 1>(3, i) = z_dot;
     omega += q_dot(i) * z;  // link i + 1
@@ -270,6 +337,7 @@ void SerialArm::jacobianFlangeDerivative(const JointVector& q, const JointVector
 }
 
 IkSolutions SerialArm::ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits limits) const {
+  if (ikNumerical()) return ikAllNumerical(bMe, q_ref, limits);
   IkSolutions out;
   out.count = 0;
   if (!ikSupported()) {
@@ -383,7 +451,20 @@ IkSolutions SerialArm::ikAll(const Pose& bMe, const JointVector& q_ref, IkLimits
 }
 
 IkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, JointVector& q,
-                                 IkLimits limits, IkBranch* branch) const {
+                                 IkLimits limits, IkBranch* branch, double* residual) const {
+  if (ikNumerical() && q_ref.size() == n_ && q_ref.allFinite() && bMe.matrix().allFinite()) {
+    // The continuation first: the start at the reference.
+    const bool enforce = limits == IkLimits::Enforce;
+    JointVector qs = q_ref;
+    if (enforce) qs = qs.cwiseMax(q_min_).cwiseMin(q_max_);
+    const double r = solveFrom(bMe, qs, enforce);
+    if (r < ik_options_.accept && unwrapSolution(qs, q_ref, enforce)) {
+      q = qs;
+      if (branch) *branch = IkBranch{};
+      if (residual) *residual = r;
+      return IkStatus::Ok;
+    }
+  }
   const IkSolutions all = ikAll(bMe, q_ref, limits);
   if (all.status != IkStatus::Ok) return all.status;
   int best = 0;
@@ -394,7 +475,233 @@ IkStatus SerialArm::ikNearest(const Pose& bMe, const JointVector& q_ref, JointVe
   }
   q = all.solution[static_cast<std::size_t>(best)].q;
   if (branch) *branch = all.solution[static_cast<std::size_t>(best)].branch;
+  if (residual) *residual = all.residual;
   return IkStatus::Ok;
+}
+
+// ------------------------------------------------------------------ general chains
+
+void SerialArm::initChain() {
+  const std::string who = "SerialArm '" + p_.name + "': ";
+  auto field = [&](std::size_t i, const std::string& f) {
+    const ChainJoint& j = p_.chain[i];
+    return who + "chain joint " + std::to_string(i + 1) + (j.name.empty() ? "" : " '" + j.name + "'") + " " + f;
+  };
+  if (!p_.tip.matrix().allFinite()) throw InvalidArgument(who + "tip: must be finite");
+  if (!p_.tip.linear().isUnitary(1e-9)) throw InvalidArgument(who + "tip: rotation not orthonormal");
+  base_ = p_.chain[0].origin;
+  for (std::size_t i = 0; i < p_.chain.size(); ++i) {
+    const ChainJoint& j = p_.chain[i];
+    if (!j.origin.matrix().allFinite()) throw InvalidArgument(field(i, "origin: must be finite"));
+    if (!j.origin.linear().isUnitary(1e-9))
+      throw InvalidArgument(field(i, "origin: rotation not orthonormal"));
+    if (!j.axis.allFinite()) throw InvalidArgument(field(i, "axis: must be finite"));
+    const double len = j.axis.norm();
+    if (!(std::abs(len - 1.0) < 1e-6))
+      throw InvalidArgument(field(i, "axis: must be a unit vector (length " + std::to_string(len) + ")"));
+    double lo = j.q_min, hi = j.q_max;
+    if (j.type == JointType::Continuous) {
+      lo = -kInf;
+      hi = kInf;
+    } else {
+      if (!std::isfinite(lo)) throw InvalidArgument(field(i, "q_min: must be finite"));
+      if (!std::isfinite(hi)) throw InvalidArgument(field(i, "q_max: must be finite"));
+      if (!(lo < hi)) throw InvalidArgument(field(i, "q_min: must be below q_max"));
+    }
+    if (!(j.qdot_max > 0.0) || !std::isfinite(j.qdot_max))
+      throw InvalidArgument(field(i, "qdot_max: must be finite and > 0"));
+    if (!(j.effort_max > 0.0)) throw InvalidArgument(field(i, "effort_max: must be > 0"));
+    q_min_(static_cast<Eigen::Index>(i)) = lo;
+    q_max_(static_cast<Eigen::Index>(i)) = hi;
+    qdot_max_(static_cast<Eigen::Index>(i)) = j.qdot_max;
+    // Motion_i is applied in frame i-1 (= this joint's frame); F_i leads to the next joint's.
+    fixed_[i] = i + 1 < p_.chain.size() ? p_.chain[i + 1].origin : p_.tip;
+    axis_[i] = j.axis / len;
+    offset_[i] = 0.0;
+    type_[i] = j.type;
+    z_axis_[i] = axis_[i] == Vector3d::UnitZ();
+  }
+}
+
+SerialArmParameters chainFromDh(const SerialArmParameters& dh) {
+  if (dh.joints.empty()) throw InvalidArgument("chainFromDh: '" + dh.name + "' has no DH joints");
+  auto rz = [](double t) {
+    Pose P = Pose::Identity();
+    P.linear() = Eigen::AngleAxisd(t, Vector3d::UnitZ()).toRotationMatrix();
+    return P;
+  };
+  auto fixedPart = [](const DhJoint& j) {  // Tz(d) Tx(a) Rx(alpha)
+    Pose P = Pose::Identity();
+    P.translation() = Vector3d(j.a, 0.0, j.d);
+    P.linear() = Eigen::AngleAxisd(j.alpha, Vector3d::UnitX()).toRotationMatrix();
+    return P;
+  };
+  SerialArmParameters c;
+  c.name = dh.name;
+  c.source = dh.source.empty() ? "chainFromDh(" + dh.name + ")" : dh.source;
+  for (std::size_t i = 0; i < dh.joints.size(); ++i) {
+    const DhJoint& j = dh.joints[i];
+    ChainJoint cj;
+    cj.name = "joint_" + std::to_string(i + 1);
+    cj.type = JointType::Revolute;
+    // Rz(q + offset) = Rz(offset) Rz(q): the offset goes into this joint's origin.
+    cj.origin = (i == 0 ? Pose::Identity() : fixedPart(dh.joints[i - 1])) * rz(j.theta_offset);
+    cj.axis = Vector3d::UnitZ();
+    cj.q_min = j.q_min;
+    cj.q_max = j.q_max;
+    cj.qdot_max = j.qdot_max;
+    c.chain.push_back(cj);
+  }
+  c.tip = fixedPart(dh.joints.back());
+  return c;
+}
+
+void SerialArm::setNumericalIkOptions(const NumericalIkOptions& o) {
+  const std::string who = "SerialArm '" + p_.name + "': numerical IK ";
+  if (!(o.max_iterations >= 1 && o.max_iterations <= 1000))
+    throw InvalidArgument(who + "max_iterations: must be in 1..1000");
+  if (!(o.starts >= 1 && o.starts <= 1000)) throw InvalidArgument(who + "starts: must be in 1..1000");
+  for (const auto& [name, v] : {std::pair{"tolerance", o.tolerance}, {"accept", o.accept},
+                                {"initial_damping", o.initial_damping}})
+    if (!(v > 0.0) || !std::isfinite(v)) throw InvalidArgument(who + name + ": must be finite and > 0");
+  ik_options_ = o;
+}
+
+double SerialArm::reachBound(const Vector3d& p_flange) const {
+  if (ikSupported()) return wristCentreReach() + (p_flange - wristCentreInFlange()).norm();
+  double r = base_.translation().norm() + p_flange.norm();
+  for (int i = 0; i < n_; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    r += fixed_[si].translation().norm();
+    if (type_[si] == JointType::Prismatic) r += std::max(std::abs(q_min_(i)), std::abs(q_max_(i)));
+  }
+  return r;
+}
+
+namespace {
+/// The pose error (target minus current) as (dp, dtheta), base frame: dtheta the rotation vector
+/// of bRe_target bRe^T.
+Vector6d poseError(const Pose& target, const Pose& current) {
+  Vector6d e;
+  e.head<3>() = target.translation() - current.translation();
+  const Eigen::AngleAxisd aa(Matrix3d(target.linear() * current.linear().transpose()));
+  e.tail<3>() = aa.angle() * aa.axis();
+  return e;
+}
+}  // namespace
+
+double SerialArm::solveFrom(const Pose& bMe, JointVector& q, bool enforce) const {
+  // Levenberg-Marquardt on the 6-vector pose error with the geometric Jacobian:
+  //   dq = J^T (J J^T + lambda I)^-1 e,
+  // lambda divided by 10 after a step that lowers |e|, multiplied by 10 (the step refused)
+  // otherwise; with `enforce` each step is projected onto the joint limits.
+  ArmJacobian J;
+  Vector6d e = poseError(bMe, fk(q));
+  double r = e.norm();
+  double lambda = ik_options_.initial_damping;
+  JointVector qn(n_);
+  for (int it = 0; it < ik_options_.max_iterations && r >= ik_options_.tolerance; ++it) {
+    jacobian(q, J);
+    Matrix6d A = J * J.transpose();
+    A.diagonal().array() += lambda;
+    const Eigen::LDLT<Matrix6d> ldlt(A);
+    const Vector6d y = ldlt.solve(e);
+    qn = q + J.transpose() * y;
+    if (enforce) qn = qn.cwiseMax(q_min_).cwiseMin(q_max_);
+    const Vector6d en = poseError(bMe, fk(qn));
+    const double rn = en.norm();
+    if (rn < r) {
+      q = qn;
+      e = en;
+      r = rn;
+      lambda = std::max(lambda * 0.1, 1e-14);
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e8) break;
+    }
+  }
+  return r;
+}
+
+bool SerialArm::unwrapSolution(JointVector& q, const JointVector& q_ref, bool enforce) const {
+  for (int i = 0; i < n_; ++i) {
+    const auto si = static_cast<std::size_t>(i);
+    if (type_[si] == JointType::Prismatic) {
+      if (enforce && !(q(i) >= q_min_(i) && q(i) <= q_max_(i))) return false;
+      continue;
+    }
+    double out = q(i);
+    if (!chooseAngle(q(i), q_ref(i), q_min_(i), q_max_(i), enforce && type_[si] != JointType::Continuous, out))
+      return false;
+    q(i) = out;
+  }
+  return true;
+}
+
+IkSolutions SerialArm::ikAllNumerical(const Pose& bMe, const JointVector& q_ref, IkLimits limits) const {
+  IkSolutions out;
+  out.count = 0;
+  out.residual = kInf;
+  if (q_ref.size() != n_ || !q_ref.allFinite() || !bMe.matrix().allFinite() ||
+      !bMe.linear().isUnitary(1e-6)) {
+    out.status = IkStatus::InvalidInput;
+    out.residual = kNaN;
+    return out;
+  }
+  // Start s: s = 0 the reference, then a Weyl sequence (fractional parts of s sqrt(prime)) spread
+  // over each joint's range ([-pi, pi] for a continuous joint): deterministic.
+  constexpr double kRoot[kMaxArmJoints] = {1.4142135623730951, 1.7320508075688772, 2.2360679774997898,
+                                           2.6457513110645907, 3.3166247903554, 3.605551275463989,
+                                           4.123105625617661, 4.358898943540674};
+  auto start = [&](int s, JointVector& q) {
+    q = q_ref;
+    if (s > 0)
+      for (int i = 0; i < n_; ++i) {
+        const double u = std::fmod(s * kRoot[i], 1.0);
+        const double lo = std::isfinite(q_min_(i)) ? q_min_(i) : -kPi;
+        const double hi = std::isfinite(q_max_(i)) ? q_max_(i) : kPi;
+        q(i) = lo + u * (hi - lo);
+      }
+    q = q.cwiseMax(q_min_).cwiseMin(q_max_);
+  };
+  const bool enforce = limits == IkLimits::Enforce;
+  JointVector q(n_);
+  for (int s = 0; s < ik_options_.starts; ++s) {
+    start(s, q);
+    const double r = solveFrom(bMe, q, enforce);
+    if (r < out.residual) out.residual = r;
+    if (!(r < ik_options_.accept) || !unwrapSolution(q, q_ref, enforce)) continue;
+    bool seen = false;
+    for (int k = 0; k < out.count && !seen; ++k)
+      seen = (out.solution[static_cast<std::size_t>(k)].q - q).cwiseAbs().maxCoeff() < 1e-6;
+    if (seen || out.count >= static_cast<int>(out.solution.size())) continue;
+    IkSolution sol;
+    sol.q = q;
+    sol.within_limits = withinLimits(q);
+    out.solution[static_cast<std::size_t>(out.count++)] = sol;
+  }
+  if (out.count > 0) {
+    // Nearest to the reference first (insertion sort, no heap).
+    for (int a = 1; a < out.count; ++a)
+      for (int b = a; b > 0; --b) {
+        auto& x = out.solution[static_cast<std::size_t>(b - 1)];
+        auto& y = out.solution[static_cast<std::size_t>(b)];
+        if ((y.q - q_ref).squaredNorm() < (x.q - q_ref).squaredNorm()) std::swap(x, y);
+        else break;
+      }
+    out.status = IkStatus::Ok;
+    return out;
+  }
+  out.status = IkStatus::OutOfReach;
+  if (enforce)
+    for (int s = 0; s < ik_options_.starts; ++s) {
+      start(s, q);
+      if (solveFrom(bMe, q, false) < ik_options_.accept) {
+        out.status = IkStatus::OutsideJointLimits;
+        break;
+      }
+    }
+  return out;
 }
 
 }  // namespace vservo

@@ -33,11 +33,8 @@ std::string WorkspaceBounds::validate() const {
 }
 
 WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc) {
-  if (!arm.ikSupported())
-    throw InvalidArgument("defaultWorkspace: arm '" + arm.name() + "' has no wrist centre (" +
-                          arm.ikSupportReason() + ")");
   WorkspaceBounds w;
-  w.radius_max = arm.wristCentreReach() + (eMc.translation() - arm.wristCentreInFlange()).norm();
+  w.radius_max = arm.reachBound(eMc.translation());
   return w;
 }
 

@@ -49,7 +49,7 @@ class WorkspaceConstraint final : public TrajectoryConstraint {
 
 class ArmJointLimitConstraint final : public TrajectoryConstraint {
  public:
-  /// arm: must have a closed-form IK. q_start: the configuration at the start of every
+  /// arm: must have an IK (closed form or numerical: SerialArm::hasIk()). q_start: the configuration at the start of every
   /// trajectory (size dof(), finite). margin_rad >= 0 shrinks every joint range on both sides.
   /// Throws InvalidArgument otherwise.
   ArmJointLimitConstraint(SerialArm arm, const Pose& eMc, const JointVector& q_start,

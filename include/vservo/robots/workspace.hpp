@@ -37,9 +37,10 @@ struct WorkspaceBounds {
 };
 
 /// Defaults from the arm's reach: centre at the base origin, R_max = the farthest the camera
-/// origin can be from it (SerialArm::wristCentreReach() + |etc - wrist centre|), elevation
+/// origin can be from it (SerialArm::reachBound(etc): for a closed-form arm wristCentreReach() +
+/// |etc - wrist centre|, for a general chain the conservative sum of its link lengths), elevation
 /// [0, 90] deg (the half sphere above the mounting plane drawn in the paper's figures), azimuth
-/// [-180, 180] deg. Throws InvalidArgument if the arm has no closed-form IK (no wrist centre).
+/// [-180, 180] deg.
 WorkspaceBounds defaultWorkspace(const SerialArm& arm, const Pose& eMc);
 
 /// (R, theta, alpha) of point p about centre (eq 18). At R = 0 the angles are 0.
