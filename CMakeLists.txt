@@ -29,6 +29,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# URDF arms (io/urdf_arm.hpp): Debian's liburdfdom-dev, linked privately by libvservo.
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 if(VSERVO_WITH_MUJOCO)
   # The library and its header directly: Debian 12's mujocoConfig.cmake names an include directory
   # of libqhull-dev that libmujoco-dev does not pull in.

@@ -28,7 +28,7 @@ done
 
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libopencv-dev coinor-libipopt-dev libyaml-cpp-dev nlohmann-json3-dev
+  libeigen3-dev libopencv-dev coinor-libipopt-dev libyaml-cpp-dev nlohmann-json3-dev liburdfdom-dev
   libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev
   libapriltag-dev

@@ -149,10 +149,11 @@ vservo_library(vservo vservo
   io/sweep_files.cpp
   io/camera_files.cpp
   io/tracking_file.cpp
+  io/urdf_arm.cpp
 )
 target_link_libraries(vservo
   PUBLIC vservo_core vservo_planning vservo_vision nlohmann_json::nlohmann_json
-  PRIVATE yaml-cpp)
+  PRIVATE yaml-cpp PkgConfig::URDFDOM)
 # The MuJoCo physics plant of the arm (simulation/mujoco_arm.hpp), when libmujoco-dev is there.
 if(VSERVO_WITH_MUJOCO AND mujoco_FOUND)
   target_sources(vservo PRIVATE simulation/mujoco_arm.cpp)
