@@ -54,6 +54,9 @@ endfunction()
 vservo_add_test(test_geometry test_geometry.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_features test_point_feature.cpp LINK vservo::core SETS release sanitizers)
 vservo_add_test(test_robots test_arm.cpp LINK vservo::core SETS release sanitizers)
+# General chains and URDF arms (io/urdf_arm.hpp): the DENSO as a URDF against its DH model, FD
+# checks, numerical IK, the bad-URDF corpus (tests/data/bad_urdf/).
+vservo_add_test(test_urdf_arm test_urdf_arm.cpp SETS release sanitizers)
 vservo_add_test(test_control test_least_squares.cpp test_ibvs.cpp test_tasks.cpp LINK vservo::core SETS release sanitizers)
 # The servo loop: simulated time, the wall clock and its watchdog.
 vservo_add_test(test_loop test_servo_loop.cpp test_task_loops.cpp LINK vservo::core vservo_kinematic_sim SETS release sanitizers)

@@ -5,7 +5,9 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <algorithm>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <sstream>
 #include <vector>
@@ -84,6 +86,18 @@ SerialArmParameters parseUrdfArm(const std::string& xml, const std::string& orig
     if (!model)
       fail("robot", "not a valid URDF (" + (handler.messages.empty() ? std::string("the parser gave no reason")
                                                                       : handler.messages) + ")");
+  }
+  // URDF describes trees; urdfdom keeps the last parent of a link that has two. Refuse them.
+  {
+    std::map<std::string, std::string> parent_of;
+    for (const auto& [name, joint] : model->joints_) {
+      if (!joint) continue;
+      const auto [it, inserted] = parent_of.emplace(joint->child_link_name, name);
+      if (!inserted)
+        fail("link '" + joint->child_link_name + "'", "a closed loop: it is the child of joints '" +
+                                                          std::min(it->second, name) + "' and '" +
+                                                          std::max(it->second, name) + "' (URDF describes trees only)");
+    }
   }
   if (base_link.empty()) fail("base_link", "must name a link");
   if (tip_link.empty()) fail("tip_link", "must name a link");
