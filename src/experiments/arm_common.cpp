@@ -28,7 +28,7 @@ std::string ArmSetup::validate() const {
     return std::string("arm: ") + e.what();
   }
   if (model->dof() != 6) return "arm: 6 joints are needed";
-  if (!model->ikSupported()) return "arm: " + model->ikSupportReason();
+  if (!model->hasIk()) return "arm: " + model->ikSupportReason();
   if (std::string why = camera.validate(); !why.empty()) return "camera." + why;
   if (std::string why = target.validate(); !why.empty()) return "target." + why;
   if (!eMc.matrix().allFinite()) return "hand_eye: must be finite";
@@ -37,6 +37,7 @@ std::string ArmSetup::validate() const {
   if (std::string why = workspace.validate(); !why.empty()) return "workspace." + why;
   if (std::string why = sim.validate(); !why.empty()) return "simulation." + why;
   if (plant == ArmPlantKind::Mujoco) {
+    if (!model->isDh()) return "simulation.plant: mujoco: the MuJoCo plant is built from a DH arm only";
     if (std::string why = mujoco.validate(); !why.empty()) return "simulation.mujoco." + why;
     if (!mujocoAvailable()) return "simulation.plant: mujoco: this vservo was built without MuJoCo (libmujoco-dev)";
   }

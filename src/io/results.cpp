@@ -214,7 +214,8 @@ nlohmann::json armGeometryJson(const ArmSetup& setup) {
   for (const DhJoint& j : setup.arm.joints)
     dh.push_back({{"theta_offset_rad", j.theta_offset}, {"d_m", j.d}, {"a_m", j.a}, {"alpha_rad", j.alpha},
                   {"q_min_rad", j.q_min}, {"q_max_rad", j.q_max}, {"qdot_max_rad_s", j.qdot_max}});
-  g["dh"] = dh;
+  g["dh"] = dh;  // empty for a general chain (a URDF arm): see "arm_source"
+  if (!setup.arm.source.empty()) g["arm_source"] = setup.arm.source;
   g["eMc"] = poseJson(setup.eMc);
   g["camera"] = cameraJson(setup.camera);
   const Points3x4 bP = setup.target.pointsInBase();
@@ -231,6 +232,10 @@ nlohmann::json armGeometryJson(const ArmSetup& setup) {
                     {"azimuth_min_rad", w.azimuth_min}, {"azimuth_max_rad", w.azimuth_max}};
   nlohmann::json origins = nlohmann::json::array();
   origins.push_back({0.0, 0.0, 0.0});
+  if (!arm.isDh()) {  // a chain's frame 0 is its first joint's frame, not the base
+    const Vector3d o = arm.linkPose(setup.q0, 0).translation();
+    origins.push_back({o.x(), o.y(), o.z()});
+  }
   for (int k = 1; k <= arm.dof(); ++k) {
     const Vector3d o = arm.linkPose(setup.q0, k).translation();
     origins.push_back({o.x(), o.y(), o.z()});

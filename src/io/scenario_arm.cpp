@@ -1,6 +1,7 @@
 // Parsers of the eye-in-hand arm scenario kinds (arm_ibvs; the shared blocks are used by
 // planning too). Schema: docs/scenarios.md.
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "scenario_arm.hpp"
@@ -12,6 +13,7 @@
 #include "vservo/experiments/arm.hpp"
 #include "vservo/experiments/arm_check.hpp"
 #include "vservo/core/units.hpp"
+#include "vservo/io/urdf_arm.hpp"
 
 namespace vservo::yaml {
 
@@ -73,11 +75,30 @@ ArmSetup parseArmSetup(const Field& root) {
   ArmSetup s;
   ArmSetupProvenance& inf = s.provenance;
   s.camera = parseCamera(root.at("camera"));
-  if (const auto a = root.find("arm")) {
-    a->expectKeys({"model"});
-    if (const auto m = a->find("model")) m->oneOf({"denso_vs6556g"});
-  }
   s.arm = densoVs6556gParameters();
+  if (const auto a = root.find("arm")) {
+    a->expectKeys({"model", "urdf", "base_link", "tip_link"});
+    if (const auto m = a->find("model")) m->oneOf({"denso_vs6556g"});
+    if (const auto u = a->find("urdf")) {
+      if (a->has("model")) a->fail("give model or urdf, not both");
+      const std::string base = a->at("base_link").text(), tip = a->at("tip_link").text();
+      namespace fs = std::filesystem;
+      fs::path file = u->text();
+      if (file.is_relative()) file = fs::path(root.file()).parent_path() / file;
+      try {
+        s.arm = loadUrdfArm(file.string(), base, tip);
+      } catch (const InvalidArgument& e) {
+        u->fail(e.what());
+      }
+      const int n = static_cast<int>(s.arm.chain.size());
+      if (n != 6)
+        u->fail("the arm kinds need a 6-joint arm (the camera's 6 velocities); the chain '" + base + "' -> '" + tip +
+                "' has " + std::to_string(n) + " moving joints");
+    } else {
+      for (const char* k : {"base_link", "tip_link"})
+        if (a->has(k)) a->at(k).fail(std::string(k) + " is only used with urdf");
+    }
+  }
   const SerialArm arm(s.arm);
   s.eMc = parsePose(root.at("hand_eye"));
 
@@ -110,6 +131,9 @@ ArmSetup parseArmSetup(const Field& root) {
       s.mujoco.gravity_compensation = booleanOr(*mj, "gravity_compensation", s.mujoco.gravity_compensation);
       if (const std::string why = s.mujoco.validate(); !why.empty()) failAtPath(*mj, why);
     }
+    if (s.plant == ArmPlantKind::Mujoco && !s.arm.chain.empty())
+      sim->at("plant").fail("mujoco: the MuJoCo plant is built from a DH arm only (arm.model); a URDF arm runs "
+                            "with plant: kinematic");
     if (s.plant == ArmPlantKind::Mujoco && !mujocoAvailable())
       sim->at("plant").fail("mujoco: this vservo was built without MuJoCo (install libmujoco-dev with "
                             "scripts/install-deps.sh and build again)");
