@@ -19,6 +19,16 @@ if(TARGET vservo_visp_bridge)
   target_compile_definitions(bench_control PRIVATE VSERVO_HAVE_VISP=1)
   target_link_libraries(bench_control PRIVATE vservo_visp_bridge)
 endif()
+# General chains from URDF (the Panda, the UR5e) beside Orocos KDL when it is installed
+# (liborocos-kdl-dev: a comparison only, vservo does not link it; docs/arms.md).
+vservo_add_bench(bench_arms bench_arms.cpp)
+target_compile_definitions(bench_arms PRIVATE VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+find_package(orocos_kdl QUIET)
+if(orocos_kdl_FOUND)
+  target_compile_definitions(bench_arms PRIVATE VSERVO_HAVE_KDL=1)
+  target_include_directories(bench_arms SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(bench_arms PRIVATE ${orocos_kdl_LIBRARIES})
+endif()
 vservo_add_bench(bench_planner_tests bench_planner_tests.cpp)
 target_compile_definitions(bench_planner_tests PRIVATE VSERVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The visual predictive controller's solves on the four tests (docs/predictive.md).

@@ -29,6 +29,7 @@
 #include "vservo/planning/planner.hpp"
 #include "vservo/experiments/arm.hpp"
 #include "vservo/io/scenario_file.hpp"
+#include "vservo/io/urdf_arm.hpp"
 #include "vservo/planning/predictive.hpp"
 
 using namespace vservo;
@@ -284,6 +285,29 @@ TEST_F(NoAllocation, SerialArmFkJacobianAndIk) {
     const IkSolutions all = arm.ikAll(M, q, IkLimits::Ignore);
     EXPECT_EQ(all.count, 8);
     EXPECT_EQ(arm.ikNearest(M, q, q_out, IkLimits::Enforce, &branch), IkStatus::Ok);
+    allocations = g.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, UrdfChainFkJacobianDerivativeAndNumericalIk) {
+  // The 7-joint Panda from its URDF (loading allocates; the kinematics and the IK must not).
+  const SerialArm arm(loadUrdfArm(std::string(VSERVO_SOURCE_DIR) + "/scenarios/arms/panda.urdf", "base_link", "flange"));
+  const JointVector q = (JointVector(7) << 0.1, -0.3, 0.2, -1.8, 0.1, 1.6, 0.4).finished();
+  const JointVector q_ref = q + JointVector::Constant(7, 0.05);
+  JointVector qd = JointVector::Constant(7, 0.3), q_out(7);
+  ArmJacobian J, Jd;
+  std::size_t allocations;
+  {
+    AllocationGuard g;
+    const Pose M = arm.fk(q);
+    arm.jacobian(q, J);
+    arm.jacobianFlange(q, J);
+    arm.jacobianDerivative(q, qd, Jd);
+    arm.jacobianFlangeDerivative(q, qd, Jd);
+    EXPECT_EQ(arm.ikNearest(M, q_ref, q_out, IkLimits::Enforce), IkStatus::Ok);
+    const IkSolutions all = arm.ikAll(M, q_ref, IkLimits::Enforce);
+    EXPECT_EQ(all.status, IkStatus::Ok);
     allocations = g.count();
   }
   EXPECT_EQ(allocations, 0u);
