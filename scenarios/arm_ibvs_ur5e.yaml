@@ -20,7 +20,7 @@ hand_eye:  # eMc: camera on the tool axis, in front of the flange (a choice; the
   translation_m: [0.000, 0.000, 0.060]
 target:
   side_m: 0.0373
-  pose_in_base:  # bMo = Trans(x, y, z) Rz(yaw) Rx(180 deg), found by the placement search
+  pose_in_base:  # bMo = Trans(x, y, z) Rz(yaw) Rx(180 deg): the DENSO test 1 placement, reachable by the UR5e too
     translation_m: [0.400, 0.112, 0.000]
     rpy_deg: [180, 0, -49.7]
 initial:  # Table II; solved by PnP, then the numerical IK's solution with the most clearance
