@@ -316,6 +316,9 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
   const auto type = ctl.find("type");
   if (type && type->oneOf({"ibvs", "predictive"}) == "predictive") {
     t.type = ArmControllerType::Predictive;
+    if (!t.setup.arm.chain.empty())
+      type->fail("predictive: the predictive controller needs a DH arm with its closed-form IK (arm.model); a URDF "
+                 "arm runs with type: ibvs or kind: planning (docs/arms.md)");
     parsePredictiveController(ctl, t.predictive, t.depth);
     if (const auto d = root.find("depth_estimate")) {
       if (t.depth != DepthSource::BasePoints) d->fail("only used with controller.depth: estimated");
