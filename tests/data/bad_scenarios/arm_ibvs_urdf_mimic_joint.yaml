@@ -10,7 +10,7 @@ camera:
   width_px: 320
   height_px: 240
 arm:
-  urdf: ../../bad_urdf/mimic.urdf
+  urdf: ../bad_urdf/mimic.urdf
   base_link: base
   tip_link: tip
 hand_eye:
