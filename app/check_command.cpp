@@ -69,17 +69,25 @@ void printArmPose(std::ostream& o, const SerialArm& arm, const WorkspaceBounds& 
   o << "  " << poseLine(c.bMc, "camera bMc") << "\n";
   o << "  " << poseLine(c.cMo, "target cMo") << "\n";
   o << "  reachable: " << (c.ik == IkStatus::Ok ? "yes" : std::string("no (") + std::string(toString(c.ik)) + ")");
-  if (c.ik == IkStatus::Ok)
-    o << ", IK branch (shoulder " << std::showpos << int(c.branch.shoulder) << ", elbow " << int(c.branch.elbow)
-      << ", wrist " << int(c.branch.wrist) << std::noshowpos << ")";
-  o << "; " << c.branches_within_limits << " of the pose's closed-form branches are inside the joint limits\n";
+  if (arm.ikNumerical()) {  // a URDF chain: no branch signs, the solutions the multi-start found
+    o << (c.ik == IkStatus::Ok ? ", numerical IK" : "") << "; " << c.branches_within_limits
+      << " distinct solutions found inside the joint limits (multi-start, docs/arms.md)\n";
+  } else {
+    if (c.ik == IkStatus::Ok)
+      o << ", IK branch (shoulder " << std::showpos << int(c.branch.shoulder) << ", elbow " << int(c.branch.elbow)
+        << ", wrist " << int(c.branch.wrist) << std::noshowpos << ")";
+    o << "; " << c.branches_within_limits << " of the pose's closed-form branches are inside the joint limits\n";
+  }
   if (c.q.size() == arm.dof()) {
     o << "  joints: " << vec(c.q, kDegPerRad) << " deg\n";
     const bool jn = c.joint_margin_rad(c.tightest_joint) * kDegPerRad < kNearJointDeg;
     o << "  joint margin: " << describeJointMargin(arm, c) << near(jn) << "\n";
-    const bool wn = c.wrist_singularity_rad * kDegPerRad < kNearWristDeg;
-    o << "  wrist: " << brief(c.wrist_singularity_rad * kDegPerRad) << " deg from its singularity (theta_5 = 0 or 180 deg)"
-      << near(wn) << "\n";
+    const bool wn = c.wrist_singularity_rad * kDegPerRad < kNearWristDeg;  // false for NaN
+    if (std::isnan(c.wrist_singularity_rad))
+      o << "  wrist: no spherical-wrist closed form for this arm (no wrist singularity distance)\n";
+    else
+      o << "  wrist: " << brief(c.wrist_singularity_rad * kDegPerRad) << " deg from its singularity (theta_5 = 0 or 180 deg)"
+        << near(wn) << "\n";
     nears += jn + wn;
   }
   // Margins are in metres (radius) or radians (angles): 0.01 is 1 cm or 0.57 deg.
@@ -97,6 +105,14 @@ void checkArm(std::ostream& o, const ArmSetup& setup, int& nears) {
   printArmPose(o, arm, setup.workspace, c.initial, nears);
   o << "goal (desired):\n";
   printArmPose(o, arm, setup.workspace, c.desired, nears);
+  if (arm.ikNumerical()) {
+    o << "  numerical IK (no branches): "
+      << (c.desired_on_initial_branch ? "the goal's joints are the solution found nearest the start's"
+                                      : "NO goal solution inside the limits was found by the multi-start")
+      << "\n";
+    nears += !c.desired_on_initial_branch;
+    return;
+  }
   o << "  " << (c.desired_on_initial_branch
                     ? "on the start's IK branch (IBVS can reach it without crossing a singularity)"
                     : "NOT on the start's IK branch: the arm would have to cross a singularity to reach it")
