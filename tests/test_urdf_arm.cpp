@@ -359,3 +359,54 @@ TEST(UrdfArm, AMissingFileIsRefusedNamingIt) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/arm.urdf: cannot open the file"), std::string::npos);
   }
 }
+
+// ---------------------------------------------------------------- settings and conversions
+
+TEST(UrdfArm, NumericalIkOptionsAreCheckedNamingTheField) {
+  SerialArm arm = ur5e();
+  NumericalIkOptions o;
+  o.starts = 0;
+  try {
+    arm.setNumericalIkOptions(o);
+    FAIL() << "starts = 0 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("starts"), std::string::npos) << e.what();
+  }
+  o = NumericalIkOptions{};
+  o.accept = kNaN;
+  EXPECT_THROW(arm.setNumericalIkOptions(o), InvalidArgument);
+  o = NumericalIkOptions{};
+  o.max_iterations = 1;  // one damped step from far away cannot converge
+  arm.setNumericalIkOptions(o);
+  EXPECT_EQ(arm.numericalIkOptions().max_iterations, 1);
+  const Pose target = arm.fk((JointVector(6) << 0.3, -1.2, 1.4, -1.5, -1.4, 0.6).finished());
+  JointVector q;
+  EXPECT_NE(arm.ikNearest(target, JointVector::Zero(6), q), IkStatus::Ok);
+}
+
+TEST(UrdfArm, ChainFromDhRefusesAChainAndBothDescriptionsAtOnce) {
+  SerialArmParameters p = chainFromDh(densoVs6556gParameters());
+  EXPECT_THROW(chainFromDh(p), InvalidArgument);  // no DH joints
+  p.joints = densoVs6556gParameters().joints;
+  try {
+    const SerialArm both(p);
+    FAIL() << "joints and chain accepted together";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("joints and chain"), std::string::npos) << e.what();
+  }
+}
+
+TEST(UrdfArm, BadChainParametersAreRefusedNamingTheJointAndField) {
+  SerialArmParameters p = chainFromDh(densoVs6556gParameters());
+  p.chain[2].axis = Vector3d(0, 0, 2);  // not a unit vector
+  try {
+    const SerialArm a(p);
+    FAIL() << "a non-unit axis accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("chain joint 3 'joint_3' axis"), std::string::npos) << e.what();
+  }
+  p = chainFromDh(densoVs6556gParameters());
+  p.chain[0].q_min = 1.0;
+  p.chain[0].q_max = -1.0;
+  EXPECT_THROW(SerialArm{p}, InvalidArgument);
+}
