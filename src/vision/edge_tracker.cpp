@@ -13,22 +13,26 @@ namespace vservo {
 
 namespace {
 
+/// Bilinear interpolation of a one-channel image of pixel type T (8-bit or float: the same value
+/// either way, the arithmetic is in double). NaN outside the image.
+template <typename T>
 inline double bilinear(const cv::Mat& img, double u, double v) {
   const int c = static_cast<int>(std::floor(u)), r = static_cast<int>(std::floor(v));
   if (c < 0 || r < 0 || c + 1 >= img.cols || r + 1 >= img.rows) return kNaN;
   const double fu = u - c, fv = v - r;
-  const float* p0 = img.ptr<float>(r);
-  const float* p1 = img.ptr<float>(r + 1);
-  return (1 - fv) * ((1 - fu) * p0[c] + fu * p0[c + 1]) + fv * ((1 - fu) * p1[c] + fu * p1[c + 1]);
+  const T* p0 = img.ptr<T>(r) + c;
+  const T* p1 = p0 + img.step1();
+  return (1 - fv) * ((1 - fu) * p0[0] + fu * p0[1]) + fv * ((1 - fu) * p1[0] + fu * p1[1]);
 }
 
 /// The image's intensity at a point of the tracker's frame: the image pixel itself, or with a
 /// lens the image at the distorted position of an ideal pixel (NaN outside or beyond the fold).
+template <typename T>
 inline double sample(const EdgeImage& image, const Vector2d& q) {
-  if (!image.lens) return bilinear(image.gray, q.x(), q.y());
+  if (!image.lens) return bilinear<T>(image.gray, q.x(), q.y());
   const Vector2d p = image.lens->toImage(q);
   if (!p.allFinite()) return kNaN;
-  return bilinear(image.gray, p.x(), p.y());
+  return bilinear<T>(image.gray, p.x(), p.y());
 }
 
 /// The along-line interval [t0, t1] of the line o + t d inside the box [lo, hi] shrunk by `margin`.
@@ -63,11 +67,66 @@ bool lineInImage(const Vector2d& o, const Vector2d& d, const EdgeImage& image, d
   return lineInBox(o, d, lo, hi, margin, t0, t1);
 }
 
-double median(std::vector<double> v) {
+/// The median (the upper one of an even count) of v, reordering v.
+double medianInPlace(std::vector<double>& v) {
   if (v.empty()) return 0.0;
   const std::size_t m = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + m, v.end());
   return v[m];
+}
+
+/// Scratch vectors of the tracking step, one set per thread: they keep their capacity, so that a
+/// tracking step allocates nothing once they have grown to the longest edge seen.
+struct TrackScratch {
+  std::vector<Vector2d> points;
+  std::vector<double> signs, weights, residuals, abs_residuals;
+};
+TrackScratch& scratch() {
+  thread_local TrackScratch s;
+  return s;
+}
+
+/// The standard normal distribution function Phi(z) from e = exp(-z^2 / 2), which the caller has
+/// computed for the density: W. J. Cody's rational Chebyshev approximations of erf (|z| / sqrt 2
+/// <= 0.46875) and of exp(x^2) erfc(x) (up to 4, and beyond) (W. J. Cody, "Rational Chebyshev
+/// approximations for the error function", Math. Comp. 23 (107), 631-637, 1969; the coefficients
+/// of his CALERF). Against 0.5 erfc(-z / sqrt 2) of the C library: absolute error below 3e-16,
+/// relative below 4e-14 for |z| <= 12 (checked on a 1e-4 grid). One exp per sample instead of
+/// the exp and the erfc (which takes up to two more exps inside the C library).
+inline double normalCdfFromGaussian(double z, double e) {
+  const double y = std::abs(z) * 0.7071067811865476;  // erfc's argument
+  if (y <= 0.46875) {
+    const double s = y * y;
+    double num = 1.85777706184603153e-1 * s, den = s;
+    num = (num + 3.16112374387056560e00) * s, den = (den + 2.36012909523441209e01) * s;
+    num = (num + 1.13864154151050156e02) * s, den = (den + 2.44024637934444173e02) * s;
+    num = (num + 3.77485237685302021e02) * s, den = (den + 1.28261652607737228e03) * s;
+    const double erf = y * (num + 3.20937758913846947e03) / (den + 2.84423683343917062e03);
+    return z >= 0.0 ? 0.5 + 0.5 * erf : 0.5 - 0.5 * erf;
+  }
+  double r;  // exp(y^2) erfc(y)
+  if (y <= 4.0) {
+    double num = 2.15311535474403846e-8 * y, den = y;
+    num = (num + 5.64188496988670089e-1) * y, den = (den + 1.57449261107098347e01) * y;
+    num = (num + 8.88314979438837594e00) * y, den = (den + 1.17693950891312499e02) * y;
+    num = (num + 6.61191906371416295e01) * y, den = (den + 5.37181101862009858e02) * y;
+    num = (num + 2.98635138197400131e02) * y, den = (den + 1.62138957456669019e03) * y;
+    num = (num + 8.81952221241769090e02) * y, den = (den + 3.29079923573345963e03) * y;
+    num = (num + 1.71204761263407058e03) * y, den = (den + 4.36261909014324716e03) * y;
+    num = (num + 2.05107837782607147e03) * y, den = (den + 3.43936767414372164e03) * y;
+    r = (num + 1.23033935479799725e03) / (den + 1.23033935480374942e03);
+  } else {
+    const double s = 1.0 / (y * y);
+    double num = 1.63153871373020978e-2 * s, den = s;
+    num = (num + 3.05326634961232344e-1) * s, den = (den + 2.56852019228982242e00) * s;
+    num = (num + 3.60344899949804439e-1) * s, den = (den + 1.87295284992346047e00) * s;
+    num = (num + 1.25781726111229246e-1) * s, den = (den + 5.27905102951428412e-1) * s;
+    num = (num + 1.60837851487422766e-2) * s, den = (den + 6.05183413124413191e-2) * s;
+    r = s * (num + 6.58749161529837803e-4) / (den + 2.33520497626869185e-3);
+    r = (5.6418958354775628695e-1 - r) / y;  // 1 / sqrt(pi) - ...
+  }
+  const double tail = 0.5 * e * r;  // Phi(-|z|) = erfc(y) / 2
+  return z >= 0.0 ? 1.0 - tail : tail;
 }
 
 /// Refines an edge position by fitting the intensity profile I(t) along the normal (t outward,
@@ -77,7 +136,6 @@ double median(std::vector<double> v) {
 /// estimate inwards as the gradient maximum does. Gauss-Newton on (a, c, b, t0, sigma).
 bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
   constexpr double kInvSqrt2Pi = 0.3989422804014327;
-  constexpr double kInvSqrt2 = 0.7071067811865476;
   double p[5];  // a, c, b, t0, sigma
   // Initial guess: outside level from the outermost samples, inside from the innermost.
   p[0] = I[n - 1];
@@ -92,8 +150,9 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
     const double sg = p[4], inv_sg = 1.0 / sg;
     for (int k = 0; k < n; ++k) {
       const double z = (p[3] - t[k]) * inv_sg;
-      const double ph = kInvSqrt2Pi * std::exp(-0.5 * z * z);
-      const double Ph = 0.5 * std::erfc(-z * kInvSqrt2);
+      const double gauss = std::exp(-0.5 * z * z);
+      const double ph = kInvSqrt2Pi * gauss;
+      const double Ph = normalCdfFromGaussian(z, gauss);
       const double Rz = z * Ph + ph;
       const double model = p[0] + p[1] * Ph + p[2] * sg * Rz;
       // dmodel/dz = c phi + b sigma Phi ; dz/dt0 = 1/sigma ; dz/dsigma = -z/sigma
@@ -146,6 +205,7 @@ bool fitEdgeProfile(const double* t, const double* I, int n, double& t0) {
 
 /// Searches along the normal n at p for the gradient extremum of the given polarity (0: either)
 /// within +-range; writes the sub-pixel edge point and the gradient sign.
+template <typename T>
 bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, double range, double polarity,
                   double min_gradient, Vector2d& edge, double& sign, bool fit_profile = false) {
   // The search samples every h_img = 0.5 IMAGE pixels along the normal; range, gradients and the
@@ -165,7 +225,7 @@ bool searchNormal(const EdgeImage& img, const Vector2d& p, const Vector2d& n, do
   double I[2 * kMax + 1], g[2 * kMax + 1];
   for (int k = -K; k <= K; ++k) {
     const Vector2d q = p + (k * h) * n;
-    I[k + K] = sample(img, q);
+    I[k + K] = sample<T>(img, q);
     if (!std::isfinite(I[k + K])) return false;
   }
   for (int k = 1; k < 2 * K; ++k) g[k] = (I[k + 1] - I[k - 1]) / (2 * h_img);
@@ -213,7 +273,8 @@ std::string MovingEdgeSettings::validate() const {
 }
 
 EdgeImage::EdgeImage(const cv::Mat& image, const ImageLens* image_lens) {
-  if (image.type() == CV_32F) gray = image;
+  // 8-bit and float images are read in place (no copy per frame); other depths are converted.
+  if (image.type() == CV_32F || image.type() == CV_8U) gray = image;
   else image.convertTo(gray, CV_32F);
   if (image_lens && !image_lens->identity()) lens = image_lens;
 }
@@ -225,7 +286,11 @@ bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s
   if (n < static_cast<std::size_t>(s.min_points)) return false;
   Vector2d nrm = Vector2d::Zero();
   double c = 0.0;
-  std::vector<double> res(n);
+  TrackScratch& scr = scratch();
+  std::vector<double>& res = scr.residuals;
+  std::vector<double>& absr = scr.abs_residuals;
+  res.resize(n);
+  absr.resize(n);
   for (int it = 0; it <= s.irls_iterations; ++it) {
     // Weighted total least squares: the normal is the smallest eigenvector of the scatter.
     double sw = 0.0;
@@ -243,9 +308,8 @@ bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s
     c = -nrm.dot(mean);
     if (it == s.irls_iterations) break;
     for (std::size_t i = 0; i < n; ++i) res[i] = nrm.dot(pts[i]) + c;
-    std::vector<double> absr(n);
     for (std::size_t i = 0; i < n; ++i) absr[i] = std::abs(res[i]);
-    const double scale = std::max(1.4826 * median(absr), 0.02);
+    const double scale = std::max(1.4826 * medianInPlace(absr), 0.02);
     const double cut = s.tukey_c * scale;
     for (std::size_t i = 0; i < n; ++i) {
       const double u = res[i] / cut;
@@ -278,14 +342,18 @@ bool fitLineRobust(const std::vector<Vector2d>& pts, const MovingEdgeSettings& s
   return true;
 }
 
-EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const MovingEdgeSettings& s,
-                     TrackedEdge& out) {
+namespace {
+
+/// trackEdge on an image of pixel type T: true when the edge is found (out.status Ok).
+template <typename T>
+bool trackEdgeIn(const EdgeImage& image, const TrackedEdge& predicted, const MovingEdgeSettings& s,
+                 TrackedEdge& out) {
   out = predicted;
   out.status = EdgeStatus::Lost;
   out.inliers = 0;
   Vector2d n = predicted.line.head<2>();
   const double nn = n.norm();
-  if (!(nn > 0.0) || !predicted.line.allFinite()) return EdgeStatus::Lost;
+  if (!(nn > 0.0) || !predicted.line.allFinite()) return false;
   n /= nn;
   const double c = predicted.line.z() / nn;
   const Vector2d d(-n.y(), n.x());
@@ -293,26 +361,28 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   double ta = d.dot(predicted.p0), tb = d.dot(predicted.p1);
   if (ta > tb) std::swap(ta, tb);
   double ti0, ti1;
-  if (!lineInImage(o, d, image, s.search_range_px + 3.0, ti0, ti1)) return EdgeStatus::Lost;
+  if (!lineInImage(o, d, image, s.search_range_px + 3.0, ti0, ti1)) return false;
   const double t0 = std::max(ta + s.end_margin_px, ti0), t1 = std::min(tb - s.end_margin_px, ti1);
-  if (!(t1 > t0)) return EdgeStatus::Lost;
+  if (!(t1 > t0)) return false;
 
-  std::vector<Vector2d> pts;
-  std::vector<double> signs;
-  pts.reserve(static_cast<std::size_t>((t1 - t0) / s.sample_step_px) + 2);
+  TrackScratch& scr = scratch();
+  std::vector<Vector2d>& pts = scr.points;
+  std::vector<double>& signs = scr.signs;
+  std::vector<double>& w = scr.weights;
+  pts.clear();
+  signs.clear();
   for (double t = t0; t <= t1 + 1e-9; t += s.sample_step_px) {
     Vector2d e;
     double sg;
-    if (searchNormal(image, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
-                     s.profile_fit)) {
+    if (searchNormal<T>(image, o + t * d, n, s.search_range_px, predicted.polarity, s.min_gradient, e, sg,
+                        s.profile_fit)) {
       pts.push_back(e);
       signs.push_back(sg);
     }
   }
-  std::vector<double> w;
   Vector3d line;
   double rms, astd, ostd;
-  if (!fitLineRobust(pts, s, line, w, rms, astd, ostd)) return EdgeStatus::Lost;
+  if (!fitLineRobust(pts, s, line, w, rms, astd, ostd)) return false;
   // Keep the predicted orientation (object on the negative side).
   if (line.head<2>().dot(n) < 0.0) line = -line;
   const Vector2d nd(-line.y(), line.x());
@@ -340,7 +410,7 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
         if (t < ti_lo || t > ti_hi) break;
         Vector2d e;
         double sg;
-        if (searchNormal(image, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
+        if (searchNormal<T>(image, on + t * nd, ln, 1.5, out.polarity, s.min_gradient, e, sg) &&
             std::abs(ln.dot(e) + line.z()) < 1.0) {
           tend = t;
           misses = 0;
@@ -360,7 +430,16 @@ EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const
   out.angle_std_rad = astd;
   out.offset_std_px = ostd;
   out.status = EdgeStatus::Ok;
-  return EdgeStatus::Ok;
+  return true;
+}
+
+}  // namespace
+
+EdgeStatus trackEdge(const EdgeImage& image, const TrackedEdge& predicted, const MovingEdgeSettings& s,
+                     TrackedEdge& out) {
+  const bool found = image.gray.depth() == CV_8U ? trackEdgeIn<unsigned char>(image, predicted, s, out)
+                                                 : trackEdgeIn<float>(image, predicted, s, out);
+  return found ? EdgeStatus::Ok : EdgeStatus::Lost;
 }
 
 std::vector<cv::Vec4f> detectSegments(const cv::Mat& image) {

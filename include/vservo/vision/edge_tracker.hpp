@@ -70,10 +70,11 @@ struct TrackedEdge {
   EdgeStatus status = EdgeStatus::Lost;
 };
 
-/// A grey image prepared once per frame for the trackers (CV_32F copy), and the lens of its
-/// camera (nullptr, or an identity lens: the trackers work in image pixels).
+/// A grey image prepared once per frame for the trackers, and the lens of its camera (nullptr, or
+/// an identity lens: the trackers work in image pixels). An 8-bit or float image is read in place
+/// (not copied: it must outlive the EdgeImage's use); other depths are converted to CV_32F.
 struct EdgeImage {
-  cv::Mat gray;  ///< CV_32F
+  cv::Mat gray;  ///< CV_8U or CV_32F
   const ImageLens* lens = nullptr;  ///< not owned; outlives the EdgeImage
   explicit EdgeImage(const cv::Mat& image, const ImageLens* lens = nullptr);
 };
