@@ -73,6 +73,7 @@ vservo_library(vservo_vision vision
   vision/image_lens.cpp
   vision/render.cpp
   vision/edge_tracker.cpp
+  vision/edge_set_tracker.cpp
   vision/corner_tracker.cpp
   vision/rod_edge_extractor.cpp
   vision/hexapod_edge_extractor.cpp

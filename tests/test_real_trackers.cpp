@@ -4,6 +4,7 @@
 // and fast motion (every n-th frame) against the every-frame tracks. Subsets of the sequences
 // keep it to a few seconds.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -15,6 +16,7 @@
 
 #include "real_data.hpp"
 #include "vservo/geometry/se3.hpp"
+#include "vservo/vision/edge_set_tracker.hpp"
 #include "vservo/vision/image_sources.hpp"
 #include "vservo/vision/opencv_image.hpp"
 #include "vservo/vision/trackers.hpp"
@@ -222,6 +224,123 @@ TEST(RealLine, EveryThirdAndEveryEighthFrameTheEdgeMovesTwentyToSixtyPixelsAndIs
     // The camera moves the edge 7 to 28 px per frame: the frames are motion-blurred, and two
     // tracks of one blurred edge from different predictions differ by up to half a pixel.
     EXPECT_LT(worst, 0.6) << "step " << step;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The real tube of ViSP's mbt/ sequence (218 frames, 640x480, a hand-held camera) followed by the
+// rod-edge trackers' loop (vision/edge_set_tracker.hpp, as RodEdgeExtractor runs it): its two
+// limbs, every frame and every n-th frame.
+
+namespace {
+struct TubeRun {
+  std::map<long, std::array<Vector3d, 2>> lines;  ///< kept frame -> both limbs (pixels)
+  std::map<long, std::array<std::pair<Vector2d, Vector2d>, 2>> ends;
+  long lost = 0, reinit = 0, wide = 0;
+  double largest_motion_px = 0.0;  ///< the largest motion of a limb between two kept frames
+  double median_motion_px = 0.0;
+};
+
+TubeRun trackTube(long step, const FastMotionSettings& fast = {}) {
+  EdgeSetTracker t(2, {}, fast);
+  const ImageLens identity;
+  TubeRun out;
+  std::vector<double> motions;
+  for (long k = 0; k < 218; k += step) {
+    const cv::Mat g = grey(cv::format("%s/mbt/cube/image%04ld.pgm", vispImages().c_str(), k));
+    EXPECT_FALSE(g.empty()) << k;
+    t.beginFrame(g, identity);
+    for (int e = 0; e < 2; ++e) {
+      if (k > 0) {
+        t.track(e);
+        continue;
+      }
+      // The limbs of frame 0, read off the image: left (177, 40)-(192, 120), right (277, 40)-(281, 120),
+      // the tube inside (on the negative side), from the top of the image to above its foot.
+      const Vector2d a = e == 0 ? Vector2d(177, 40) : Vector2d(277, 40), b = e == 0 ? Vector2d(192, 120) : Vector2d(281, 120);
+      const Vector2d d = (b - a).normalized();
+      Vector2d n(-d.y(), d.x());
+      if (e == 0) n = -n;  // outward: left of the left limb, right of the right one
+      TrackedEdge coarse;
+      coarse.line = Vector3d(n.x(), n.y(), -n.dot(a));
+      coarse.p0 = a - 30.0 * d;
+      coarse.p1 = a + 200.0 * d;
+      EXPECT_EQ(t.initialise(e, coarse), EdgeStatus::Ok) << "limb " << e;
+    }
+    t.separatePair(0);
+    for (int e = 0; e < 2; ++e) {
+      if (!t.tracking(e)) {
+        ++out.lost;
+        continue;
+      }
+      const TrackedEdge& te = t.edge(e);
+      if (!out.lines.empty() && out.lines.rbegin()->first == k - step) {
+        // The motion: the distance of this frame's line from the last kept frame's, at its ends.
+        const Vector3d& l0 = out.lines.rbegin()->second[static_cast<std::size_t>(e)];
+        for (const Vector2d& p : {te.p0, te.p1}) motions.push_back(std::abs(l0.head<2>().dot(p) + l0.z()));
+      }
+    }
+    std::array<Vector3d, 2> l;
+    std::array<std::pair<Vector2d, Vector2d>, 2> en;
+    for (int e = 0; e < 2; ++e) {
+      l[static_cast<std::size_t>(e)] = t.edge(e).line;
+      en[static_cast<std::size_t>(e)] = {t.edge(e).p0, t.edge(e).p1};
+    }
+    if (t.tracking(0) && t.tracking(1)) {
+      out.lines[k] = l;
+      out.ends[k] = en;
+    }
+  }
+  out.reinit = t.reinitialisations();
+  out.wide = t.wideSearches();
+  out.largest_motion_px = maxOf(motions);
+  out.median_motion_px = median(motions);
+  return out;
+}
+}  // namespace
+
+TEST(RealTube, EveryFrameBothLimbsOfTheTubeAreFollowedWithoutLossOrRedetection) {
+  VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const TubeRun all = trackTube(1);
+  EXPECT_EQ(all.lost, 0);
+  EXPECT_EQ(all.reinit, 0);
+  EXPECT_EQ(all.lines.size(), 218u);
+  EXPECT_LT(all.largest_motion_px, 4.0) << "every frame: small motions";
+}
+
+TEST(RealTube, OneFrameInTwelveTwentyAndTwentySevenTheLimbsMoveUpToSixteenPixelsAndAreNeitherLostNorRedetected) {
+  VSERVO_REQUIRE_REAL_DATA(vispImages());
+  const TubeRun all = trackTube(1);
+  // The limbs' largest motion between kept frames (on the every-frame track): about 11, 13.5 and
+  // 16 px. The previous rod-edge loop (no prediction, no wide search) loses 13, 14 and 11
+  // limb-frames there (each found again by LSD the next frame).
+  const std::map<long, double> kLeastMotion = {{12L, 9.0}, {20L, 12.0}, {27L, 15.0}};
+  FastMotionSettings previous_loop;
+  previous_loop.predict = false;
+  previous_loop.wide_search_factor = 1.0;
+  for (const auto& [step, least_motion] : kLeastMotion) {
+    const TubeRun t = trackTube(step);
+    EXPECT_EQ(t.lost, 0) << "step " << step;
+    EXPECT_EQ(t.reinit, 0) << "step " << step;
+    EXPECT_GT(t.wide, 0) << "step " << step << ": the wide search must have been needed";
+    const TubeRun old = trackTube(step, previous_loop);
+    EXPECT_GT(old.lost, 5) << "step " << step << ": the test must be one the previous loop fails";
+    // The motion, and the skipped track against the every-frame one at each kept frame. The hand
+    // touches the left limb in frames 70-120 (both tracks then follow the hand's boundary for a
+    // part of the limb, differently): the left limb is compared outside them.
+    std::vector<double> motion, dist;
+    for (const auto& [k, l] : t.lines) {
+      ASSERT_TRUE(all.lines.count(k));
+      for (std::size_t e = 0; e < 2; ++e) {
+        const auto& [p0, p1] = all.ends.at(k)[e];
+        if (k >= step) motion.push_back(distanceOver(all.lines.at(k)[e], all.lines.at(k - step)[e], p0, p1));
+        if (e == 0 && k >= 70 && k <= 120) continue;
+        dist.push_back(distanceOver(all.lines.at(k)[e], l[e], p0, p1));
+      }
+    }
+    EXPECT_GT(maxOf(motion), least_motion) << "step " << step << ": the test must move the limbs that far";
+    EXPECT_LT(median(dist), 0.1) << "step " << step;
+    EXPECT_LT(maxOf(dist), 3.0) << "step " << step;
   }
 }
 

@@ -1,6 +1,7 @@
 // Rendering, edge and corner extraction, and the I4R servoed from rendered images.
 #include <cmath>
 #include <numbers>
+#include <numeric>
 
 #include "test_helpers.hpp"
 #include "vservo/core/error.hpp"
@@ -9,6 +10,7 @@
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
 #include "vservo/vision/corner_tracker.hpp"
+#include "vservo/vision/edge_set_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
 #include "vservo/core/units.hpp"
@@ -240,6 +242,86 @@ TEST(EdgeTracker, FollowsARodMovingSeveralPixelsPerFrameAndReportsItsLoss) {
     TrackedEdge out;
     EXPECT_EQ(trackEdge(ei, edges[e], {}, out), EdgeStatus::Lost);
   }
+}
+
+namespace {
+/// A rendered rod (640x480, 1 grey level of noise) moving across the image perpendicular to itself
+/// at `speeds[k]` px in frame k, tracked by the rod trackers' loop (vision/edge_set_tracker.hpp).
+/// Returns the frames where an edge was lost or re-detected, and the largest offset error of the
+/// edges' midpoints.
+struct FastRodRun {
+  int missed = 0;
+  long wide = 0;
+  double worst_px = 0.0, worst_after_start_px = 0.0;  ///< all frames; from frame 4 on
+};
+FastRodRun trackFastRod(const std::vector<double>& speeds, const FastMotionSettings& fast) {
+  RenderSettings rs;
+  rs.width = 640;
+  rs.height = 480;
+  rs.noise_std = 1.0;
+  SceneRenderer renderer(rs);
+  const double angle = 1.3;
+  const Vector2d nrm(-std::sin(angle), std::cos(angle));
+  Vector2d centre(320, 240);
+  centre -= 0.5 * std::accumulate(speeds.begin(), speeds.end(), 0.0) * nrm;
+  EdgeSetTracker t(2, {}, fast);
+  const ImageLens identity;
+  FastRodRun out;
+  for (std::size_t k = 0; k <= speeds.size(); ++k) {
+    if (k > 0) centre += speeds[k - 1] * nrm;
+    const RodSilhouette rod = syntheticRod(centre, angle, 6.0, 150.0);
+    const cv::Mat img = renderer.renderRods({rod});
+    t.beginFrame(img, identity);
+    const long reinit_before = t.reinitialisations();
+    for (int e = 0; e < 2; ++e) {
+      if (k > 0) {
+        t.track(e);
+        continue;
+      }
+      TrackedEdge coarse;
+      coarse.line = rod.line[e] / rod.line[e].head<2>().norm();
+      coarse.p0 = rod.a_px;
+      coarse.p1 = rod.b_px;
+      EXPECT_EQ(t.initialise(e, coarse), EdgeStatus::Ok);
+    }
+    t.separatePair(0);
+    for (int e = 0; e < 2; ++e) {
+      if (!t.tracking(e)) {
+        ++out.missed;
+        continue;
+      }
+      const Vector3d truth = rod.line[e] / rod.line[e].head<2>().norm();
+      const Vector2d mid = 0.5 * (t.edge(e).p0 + t.edge(e).p1);
+      out.worst_px = std::max(out.worst_px, std::abs(truth.head<2>().dot(mid) + truth.z()));
+      if (k >= 4) out.worst_after_start_px = std::max(out.worst_after_start_px, std::abs(truth.head<2>().dot(mid) + truth.z()));
+    }
+    out.missed += static_cast<int>(t.reinitialisations() - reinit_before);
+  }
+  out.wide = t.wideSearches();
+  return out;
+}
+}  // namespace
+
+TEST(EdgeSetTracker, ARenderedRodMovingNineToFifteenPixelsAFrameIsKeptWhereTheLastPositionSearchLosesIt) {
+  // 9 px a frame from rest, then 12, then 15, then stopping: the prediction follows the steady
+  // motion, the wide search (16 px) the jumps of speed.
+  std::vector<double> speeds;
+  for (double v : {9.0, 12.0, 15.0}) speeds.insert(speeds.end(), 6, v);
+  speeds.insert(speeds.end(), 3, 0.0);
+  const FastRodRun run = trackFastRod(speeds, {});
+  EXPECT_EQ(run.missed, 0);
+  EXPECT_GT(run.wide, 0) << "the wide search must have been needed";
+  // A known weakness: the first jump, 9 px from rest, is found by the wide search on the shaded
+  // rod's inner intensity slope, 5-6 px inside the true edge (a real edge, 100 inliers); the
+  // normal search then walks back to the edge in three frames. From frame 4 on the edges are the
+  // true ones.
+  EXPECT_LT(run.worst_px, 7.0);
+  EXPECT_LT(run.worst_after_start_px, 0.15);
+  // The previous loop (the last position, the normal 4 px search) cannot follow 9 px a frame.
+  FastMotionSettings previous_loop;
+  previous_loop.predict = false;
+  previous_loop.wide_search_factor = 1.0;
+  EXPECT_GT(trackFastRod(speeds, previous_loop).missed, 10);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -11,8 +11,8 @@ namespace vservo {
 
 HexapodEdgeExtractor::HexapodEdgeExtractor(const HexapodModel& robot, const CameraIntrinsics& camera, const Pose& cMb,
                                            const MovingEdgeSettings& settings)
-    : robot_(robot), camera_(camera), cMb_(cMb), settings_(settings), lens_(camera) {
-  if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("extraction." + why);
+    : robot_(robot), camera_(camera), cMb_(cMb), settings_(settings), lens_(camera),
+      tracker_(kHexapodEdges, settings) {
   if (const std::string why = robot.validate(); !why.empty()) throw InvalidArgument("HexapodEdgeExtractor: robot." + why);
   if (!cMb.matrix().allFinite()) throw InvalidArgument("HexapodEdgeExtractor: camera_pose: must be finite");
 }
@@ -33,62 +33,41 @@ void HexapodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
     return;
   }
   const cv::Mat image = toMat(frame.image);
-  const EdgeImage ei(image, &lens_);
-  bool have_segments = false;
-  auto segs = [&]() -> const std::vector<cv::Vec4f>& {
-    if (!have_segments) {
-      segments_ = detectSegments(image);
-      toIdealSegments(lens_, segments_);
-      have_segments = true;
-    }
-    return segments_;
-  };
+  tracker_.beginFrame(image, lens_);
   const bool coarse = initialise_;
   initialise_ = false;
   std::array<RodImage, 6> predicted;
   if (coarse) predicted = hexapodLegImages(robot_, camera_, cMb_, coarse_);
   for (int i = 0; i < 6; ++i) {
     for (int e = 0; e < 2; ++e) {
-      const auto idx = static_cast<std::size_t>(hexapodEdgeIndex(i, e));
-      TrackedEdge out;
-      EdgeStatus st = EdgeStatus::Lost;
-      if (coarse) {
-        const RodImage& p = predicted[static_cast<std::size_t>(i)];
-        if (p.exists && p.visible_px > 0.0) {
-          TrackedEdge guess;
-          guess.line = p.p[e] / p.p[e].head<2>().norm();
-          guess.p0 = p.a_px;
-          guess.p1 = p.b_px;
-          st = initialiseEdge(ei, segs(), guess, settings_, out);
-        }
-      } else if (tracking_[idx]) {
-        st = trackEdge(ei, edges_[idx], settings_, out);
-        if (st != EdgeStatus::Ok) {
-          st = initialiseEdge(ei, segs(), edges_[idx], settings_, out);
-          ++reinit_;
-        }
-      } else if (edges_[idx].line.head<2>().norm() > 0.0) {
-        st = initialiseEdge(ei, segs(), edges_[idx], settings_, out);
-        ++reinit_;
+      const int idx = hexapodEdgeIndex(i, e);
+      const RodImage& p = predicted[static_cast<std::size_t>(i)];
+      if (!coarse) {
+        tracker_.track(idx);
+      } else if (p.exists && p.visible_px > 0.0) {
+        TrackedEdge guess;
+        guess.line = p.p[e] / p.p[e].head<2>().norm();
+        guess.p0 = p.a_px;
+        guess.p1 = p.b_px;
+        tracker_.initialise(idx, guess);
+      } else {
+        tracker_.miss(idx);
       }
-      tracking_[idx] = st == EdgeStatus::Ok;
-      if (st == EdgeStatus::Ok) edges_[idx] = out;
     }
     // The two trackers of a leg must not sit on the same image edge.
-    const auto i0 = static_cast<std::size_t>(hexapodEdgeIndex(i, 0)), i1 = static_cast<std::size_t>(hexapodEdgeIndex(i, 1));
-    if (tracking_[i0] && tracking_[i1]) {
-      const Vector2d mid = 0.5 * (edges_[i0].p0 + edges_[i0].p1);
-      const double gap = std::abs(edges_[i1].line.head<2>().dot(mid) + edges_[i1].line.z());
-      if (gap < 2.0) tracking_[i0] = tracking_[i1] = false;
-    }
-    for (std::size_t idx : {i0, i1}) {
-      if (!tracking_[idx]) {
+    tracker_.separatePair(i);
+    for (int e = 0; e < 2; ++e) {
+      const int idx = hexapodEdgeIndex(i, e);
+      const auto k = static_cast<std::size_t>(idx);
+      tracking_[k] = tracker_.tracking(idx);
+      edges_[k] = tracker_.edge(idx);
+      if (!tracking_[k]) {
         ++lost_;
         continue;
       }
-      m.line_status[idx] = FeatureStatus::Ok;
-      m.lines.col(static_cast<Eigen::Index>(idx)) = edges_[idx].line.normalized();
-      m.line_sigma_rad(static_cast<Eigen::Index>(idx)) = edges_[idx].angle_std_rad;
+      m.line_status[k] = FeatureStatus::Ok;
+      m.lines.col(idx) = edges_[k].line.normalized();
+      m.line_sigma_rad(idx) = edges_[k].angle_std_rad;
     }
   }
 }

@@ -11,8 +11,7 @@
 namespace vservo {
 
 RodEdgeExtractor::RodEdgeExtractor(const LegEdgeModel& model, const MovingEdgeSettings& settings, int rods)
-    : model_(model), settings_(settings), rods_(rods), lens_(model.camera) {
-  if (const std::string why = settings.validate(); !why.empty()) throw InvalidArgument("extraction." + why);
+    : model_(model), settings_(settings), rods_(rods), lens_(model.camera), tracker_(16, settings) {
   if (rods != 1 && rods != 2) throw InvalidArgument("RodEdgeExtractor: rods must be 1 or 2");
 }
 
@@ -32,16 +31,7 @@ void RodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
     return;
   }
   const cv::Mat image = toMat(frame.image);
-  const EdgeImage ei(image, &lens_);
-  bool have_segments = false;
-  auto segs = [&]() -> const std::vector<cv::Vec4f>& {
-    if (!have_segments) {
-      segments_ = detectSegments(image);
-      toIdealSegments(lens_, segments_);
-      have_segments = true;
-    }
-    return segments_;
-  };
+  tracker_.beginFrame(image, lens_);
   const bool coarse = initialise_;
   initialise_ = false;
   JointVector4 q_model = JointVector4::Zero();
@@ -52,46 +42,33 @@ void RodEdgeExtractor::extract(const Frame& frame, Measurements& m) {
       if (coarse) predicted = imageRod(model_.kinematics, model_.camera, model_.cMb, i, j, q_model(i), coarse_);
       for (int e = 0; e < 2; ++e) {
         const int idx = LegEdgeMeasurement::index(i, j, e);
-        TrackedEdge out;
-        EdgeStatus st = EdgeStatus::Lost;
-        if (coarse) {
-          if (predicted.exists && predicted.visible_px > 0.0) {
-            TrackedEdge guess;
-            const Vector3d& p = predicted.p[e];
-            guess.line = p / p.head<2>().norm();
-            guess.p0 = predicted.a_px;
-            guess.p1 = predicted.b_px;
-            st = initialiseEdge(ei, segs(), guess, settings_, out);
-          }
-        } else if (tracking_[idx]) {
-          st = trackEdge(ei, edges_[idx], settings_, out);
-          if (st != EdgeStatus::Ok) {
-            st = initialiseEdge(ei, segs(), edges_[idx], settings_, out);
-            ++reinit_;
-          }
-        } else if (edges_[idx].line.head<2>().norm() > 0.0) {
-          st = initialiseEdge(ei, segs(), edges_[idx], settings_, out);
-          ++reinit_;
+        if (!coarse) {
+          tracker_.track(idx);
+        } else if (predicted.exists && predicted.visible_px > 0.0) {
+          TrackedEdge guess;
+          const Vector3d& p = predicted.p[e];
+          guess.line = p / p.head<2>().norm();
+          guess.p0 = predicted.a_px;
+          guess.p1 = predicted.b_px;
+          tracker_.initialise(idx, guess);
+        } else {
+          tracker_.miss(idx);
         }
-        tracking_[idx] = st == EdgeStatus::Ok;
-        if (st == EdgeStatus::Ok) edges_[idx] = out;
       }
       // Both trackers of a rod must not sit on the same image edge.
-      const int i0 = LegEdgeMeasurement::index(i, j, 0), i1 = LegEdgeMeasurement::index(i, j, 1);
-      if (tracking_[i0] && tracking_[i1]) {
-        const Vector2d mid = 0.5 * (edges_[i0].p0 + edges_[i0].p1);
-        const double gap = std::abs(edges_[i1].line.head<2>().dot(mid) + edges_[i1].line.z());
-        if (gap < 2.0) tracking_[i0] = tracking_[i1] = false;
-      }
+      tracker_.separatePair(LegEdgeMeasurement::index(i, j, 0) / 2);
       for (int e = 0; e < 2; ++e) {
         const int idx = LegEdgeMeasurement::index(i, j, e);
-        if (!tracking_[idx]) {
+        const auto k = static_cast<std::size_t>(idx);
+        tracking_[k] = tracker_.tracking(idx);
+        edges_[k] = tracker_.edge(idx);
+        if (!tracking_[k]) {
           ++lost_;
           continue;
         }
-        m.line_status[static_cast<std::size_t>(idx)] = FeatureStatus::Ok;
-        m.lines.col(idx) = edges_[idx].line.normalized();
-        m.line_sigma_rad(idx) = edges_[idx].angle_std_rad;
+        m.line_status[k] = FeatureStatus::Ok;
+        m.lines.col(idx) = edges_[k].line.normalized();
+        m.line_sigma_rad(idx) = edges_[k].angle_std_rad;
       }
     }
 }

@@ -9,6 +9,7 @@
 
 #include "vservo/core/error.hpp"
 #include "vservo/core/units.hpp"
+#include "vservo/vision/edge_set_tracker.hpp"
 
 namespace vservo {
 
@@ -61,33 +62,10 @@ Vector2d LineTracker::endImage(int k) const {
 }
 
 bool LineTracker::refine(const EdgeImage& img, TrackedEdge seed, double range_factor) {
-  MovingEdgeSettings m = s_.edge;
-  m.search_range_px *= range_factor;
+  // The search of the edge-set trackers (vision/edge_set_tracker.hpp): trackEdge at the range
+  // times range_factor, enough inliers, then a second pass at the normal range after a wide one.
   TrackedEdge out;
-  if (trackEdge(img, seed, m, out) != EdgeStatus::Ok) return false;
-  // Enough of the extent must be edge: at least min_inlier_fraction of the sample positions
-  // inside the image (a partial occlusion costs edge points; a few noise maxima in a flat
-  // region, which a wide search can collect, are not an edge).
-  {
-    const Vector2d d = seed.p1 - seed.p0;
-    const double len = d.norm();
-    int inside = 0;
-    const int n = std::max(1, static_cast<int>(len / s_.edge.sample_step_px));
-    for (int k = 0; k <= n; ++k) {
-      const Vector2d q = lens_.toImage(seed.p0 + d * (static_cast<double>(k) / n));
-      const double mgn = s_.edge.end_margin_px;
-      if (q.allFinite() && q.x() >= mgn && q.y() >= mgn && q.x() <= img.gray.cols - 1 - mgn && q.y() <= img.gray.rows - 1 - mgn)
-        ++inside;
-    }
-    if (out.inliers < s_.min_inlier_fraction * inside) return false;
-  }
-  // A second pass at the normal range from the found line (the wide search's points are
-  // coarser: the profile fit works within +-1.5 px of the gradient peak either way).
-  if (range_factor > 1.0) {
-    TrackedEdge again;
-    if (trackEdge(img, out, s_.edge, again) != EdgeStatus::Ok) return false;
-    out = again;
-  }
+  if (searchEdge(img, seed, s_.edge, range_factor, s_.min_inlier_fraction, out) != EdgeStatus::Ok) return false;
   edge_ = out;
   return true;
 }
@@ -180,27 +158,8 @@ bool LineTracker::track(const cv::Mat& grey) {
   checkTrackerImage("LineTracker", grey, camera_);
   const EdgeImage img(grey, &lens_);
   TrackedEdge predicted = edge_;
-  if (has_previous_ && status_ == FeatureStatus::Ok) {
-    // Constant velocity of the line (normal angle and offset) and of the extent.
-    const double a0 = std::atan2(previous_.line.y(), previous_.line.x()), a1 = std::atan2(edge_.line.y(), edge_.line.x());
-    double da = a1 - a0;
-    while (da > kPi) da -= kTwoPi;
-    while (da < -kPi) da += kTwoPi;
-    const double ang = a1 + da;
-    const Vector2d n(std::cos(ang), std::sin(ang));
-    const Vector2d mid1 = 0.5 * (edge_.p0 + edge_.p1), mid0 = 0.5 * (previous_.p0 + previous_.p1);
-    const Vector2d mid = mid1 + (mid1 - mid0);
-    const double half = 0.5 * (edge_.p1 - edge_.p0).norm();
-    const Vector2d dd(-n.y(), n.x());
-    const double sgn = dd.dot(edge_.p1 - edge_.p0) >= 0.0 ? 1.0 : -1.0;
-    // The offset moves with the edge along its normal (the midpoint's normal motion).
-    const double c1 = edge_.line.z(), c0 = previous_.line.z();
-    predicted.line = Vector3d(n.x(), n.y(), c1 + (c1 - c0));
-    const double off = n.dot(mid) + predicted.line.z();
-    const Vector2d mid_on = mid - off * n;
-    predicted.p0 = mid_on - sgn * half * dd;
-    predicted.p1 = mid_on + sgn * half * dd;
-  }
+  // Constant velocity of the line (normal angle and offset) and of the extent.
+  if (has_previous_ && status_ == FeatureStatus::Ok) predicted = predictEdge(previous_, edge_);
   const bool was_ok = status_ == FeatureStatus::Ok;
   const TrackedEdge last = edge_;
   bool ok = was_ok && (refine(img, predicted, 1.0) || refine(img, predicted, s_.wide_search_factor) ||

@@ -9,7 +9,9 @@
 // intrinsics, camera pose cMb) at a pose the operator knows (initialiseAt: the home pose after
 // homing, the goal pose for the taught image), with OpenCV's LSD detector and moving-edge
 // refinement (vision/edge_tracker.hpp), as the I4R's rods (vision/rod_edge_extractor.hpp); then
-// each edge is tracked from frame to frame and re-detected near its last position after a loss.
+// each edge is tracked from frame to frame by the same loop (vision/edge_set_tracker.hpp: a
+// constant-velocity prediction, a wider search on a miss) and re-detected near its prediction
+// after a loss.
 // The model's platform joints serve only this prediction, never the control law. An edge that
 // cannot be found is NotFound (never replaced by a guess); the two trackers of one leg landing on
 // the same image edge are both dropped. Each found line carries its 1-sigma direction uncertainty.
@@ -22,6 +24,7 @@
 
 #include "vservo/control/hexapod_leg_ibvs.hpp"
 #include "vservo/robots/hexapod.hpp"
+#include "vservo/vision/edge_set_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/feature_extractor.hpp"
 #include "vservo/vision/image_lens.hpp"
@@ -45,7 +48,9 @@ class HexapodEdgeExtractor final : public FeatureExtractor {
   /// The next extract() re-initialises every edge from the model's prediction at bMp.
   void initialiseAt(const Pose& coarse_bMp);
   int lostEdges() const { return lost_; }
-  int reinitialisations() const { return reinit_; }
+  int reinitialisations() const { return static_cast<int>(tracker_.reinitialisations()); }
+  /// Edges found by the wide search after a miss of the normal one, since the start.
+  long wideSearches() const { return tracker_.wideSearches(); }
   /// The last frame with the tracked edges drawn (BGR).
   cv::Mat overlay(const cv::Mat& grey) const;
 
@@ -59,9 +64,8 @@ class HexapodEdgeExtractor final : public FeatureExtractor {
   std::array<bool, kHexapodEdges> tracking_{};
   bool initialise_ = false;
   Pose coarse_ = Pose::Identity();
-  std::vector<cv::Vec4f> segments_;
+  EdgeSetTracker tracker_;
   int lost_ = 0;
-  int reinit_ = 0;
 };
 
 }  // namespace vservo

@@ -7,8 +7,10 @@
 // initialised near a coarse prediction made with the CONTROLLER's model (kinematic parameters,
 // intrinsics, camera pose cMb) at a pose the operator knows (initialiseAt: the start pose after
 // homing, the goal pose for the desired image), with OpenCV's LSD detector and moving-edge
-// refinement (vision/edge_tracker.hpp); afterwards each edge is tracked from frame to frame and
-// re-detected near its last position after a loss. An edge that cannot be found is NotFound
+// refinement (vision/edge_tracker.hpp); afterwards each edge is tracked from frame to frame by
+// vision/edge_set_tracker.hpp (a constant-velocity prediction of each line, a wider search on a
+// miss: real edges moving 15 px between frames are kept, tests/test_real_trackers.cpp) and
+// re-detected near its prediction after a loss. An edge that cannot be found is NotFound
 // (never replaced by a guess); two trackers of one rod that land on the same image edge are both
 // dropped. Each found line carries its 1-sigma direction uncertainty from the fit.
 // With lens distortion in the model's camera the lines are in ideal (undistorted) pixels: the
@@ -21,6 +23,7 @@
 #include <opencv2/core.hpp>
 
 #include "vservo/control/leg_edge_ibvs.hpp"
+#include "vservo/vision/edge_set_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/feature_extractor.hpp"
 #include "vservo/vision/opencv_image.hpp"
@@ -46,9 +49,11 @@ class RodEdgeExtractor final : public FeatureExtractor {
   /// The next extract() re-initialises every edge from the model's prediction at `coarse_pose`.
   void initialiseAt(const I4rPose& coarse_pose);
 
-  /// Edges not found at the last frame, and re-detections since the start.
+  /// Edges not found at the last frame, re-detections since the start, and edges found by the
+  /// wide search after a miss of the normal one since the start.
   int lostEdges() const { return lost_; }
-  int reinitialisations() const { return reinit_; }
+  int reinitialisations() const { return static_cast<int>(tracker_.reinitialisations()); }
+  long wideSearches() const { return tracker_.wideSearches(); }
   const std::array<TrackedEdge, 16>& edges() const { return edges_; }
   /// Whether edge idx (LegEdgeMeasurement::index, 0..15) is being tracked. Throws IndexError
   /// (core/error.hpp) for another idx.
@@ -67,9 +72,8 @@ class RodEdgeExtractor final : public FeatureExtractor {
   bool initialise_ = false;
   I4rPose coarse_;
   ImageLens lens_;
-  std::vector<cv::Vec4f> segments_;
+  EdgeSetTracker tracker_;
   int lost_ = 0;
-  int reinit_ = 0;
 };
 
 }  // namespace vservo
