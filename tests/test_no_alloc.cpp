@@ -19,6 +19,8 @@
 #include "vservo/experiments/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/simulation/rod_cameras.hpp"
+#include "vservo/vision/edge_set_tracker.hpp"
+#include "vservo/vision/render.hpp"
 #include "vservo/features/point.hpp"
 #include "vservo/geometry/se3.hpp"
 #include "vservo/planning/arm_constraints.hpp"
@@ -698,5 +700,49 @@ TEST_F(NoAllocation, PredictiveEvaluationAndStepsWithoutASolve) {
     allocations = guard.count();
   }
   EXPECT_EQ(c.lastFrameStatus(), PredictiveSolve::Held);
+  EXPECT_EQ(allocations, 0u);
+}
+
+TEST_F(NoAllocation, EdgeSetTrackerTrackingStepsOfARenderedRodAllocateNothingAfterWarmUp) {
+  // A rod moving 2 px a frame (the normal search from the constant-velocity prediction, no wide
+  // search, no LSD): the images are rendered before the guard, only the tracking is counted.
+  RenderSettings rs;
+  rs.width = 640;
+  rs.height = 480;
+  rs.noise_std = 1.0;
+  SceneRenderer renderer(rs);
+  const double angle = 0.4;
+  const Vector2d d(std::cos(angle), std::sin(angle)), n(-d.y(), d.x());
+  std::vector<cv::Mat> frames;
+  std::vector<RodSilhouette> rods;
+  for (int k = 0; k < 10; ++k) {
+    const Vector2d c = Vector2d(300, 240) + 2.0 * k * n;
+    RodSilhouette r;
+    r.line[0] = Vector3d(n.x(), n.y(), -n.dot(c) - 6.0);
+    r.line[1] = Vector3d(-n.x(), -n.y(), n.dot(c) - 6.0);
+    r.a_px = c - 150.0 * d;
+    r.b_px = c + 150.0 * d;
+    rods.push_back(r);
+    frames.push_back(renderer.renderRods({r}));
+  }
+  EdgeSetTracker t(2, {});
+  const ImageLens identity;
+  t.beginFrame(frames[0], identity);
+  for (int e = 0; e < 2; ++e) {
+    TrackedEdge coarse;
+    coarse.line = rods[0].line[e];
+    coarse.p0 = rods[0].a_px;
+    coarse.p1 = rods[0].b_px;
+    ASSERT_EQ(t.initialise(e, coarse), EdgeStatus::Ok);
+  }
+  std::size_t allocations = 0;
+  for (std::size_t k = 1; k < frames.size(); ++k) {
+    AllocationGuard g;
+    t.beginFrame(frames[k], identity);
+    for (int e = 0; e < 2; ++e) EXPECT_EQ(t.track(e), EdgeStatus::Ok) << "frame " << k;
+    t.separatePair(0);
+    if (k >= 4) allocations += g.count();  // frames 1-3: the scratch vectors grow
+  }
+  EXPECT_EQ(t.reinitialisations(), 0);
   EXPECT_EQ(allocations, 0u);
 }
