@@ -95,8 +95,10 @@ void EdgeSetTracker::beginFrame(const cv::Mat& image, const ImageLens& lens) {
 
 const std::vector<cv::Vec4f>& EdgeSetTracker::segments() {
   if (!have_segments_) {
-    segments_ = detectSegments(frame_.gray);
-    toIdealSegments(*lens_, segments_);
+    // No frame yet (beginFrame not called): no segments, so every initialisation is Lost.
+    if (frame_.gray.empty() || !lens_) segments_.clear();
+    else segments_ = detectSegments(frame_.gray);
+    if (lens_) toIdealSegments(*lens_, segments_);
     have_segments_ = true;
   }
   return segments_;

@@ -76,7 +76,8 @@ class EdgeSetTracker {
   EdgeSetTracker(int edges, const MovingEdgeSettings& settings, const FastMotionSettings& fast = {});
 
   /// Starts a frame. `image`: grey, 8-bit or float (not copied: it must outlive this frame's
-  /// calls below); `lens`: the camera's (identity: image pixels).
+  /// calls below); `lens`: the camera's (identity: image pixels), kept by pointer until the next
+  /// beginFrame. Before the first beginFrame every edge is Lost.
   void beginFrame(const cv::Mat& image, const ImageLens& lens);
   /// Edge idx from a coarse prediction (the model's), by LSD and moving-edge refinement; the
   /// edge's motion is forgotten. Returns Ok, or Lost (initialiseEdge's reasons; the edge keeps its
