@@ -47,6 +47,7 @@ vservo_library(vservo_core core
   control/task.cpp
   control/pbvs.cpp
   control/two_half_d.cpp
+  control/task_controller.cpp
   control/pose_controllers.cpp
   control/leg_edge_controller.cpp
   control/hexapod_leg_ibvs.cpp

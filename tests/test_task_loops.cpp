@@ -157,3 +157,141 @@ TEST(TwoHalfDLoop, FromTheHomographyOfTheSquareConvergesOnTheFreeCamera) {
   for (auto& s : m.point_status) s = FeatureStatus::Ok;
   EXPECT_EQ(ctl.update(in, c), StepStatus::Ok);
 }
+
+TEST(TwoHalfDLoop, FromTheRobotPoseConvergesAndGivesTheTwistOfTheHomographyController) {
+  const Pose bMo = Pose::Identity();
+  const Pose cMo0 = poseFromTranslationRotationVector({0.08, -0.05, 1.0}, Vector3d(10, -10, 40) * kRadPerDeg);
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.6}, Vector3d::Zero());
+  const Eigen::Matrix3Xd oP = targetSquare();
+  Eigen::Matrix2Xd xy_star(2, 4);
+  for (int i = 0; i < 4; ++i) {
+    const Vector3d P = cdMo * Vector3d(oP.col(i));
+    xy_star.col(i) = P.head<2>() / P.z();
+  }
+  TwoHalfDSettings law;
+  law.gain = AdaptiveGain::constant(1.0);
+  TwoHalfDPoseController pose_ctl(law, bMo, cdMo, Vector3d(oP.col(0)));
+  // The same law from the homography with the exact Z*: the same twist at the start.
+  TwoHalfDController h_ctl(law, 4, 0, Vector3d::UnitZ());
+  h_ctl.setDesired(xy_star, (cdMo * Vector3d(oP.col(0))).z());
+  Measurements m(4, 0);
+  for (int i = 0; i < 4; ++i) {
+    const Vector3d P = cMo0 * Vector3d(oP.col(i));
+    m.xy.col(i) = P.head<2>() / P.z();
+    m.point_status[static_cast<std::size_t>(i)] = FeatureStatus::Ok;
+  }
+  RobotState state;
+  state.has_camera_pose = true;
+  state.bMc = bMo * cMo0.inverse();
+  ControlInput in;
+  in.measurements = &m;
+  in.robot = &state;
+  Command a, b;
+  ASSERT_EQ(pose_ctl.update(in, a), StepStatus::Ok);
+  ASSERT_EQ(h_ctl.update(in, b), StepStatus::Ok);
+  EXPECT_LT((a.value - b.value).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(a.value.norm(), 1e-2);
+  // No camera pose: not_finite and a zero twist.
+  RobotState none;
+  in.robot = &none;
+  EXPECT_EQ(pose_ctl.update(in, a), StepStatus::NotFinite);
+  EXPECT_TRUE(a.value.isZero());
+
+  FreeCameraRobot robot(bMo * cMo0.inverse(), 0.01);
+  PointCameraSettings cs;
+  cs.camera = kTaskCam;
+  PointCamera camera(cs, oP, [&] { return robot.bMc(); });
+  PassThroughExtractor ex(4, 0);
+  ServoLoop loop(robot, camera, ex);
+  LoopRun run;
+  run.controller = &pose_ctl;
+  run.stop.feature_error = 1e-6;
+  run.stop.max_time_s = 30.0;
+  const LoopResult r = loop.run(run);
+  EXPECT_EQ(r.status, RunStatus::Converged);
+  const Pose cMo = robot.bMc().inverse() * bMo;
+  EXPECT_LT((cMo.matrix() - cdMo.matrix()).cwiseAbs().maxCoeff(), 1e-5);
+  // bad setup: the reference point behind the desired camera, a rotation that is not one
+  EXPECT_THROW(TwoHalfDPoseController(law, bMo, cdMo, Vector3d(0, 0, -1.0)), InvalidArgument);
+  Pose scaled = Pose::Identity();
+  scaled.linear() *= 2.0;
+  EXPECT_THROW(TwoHalfDPoseController(law, scaled, cdMo, Vector3d(oP.col(0))), InvalidArgument);
+}
+
+TEST(SmoothStart, FirstCommandIsExactlyZeroThenTheViSPTermIsAdded) {
+  SmoothStart s;
+  s.mu = 4.0;
+  SmoothStartState st;
+  Twist cV0;
+  cV0 << 0.3, -0.2, 0.1, 0.05, -0.04, 0.7;
+  Twist cV = cV0;
+  st.apply(s, 0.8, 2.0, cV);  // the first step, at t0 = 2 s
+  EXPECT_TRUE(cV.isZero(0.0));
+  // Later: cV - (lambda / lambda0) exp(-mu (t - t0)) cV0 = -lambda x + lambda x0 exp(-mu (t - t0)).
+  Twist later;
+  later << -0.1, 0.2, 0.0, 0.01, 0.02, -0.3;
+  cV = later;
+  st.apply(s, 1.6, 2.25, cV);
+  const Twist expected = later - 2.0 * std::exp(-4.0 * 0.25) * cV0;
+  EXPECT_LT((cV - expected).cwiseAbs().maxCoeff(), 1e-15);
+  // Off (mu = 0): the law's command unchanged; reset(): the next step is a first step again.
+  SmoothStartState off;
+  cV = later;
+  off.apply(SmoothStart{}, 1.0, 0.0, cV);
+  EXPECT_EQ(cV, later);
+  st.reset();
+  cV = later;
+  st.apply(s, 1.0, 5.0, cV);
+  EXPECT_TRUE(cV.isZero(0.0));
+  EXPECT_FALSE(SmoothStart{-1.0}.validate().empty());
+  EXPECT_FALSE(SmoothStart{kNaN}.validate().empty());
+  EXPECT_TRUE(SmoothStart{0.0}.validate().empty());
+}
+
+TEST(SmoothStart, PbvsTranslationFollowsTheClosedFormWithZeroInitialSlope) {
+  // A pure translation (no rotation): L L^+ = I and constant, so the continuous law gives
+  // e(t) = e0 (lambda exp(-mu t) - mu exp(-lambda t)) / (lambda - mu). 1 ms steps.
+  const double lambda = 1.0, mu = 4.0, dt = 1e-3;
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.6}, Vector3d::Zero());
+  Pose bMc = poseFromTranslationRotationVector({0.1, -0.05, 1.0}, Vector3d::Zero()).inverse();
+  PbvsSettings law;
+  law.gain = AdaptiveGain::constant(lambda);
+  PbvsController pbvs(law, Pose::Identity());
+  pbvs.setDesired(cdMo);
+  pbvs.setSmoothStart(SmoothStart{mu});
+  Measurements m;
+  RobotState state;
+  state.has_camera_pose = true;
+  ControlInput in;
+  in.measurements = &m;
+  in.robot = &state;
+  pbvs.start(in);
+  Command c;
+  Vector3d e0 = Vector3d::Zero(), e1 = Vector3d::Zero(), e2 = Vector3d::Zero();
+  double worst = 0.0, worst_plain = 0.0;
+  for (int k = 0; k <= 4000; ++k) {
+    const double t = k * dt;
+    state.bMc = bMc;
+    in.time_s = t;
+    ASSERT_EQ(pbvs.update(in, c), StepStatus::Ok);
+    const Vector3d e = pbvs.law().error().head<3>();
+    if (k == 0) {
+      e0 = e;
+      EXPECT_TRUE(c.value.isZero(0.0)) << "the first command";
+    }
+    if (k == 1) e1 = e;
+    if (k == 2) e2 = e;
+    const double closed = (lambda * std::exp(-mu * t) - mu * std::exp(-lambda * t)) / (lambda - mu);
+    worst = std::max(worst, (e - closed * e0).norm() / e0.norm());
+    worst_plain = std::max(worst_plain, (e - std::exp(-lambda * t) * e0).norm() / e0.norm());
+    EXPECT_LT(pbvs.law().error().tail<3>().norm(), 1e-12);  // no rotation appears
+    bMc = integrateBodyTwist(bMc, c.value, dt);
+  }
+  EXPECT_LT(worst, 2e-3);        // the discretisation of 1 ms steps
+  EXPECT_GT(worst_plain, 0.1);   // and not the plain exponential
+  // The finite differences of the error at the start: the first step does not move the camera,
+  // the second moves it at about lambda mu dt |e0| (the slope grows from zero), not lambda |e0|.
+  EXPECT_LT((e1 - e0).norm(), 1e-15);
+  EXPECT_LT((e2 - e1).norm() / dt, 2.0 * lambda * mu * dt * e0.norm());
+  EXPECT_THROW(pbvs.setSmoothStart(SmoothStart{-1.0}), InvalidArgument);
+}

@@ -85,6 +85,7 @@ void PointIbvsController::start(const ControlInput&) {
   cV_.setZero();
   held_ = StepStatus::Ok;
   error_norm_ = kNaN;
+  smooth_state_.reset();
 }
 
 StepStatus PointIbvsController::update(const ControlInput& in, Command& command) {
@@ -105,6 +106,7 @@ StepStatus PointIbvsController::update(const ControlInput& in, Command& command)
   }
   if (st == StepStatus::Ok) st = law_.step(xy_, Z_, cV_);
   if (st == StepStatus::Ok) {
+    smooth_state_.apply(smooth_, law_.gainUsed(), in.time_s, cV_);
     saturation_scale_ = saturateTwist(cV_, saturation_);
   } else {
     cV_.setZero();

@@ -18,6 +18,7 @@ void PbvsController::start(const ControlInput&) {
   cV_.setZero();
   held_ = StepStatus::Ok;
   error_norm_ = kNaN;
+  smooth_state_.reset();
 }
 
 StepStatus PbvsController::update(const ControlInput& in, Command& command) {
@@ -35,6 +36,58 @@ StepStatus PbvsController::update(const ControlInput& in, Command& command) {
   }
   if (st == StepStatus::Ok) {
     error_norm_ = law_.error().norm();
+    smooth_state_.apply(smooth_, law_.gainUsed(), in.time_s, cV_);
+    saturateTwist(cV_, saturation_);
+  } else {
+    error_norm_ = kNaN;
+    cV_.setZero();
+  }
+  held_ = st;
+  command.value = cV_;
+  return st;
+}
+
+// ------------------------------------------------------------------ TwoHalfDPoseController
+
+TwoHalfDPoseController::TwoHalfDPoseController(const TwoHalfDSettings& law, const Pose& bMo, const Pose& cdMo,
+                                               const Vector3d& oP, const VelocityLimits& saturation)
+    : law_(law), bMo_(bMo), cdMo_(cdMo), oP_(oP), saturation_(saturation) {
+  if (const std::string why = saturation.validate(); !why.empty()) throw InvalidArgument("saturation." + why);
+  if (!bMo.matrix().allFinite() || !isRotation(bMo.linear()))
+    throw InvalidArgument("TwoHalfDPoseController: bMo must be finite and its rotation a rotation (to 1e-6)");
+  if (!cdMo.matrix().allFinite() || !isRotation(cdMo.linear()))
+    throw InvalidArgument("TwoHalfDPoseController: cdMo must be finite and its rotation a rotation (to 1e-6)");
+  if (!oP.allFinite()) throw InvalidArgument("TwoHalfDPoseController: the reference point must be finite");
+  const Vector3d cdP = cdMo * oP;
+  if (!(cdP.z() > 0.0))
+    throw InvalidArgument("TwoHalfDPoseController: the reference point is not in front of the desired camera (Z* = " +
+                          formatNumber(cdP.z()) + " m)");
+  law_.setDesired(cdP.head<2>() / cdP.z(), cdP.z());
+}
+
+void TwoHalfDPoseController::start(const ControlInput&) {
+  cV_.setZero();
+  held_ = StepStatus::Ok;
+  error_norm_ = kNaN;
+  smooth_state_.reset();
+}
+
+StepStatus TwoHalfDPoseController::update(const ControlInput& in, Command& command) {
+  command.kind = CommandKind::CameraTwist;
+  if (!in.measurements) {  // zero-order hold between frames
+    command.value = cV_;
+    return held_;
+  }
+  StepStatus st = StepStatus::Ok;
+  if (!in.robot || !in.robot->has_camera_pose) {
+    st = StepStatus::NotFinite;  // an input the law needs is missing
+  } else {
+    cMo_ = in.robot->bMc.inverse() * bMo_;
+    st = law_.stepFromPose(cMo_, cdMo_, oP_, cV_);
+  }
+  if (st == StepStatus::Ok) {
+    error_norm_ = law_.error().norm();
+    smooth_state_.apply(smooth_, law_.gainUsed(), in.time_s, cV_);
     saturateTwist(cV_, saturation_);
   } else {
     error_norm_ = kNaN;
@@ -80,6 +133,7 @@ void TwoHalfDController::start(const ControlInput&) {
   cV_.setZero();
   held_ = StepStatus::Ok;
   error_norm_ = kNaN;
+  smooth_state_.reset();
 }
 
 StepStatus TwoHalfDController::update(const ControlInput& in, Command& command) {
@@ -102,6 +156,7 @@ StepStatus TwoHalfDController::update(const ControlInput& in, Command& command) 
   }
   if (st == StepStatus::Ok) {
     error_norm_ = law_.error().norm();
+    smooth_state_.apply(smooth_, law_.gainUsed(), in.time_s, cV_);
     saturateTwist(cV_, saturation_);
   } else {
     error_norm_ = kNaN;

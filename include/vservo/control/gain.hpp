@@ -10,12 +10,23 @@
 // in 1/s per unit of x (x mixes m/s and rad/s as J^+ e does). AdaptiveGain::constant(l) is the
 // fixed gain (lambda_0 = lambda_inf = l). Every law of vservo takes one (PointIbvsSettings::
 // adaptive, TaskSettings, PbvsSettings, TwoHalfDSettings).
+//
+// The continuous variant (SmoothStart, ViSP's vpServo::computeControlLaw(t) with vpServo::setMu):
+//   cV(t) = -lambda(|x|_inf) x + lambda(|x|_inf) x(t0) exp(-mu (t - t0)),      x = L^+ e,
+// with x(t0) the law's x at its first step (time t0, s) and mu in 1/s. The first command is zero
+// and the velocity grows smoothly instead of jumping to -lambda x(t0) at the start. Where L L^+ is
+// the identity and constant (a PBVS translation with no rotation), the error follows
+//   e(t) = e(t0) (lambda exp(-mu (t - t0)) - mu exp(-lambda (t - t0))) / (lambda - mu)
+// (lambda != mu; e(t0) (1 + lambda (t - t0)) exp(-lambda (t - t0)) when equal): zero slope at t0.
+// The controllers of control/point_controllers.hpp and control/pose_controllers.hpp take it
+// (setSmoothStart), applied before the velocity saturation.
 #pragma once
 
 #include <cmath>
 #include <string>
 
 #include "vservo/core/format.hpp"
+#include "vservo/core/types.hpp"
 
 namespace vservo {
 
@@ -56,6 +67,46 @@ struct AdaptiveGain {
       return "slope_0: must be > 0 when lambda_0 > lambda_inf (with 0 the gain is the constant lambda_0)";
     return {};
   }
+};
+
+/// The continuous variant's setting: mu (1/s), 0 for off (the plain law).
+struct SmoothStart {
+  double mu = 0.0;
+  bool enabled() const { return mu > 0.0; }
+  /// Empty when valid, otherwise "mu: reason" (a negative or non-finite mu).
+  std::string validate() const {
+    if (!std::isfinite(mu) || mu < 0.0) return "mu: must be a finite number >= 0 (1/s; 0: off), not " + formatNumber(mu);
+    return {};
+  }
+};
+
+/// The state of the continuous variant over a run: x(t0) and t0. Preallocated, no allocation.
+class SmoothStartState {
+ public:
+  /// Forgets x(t0): the next apply() is the first step of a run.
+  void reset() { started_ = false; }
+  bool started() const { return started_; }
+  /// Adds lambda x(t0) exp(-mu (t_s - t0)) to a law's command cV = -lambda x of time t_s (s),
+  /// with lambda > 0 the gain that step used. At the first step after reset() it records
+  /// x(t0) = -cV / lambda and t0 = t_s, and the command becomes exactly zero. Nothing when
+  /// `s` is off.
+  void apply(const SmoothStart& s, double lambda, double t_s, Twist& cV) {
+    if (!s.enabled()) return;
+    if (!started_) {
+      started_ = true;
+      t0_ = t_s;
+      lambda0_ = lambda;
+      cV0_ = cV;  // -lambda0 x(t0)
+    }
+    // lambda x(t0) = -(lambda / lambda0) cV0: exactly -cV0 at t0 (ratio 1, exp(0) = 1).
+    cV -= (lambda / lambda0_) * std::exp(-s.mu * (t_s - t0_)) * cV0_;
+  }
+
+ private:
+  bool started_ = false;
+  double t0_ = 0.0;
+  double lambda0_ = 1.0;
+  Twist cV0_ = Twist::Zero();
 };
 
 }  // namespace vservo

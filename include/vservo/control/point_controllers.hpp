@@ -33,6 +33,12 @@ class PointIbvsController final : public Controller {
   void setDesired(const Eigen::Matrix2Xd& xy_star, const Eigen::VectorXd& Z_star);
   /// Replaces the depth rule (not owned; null: back to the settings' rule).
   void setDepth(PointDepth* depth) { depth_ = depth ? depth : &standard_depth_; }
+  /// The continuous variant of the gain (control/gain.hpp), applied at each frame before the
+  /// saturation, its t the loop's clock. Throws InvalidArgument for a bad mu.
+  void setSmoothStart(const SmoothStart& s) {
+    if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("smooth start: " + why);
+    smooth_ = s;
+  }
 
   std::string_view name() const override { return "point_ibvs"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
@@ -71,6 +77,8 @@ class PointIbvsController final : public Controller {
   StepStatus held_ = StepStatus::Ok;
   double error_norm_ = kNaN;
   double saturation_scale_ = 1.0;
+  SmoothStart smooth_;
+  SmoothStartState smooth_state_;
 };
 
 class AibvsController final : public Controller {

@@ -11,6 +11,9 @@
 // point laws. Velocity saturation (control/saturation.hpp) is an explicit step after the law,
 // applied when its limits are set. errorNorm() is |e| of the PBVS error (m and rad together, as
 // ViSP's |e|).
+//
+// TwoHalfDPoseController: 2 1/2 D from the same pose (cMo = bMc^-1 bMo) and the target's model
+// (its reference point); TwoHalfDController: 2 1/2 D from the homography of the measured points.
 #pragma once
 
 #include "vservo/control/controller.hpp"
@@ -28,6 +31,13 @@ class PbvsController final : public Controller {
   PbvsController(const PbvsSettings& law, const Pose& bMo, const VelocityLimits& saturation = {});
   /// The goal cdMo (control/pbvs.hpp). Throws InvalidArgument.
   void setDesired(const Pose& cdMo) { law_.setDesired(cdMo); }
+
+  /// The continuous variant of the gain (control/gain.hpp), applied at each frame before the
+  /// saturation, its t the loop's clock. Throws InvalidArgument for a bad mu.
+  void setSmoothStart(const SmoothStart& s) {
+    if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("smooth start: " + why);
+    smooth_ = s;
+  }
 
   std::string_view name() const override { return "pbvs"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
@@ -58,6 +68,59 @@ class PbvsController final : public Controller {
   Twist cV_ = Twist::Zero();
   StepStatus held_ = StepStatus::Ok;
   double error_norm_ = kNaN;
+  SmoothStart smooth_;
+  SmoothStartState smooth_state_;
+};
+
+/// 2 1/2 D servoing from a pose, as PbvsController: cMo = bMc^-1 bMo from the camera pose the robot
+/// reports and the known target pose bMo (base frame b), then TwoHalfD::stepFromPose with the goal
+/// cdMo and the reference point oP (target frame, m: the target's model). Output cV (camera frame,
+/// m/s and rad/s), held between frames, saturated after the law when limits are set. errorNorm()
+/// is |e| of the 2 1/2 D error (x, y, log(Z/Z*), theta u).
+class TwoHalfDPoseController final : public Controller {
+ public:
+  /// Throws InvalidArgument on bad settings or saturation, a bMo, cdMo or oP that is not finite,
+  /// a rotation that is not one, or a reference point not in front of the desired camera.
+  TwoHalfDPoseController(const TwoHalfDSettings& law, const Pose& bMo, const Pose& cdMo, const Vector3d& oP,
+                         const VelocityLimits& saturation = {});
+
+  /// The continuous variant of the gain (control/gain.hpp), applied at each frame before the
+  /// saturation, its t the loop's clock. Throws InvalidArgument for a bad mu.
+  void setSmoothStart(const SmoothStart& s) {
+    if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("smooth start: " + why);
+    smooth_ = s;
+  }
+
+  std::string_view name() const override { return "two_half_d_pose"; }
+  CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
+  void start(const ControlInput& in) override;
+  /// At a frame, the camera twist cV. Returns
+  ///   Ok
+  ///   InvalidInput  the robot's camera pose has a rotation that is not one (TwoHalfD::step)
+  ///   NotFinite     no robot state or no camera pose in it, a NaN or Inf in the pose or the result
+  ///   FeatureLost   the reference point behind the camera
+  ///   Singular      the 2 1/2 D matrix too ill-conditioned
+  /// and a zero twist whenever it is not Ok. Between frames: the last frame's twist and status.
+  StepStatus update(const ControlInput& in, Command& command) override;
+  double errorNorm() const override { return error_norm_; }
+  const InverseReport* inverseReport() const override { return &law_.inverseReport(); }
+
+  const TwoHalfD& law() const { return law_; }
+  const Pose& cMo() const { return cMo_; }
+  const Twist& twist() const { return cV_; }
+
+ private:
+  TwoHalfD law_;
+  Pose bMo_;
+  Pose cdMo_;
+  Vector3d oP_;
+  VelocityLimits saturation_;
+  Pose cMo_ = Pose::Identity();
+  Twist cV_ = Twist::Zero();
+  StepStatus held_ = StepStatus::Ok;
+  double error_norm_ = kNaN;
+  SmoothStart smooth_;
+  SmoothStartState smooth_state_;
 };
 
 /// 2 1/2 D servoing with no model of the target: at each frame the homography of its n >= 4
@@ -76,6 +139,13 @@ class TwoHalfDController final : public Controller {
   /// depth Z* (m, an estimate). Throws InvalidArgument on a size mismatch, a non-finite value, a
   /// Z* <= 0, or points whose homography cannot be estimated (three collinear).
   void setDesired(const Eigen::Matrix2Xd& xy_star, double Z_star);
+
+  /// The continuous variant of the gain (control/gain.hpp), applied at each frame before the
+  /// saturation, its t the loop's clock. Throws InvalidArgument for a bad mu.
+  void setSmoothStart(const SmoothStart& s) {
+    if (const std::string why = s.validate(); !why.empty()) throw InvalidArgument("smooth start: " + why);
+    smooth_ = s;
+  }
 
   std::string_view name() const override { return "two_half_d"; }
   CommandKinds produces() const override { return {CommandKind::CameraTwist}; }
@@ -111,6 +181,8 @@ class TwoHalfDController final : public Controller {
   Twist cV_ = Twist::Zero();
   StepStatus held_ = StepStatus::Ok;
   double error_norm_ = kNaN;
+  SmoothStart smooth_;
+  SmoothStartState smooth_state_;
 };
 
 }  // namespace vservo

@@ -23,6 +23,13 @@
 
 namespace vservo {
 
+/// Where a 2 1/2 D controller takes c*Rc and the depth ratio from (a scenario's
+/// controller.rotation): the homography of the measured points (TwoHalfDController, no model of
+/// the target) or a pose (TwoHalfDPoseController: control/pose_controllers.hpp).
+enum class TwoHalfDSource { Homography, Pose };
+
+constexpr std::string_view toString(TwoHalfDSource s) { return s == TwoHalfDSource::Homography ? "homography" : "pose"; }
+
 struct TwoHalfDSettings {
   AdaptiveGain gain = AdaptiveGain::constant(0.5);
   InteractionAt interaction = InteractionAt::Current;
