@@ -61,7 +61,7 @@ vservo_add_test(test_loop test_servo_loop.cpp test_task_loops.cpp LINK vservo::c
 vservo_add_test(test_api_boundary test_api_boundary.cpp)
 # Point IBVS runs of the free camera (experiments/point_ibvs.hpp).
 vservo_add_test(test_experiments test_point_ibvs_runs.cpp test_hexapod_runs.cpp)
-vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp)
+vservo_add_test(test_scenario test_scenario_errors.cpp test_cli.cpp test_free_camera_laws.cpp)
 # Robustness (docs/robustness.md): the bad-scenario corpus, the command line's bad arguments and
 # output folders, faults during a run, SIGINT / SIGTERM.
 vservo_add_test(test_robustness test_bad_scenarios.cpp test_run_faults.cpp test_cli_robustness.cpp)

@@ -2,7 +2,10 @@
 
 #include "arm_common.hpp"
 #include "fault_seam.hpp"
+#include <optional>
+
 #include "vservo/control/point_controllers.hpp"
+#include "vservo/control/pose_controllers.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/experiments/arm_check.hpp"
 #include "vservo/core/units.hpp"
@@ -14,7 +17,7 @@ namespace {
 class ArmIbvsObserver final : public LoopObserver {
  public:
   ArmIbvsObserver(const ArmSetup& setup, ArmPlant& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
-                  const PointIbvsController& ibvs, const Frame& frame)
+                  const Controller& ibvs, const Frame& frame)
       : last_obs_(4, 0), setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), frame_(frame),
         frame_period_(1.0 / setup.sim.camera_fps) {}
 
@@ -31,7 +34,7 @@ class ArmIbvsObserver final : public LoopObserver {
       solved = c.control == StepStatus::Ok || c.control == StepStatus::Singular;
       if (c.control == StepStatus::Ok && !(c.stop && c.stop->status == RunStatus::Diverged)) {
         cond_max_ = std::max(cond_max_, ibvs_.inverseReport()->condition);
-        last_command_ = ibvs_.twist();
+        last_command_ = c.command->twist();
         ++frames_;
       }
     }
@@ -70,7 +73,7 @@ class ArmIbvsObserver final : public LoopObserver {
   ArmPlant& sim_;
   detail::ArmRecorder& rec_;
   detail::ArmCameraParts& parts_;
-  const PointIbvsController& ibvs_;
+  const Controller& ibvs_;
   const Frame& frame_;
   double frame_period_;
 };
@@ -93,6 +96,17 @@ std::string ArmIbvsTask::validate() const {
         return "depth_estimate.frames: must be an integer in [1, 1000]";
     }
     if (std::string why = stop.validate(); !why.empty()) return "stop." + why;
+    if (!stop.hasTolerance()) return "stop.pixel_error_px: must be > 0";
+    if (!std::isfinite(stop.max_time_s)) return "stop.max_time_s: must be finite";
+    return {};
+  }
+  if (std::string why = smooth_start.validate(); !why.empty()) return "controller." + why;
+  if (type == ArmControllerType::Pbvs || type == ArmControllerType::TwoHalfD) {
+    const std::string why = type == ArmControllerType::Pbvs ? pbvs.validate() : two_half_d.validate();
+    if (!why.empty()) return "controller." + why;
+    if (reference_point < 0 || reference_point > 3) return "controller.reference_point: must be 1 to 4";
+    if (std::string w = saturation.validate(); !w.empty()) return "controller.saturation." + w;
+    if (std::string w = stop.validate(); !w.empty()) return "stop." + w;
     if (!stop.hasTolerance()) return "stop.pixel_error_px: must be > 0";
     if (!std::isfinite(stop.max_time_s)) return "stop.max_time_s: must be finite";
     return {};
@@ -121,11 +135,40 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   depth.constant_m = task.constant_depth_m;
   PointIbvsController ibvs(task.controller, 4, depth, task.saturation);
   ibvs.setDesired(Eigen::Matrix2Xd(rec.desiredPoints()), Eigen::VectorXd(rec.desiredDepths()));
+  // PBVS and 2 1/2 D from what the controller knows: the camera pose the arm reports (its model),
+  // the target pose bMo, the goal cdMo and, from the homography, the desired image of the points
+  // in the model camera's normalisation.
+  const Pose& bMo = setup.target.bMo;
+  std::optional<PbvsController> pbvs;
+  std::optional<TwoHalfDPoseController> two_half_d_pose;
+  std::optional<TwoHalfDController> two_half_d;
+  Controller* law = &ibvs;
+  if (task.type == ArmControllerType::Pbvs) {
+    pbvs.emplace(task.pbvs, bMo, task.saturation);
+    pbvs->setDesired(setup.cdMo);
+    law = &*pbvs;
+  } else if (task.type == ArmControllerType::TwoHalfD && task.two_half_d_source == TwoHalfDSource::Pose) {
+    two_half_d_pose.emplace(task.two_half_d, bMo, setup.cdMo,
+                            Vector3d(setup.target.pointsInObject().col(task.reference_point)), task.saturation);
+    law = &*two_half_d_pose;
+  } else if (task.type == ArmControllerType::TwoHalfD) {
+    // The square lies in its plane z_o = 0: its normal at the goal is cdRo's third column.
+    two_half_d.emplace(task.two_half_d, 4, task.reference_point, Vector3d(setup.cdMo.linear().col(2)),
+                       task.saturation);
+    two_half_d->setDesired(Eigen::Matrix2Xd(rec.desiredPoints()), rec.desiredDepths()(task.reference_point));
+    law = &*two_half_d;
+  }
+  if (task.smooth_start.enabled()) {
+    ibvs.setSmoothStart(task.smooth_start);
+    if (pbvs) pbvs->setSmoothStart(task.smooth_start);
+    if (two_half_d_pose) two_half_d_pose->setSmoothStart(task.smooth_start);
+    if (two_half_d) two_half_d->setSmoothStart(task.smooth_start);
+  }
 
   const detail::FaultInjection fault = detail::faultInjection();
   const bool faulty = fault.kind != detail::FaultInjection::Kind::None;
   detail::FaultyExtractor faulty_extractor(parts.extractor(), fault);
-  detail::FaultyController faulty_ctl(ibvs, fault);
+  detail::FaultyController faulty_ctl(*law, fault);
   StandardPointDepth standard_depth(depth, 4);
   standard_depth.setDesired(rec.desiredDepths());
   detail::FaultyDepth faulty_depth(standard_depth, fault);
@@ -133,10 +176,10 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
 
   ServoLoop loop(sim, parts.camera(), faulty ? static_cast<FeatureExtractor&>(faulty_extractor) : parts.extractor());
   rec.track(sim);
-  ArmIbvsObserver obs(setup, sim, rec, parts, ibvs, loop.frame());
+  ArmIbvsObserver obs(setup, sim, rec, parts, *law, loop.frame());
   parts.truth(obs.last_obs_);
   LoopRun run;
-  run.controller = faulty ? static_cast<Controller*>(&faulty_ctl) : &ibvs;
+  run.controller = faulty ? static_cast<Controller*>(&faulty_ctl) : law;
   run.stop = task.stop;
   run.desired_uv = rec.desiredPixels();
   run.observer = &obs;

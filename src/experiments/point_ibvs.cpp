@@ -3,9 +3,13 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
+#include <utility>
 
 #include "fault_seam.hpp"
 #include "vservo/control/point_controllers.hpp"
+#include "vservo/control/pose_controllers.hpp"
+#include "vservo/geometry/homography.hpp"
 #include "vservo/core/error.hpp"
 #include "vservo/core/format.hpp"
 #include "vservo/geometry/se3.hpp"
@@ -99,13 +103,112 @@ class IbvsRecorder final : public LoopObserver {
   Eigen::Matrix2Xd xy_star_;
   Eigen::Index n_;
 };
+
+/// The unit normal of the plane of the points (object frame) and the largest distance of a point
+/// from it (m), by the SVD of the centred points.
+std::pair<Vector3d, double> planeOf(const Eigen::Matrix3Xd& oP) {
+  const Vector3d mean = oP.rowwise().mean();
+  const Eigen::Matrix3Xd centred = oP.colwise() - mean;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(centred * centred.transpose(), Eigen::ComputeFullU);
+  const Vector3d n = svd.matrixU().col(2);
+  return {n, (n.transpose() * centred).cwiseAbs().maxCoeff()};
+}
+
+/// The desired normalised image of the points seen from cdMo (2 x n).
+Eigen::Matrix2Xd desiredImage(const PointIbvsTask& task) {
+  Eigen::Matrix2Xd xy(2, task.oP.cols());
+  for (Eigen::Index i = 0; i < task.oP.cols(); ++i) {
+    const Vector3d P = task.cdMo * Vector3d(task.oP.col(i));
+    xy.col(i) = P.head<2>() / P.z();
+  }
+  return xy;
+}
+
+std::string validateLaw(const PointIbvsTask& t) {
+  if (std::string why = t.smooth_start.validate(); !why.empty()) return "controller." + why;
+  switch (t.law) {
+    case FreeCameraLaw::Ibvs:
+      if (std::string why = t.controller.validate(); !why.empty()) return "controller." + why;
+      return {};
+    case FreeCameraLaw::Pbvs:
+      if (std::string why = t.pbvs.validate(); !why.empty()) return "controller." + why;
+      return {};
+    case FreeCameraLaw::Task: {
+      if (t.task_features.empty()) return "controller.features: a task needs at least one feature";
+      TaskSettings ts = t.task;
+      for (const TaskControllerFeature& f : t.task_features) ts.features.push_back(f.kind);
+      if (std::string why = ts.validate(); !why.empty()) return "controller." + why;
+      try {
+        TaskController ctl(t.task, t.task_features, t.oP, Pose::Identity());
+        ctl.setDesired(t.cdMo);
+        // The task's rows must be independent (Task::step: rank min(rows, 6)): its matrix at the goal.
+        const Eigen::Index n = t.oP.cols();
+        Measurements m(static_cast<int>(n), 0);
+        for (Eigen::Index i = 0; i < n; ++i) {
+          const Vector3d P = t.cdMo * Vector3d(t.oP.col(i));
+          m.xy.col(i) = P.head<2>() / P.z();
+          m.depth_m(i) = P.z();
+          m.point_status[static_cast<std::size_t>(i)] = P.z() > 0.0 ? FeatureStatus::Ok : FeatureStatus::BehindCamera;
+        }
+        RobotState state;
+        state.has_camera_pose = true;
+        state.bMc = t.cdMo.inverse();
+        ControlInput in;
+        in.measurements = &m;
+        in.robot = &state;
+        Command c;
+        ctl.start(in);
+        if (const StepStatus st = ctl.update(in, c); st == StepStatus::Singular)
+          return "controller.features: the stacked interaction matrix at the goal has rank " +
+                 std::to_string(ctl.task().inverseReport().rank) + " (" + std::to_string(ctl.task().rows()) +
+                 " rows): its rows are not independent (a feature given twice, or features that repeat each other)";
+        else if (st != StepStatus::Ok)
+          return "controller.features: the task cannot be evaluated at the goal (" + std::string(toString(st)) + ")";
+      } catch (const InvalidArgument& e) {
+        return std::string("controller.features: ") + e.what();
+      }
+      return {};
+    }
+    case FreeCameraLaw::TwoHalfD:
+      break;
+  }
+  if (std::string why = t.two_half_d.validate(); !why.empty()) return "controller." + why;
+  if (t.reference_point < 0 || t.reference_point >= t.oP.cols())
+    return "controller.reference_point: must be a point of target.points_m, 1 to " + std::to_string(t.oP.cols()) +
+           ", not " + std::to_string(t.reference_point + 1);
+  if (t.two_half_d_source == TwoHalfDSource::Homography) {
+    if (t.oP.cols() < 4)
+      return "controller.rotation: homography needs at least 4 target points, got " + std::to_string(t.oP.cols());
+    const auto [n, off] = planeOf(t.oP);
+    const double extent = (t.oP.colwise() - t.oP.col(0)).colwise().norm().maxCoeff();
+    if (off > 1e-6 * std::max(1.0, extent))
+      return "controller.rotation: homography needs coplanar target points (one is " + formatNumber(off) +
+             " m off their plane); use rotation: pose";
+    HomographyEstimator est(t.oP.cols());
+    Matrix3d H;
+    const Eigen::Matrix2Xd xs = desiredImage(t);
+    if (!xs.allFinite() || !est.estimate(xs, xs, H))
+      return "controller.rotation: the desired image of the target gives no homography (three points collinear?)";
+  }
+  return {};
+}
 }  // namespace
+
+double PointIbvsTask::largestGain() const {
+  switch (law) {
+    case FreeCameraLaw::Ibvs: return controller.adaptive ? controller.adaptive->lambda_0 : controller.lambda;
+    case FreeCameraLaw::Pbvs: return pbvs.gain.lambda_0;
+    case FreeCameraLaw::TwoHalfD: return two_half_d.gain.lambda_0;
+    case FreeCameraLaw::Task: return task.gain.lambda_0;
+  }
+  return kNaN;
+}
 
 std::string PointIbvsTask::validate() const {
   if (std::string why = camera.validate(); !why.empty()) return "camera." + why;
   if (oP.cols() < 3) return "target.points_m: at least 3 points are needed to servo 6 DOF";
   if (!oP.allFinite()) return "target.points_m: must be finite";
-  if (std::string why = controller.validate(); !why.empty()) return "controller." + why;
+  if (std::string why = validateLaw(*this); !why.empty()) return why;
   if (std::string why = saturation.validate(); !why.empty()) return "controller.saturation." + why;
   if (std::string why = stop.validate(); !why.empty()) return "stop." + why;
   if (!stop.hasTolerance()) return "stop.feature_error: must be > 0";
@@ -148,6 +251,41 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   depth.constant_m = task.constant_depth_m;
   PointIbvsController ibvs(task.controller, n, depth, task.saturation);
   ibvs.setDesired(xy_star, Z_star);
+  // The other laws see what a real system would: the camera pose the robot reports, the known
+  // target pose (the object frame is the world), the target's model, the measured points.
+  std::optional<PbvsController> pbvs;
+  std::optional<TwoHalfDPoseController> two_half_d_pose;
+  std::optional<TwoHalfDController> two_half_d;
+  std::optional<TaskController> stacked;
+  Controller* law = &ibvs;
+  if (task.law == FreeCameraLaw::Pbvs) {
+    pbvs.emplace(task.pbvs, Pose::Identity(), task.saturation);
+    pbvs->setDesired(task.cdMo);
+    law = &*pbvs;
+  } else if (task.law == FreeCameraLaw::TwoHalfD && task.two_half_d_source == TwoHalfDSource::Pose) {
+    two_half_d_pose.emplace(task.two_half_d, Pose::Identity(), task.cdMo, Vector3d(task.oP.col(task.reference_point)),
+                            task.saturation);
+    law = &*two_half_d_pose;
+  } else if (task.law == FreeCameraLaw::TwoHalfD) {
+    // The plane's normal in the desired camera frame and the reference point's depth there, from
+    // the desired pose (what the user taught).
+    const Vector3d n_star = task.cdMo.linear() * planeOf(task.oP).first;
+    two_half_d.emplace(task.two_half_d, n, task.reference_point, n_star, task.saturation);
+    two_half_d->setDesired(xy_star, Z_star(task.reference_point));
+    law = &*two_half_d;
+  }
+  if (task.law == FreeCameraLaw::Task) {
+    stacked.emplace(task.task, task.task_features, task.oP, Pose::Identity(), task.saturation);
+    stacked->setDesired(task.cdMo);
+    law = &*stacked;
+  }
+  if (task.smooth_start.enabled()) {
+    ibvs.setSmoothStart(task.smooth_start);
+    if (pbvs) pbvs->setSmoothStart(task.smooth_start);
+    if (two_half_d_pose) two_half_d_pose->setSmoothStart(task.smooth_start);
+    if (two_half_d) two_half_d->setSmoothStart(task.smooth_start);
+    if (stacked) stacked->setSmoothStart(task.smooth_start);
+  }
 
   FreeCameraRobot robot(task.cMo.inverse(), task.dt_s);
   PointCameraSettings cs;
@@ -160,7 +298,7 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   // The test seam (src/experiments/fault_seam.hpp): decorated parts when a fault is set.
   const detail::FaultInjection fault = detail::faultInjection();
   detail::FaultyExtractor faulty_extractor(extractor, fault);
-  detail::FaultyController faulty_ctl(ibvs, fault);
+  detail::FaultyController faulty_ctl(*law, fault);
   StandardPointDepth standard_depth(depth, n);
   standard_depth.setDesired(Z_star);
   detail::FaultyDepth faulty_depth(standard_depth, fault);
@@ -168,9 +306,9 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   if (faulty) ibvs.setDepth(&faulty_depth);
 
   ServoLoop loop(robot, camera, faulty ? static_cast<FeatureExtractor&>(faulty_extractor) : extractor);
-  IbvsRecorder rec(task, robot, ibvs, xy_star);
+  IbvsRecorder rec(task, robot, *law, xy_star);
   LoopRun run;
-  run.controller = faulty ? static_cast<Controller*>(&faulty_ctl) : &ibvs;
+  run.controller = faulty ? static_cast<Controller*>(&faulty_ctl) : law;
   run.stop = task.stop;
   run.observer = &rec;
   run.interrupt = control.interrupt;
@@ -199,6 +337,8 @@ RunResult runPointIbvs(const PointIbvsTask& task, const RunControl& control) {
   d.dt_s = task.dt_s;
   d.points = n;
   d.final_feature_error_px_max = rec.error_px_max_;
+  d.controller = std::string(toString(task.law));
+  d.law_error = law->errorNorm();
   s.ibvs = d;
   return res;
 }

@@ -69,6 +69,15 @@ nlohmann::json ibvsJson(const PointIbvsTask& task, const RunSummary& r) {
   s["points"] = d.points;
   s["initial_feature_error"] = jsonOrNull(r.initial_feature_error);
   s["final_feature_error_px_max"] = jsonOrNull(d.final_feature_error_px_max);
+  // The other laws of the free camera (controller.type; docs/tasks.md): which one, and |e| of its
+  // own error (the summary's feature errors are those of the points for every law).
+  if (d.controller != "ibvs") {
+    s["controller"] = d.controller;
+    s["law_error"] = jsonOrNull(d.law_error);
+    if (task.law == FreeCameraLaw::Pbvs) s["pbvs_error"] = std::string(toString(task.pbvs.error));
+    if (task.law == FreeCameraLaw::TwoHalfD)
+      s["rotation"] = std::string(toString(task.two_half_d_source));
+  }
   // Geometry for the report's 3D and image views (docs/report.md): object frame, metres.
   nlohmann::json g = {{"frame", "object o, metres"}};
   for (Eigen::Index i = 0; i < task.oP.cols(); ++i) {
@@ -377,6 +386,15 @@ nlohmann::json armIbvsJson(const ArmIbvsTask& task, const RunSummary& r) {
   armJson(s, task.setup, r);
   s["final_twist_norm"] = jsonOrNull(r.arm->final_twist_norm);
   if (r.predictive) predictiveJson(s, task, r);
+  // PBVS and 2 1/2 D on the arm (controller.type; docs/tasks.md): which law.
+  if (task.type == ArmControllerType::Pbvs) {
+    s["controller"] = "pbvs";
+    s["pbvs_error"] = std::string(toString(task.pbvs.error));
+  }
+  if (task.type == ArmControllerType::TwoHalfD) {
+    s["controller"] = "2.5d";
+    s["rotation"] = std::string(toString(task.two_half_d_source));
+  }
   return s;
 }
 

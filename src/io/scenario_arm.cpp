@@ -290,7 +290,7 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
 
   const Field ctl = root.at("controller");
   const auto type = ctl.find("type");
-  if (type && type->oneOf({"ibvs", "predictive"}) == "predictive") {
+  if (type && type->oneOf({"ibvs", "predictive", "pbvs", "2.5d"}) == "predictive") {
     t.type = ArmControllerType::Predictive;
     parsePredictiveController(ctl, t.predictive, t.depth);
     if (const auto d = root.find("depth_estimate")) {
@@ -299,13 +299,26 @@ ArmIbvsTask parseArmIbvsScenario(const Field& root, const std::string& name) {
     }
   } else {
     if (const auto d = root.find("depth_estimate")) d->fail("only used with controller.type: predictive");
-    parsePointIbvsController(ctl, t.controller, t.depth, t.constant_depth_m, t.saturation);
+    const std::string kind = type ? type->text() : "ibvs";
+    t.smooth_start = parseSmoothStart(ctl);
+    double lambda = 0.0;
+    if (kind == "ibvs") {
+      parsePointIbvsController(ctl, t.controller, t.depth, t.constant_depth_m, t.saturation);
+      lambda = t.controller.lambda;  // lambda_0 of an adaptive gain
+    } else {
+      t.type = kind == "pbvs" ? ArmControllerType::Pbvs : ArmControllerType::TwoHalfD;
+      parsePoseLawController(ctl, kind, 4, t.pbvs, t.two_half_d, t.two_half_d_source, t.reference_point, t.saturation);
+      lambda = kind == "pbvs" ? t.pbvs.gain.lambda_0 : t.two_half_d.gain.lambda_0;
+    }
     // The law is applied once per camera frame: lambda T >= 2 overshoots the goal at every frame.
     const double period = 1.0 / t.setup.sim.camera_fps;
-    if (t.controller.lambda * period >= 2.0)
-      ctl.at("lambda").fail("lambda / camera_fps = " + formatNumber(t.controller.lambda * period, 3) +
-                            " >= 2: each frame's step overshoots the goal and the law diverges; at most " +
-                            formatNumber(2.0 / period, 4) + " 1/s at " + formatNumber(t.setup.sim.camera_fps) + " frames per second");
+    if (lambda * period >= 2.0) {
+      const bool adaptive = ctl.has("gain");
+      (adaptive ? ctl.at("gain").at("lambda_0") : ctl.at("lambda"))
+          .fail(std::string(adaptive ? "lambda_0" : "lambda") + " / camera_fps = " + formatNumber(lambda * period, 3) +
+                " >= 2: each frame's step overshoots the goal and the law diverges; at most " +
+                formatNumber(2.0 / period, 4) + " 1/s at " + formatNumber(t.setup.sim.camera_fps) + " frames per second");
+    }
   }
   t.stop = parseArmStop(root, defaultArmStopRule());
   if (const std::string why = t.validate(); !why.empty()) failAtPath(root, why);

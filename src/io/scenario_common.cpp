@@ -170,11 +170,123 @@ CornerTrackerSettings parseCornerExtraction(const Field& f) {
   return c;
 }
 
+AdaptiveGain parseGain(const Field& ctl) {
+  const bool has_lambda = ctl.has("lambda"), has_gain = ctl.has("gain");
+  if (has_lambda && has_gain) ctl.at("gain").fail("give lambda (a constant gain) or gain (adaptive), not both");
+  if (!has_lambda && !has_gain) ctl.fail("missing required field 'lambda' (or 'gain')");
+  if (has_lambda) return AdaptiveGain::constant(ctl.at("lambda").positive());
+  const Field g = ctl.at("gain");
+  g.expectKeys({"lambda_0", "lambda_inf", "slope_0"});
+  AdaptiveGain a;
+  a.lambda_0 = g.at("lambda_0").positive();
+  a.lambda_inf = g.at("lambda_inf").positive();
+  a.slope_0 = g.at("slope_0").nonNegative();
+  if (const std::string why = a.validate(); !why.empty()) {
+    const std::size_t colon = why.find(':');
+    g.at(why.substr(0, colon)).fail(why.substr(colon + 2));
+  }
+  return a;
+}
+
+SmoothStart parseSmoothStart(const Field& ctl) {
+  SmoothStart s;
+  s.mu = nonNegativeOr(ctl, "mu", 0.0);
+  return s;
+}
+
+InteractionAt parseInteraction(const Field& f) {
+  const std::string v = f.oneOf({"current", "desired", "mean"});
+  return v == "current" ? InteractionAt::Current : v == "desired" ? InteractionAt::Desired : InteractionAt::Mean;
+}
+
+void refuseOtherLawFields(const Field& ctl, const std::string& type) {
+  const auto only = [&](const char* key, const char* law) {
+    if (ctl.has(key) && type != law)
+      ctl.at(key).fail(std::string("only used with type: ") + law + " (this controller is type: " + type + ")");
+  };
+  only("error", "pbvs");
+  only("rotation", "2.5d");
+  only("reference_point", "2.5d");
+  only("features", "task");
+  if (type == "pbvs" || type == "2.5d" || type == "task")
+    for (const char* key : {"depth", "depth_m"})
+      if (ctl.has(key))
+        ctl.at(key).fail("only used with type: ibvs (" + type + " takes its depths from the pose or the homography)");
+}
+
+void parsePoseLawController(const Field& ctl, const std::string& type, long n_points, PbvsSettings& pbvs,
+                            TwoHalfDSettings& two_half_d, TwoHalfDSource& source, int& reference_point,
+                            VelocityLimits& saturation) {
+  refuseOtherLawFields(ctl, type);
+  ctl.expectKeys({"type", "lambda", "gain", "mu", "interaction", "inverse", "saturation", "error", "rotation",
+                  "reference_point"});
+  const AdaptiveGain gain = parseGain(ctl);
+  InteractionAt interaction = InteractionAt::Current;
+  if (const auto ia = ctl.find("interaction")) interaction = parseInteraction(*ia);
+  InverseSettings inverse;
+  if (const auto inv = ctl.find("inverse")) inverse = parseInverse(*inv);
+  if (const auto sat = ctl.find("saturation")) saturation = parseSaturation(*sat);
+  if (type == "pbvs") {
+    pbvs.gain = gain;
+    pbvs.interaction = interaction;
+    pbvs.inverse = inverse;
+    if (const auto e = ctl.find("error")) pbvs.error = e->oneOf({"cdMc", "cMo"}) == "cdMc" ? PbvsError::CdMc : PbvsError::CMo;
+    return;
+  }
+  two_half_d.gain = gain;
+  two_half_d.interaction = interaction;
+  two_half_d.inverse = inverse;
+  if (const auto r = ctl.find("rotation"))
+    source = r->oneOf({"homography", "pose"}) == "homography" ? TwoHalfDSource::Homography : TwoHalfDSource::Pose;
+  if (const auto r = ctl.find("reference_point")) reference_point = static_cast<int>(r->integerInRange(1, n_points) - 1);
+}
+
+void parseTaskController(const Field& ctl, long n_points, TaskSettings& task,
+                         std::vector<TaskControllerFeature>& features, VelocityLimits& saturation) {
+  refuseOtherLawFields(ctl, "task");
+  ctl.expectKeys({"type", "lambda", "gain", "mu", "interaction", "inverse", "saturation", "features"});
+  task.gain = parseGain(ctl);
+  if (const auto ia = ctl.find("interaction")) task.interaction = parseInteraction(*ia);
+  if (const auto inv = ctl.find("inverse")) task.inverse = parseInverse(*inv);
+  if (const auto sat = ctl.find("saturation")) saturation = parseSaturation(*sat);
+  const Field list = ctl.at("features");
+  if (list.size() == 0) list.fail("a task needs at least one feature");
+  if (list.size() > 1024) list.fail("at most 1024 features, got " + std::to_string(list.size()));
+  features.clear();
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const Field f = list[k];
+    const std::string kind = f.at("feature").oneOf({"point", "line", "translation", "theta_u", "log_depth"});
+    TaskControllerFeature out;
+    if (kind == "point" || kind == "log_depth") {
+      f.expectKeys({"feature", "point"});
+      out.kind = kind == "point" ? TaskFeatureKind::Point : TaskFeatureKind::LogDepth;
+      out.point = static_cast<int>(f.at("point").integerInRange(1, n_points) - 1);
+    } else if (kind == "line") {
+      f.expectKeys({"feature", "points"});
+      const Field pts = f.at("points");
+      if (pts.size() != 2) pts.fail("a line is given by 2 points of target.points_m, got " + std::to_string(pts.size()));
+      out.kind = TaskFeatureKind::Line;
+      out.point = static_cast<int>(pts[0].integerInRange(1, n_points) - 1);
+      out.point2 = static_cast<int>(pts[1].integerInRange(1, n_points) - 1);
+      if (out.point == out.point2) pts[1].fail("a line needs two different points, got point " + std::to_string(out.point + 1) + " twice");
+    } else if (kind == "translation") {
+      f.expectKeys({"feature", "of"});
+      out.kind = f.at("of").oneOf({"cdMc", "cMo"}) == "cdMc" ? TaskFeatureKind::TranslationCdMc : TaskFeatureKind::TranslationCMo;
+    } else {
+      f.expectKeys({"feature", "of"});
+      out.kind = f.at("of").oneOf({"cdRc", "cRcd"}) == "cdRc" ? TaskFeatureKind::ThetaUCdRc : TaskFeatureKind::ThetaUCRcd;
+    }
+    features.push_back(out);
+  }
+}
+
 void parsePointIbvsController(const Field& ctl, PointIbvsSettings& settings, DepthSource& depth,
                               double& constant_depth_m, VelocityLimits& saturation) {
-  ctl.expectKeys({"type", "lambda", "interaction", "depth", "depth_m", "inverse", "saturation"});
-  if (const auto ty = ctl.find("type")) ty->oneOf({"ibvs"});
-  settings.lambda = ctl.at("lambda").positive();
+  refuseOtherLawFields(ctl, "ibvs");
+  ctl.expectKeys({"type", "lambda", "gain", "mu", "interaction", "depth", "depth_m", "inverse", "saturation"});
+  const AdaptiveGain gain = parseGain(ctl);
+  settings.lambda = gain.lambda_0;
+  if (ctl.has("gain")) settings.adaptive = gain;
   if (const auto ia = ctl.find("interaction")) {
     const std::string v = ia->oneOf({"current", "desired", "mean"});
     settings.interaction = v == "current"   ? InteractionAt::Current

@@ -7,7 +7,11 @@
 #include "vservo/control/stop_rule.hpp"
 #include "vservo/geometry/camera.hpp"
 #include "vservo/control/point_depth.hpp"
+#include "vservo/control/gain.hpp"
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/pbvs.hpp"
+#include "vservo/control/task_controller.hpp"
+#include "vservo/control/two_half_d.hpp"
 #include "vservo/vision/corner_tracker.hpp"
 #include "vservo/vision/edge_tracker.hpp"
 #include "vservo/vision/render.hpp"
@@ -50,10 +54,37 @@ StopRule parseStopRule(const Field& f, const StopRule& defaults);
 StopRule parseStopRule(const Field& root, const char* key, const StopRule& defaults);
 InverseSettings parseInverse(const Field& f);
 VelocityLimits parseSaturation(const Field& f);
-/// `controller:` block of classic point IBVS (kinds ibvs and arm_ibvs): type, lambda,
-/// interaction, depth (+ depth_m), inverse, saturation.
+/// `controller:` block of classic point IBVS (kinds ibvs and arm_ibvs): type (checked by the
+/// caller), lambda or gain (parseGain), interaction, depth (+ depth_m), inverse, saturation.
 void parsePointIbvsController(const Field& ctl, PointIbvsSettings& settings, DepthSource& depth,
                               double& constant_depth_m, VelocityLimits& saturation);
+
+/// The gain of a law's `controller:` block: `lambda` (a constant, 1/s) or `gain: {lambda_0,
+/// lambda_inf, slope_0}` (control/gain.hpp: ViSP's adaptive gain), exactly one of the two. Each
+/// bad value is refused at its field.
+AdaptiveGain parseGain(const Field& ctl);
+/// `mu` of the continuous variant of the gain (control/gain.hpp, 1/s; absent or 0: off), in a
+/// `controller:` block whose keys the caller checks.
+SmoothStart parseSmoothStart(const Field& ctl);
+/// `interaction: current | desired | mean`, when present.
+InteractionAt parseInteraction(const Field& f);
+/// The `controller:` block of the pose laws (`type: pbvs` or `type: 2.5d`, docs/tasks.md
+/// "Scenario fields"), on the free camera and the arm: lambda or gain, interaction, inverse,
+/// saturation; pbvs: error (cdMc, cMo); 2.5d: rotation (homography, pose) and reference_point
+/// (1 .. n_points, stored 0-based). A field of another law is refused naming the law it belongs
+/// to.
+void parsePoseLawController(const Field& ctl, const std::string& type, long n_points, PbvsSettings& pbvs,
+                            TwoHalfDSettings& two_half_d, TwoHalfDSource& source, int& reference_point,
+                            VelocityLimits& saturation);
+/// The `controller:` block of `type: task` (docs/tasks.md "Scenario fields"): lambda or gain,
+/// interaction, inverse, saturation and `features`, a list of `{feature: point, point: i}`,
+/// `{feature: line, points: [i, j]}`, `{feature: translation, of: cdMc | cMo}`,
+/// `{feature: theta_u, of: cdRc | cRcd}`, `{feature: log_depth, point: i}` (points 1 .. n_points,
+/// stored 0-based).
+void parseTaskController(const Field& ctl, long n_points, TaskSettings& task,
+                         std::vector<TaskControllerFeature>& features, VelocityLimits& saturation);
+/// Refuses the fields of the other controller types in a `controller:` block of type `type`.
+void refuseOtherLawFields(const Field& ctl, const std::string& type);
 
 /// `rendering:` block of vision: images (resolution comes from the camera); seed defaults to
 /// the scenario's.

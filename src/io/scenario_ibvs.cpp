@@ -9,6 +9,30 @@
 
 namespace vservo::yaml {
 
+namespace {
+
+/// The `controller:` block of the free camera for every controller.type (docs/tasks.md,
+/// "Scenario fields"): ibvs (the classic block), pbvs, 2.5d; each with lambda or gain.
+void parseFreeCameraController(const Field& ctl, PointIbvsTask& t) {
+  std::string type = "ibvs";
+  if (const auto ty = ctl.find("type")) type = ty->oneOf({"ibvs", "pbvs", "2.5d", "task"});
+  t.smooth_start = parseSmoothStart(ctl);
+  if (type == "ibvs") {
+    parsePointIbvsController(ctl, t.controller, t.depth, t.constant_depth_m, t.saturation);
+    return;
+  }
+  if (type == "task") {
+    t.law = FreeCameraLaw::Task;
+    parseTaskController(ctl, static_cast<long>(t.oP.cols()), t.task, t.task_features, t.saturation);
+    return;
+  }
+  t.law = type == "pbvs" ? FreeCameraLaw::Pbvs : FreeCameraLaw::TwoHalfD;
+  parsePoseLawController(ctl, type, static_cast<long>(t.oP.cols()), t.pbvs, t.two_half_d, t.two_half_d_source,
+                         t.reference_point, t.saturation);
+}
+
+}  // namespace
+
 PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name) {
   root.expectKeys({"kind", "name", "description", "seed", "camera", "target", "initial_pose",
                    "desired_pose", "desired_pixels", "controller", "simulation", "stop"});
@@ -54,16 +78,20 @@ PointIbvsTask parsePointIbvsScenario(const Field& root, const std::string& name)
     t.cdMo = pnp->cMo;
   }
 
-  parsePointIbvsController(root.at("controller"), t.controller, t.depth, t.constant_depth_m, t.saturation);
+  parseFreeCameraController(root.at("controller"), t);
 
   const Field sim = root.at("simulation");
   sim.expectKeys({"dt_s", "pixel_noise_px"});
   t.dt_s = sim.at("dt_s").positive();
   // The law is applied once per step: lambda dt >= 2 overshoots the goal at every step.
-  if (t.controller.lambda * t.dt_s >= 2.0)
-    root.at("controller").at("lambda").fail("lambda dt_s = " + formatNumber(t.controller.lambda * t.dt_s, 3) +
-                                            " >= 2: each step overshoots the goal and the law diverges; at most " +
-                                            formatNumber(2.0 / t.dt_s, 4) + " 1/s with simulation.dt_s = " + formatNumber(t.dt_s) + " s");
+  if (const double lambda = t.largestGain(); lambda * t.dt_s >= 2.0) {
+    const Field ctl = root.at("controller");
+    const bool adaptive = ctl.has("gain");
+    (adaptive ? ctl.at("gain").at("lambda_0") : ctl.at("lambda"))
+        .fail(std::string(adaptive ? "lambda_0" : "lambda") + " dt_s = " + formatNumber(lambda * t.dt_s, 3) +
+              " >= 2: each step overshoots the goal and the law diverges; at most " + formatNumber(2.0 / t.dt_s, 4) +
+              " 1/s with simulation.dt_s = " + formatNumber(t.dt_s) + " s");
+  }
   t.pixel_noise_px = nonNegativeOr(sim, "pixel_noise_px", 0.0);
 
   StopRule defaults;

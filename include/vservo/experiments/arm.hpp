@@ -62,6 +62,8 @@
 
 #include "vservo/control/aibvs.hpp"
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/pbvs.hpp"
+#include "vservo/control/two_half_d.hpp"
 #include "vservo/control/point_depth.hpp"
 #include "vservo/control/saturation.hpp"
 #include "vservo/control/stop_rule.hpp"
@@ -164,12 +166,17 @@ std::unique_ptr<ArmPlant> makeArmPlant(const ArmSetup& setup);
 StopRule defaultArmStopRule();
 
 /// The closed-loop law of an arm_ibvs run (scenario field controller.type).
-enum class ArmControllerType { Ibvs, Predictive };
+/// Pbvs and TwoHalfD (docs/tasks.md "Scenario fields") see what a real system would: the
+/// camera pose the arm reports (its model: fk(q) eMc_model), the known target pose bMo, the
+/// model camera's normalisation of the measured pixels.
+enum class ArmControllerType { Ibvs, Predictive, Pbvs, TwoHalfD };
 
 constexpr std::string_view toString(ArmControllerType t) {
   switch (t) {
     case ArmControllerType::Ibvs: return "ibvs";
     case ArmControllerType::Predictive: return "predictive";
+    case ArmControllerType::Pbvs: return "pbvs";
+    case ArmControllerType::TwoHalfD: return "2.5d";
   }
   return "ibvs";
 }
@@ -191,7 +198,13 @@ struct ArmIbvsTask {
   /// BasePoints (the points of a stage-1 depth estimate moved with the robot's camera pose).
   DepthSource depth = DepthSource::Measured;
   double constant_depth_m = 0.4;
-  VelocityLimits saturation;     ///< ibvs: camera twist saturation after the control law (0 = off)
+  VelocityLimits saturation;     ///< ibvs, pbvs, 2.5d: camera twist saturation after the law (0 = off)
+  PbvsSettings pbvs;             ///< pbvs: error, gain, interaction, inverse
+  TwoHalfDSettings two_half_d;   ///< 2.5d: gain, interaction, inverse
+  TwoHalfDSource two_half_d_source = TwoHalfDSource::Homography;  ///< 2.5d
+  int reference_point = 0;       ///< 2.5d: the reference corner, 0-based
+  /// The continuous variant of the gain (controller.mu; control/gain.hpp): ibvs, pbvs, 2.5d.
+  SmoothStart smooth_start;
   /// predictive (planning/predictive.hpp); its camera is overwritten with the model camera.
   PredictiveSettings predictive;
   ArmDepthEstimateSettings depth_estimate;  ///< predictive with depth BasePoints

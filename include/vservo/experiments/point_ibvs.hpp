@@ -14,6 +14,9 @@
 #include <string>
 
 #include "vservo/control/ibvs.hpp"
+#include "vservo/control/pbvs.hpp"
+#include "vservo/control/task_controller.hpp"
+#include "vservo/control/two_half_d.hpp"
 #include "vservo/control/point_depth.hpp"
 #include "vservo/control/saturation.hpp"
 #include "vservo/control/stop_rule.hpp"
@@ -22,6 +25,19 @@
 
 namespace vservo {
 
+/// The law that drives the free camera (controller.type).
+enum class FreeCameraLaw { Ibvs, Pbvs, TwoHalfD, Task };
+
+constexpr std::string_view toString(FreeCameraLaw l) {
+  switch (l) {
+    case FreeCameraLaw::Ibvs: return "ibvs";
+    case FreeCameraLaw::Pbvs: return "pbvs";
+    case FreeCameraLaw::TwoHalfD: return "2.5d";
+    case FreeCameraLaw::Task: return "task";
+  }
+  return "ibvs";
+}
+
 /// Immutable description of a point-IBVS experiment.
 struct PointIbvsTask {
   std::string name;
@@ -29,7 +45,18 @@ struct PointIbvsTask {
   Eigen::Matrix3Xd oP;       ///< target points, object frame, metres (3 x n)
   Pose cMo;                  ///< initial object pose in the camera frame
   Pose cdMo;                 ///< desired object pose in the camera frame
-  PointIbvsSettings controller;
+  FreeCameraLaw law = FreeCameraLaw::Ibvs;
+  PointIbvsSettings controller;  ///< law Ibvs
+  PbvsSettings pbvs;             ///< law Pbvs (error, gain, interaction, inverse)
+  TwoHalfDSettings two_half_d;   ///< law TwoHalfD (gain, interaction, inverse)
+  TwoHalfDSource two_half_d_source = TwoHalfDSource::Homography;
+  int reference_point = 0;       ///< law TwoHalfD: the reference point, 0-based index into oP
+  /// law Task: the gain, interaction and inverse (its features are task_features' kinds) and the
+  /// features with the points they read (control/task_controller.hpp).
+  TaskSettings task;
+  std::vector<TaskControllerFeature> task_features;
+  /// The continuous variant of the gain (controller.mu; control/gain.hpp): every law.
+  SmoothStart smooth_start;
   VelocityLimits saturation;  ///< applied after the control law (0 = off)
   DepthSource depth = DepthSource::Measured;  ///< Measured: the simulated true depth
   double constant_depth_m = 1.0;
@@ -46,7 +73,11 @@ struct PointIbvsTask {
   double pixel_noise_px = 0.0;  ///< std of Gaussian noise added to measured pixels
   unsigned long seed = 0;
 
-  /// Empty when valid, otherwise "field: reason" (e.g. a point behind the camera at the start).
+  /// The largest gain of the law (1/s): lambda, or lambda_0 of an adaptive gain.
+  double largestGain() const;
+
+  /// Empty when valid, otherwise "field: reason" (e.g. a point behind the camera at the start;
+  /// for 2 1/2 D from the homography, fewer than 4 points or points that are not coplanar).
   std::string validate() const;
 };
 

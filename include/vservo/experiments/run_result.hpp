@@ -48,6 +48,8 @@ struct IbvsRunDetails {
   double dt_s = 0.0;
   long points = 0;
   double final_feature_error_px_max = kNoValue;
+  std::string controller = "ibvs";  ///< controller.type: "ibvs", "pbvs" or "2.5d"
+  double law_error = kNoValue;      ///< |e| of the law's own error at its last update (PBVS: m and rad)
 };
 
 /// Largest |error| per axis over the last tail_s seconds (the paper's Table II).

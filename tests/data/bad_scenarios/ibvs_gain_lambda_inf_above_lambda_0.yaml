@@ -1,0 +1,32 @@
+# expect: controller.gain.lambda_0: must be >= lambda_inf (4), not 0.4
+# expect-line: 26
+kind: ibvs
+name: bad_ibvs
+camera:
+  fx_px: 800
+  fy_px: 800
+  u0_px: 320
+  v0_px: 240
+  width_px: 640
+  height_px: 480
+target:
+  points_m:
+    - [-0.1, -0.1, 0.0]
+    - [ 0.1, -0.1, 0.0]
+    - [ 0.1,  0.1, 0.0]
+    - [-0.1,  0.1, 0.0]
+initial_pose:
+  translation_m: [0.05, -0.05, 1.0]
+  rpy_deg: [10, -10, 30]
+desired_pose:
+  translation_m: [0.0, 0.0, 0.75]
+controller:
+  type: 2.5d
+  gain:
+    lambda_0: 0.4
+    lambda_inf: 4
+    slope_0: 30
+simulation:
+  dt_s: 0.01
+stop:
+  max_iterations: 3000

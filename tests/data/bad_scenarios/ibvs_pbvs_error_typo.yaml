@@ -1,0 +1,30 @@
+# expect: controller.error: must be one of cdMc, cMo; got 'cdmc'
+# expect-line: 25
+kind: ibvs
+name: bad_ibvs
+camera:
+  fx_px: 800
+  fy_px: 800
+  u0_px: 320
+  v0_px: 240
+  width_px: 640
+  height_px: 480
+target:
+  points_m:
+    - [-0.1, -0.1, 0.0]
+    - [ 0.1, -0.1, 0.0]
+    - [ 0.1,  0.1, 0.0]
+    - [-0.1,  0.1, 0.0]
+initial_pose:
+  translation_m: [0.05, -0.05, 1.0]
+  rpy_deg: [10, -10, 30]
+desired_pose:
+  translation_m: [0.0, 0.0, 0.75]
+controller:
+  type: pbvs
+  error: cdmc
+  lambda: 1.0
+simulation:
+  dt_s: 0.01
+stop:
+  max_iterations: 3000
