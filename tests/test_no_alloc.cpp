@@ -9,6 +9,7 @@
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/pbvs.hpp"
 #include "vservo/control/pose_controllers.hpp"
+#include "vservo/control/task_controller.hpp"
 #include "vservo/control/task.hpp"
 #include "vservo/control/two_half_d.hpp"
 #include "vservo/geometry/homography.hpp"
@@ -239,6 +240,68 @@ TEST_F(NoAllocation, PbvsControllerUpdate) {
   for (int k = 0; k < 10; ++k) {
     in.measurements = (k % 2) ? &m : nullptr;
     pbvs.update(in, c);
+  }
+  EXPECT_EQ(g.count(), 0u);
+}
+
+TEST_F(NoAllocation, TwoHalfDPoseControllerUpdateWithTheContinuousGain) {
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.6}, Vector3d::Zero());
+  TwoHalfDPoseController ctl({}, Pose::Identity(), cdMo, Vector3d(-0.1, -0.1, 0.0));
+  ctl.setSmoothStart(SmoothStart{4.0});
+  Measurements m;
+  RobotState state;
+  state.has_camera_pose = true;
+  state.bMc = poseFromTranslationRotationVector({0.1, 0.0, -1.0}, Vector3d(0, 0.2, 0));
+  ControlInput in;
+  in.measurements = &m;
+  in.robot = &state;
+  Command c = Command::cameraTwist(Twist::Zero());
+  ASSERT_EQ(ctl.update(in, c), StepStatus::Ok);
+  AllocationGuard g;
+  for (int k = 0; k < 10; ++k) {
+    in.measurements = (k % 2) ? &m : nullptr;
+    in.time_s = 0.01 * k;
+    EXPECT_EQ(ctl.update(in, c), StepStatus::Ok);
+  }
+  EXPECT_EQ(g.count(), 0u);
+}
+
+TEST_F(NoAllocation, TaskControllerUpdateOfPointsALinePoseFeaturesAndADepth) {
+  Eigen::Matrix3Xd oP(3, 4);
+  oP << -0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.1, 0.1, 0, 0, 0, 0;
+  const Pose cdMo = poseFromTranslationRotationVector({0.0, 0.0, 0.6}, Vector3d::Zero());
+  const Pose cMo = poseFromTranslationRotationVector({0.05, -0.02, 0.9}, Vector3d(0.1, -0.1, 0.5));
+  std::vector<TaskControllerFeature> f(6);
+  f[0] = {TaskFeatureKind::Point, 0, 1};
+  f[1] = {TaskFeatureKind::Point, 2, 1};
+  f[2] = {TaskFeatureKind::Line, 0, 1};
+  f[3] = {TaskFeatureKind::LogDepth, 1, 1};
+  f[4] = {TaskFeatureKind::ThetaUCdRc, 0, 1};
+  f[5] = {TaskFeatureKind::TranslationCMo, 0, 1};
+  TaskController ctl({}, f, oP, Pose::Identity());
+  ctl.setDesired(cdMo);
+  ctl.setSmoothStart(SmoothStart{4.0});
+  Measurements m(4, 0);
+  for (int i = 0; i < 4; ++i) {
+    const Vector3d P = cMo * Vector3d(oP.col(i));
+    m.xy.col(i) = P.head<2>() / P.z();
+    m.depth_m(i) = P.z();
+    m.point_status[static_cast<std::size_t>(i)] = FeatureStatus::Ok;
+  }
+  RobotState state;
+  state.has_camera_pose = true;
+  state.bMc = cMo.inverse();
+  ControlInput in;
+  in.measurements = &m;
+  in.robot = &state;
+  Command c = Command::cameraTwist(Twist::Zero());
+  ctl.start(in);
+  ASSERT_EQ(ctl.update(in, c), StepStatus::Ok);
+  AllocationGuard g;
+  for (int k = 0; k < 10; ++k) {
+    in.measurements = (k % 2) ? &m : nullptr;
+    in.time_s = 0.01 * k;
+    EXPECT_EQ(ctl.update(in, c), StepStatus::Ok);
   }
   EXPECT_EQ(g.count(), 0u);
 }
