@@ -17,8 +17,8 @@ namespace {
 class ArmIbvsObserver final : public LoopObserver {
  public:
   ArmIbvsObserver(const ArmSetup& setup, ArmPlant& sim, detail::ArmRecorder& rec, detail::ArmCameraParts& parts,
-                  const Controller& ibvs, const Frame& frame)
-      : last_obs_(4, 0), setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), frame_(frame),
+                  const Controller& ibvs, const Twist& law_twist, const Frame& frame)
+      : last_obs_(4, 0), setup_(setup), sim_(sim), rec_(rec), parts_(parts), ibvs_(ibvs), law_twist_(law_twist), frame_(frame),
         frame_period_(1.0 / setup.sim.camera_fps) {}
 
   void onCycle(const CycleInfo& c) override {
@@ -34,7 +34,7 @@ class ArmIbvsObserver final : public LoopObserver {
       solved = c.control == StepStatus::Ok || c.control == StepStatus::Singular;
       if (c.control == StepStatus::Ok && !(c.stop && c.stop->status == RunStatus::Diverged)) {
         cond_max_ = std::max(cond_max_, ibvs_.inverseReport()->condition);
-        last_command_ = c.command->twist();
+        last_command_ = law_twist_;
         ++frames_;
       }
     }
@@ -74,6 +74,7 @@ class ArmIbvsObserver final : public LoopObserver {
   detail::ArmRecorder& rec_;
   detail::ArmCameraParts& parts_;
   const Controller& ibvs_;
+  const Twist& law_twist_;  ///< the law's own twist at its last frame (before any stop decision)
   const Frame& frame_;
   double frame_period_;
 };
@@ -143,20 +144,24 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
   std::optional<TwoHalfDPoseController> two_half_d_pose;
   std::optional<TwoHalfDController> two_half_d;
   Controller* law = &ibvs;
+  const Twist* law_twist = &ibvs.twist();
   if (task.type == ArmControllerType::Pbvs) {
     pbvs.emplace(task.pbvs, bMo, task.saturation);
     pbvs->setDesired(setup.cdMo);
     law = &*pbvs;
+    law_twist = &pbvs->twist();
   } else if (task.type == ArmControllerType::TwoHalfD && task.two_half_d_source == TwoHalfDSource::Pose) {
     two_half_d_pose.emplace(task.two_half_d, bMo, setup.cdMo,
                             Vector3d(setup.target.pointsInObject().col(task.reference_point)), task.saturation);
     law = &*two_half_d_pose;
+    law_twist = &two_half_d_pose->twist();
   } else if (task.type == ArmControllerType::TwoHalfD) {
     // The square lies in its plane z_o = 0: its normal at the goal is cdRo's third column.
     two_half_d.emplace(task.two_half_d, 4, task.reference_point, Vector3d(setup.cdMo.linear().col(2)),
                        task.saturation);
     two_half_d->setDesired(Eigen::Matrix2Xd(rec.desiredPoints()), rec.desiredDepths()(task.reference_point));
     law = &*two_half_d;
+    law_twist = &two_half_d->twist();
   }
   if (task.smooth_start.enabled()) {
     ibvs.setSmoothStart(task.smooth_start);
@@ -176,7 +181,7 @@ RunResult runArmIbvs(const ArmIbvsTask& task, const RunControl& control) {
 
   ServoLoop loop(sim, parts.camera(), faulty ? static_cast<FeatureExtractor&>(faulty_extractor) : parts.extractor());
   rec.track(sim);
-  ArmIbvsObserver obs(setup, sim, rec, parts, *law, loop.frame());
+  ArmIbvsObserver obs(setup, sim, rec, parts, *law, *law_twist, loop.frame());
   parts.truth(obs.last_obs_);
   LoopRun run;
   run.controller = faulty ? static_cast<Controller*>(&faulty_ctl) : law;
