@@ -90,6 +90,9 @@ ArmSetup parseArmSetup(const Field& root) {
       } catch (const InvalidArgument& e) {
         u->fail(e.what());
       }
+      // The results name the file as the scenario writes it (relative to the scenario file), so
+      // that a summary does not depend on where the scenario was loaded from.
+      s.arm.source = u->text() + " (" + base + " -> " + tip + ")";
       const int n = static_cast<int>(s.arm.chain.size());
       if (n != 6)
         u->fail("the arm kinds need a 6-joint arm (the camera's 6 velocities); the chain '" + base + "' -> '" + tip +
