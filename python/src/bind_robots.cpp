@@ -5,6 +5,7 @@
 #include "vservo/robots/i4r.hpp"
 #include "vservo/robots/i4r_rod_image.hpp"
 #include "vservo/robots/serial_arm.hpp"
+#include "vservo/io/urdf_arm.hpp"
 #include "vservo/robots/workspace.hpp"
 #include "vservo/core/units.hpp"
 #include "vservo/core/format.hpp"
@@ -172,7 +173,8 @@ void bindRobots(py::module_& m) {
       .def_readonly("coincident", &IkSolution::coincident, "another listed solution has the same angles (a singularity)");
 
   py::class_<SerialArm>(m, "SerialArm",
-                        "A serial arm of revolute joints from standard DH parameters (robots/serial_arm.hpp).\n"
+                        "A serial arm (robots/serial_arm.hpp): revolute joints from standard DH parameters, or any chain\n"
+                        "from a URDF (SerialArm.from_urdf).\n"
                         "Frames: base b, link frames 0..N (0 = b), flange e = N. Twists (v, w), linear first.\n"
                         "bJ (6 x N): (v, w) of the flange in b; eJe: the same in the flange frame. Units m, rad, s.\n"
                         "A joint vector of another size than dof is a ValueError naming the argument.")
@@ -180,6 +182,17 @@ void bindRobots(py::module_& m) {
              return SerialArm(SerialArmParameters{name, joints});
            }),
            py::arg("joints"), py::arg("name") = "arm", "ValueError naming the joint and field on bad parameters.")
+      .def_static("from_urdf",
+                  [](const std::string& path, const std::string& base_link, const std::string& tip_link) {
+                    return SerialArm(loadUrdfArm(path, base_link, tip_link));
+                  },
+                  py::arg("path"), py::arg("base_link"), py::arg("tip_link"),
+                  "The chain base_link -> tip_link of a URDF file (io/urdf_arm.hpp, docs/arms.md): revolute,\n"
+                  "continuous and prismatic joints move, fixed ones are folded in; limits from the file. IK is\n"
+                  "numerical (Levenberg-Marquardt, several starts). ValueError '<path>: <element>: <reason>' on\n"
+                  "a file that cannot be used (a missing link, a chain that does not connect, a mimic joint...).")
+      .def_property_readonly("source", [](const SerialArm& a) { return a.parameters().source; },
+                             "where the description came from: '' for a DH table, 'path (base -> tip)' for a URDF")
       .def_property_readonly("name", &SerialArm::name, "the arm's name")
       .def_property_readonly("dof", &SerialArm::dof, "number of joints N")
       .def_property_readonly("joints", [](const SerialArm& a) { return a.parameters().joints; }, "the DhJoint list (a copy)")
