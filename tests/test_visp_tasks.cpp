@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "visp_tasks.hpp"
+#include "vservo/control/gain.hpp"
 #include "vservo/control/ibvs.hpp"
 #include "vservo/control/pbvs.hpp"
 #include "vservo/control/saturation.hpp"
@@ -274,6 +275,44 @@ TEST(VispOracle, AdaptiveGainOnPointsTaskAndPointIbvs) {
     return st;
   });
   compare(ours, visp, "point IBVS, adaptive (4, 0.4, 30)");
+}
+
+// The continuous gain (control/gain.hpp, SmoothStart): vpServo::setMu + computeControlLaw(t),
+// t = it * dt from the first iteration, against the stacked task with SmoothStartState applied
+// with the gain its step used, as the controllers do; constant and adaptive gains.
+TEST(VispOracle, ContinuousGainOnPointsTaskConstantAndAdaptive) {
+  for (const AdaptiveGain& g : {AdaptiveGain::constant(0.5), AdaptiveGain::adaptive(4.0, 0.4, 30.0)}) {
+    const std::string what = g.isConstant() ? "task 4 points, continuous gain mu 4, lambda 0.5"
+                                            : "task 4 points, continuous gain mu 4, adaptive (4, 0.4, 30)";
+    VispRunSpec spec = makeSpec(fourPoints(), kStart, kGoal, g, InteractionAt::Current);
+    spec.mu = 4.0;
+    const VispRunResult visp = bench::runVispTask(spec);
+    const Target tg;
+    TaskSettings ts;
+    for (const auto& f : fourPoints()) ts.features.push_back(toKind(f.kind));
+    ts.gain = g;
+    ts.interaction = InteractionAt::Current;
+    Task task(ts);
+    TaskFeatures d = task.makeFeatures(), cur = task.makeFeatures();
+    fill(d, fourPoints(), tg, kGoal, kGoal, true);
+    task.setDesired(d);
+    SmoothStart smooth;
+    smooth.mu = spec.mu;
+    SmoothStartState state;
+    int it = 0;
+    const LawRun ours = runVservo(spec, kStart, [&](const Pose& cMo, Twist& v, double& err, Task::StackedL* L0) {
+      fill(cur, fourPoints(), tg, cMo, kGoal, false);
+      const StepStatus st = task.step(cur, v);
+      if (st == StepStatus::Ok) state.apply(smooth, task.gainUsed(), static_cast<double>(it) * spec.dt, v);
+      ++it;
+      err = task.error().norm();
+      if (L0) *L0 = task.interactionMatrix();
+      return st;
+    });
+    ASSERT_FALSE(ours.v.empty());
+    EXPECT_EQ(ours.v.front().norm(), 0.0) << what << ": the first command is zero";
+    compare(ours, visp, what.c_str());
+  }
 }
 
 TEST(VispOracle, StackedTaskOfLines) {

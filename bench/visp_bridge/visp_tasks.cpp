@@ -55,6 +55,7 @@ VispRunResult runVispTask(const VispRunSpec& spec) {
   vpAdaptiveGain gain(spec.lambda_0, spec.lambda_inf, spec.slope_0);
   if (spec.lambda_0 == spec.lambda_inf) gain.initFromConstant(spec.lambda_0);
   task.setLambda(gain);
+  if (spec.mu > 0.0) task.setMu(spec.mu);
 
   // The features, their desired values from cdMo.
   const vpHomogeneousMatrix cdMc0 = cdMo * cMo.inverse();
@@ -163,7 +164,8 @@ VispRunResult runVispTask(const VispRunSpec& spec) {
         }
       }
     }
-    const vpColVector v = task.computeControlLaw();
+    const vpColVector v = spec.mu > 0.0 ? task.computeControlLaw(static_cast<double>(it) * spec.dt)
+                                        : task.computeControlLaw();
     const vpColVector e = task.getError();
     if (it == 0) {
       const vpMatrix L = task.getInteractionMatrix();

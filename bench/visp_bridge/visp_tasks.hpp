@@ -38,6 +38,8 @@ struct VispRunSpec {
   int max_iterations = 2000;
   double tolerance = 1e-4;                ///< stop when |e| (2-norm, vpServo::getError) < tolerance
   bool saturate = true;                   ///< false: max velocities of the simulator set to 1e6
+  /// > 0: the continuous gain, vpServo::setMu(mu) and computeControlLaw(t) with t = it * dt (1/s)
+  double mu = 0.0;
 };
 
 struct VispRunResult {
